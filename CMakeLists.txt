@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(lfd_actions)
+
+find_package(catkin REQUIRED COMPONENTS
+  geometry_msgs
+  message_generation
+  sensor_msgs
+  std_msgs
+  std_srvs
+)
+
+catkin_python_setup()
+
+add_message_files(FILES
+  Demonstration.msg
+  DemonstrationSample.msg
+)
+
+generate_messages(DEPENDENCIES geometry_msgs sensor_msgs std_msgs)
+
+catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime sensor_msgs std_msgs std_srvs)
+
+catkin_install_python(PROGRAMS
+  scripts/classify_action
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
+)
+
+install(DIRECTORY data
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
+)
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  find_package(roslaunch REQUIRED)
+
+  # The pure core's tests run under pytest with the interpreter catkin was
+  # configured with (the project's venv), writing JUnit XML where
+  # catkin_test_results looks for it.
+  catkin_run_tests_target(pytest unit pytest-unit.xml
+    COMMAND "${PYTHON_EXECUTABLE} -m pytest -q ${PROJECT_SOURCE_DIR}/test/unit --junitxml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-unit.xml"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+  file(GLOB launch_files ${PROJECT_SOURCE_DIR}/launch/*.launch)
+  foreach(launch_file ${launch_files})
+    roslaunch_add_file_check(${launch_file})
+  endforeach()
+
+  file(GLOB rostest_files ${PROJECT_SOURCE_DIR}/test/ros/*.test)
+  foreach(rostest_file ${rostest_files})
+    add_rostest(${rostest_file})
+  endforeach()
+endif()

@@ -1,0 +1,51 @@
+# lfd_actions: set-up, build, tests, demo and benchmarks.
+#   make demo   install and build what is missing, then run the main job headless
+#   make test   install and build what is missing, then run every test
+# Both are idempotent: stamps in .build/ remember what is done.
+SHELL := /bin/bash
+.SHELLFLAGS := -eo pipefail -c
+ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
+STAMPS := $(ROOT)/.build
+VENV := $(ROOT)/.venv
+PYTHON := $(VENV)/bin/python
+
+BUILD_INPUTS := package.xml CMakeLists.txt setup.py $(wildcard msg/* srv/* action/* scripts/* launch/* test/ros/*) \
+	$(shell find compat -type f 2>/dev/null)
+
+.PHONY: setup build test demo bench lint clean
+
+setup: $(STAMPS)/venv
+
+build: $(STAMPS)/build
+
+$(STAMPS)/apt: apt-packages.txt tools/install_apt.sh
+	@mkdir -p $(STAMPS)
+	@tools/install_apt.sh
+	@touch $@
+
+$(STAMPS)/venv: requirements.txt requirements-dev.txt $(STAMPS)/apt
+	@test -x $(PYTHON) || /usr/bin/python3 -m venv --system-site-packages $(VENV)
+	@echo "Installing Python requirements into .venv"
+	@$(PYTHON) -m pip install -q --disable-pip-version-check -r requirements.txt -r requirements-dev.txt 2>&1 \
+		| { grep -v "is ignored: it is neither a file nor a directory" || true; }
+	@touch $@
+
+$(STAMPS)/build: $(STAMPS)/venv tools/build_workspace.sh $(BUILD_INPUTS)
+	@echo "Building the catkin workspace in .ws (log: .ws/build.log)"
+	@tools/build_workspace.sh
+	@touch $@
+
+test: build
+	@./env.sh tools/run_tests.sh
+
+demo: build
+	@./env.sh tools/run_demo.sh
+
+lint: build
+	@./env.sh tools/lint.sh
+
+bench: build
+	@./env.sh tools/run_bench.sh
+
+clean:
+	rm -rf .ws .build

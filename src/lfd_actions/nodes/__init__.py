@@ -1,0 +1,1 @@
+"""ROS node adapters: parameters, topics and services around the pure core."""

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Static checks: Python 3.8 compatibility (ROS Noetic labs) and catkin_lint.
+set -uo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$root"
+status=0
+python_files=(src scripts test benchmarks)
+if vermin -q --no-tips --violations -t=3.8- --eval-annotations --backport dataclasses --backport typing "${python_files[@]}" $(grep -l -r '^#!/usr/bin/env python3' scripts test 2>/dev/null) >/tmp/lfd_vermin.$$ 2>&1; then
+  echo "vermin: every file runs on Python 3.8"
+else
+  cat /tmp/lfd_vermin.$$; echo "vermin: code needs a Python newer than 3.8"; status=1
+fi
+rm -f /tmp/lfd_vermin.$$
+if catkin_lint -q -W2 --strict --ignore missing_directory "$root" compat/jaco_msgs compat/kinova_msgs; then
+  echo "catkin_lint: clean"
+else
+  echo "catkin_lint: problems above"; status=1
+fi
+exit "$status"
