@@ -20,6 +20,10 @@ generate_messages(DEPENDENCIES geometry_msgs sensor_msgs std_msgs)
 
 catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime sensor_msgs std_msgs std_srvs)
 
+# Development tools of the checkout, not programs of the package:
+#catkin_lint: ignore uninstalled_script[script=env.sh]
+#catkin_lint: ignore uninstalled_script[script~tools/.*]
+#catkin_lint: ignore uninstalled_script[script~test/.*]
 catkin_install_python(PROGRAMS
   scripts/classify_action
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}

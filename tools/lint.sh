@@ -11,9 +11,15 @@ else
   cat /tmp/lfd_vermin.$$; echo "vermin: code needs a Python newer than 3.8"; status=1
 fi
 rm -f /tmp/lfd_vermin.$$
-if catkin_lint -q -W2 --strict --ignore missing_directory "$root" compat/jaco_msgs compat/kinova_msgs; then
+# Lint through a link named like the package: the checkout's own folder name
+# may differ (catkin_lint insists they match).
+view="$(mktemp -d)"
+ln -s "$root" "$view/lfd_actions"
+if catkin_lint -q -W2 --strict "$view/lfd_actions" compat/jaco_msgs compat/kinova_msgs 2>&1 \
+    | grep -v -e "cannot load rosdep database" -e "unknown dependencies will be ignored"; [ "${PIPESTATUS[0]}" -eq 0 ]; then
   echo "catkin_lint: clean"
 else
   echo "catkin_lint: problems above"; status=1
 fi
+rm -rf "$view"
 exit "$status"

@@ -13,7 +13,7 @@ if tools/lint.sh; then summaries+=("lint: passed"); else summaries+=("lint: FAIL
 
 echo "== pytest"
 pytest_log="$root/.ws/pytest.log"
-python -m pytest -q -p no:cacheprovider test/unit test/build 2>&1 | tee "$pytest_log"
+python -m pytest -q -p no:cacheprovider test/unit test/integration 2>&1 | tee "$pytest_log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 summaries+=("pytest: $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")
 

@@ -294,25 +294,28 @@ def append_demonstration(path: str, demo: Demonstration) -> None:
 
 
 class _locked:
-    """An exclusive advisory lock on ``<dir>/.<name>.lock`` for one dataset."""
+    """An exclusive advisory lock on the dataset's directory.
+
+    Writers of datasets in one directory take turns; locking the directory
+    rather than a lock file leaves nothing behind beside the user's data.
+    """
 
     def __init__(self, path: str):
-        directory, name = os.path.split(os.path.abspath(path))
-        self.lock_path = os.path.join(directory, f'.{name}.lock')
+        self.directory = os.path.dirname(os.path.abspath(path))
 
     def __enter__(self):
-        self.handle = open(self.lock_path, 'a')
-        fcntl.flock(self.handle, fcntl.LOCK_EX)
+        os.makedirs(self.directory, exist_ok=True)
+        self.descriptor = os.open(self.directory, os.O_RDONLY)
+        fcntl.flock(self.descriptor, fcntl.LOCK_EX)
         return self
 
     def __exit__(self, *exc):
-        fcntl.flock(self.handle, fcntl.LOCK_UN)
-        self.handle.close()
+        fcntl.flock(self.descriptor, fcntl.LOCK_UN)
+        os.close(self.descriptor)
 
 
 def _replace_atomically(path: str, content: bytes) -> None:
     directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
     descriptor, temporary = tempfile.mkstemp(prefix='.' + os.path.basename(path) + '.', dir=directory)
     try:
         with os.fdopen(descriptor, 'wb') as handle:

@@ -1,0 +1,22 @@
+"""Integration tests: the real data, the built workspace and its tools.
+
+They run inside ./env.sh (make test), where the catkin workspace is built and
+sourced; a test that needs something absent skips and says why.
+"""
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+sys.path.insert(0, os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', 'src')))
+
+
+@pytest.fixture(scope='session')
+def ros_workspace():
+    """Skip unless the built workspace is sourced (./env.sh)."""
+    found = shutil.which('rospack') and subprocess.run(
+        ['rospack', 'find', 'lfd_actions'], capture_output=True).returncode == 0
+    if not found:
+        pytest.skip('needs the built catkin workspace: run through ./env.sh or make test')

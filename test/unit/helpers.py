@@ -1,0 +1,18 @@
+"""Small builders of demonstrations and dataset lines for the tests."""
+import numpy as np
+
+from lfd_actions.dataset import Demonstration, VALUES_PER_SAMPLE
+
+
+def random_demonstration(rng, n=20, label='lift', start_time=1.4e9):
+    """A demonstration with plausible ranges in every column."""
+    samples = rng.normal(size=(n, VALUES_PER_SAMPLE))
+    samples[:, 0] = start_time + np.arange(n) / 40.0
+    quaternions = rng.normal(size=(n, 4))
+    samples[:, 28:32] = quaternions / np.linalg.norm(quaternions, axis=1, keepdims=True)
+    return Demonstration(samples, label)
+
+
+def line_of(numbers, label):
+    """A dataset line as the C++ tool wrote it: numbers, then ',label'."""
+    return ','.join(numbers) + ',' + label
