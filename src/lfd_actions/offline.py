@@ -12,6 +12,7 @@ from typing import List, Optional, Sequence
 
 from .classifier import METHODS, KNeighborsDTW
 from .dataset import Dataset, DatasetError, read_dataset
+from .features import FeatureOptions
 from .evaluation import Progress, evaluate, format_neighbours, format_report, plot_confusion
 
 EXIT_USAGE = 2
@@ -39,6 +40,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help='dtw (default) or the study\'s temporal-bins baseline')
     parser.add_argument('--band', type=float, default=None, metavar='F',
                         help='Sakoe-Chiba band, fraction of the longer length (default: none)')
+    parser.add_argument('--absolute', action='store_true',
+                        help='compare absolute positions and joint angles, as the 2016 tool did, '
+                             'instead of motion relative to the start')
     parser.add_argument('-v', '--verbose', action='store_true',
                         help='show each test demonstration\'s nearest neighbours')
     parser.add_argument('--json', action='store_true', help='print one JSON object on stdout')
@@ -80,7 +84,8 @@ def run(arguments: argparse.Namespace) -> int:
     if arguments.k < 1:
         raise UsageError(f'-k must be at least 1, got {arguments.k}')
     try:
-        classifier = KNeighborsDTW(k=arguments.k, method=arguments.method, band=arguments.band)
+        classifier = KNeighborsDTW(k=arguments.k, method=arguments.method, band=arguments.band,
+                                   features=FeatureOptions(relative_to_start=not arguments.absolute))
     except ValueError as error:
         raise UsageError(str(error)) from None
 
