@@ -10,7 +10,10 @@ import sys
 
 import pytest
 
-sys.path.insert(0, os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', 'src')))
+try:
+    import lfd_actions  # noqa: F401  (from the workspace inside ./env.sh)
+except ImportError:
+    sys.path.insert(0, os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', 'src')))
 
 
 @pytest.fixture(scope='session')
