@@ -44,7 +44,13 @@ demo: build
 lint: build
 	@./env.sh tools/lint.sh
 
-bench: build
+$(STAMPS)/bench-venv: requirements-bench.txt $(STAMPS)/venv
+	@echo "Installing the benchmark's peers (requirements-bench.txt) into .venv"
+	@$(PYTHON) -m pip install -q --disable-pip-version-check -r requirements-bench.txt 2>&1 \
+		| { grep -v "is ignored: it is neither a file nor a directory" || true; }
+	@touch $@
+
+bench: build $(STAMPS)/bench-venv
 	@./env.sh tools/run_bench.sh
 
 clean:
