@@ -14,6 +14,7 @@ from .classifier import METHODS, KNeighborsDTW
 from .dataset import Dataset, DatasetError, read_dataset
 from .features import FeatureOptions
 from .evaluation import Progress, evaluate, format_neighbours, format_report, plot_confusion
+from . import offline_group
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
@@ -46,13 +47,17 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('-v', '--verbose', action='store_true',
                         help='show each test demonstration\'s nearest neighbours')
     parser.add_argument('--json', action='store_true', help='print one JSON object on stdout')
-    parser.add_argument('--plot', metavar='PNG', help='write the confusion matrix as a PNG')
+    parser.add_argument('--plot', metavar='PNG',
+                        help='write the confusion matrix as a PNG (with -g: a directory, one '
+                             'PNG per recording)')
     parser.add_argument('--strict', action='store_true',
                         help='refuse a dataset file with any malformed line')
     parser.add_argument('-s', '--supervised', action='store_true',
                         help='ask whether each guess is right and append corrected demonstrations')
     parser.add_argument('-g', '--group', action='store_true',
-                        help='treat each test line as a recording of several primitives')
+                        help='treat each test line as a recording of several primitives: '
+                             'segment it, classify each part, score label sequences')
+    offline_group.add_arguments(parser)
     return parser
 
 
@@ -74,9 +79,6 @@ def run(arguments: argparse.Namespace) -> int:
     if arguments.supervised:
         raise UsageError('-s (supervised) is not available yet: it comes with the '
                          'ClassifyAction service')
-    if arguments.group:
-        raise UsageError('-g (group recordings) is not available yet: it comes with '
-                         'the segmentation work')
     if not arguments.dataset:
         raise UsageError('no dataset given (-d DATASET)')
     if arguments.test and arguments.cross_validate:
@@ -99,6 +101,8 @@ def run(arguments: argparse.Namespace) -> int:
     except ValueError as error:
         raise UsageError(f'dataset: {error}') from None
 
+    if arguments.group:
+        return offline_group.run_group(arguments, classifier)
     if arguments.cross_validate:
         tests = labelled
     else:

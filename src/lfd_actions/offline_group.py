@@ -1,0 +1,111 @@
+"""``classify_action -g``: segment every line of the test files as a group recording.
+
+Each line is partitioned into primitives (``segmentation``) and the label
+sequence printed with sample ranges. A labelled line (``a|b|c``) is scored:
+exact sequence, label edit distance, and, where true boundaries are known
+(the sidecar file ``TEST.boundaries`` beside the test file, or
+``--boundaries FILE``; format in ``group_evaluation``), boundary precision,
+recall and F1. ``--plot DIR`` writes one PNG per recording.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from typing import Dict, List, Optional
+
+from .evaluation import Progress
+from .group_evaluation import (GroupEvaluation, GroupOutcome, format_group_report, line_number,
+                               plot_name, plot_segmentation, read_boundaries, sidecar_path)
+from .dataset import DatasetError
+from .segmentation import METHODS, SegmentationOptions, segment_and_classify
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options only -g uses."""
+    group = parser.add_argument_group('group recordings (-g)')
+    group.add_argument('--boundaries', metavar='FILE',
+                       help='true boundaries of the test file\'s lines (default: TEST.boundaries '
+                            'when it exists)')
+    group.add_argument('--max-segments', type=int, default=SegmentationOptions().max_segments,
+                       metavar='N', help='most parts per recording (default %(default)s)')
+    group.add_argument('--min-segment', type=float, default=SegmentationOptions().min_segment,
+                       metavar='S', help='shortest part in seconds (default %(default)s)')
+    group.add_argument('--segment-method', choices=METHODS, default=SegmentationOptions().method,
+                       help='joint: partitions scored by the classifier (default); '
+                            'motion: cut at pauses')
+
+
+def run_group(arguments: argparse.Namespace, classifier) -> int:
+    """Segment, print, score and plot; raises offline.UsageError on bad input."""
+    from .offline import UsageError, load
+
+    if not arguments.test:
+        raise UsageError('-g needs -t TEST: the group recordings to segment')
+    if arguments.cross_validate:
+        raise UsageError('-g segments the -t files; --cross-validate does not apply')
+    if arguments.boundaries and len(arguments.test) > 1:
+        raise UsageError('--boundaries goes with a single -t file (or put TEST.boundaries '
+                         'beside each)')
+    try:
+        options = SegmentationOptions(max_segments=arguments.max_segments,
+                                      min_segment=arguments.min_segment,
+                                      method=arguments.segment_method)
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+
+    recordings = []
+    for path in arguments.test:
+        part = load([path], arguments.strict, 'test file')
+        known = _boundaries_for(path, arguments.boundaries, UsageError)
+        for demo in part:
+            boundaries = None
+            if known is not None:
+                number = line_number(demo)
+                boundaries = known.get(number, []) if number is not None else None
+            recordings.append((demo, boundaries))
+    if not recordings:
+        raise UsageError('the test file holds no recording: ' + ', '.join(arguments.test))
+    if arguments.plot:
+        try:
+            os.makedirs(arguments.plot, exist_ok=True)
+        except OSError as error:
+            raise UsageError(f'cannot make the plot directory {arguments.plot}: '
+                             f'{error.strerror}') from None
+
+    evaluation = GroupEvaluation()
+    progress = Progress(len(recordings))
+    for index, (demo, boundaries) in enumerate(recordings):
+        try:
+            segmentation = segment_and_classify(classifier, demo, options)
+        except ValueError as error:
+            raise UsageError(f'test file: {error}') from None
+        outcome = GroupOutcome(demo, segmentation, demo.labels, boundaries)
+        evaluation.outcomes.append(outcome)
+        progress.step(demo.source)
+        if arguments.plot:
+            target = os.path.join(arguments.plot, plot_name(demo, index))
+            try:
+                plot_segmentation(outcome, target)
+            except OSError as error:
+                raise UsageError(f'cannot write {target}: {error.strerror}') from None
+
+    if arguments.json:
+        result = evaluation.as_json()
+        result.update({'k': classifier.k, 'method': classifier.method,
+                       'segment_method': options.method})
+        print(json.dumps(result, sort_keys=True))
+    else:
+        print(format_group_report(evaluation))
+    return 0
+
+
+def _boundaries_for(path: str, explicit: Optional[str], error_type) -> Optional[Dict[int, List]]:
+    """True boundaries of one test file's lines, or None when none are known."""
+    source = explicit or sidecar_path(path)
+    if not explicit and not os.path.isfile(source):
+        return None
+    try:
+        return read_boundaries(source)
+    except DatasetError as error:
+        raise error_type(f'boundaries {error}') from None

@@ -1,0 +1,126 @@
+"""Open-ended DTW: one stored primitive against every prefix of a recording.
+
+The segmenter needs the classifier's distance between a stored primitive
+``b`` (m rows) and every candidate segment ``a[0:e]`` of a recording that
+starts at a given sample, for many ends ``e``. DTW with the recording's end
+left open gives them all in one pass: filling the cumulative cost matrix row
+by row over the stored primitive,
+
+    D[i, j] = d(b_i, a_j) + min(D[i-1, j], D[i, j-1], D[i-1, j-1]),  D[0, 0] = d(b_0, a_0)
+
+its last row ``D[m-1, j]`` is the DTW cost between the whole primitive and
+``a[0:j+1]``: exactly what ``dtw.dtw_kernel`` returns for that pair, so
+``D[m-1, e-1] / (m + e)`` is the classifier's distance to the segment
+``a[0:e]`` (no band: the classifier's default). The features ``a`` must be
+those of the segment's own start (they are relative to it), so the caller
+featurises the recording afresh from every start it tries.
+
+The per-sample distance is written out here rather than imported from
+dtw.py, whose internals are free to change; a test checks it against
+``distance.cost_matrix``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._numba import njit
+
+
+@njit(cache=True, inline='always')
+def _sample_cost(a, i, b, j, weights):
+    """The per-sample distance of distance.py between rows a[i] and b[j]."""
+    joints = 0.0
+    for k in range(6):
+        difference = abs(a[i, k] - b[j, k])
+        if difference > math.pi:
+            # Rare (unwrapped angles start-relative): fold into [0, pi].
+            difference = difference % (2.0 * math.pi)
+            if difference > math.pi:
+                difference = 2.0 * math.pi - difference
+        joints += difference
+    fingers = abs(a[i, 6] - b[j, 6]) + abs(a[i, 7] - b[j, 7])
+    velocities = 0.0
+    for k in range(8, 16):
+        velocities += abs(a[i, k] - b[j, k])
+    dx = a[i, 16] - b[j, 16]
+    dy = a[i, 17] - b[j, 17]
+    dz = a[i, 18] - b[j, 18]
+    dot = abs(a[i, 19] * b[j, 19] + a[i, 20] * b[j, 20] + a[i, 21] * b[j, 21]
+              + a[i, 22] * b[j, 22])
+    if dot > 1.0:
+        dot = 1.0
+    return (weights[0] * joints + weights[1] * fingers + weights[2] * velocities
+            + weights[3] * math.sqrt(dx * dx + dy * dy + dz * dz)
+            + weights[4] * 2.0 * math.acos(dot))
+
+
+@njit(cache=True)
+def open_end_costs(stored, recording, weights, length):
+    """DTW cost of all of ``stored`` against ``recording[0:e]`` for e = 1..length.
+
+    ``stored`` (m, 23) and ``recording`` (L, 23) are feature rows; only the
+    first ``length`` (<= L) rows of the recording are used. Returns an array
+    of ``length`` costs, entry e-1 for the prefix of e rows.
+    """
+    m = stored.shape[0]
+    n = min(length, recording.shape[0])
+    out = np.full(length, np.inf)
+    if m == 0 or n == 0:
+        return out
+    previous = np.empty(n)
+    current = np.empty(n)
+    # Row 0: the first stored row against a growing prefix, a horizontal run.
+    total = 0.0
+    for j in range(n):
+        total += _sample_cost(stored, 0, recording, j, weights)
+        previous[j] = total
+    for i in range(1, m):
+        current[0] = previous[0] + _sample_cost(stored, i, recording, 0, weights)
+        for j in range(1, n):
+            best = previous[j]
+            if previous[j - 1] < best:
+                best = previous[j - 1]
+            if current[j - 1] < best:
+                best = current[j - 1]
+            current[j] = best + _sample_cost(stored, i, recording, j, weights)
+        previous, current = current, previous
+    for j in range(n):
+        out[j] = previous[j]
+    return out
+
+
+@njit(cache=True)
+def open_end_distances(stored_features, stored_lengths, recording, weights, length, max_ratio):
+    """Normalised distances (n_stored, length) of every stored primitive to every prefix.
+
+    ``stored_features`` is the stored primitives' rows stacked, primitive r
+    taking ``stored_lengths[r]`` rows. Entry [r, e-1] is the DTW cost of
+    primitive r against ``recording[0:e]`` divided by (m_r + e): the
+    classifier's distance. Prefixes longer than ``max_ratio`` times the
+    primitive are not computed (left infinite): such a stretch is never the
+    nearest match, and skipping them bounds the work.
+    """
+    count = stored_lengths.shape[0]
+    out = np.full((count, length), np.inf)
+    offset = 0
+    for r in range(count):
+        m = stored_lengths[r]
+        limit = length
+        if max_ratio * m < length:
+            limit = int(math.ceil(max_ratio * m))
+        if limit > 0:
+            costs = open_end_costs(stored_features[offset:offset + m], recording, weights, limit)
+            for j in range(limit):
+                out[r, j] = costs[j] / (m + j + 1)
+        offset += m
+    return out
+
+
+def stack_features(features_list):
+    """Stored primitives' feature rows stacked into one array, and their lengths."""
+    lengths = np.array([f.shape[0] for f in features_list], dtype=np.int64)
+    if len(features_list) == 0:
+        return np.empty((0, 23)), lengths
+    return np.ascontiguousarray(np.concatenate(features_list, axis=0), dtype=np.float64), lengths

@@ -1,0 +1,300 @@
+"""Segmentation: boundary proposals on signals with known change points, the
+joint segment-and-label search, its limits, no-motion input, determinism."""
+import numpy as np
+import pytest
+
+from lfd_actions.classifier import KNeighborsDTW
+from lfd_actions.dataset import Demonstration
+from lfd_actions.chaining import chain, trim_rest
+from lfd_actions.distance import DistanceWeights, cost_matrix
+from lfd_actions.dtw import dtw_reference
+from lfd_actions.features import FeatureOptions, features_from_samples
+from lfd_actions.open_dtw import open_end_costs, open_end_distances, stack_features
+from lfd_actions.parameters import resolve
+from lfd_actions.segmentation import (SEGMENTATION_PARAMETERS, Segmentation, SegmentationOptions,
+                                      analyse_motion, hysteresis, runs, segment_and_classify,
+                                      window_speed)
+from lfd_actions.synthetic import FINGERS_CLOSED, FINGERS_OPEN, JOINTS_PER_METRE, make_demonstration
+
+RATE = 40.0
+START_TOOL = np.array([0.3, -0.2, 0.4])
+START_JOINTS = np.array([-1.4, -1.4, 0.6, -0.7, 1.8, 2.8])
+ORIENTATION = np.array([0.614, 0.339, 0.388, 0.598]) / np.linalg.norm([0.614, 0.339, 0.388, 0.598])
+
+
+def recording(pieces, noise=0.0, seed=0, stale=False):
+    """A recording from pieces (seconds, tool velocity m/s, finger rate rad/s).
+
+    Velocities are constant within a piece, so the change points are known:
+    the cumulative durations. Joints follow the tool through the synthetic
+    generator's linear map.
+    """
+    rng = np.random.default_rng(seed)
+    velocity_rows, finger_rows = [], []
+    for duration, velocity, finger_rate in pieces:
+        count = int(round(duration * RATE))
+        velocity_rows.append(np.repeat(np.asarray(velocity, dtype=float)[None, :], count, axis=0))
+        finger_rows.append(np.full(count, float(finger_rate)))
+    velocity = np.concatenate(velocity_rows)
+    finger_rate = np.concatenate(finger_rows)
+    n = velocity.shape[0]
+    tool = START_TOOL + np.cumsum(velocity, axis=0) / RATE + rng.normal(scale=noise, size=(n, 3))
+    fingers = FINGERS_CLOSED + np.cumsum(finger_rate) / RATE
+    arm = START_JOINTS + (tool - START_TOOL) @ JOINTS_PER_METRE.T
+    joints = np.concatenate([arm, fingers[:, None], fingers[:, None]], axis=1)
+    times = 1.5e9 + np.arange(n) / RATE
+    if stale:
+        times[0] -= 20.0
+    velocities = np.gradient(joints, times, axis=0)
+    orientations = np.repeat(ORIENTATION[None, :], n, axis=0)
+    return Demonstration.from_arrays(times, joints, velocities, np.zeros_like(joints), tool,
+                                     orientations, source='test')
+
+
+UP, FORWARD, SIDE = np.array([0, 0, 0.1]), np.array([0.1, 0, 0]), np.array([0, 0.1, 0])
+STILL = np.zeros(3)
+
+
+def near(found, expected, samples):
+    return any(abs(f - expected) <= samples for f in found)
+
+
+# ---------------------------------------------------------------------------
+# Motion analysis and proposals
+
+
+def test_hysteresis_needs_the_high_threshold_to_start_and_the_low_one_to_stop():
+    high = np.array([0, 0, 1, 0, 0, 0, 0, 1, 0], dtype=bool)
+    low = np.array([1, 0, 1, 1, 1, 0, 0, 1, 1], dtype=bool)
+    assert hysteresis(high, low).tolist() == [False, False, True, True, True, False, False, True, True]
+
+
+def test_runs_cover_the_mask():
+    assert runs(np.array([1, 1, 0, 1], dtype=bool)) == [(0, 2, True), (2, 3, False), (3, 4, True)]
+    assert runs(np.zeros(0, dtype=bool)) == []
+
+
+def test_window_speed_of_a_steady_motion_is_its_speed():
+    times = np.arange(20) / RATE
+    positions = np.outer(times, [0.03, 0.04, 0.0])
+    assert np.allclose(window_speed(positions, times, 3), 0.05)
+
+
+@pytest.mark.parametrize('noise', [0.0, 0.0005])
+def test_pauses_are_found_where_the_motion_stops(noise):
+    demo = recording([(1.0, STILL, 0), (2.0, UP, 0), (1.0, STILL, 0), (2.0, FORWARD, 0),
+                      (1.0, STILL, 0)], noise=noise)
+    motion = analyse_motion(demo)
+    assert len(motion.pauses) == 1
+    start, stop = motion.pauses[0]
+    # the motion stops at 3 s and starts again at 4 s (120 and 160 samples)
+    assert abs(start - 120) <= 4 and abs(stop - 160) <= 4
+    assert near(motion.candidates, 120, 4) and near(motion.candidates, 160, 4)
+    assert not motion.moving[:30].any() and motion.moving[50:110].all()
+
+
+def test_a_turn_without_a_stop_is_a_candidate():
+    # up for 2 s, then straight on sideways at the same speed: no pause, a 90 degree turn
+    demo = recording([(0.5, STILL, 0), (2.0, UP, 0), (2.0, SIDE, 0), (0.5, STILL, 0)])
+    motion = analyse_motion(demo)
+    assert motion.pauses == []
+    assert near(motion.candidates, 100, 6)
+
+
+def test_a_dip_in_speed_is_a_candidate():
+    # forward, slow down to 30% for 0.3 s, forward again: no turn, no pause
+    demo = recording([(0.5, STILL, 0), (2.0, FORWARD, 0), (0.3, FORWARD * 0.3, 0),
+                      (2.0, FORWARD, 0), (0.5, STILL, 0)])
+    motion = analyse_motion(demo)
+    assert motion.pauses == []
+    assert near(motion.candidates, 106, 8)
+
+
+def test_gripper_changes_are_candidates():
+    rate = (FINGERS_OPEN - FINGERS_CLOSED) / 1.0
+    demo = recording([(1.0, STILL, 0), (1.0, STILL, rate), (1.0, STILL, 0), (1.0, STILL, -rate),
+                      (1.0, STILL, 0)])
+    motion = analyse_motion(demo)
+    for change in (40, 80, 120, 160):
+        assert near(motion.candidates, change, 4), change
+
+
+def test_short_motions_and_short_pauses_do_not_count():
+    blip = recording([(1.0, STILL, 0), (0.1, UP, 0), (1.0, STILL, 0)])
+    assert not analyse_motion(blip).moving.any()
+    hesitation = recording([(0.5, STILL, 0), (1.0, UP, 0), (0.15, STILL, 0), (1.0, UP, 0),
+                            (0.5, STILL, 0)])
+    motion = analyse_motion(hesitation)
+    assert motion.pauses == []
+    assert motion.moving[30:80].all()
+
+
+def test_a_stale_first_sample_is_skipped():
+    demo = recording([(1.0, STILL, 0), (2.0, UP, 0), (1.0, STILL, 0)], stale=True)
+    motion = analyse_motion(demo)
+    assert motion.first == 1
+    assert not motion.moving[0] and motion.tool_speed[0] == 0.0
+
+
+# ---------------------------------------------------------------------------
+# Open-ended DTW equals the classifier's distance
+
+
+def test_open_end_costs_equal_dtw_of_every_prefix():
+    rng = np.random.default_rng(3)
+    stored = features_from_samples(make_demonstration('lift', rng).samples)[:30]
+    query = features_from_samples(make_demonstration('push', rng).samples)[:40]
+    weights = DistanceWeights().as_array()
+    costs = open_end_costs(stored, query, weights, 40)
+    for e in (1, 7, 25, 40):
+        assert costs[e - 1] == pytest.approx(dtw_reference(query[:e], stored), rel=1e-9)
+
+
+def test_open_end_sample_cost_is_the_distance_of_distance_py():
+    rng = np.random.default_rng(4)
+    a = features_from_samples(make_demonstration('sweep', rng).samples)[:1]
+    b = features_from_samples(make_demonstration('grasp', rng).samples)[:1]
+    b[0, 0] += 7.0  # a joint angle more than pi away: the wrapped difference counts
+    weights = DistanceWeights().as_array()
+    assert open_end_costs(b, a, weights, 1)[0] == pytest.approx(cost_matrix(a, b)[0, 0], rel=1e-12)
+
+
+def primitive(label, rng):
+    """A synthetic primitive at 10 Hz (every 4th sample): the searches stay fast."""
+    demo = make_demonstration(label, rng)
+    return Demonstration(demo.samples[::4].copy(), label, 'synthetic')
+
+
+@pytest.fixture(scope='module')
+def classifier():
+    rng = np.random.default_rng(2016)
+    train = [primitive(label, rng) for label in ('lift', 'push', 'sweep', 'grasp') * 6]
+    return KNeighborsDTW().fit(train)
+
+
+def test_open_end_distances_are_the_classifiers_for_a_part_featurised_from_its_start(classifier):
+    rng = np.random.default_rng(8)
+    demo = chain([primitive(label, rng) for label in ('push', 'lift')]).demo
+    start = 30
+    options = FeatureOptions(drop_stale_first=False)
+    rows = features_from_samples(demo.samples[start:], options)
+    stacked, lengths = stack_features([p.features for p in classifier.stored_])
+    distances = open_end_distances(stacked, lengths, rows, classifier.weights.as_array(),
+                                   rows.shape[0], np.inf)
+    for end in (start + 10, (start + len(demo)) // 2, len(demo)):
+        part = classifier.prepare(demo.sliced(start, end))
+        expected = [classifier.distance(part, s) for s in classifier.stored_]
+        assert distances[:, end - start - 1] == pytest.approx(expected, rel=1e-9)
+
+
+# ---------------------------------------------------------------------------
+# Segment and classify
+
+
+def test_a_chain_of_primitives_is_segmented_and_named(classifier):
+    rng = np.random.default_rng(11)
+    made = chain([primitive(label, rng) for label in ('lift', 'grasp', 'sweep')],
+                 pauses=[1.0, 1.0])
+    # the premise: cut where they were joined, the parts are classified right
+    assert [classifier.classify(made.demo.sliced(a, b)).label for a, b in made.parts] \
+        == ['lift', 'grasp', 'sweep']
+    result = segment_and_classify(classifier, made.demo)
+    assert result.labels == ['lift', 'grasp', 'sweep']
+    assert result.note == ''
+    for (lo, hi), (end, start) in zip(made.boundaries, result.boundaries):
+        assert lo - 0.5 <= start and end <= hi + 0.5
+    for segment in result:
+        assert 0 < segment.confidence <= 1 and segment.start < segment.end
+        assert segment.start_time == made.demo.times[segment.start]
+        assert segment.end_time == made.demo.times[segment.end - 1]
+
+
+def test_segmentation_is_deterministic(classifier):
+    rng = np.random.default_rng(12)
+    made = chain([primitive(label, rng) for label in ('push', 'lift', 'grasp')])
+    first = segment_and_classify(classifier, made.demo)
+    second = segment_and_classify(classifier, made.demo)
+    assert first.segments == second.segments
+
+
+def test_no_movement_gives_zero_segments_and_says_so(classifier):
+    demo = recording([(3.0, STILL, 0)], noise=0.0002)
+    result = segment_and_classify(classifier, demo)
+    assert isinstance(result, Segmentation) and len(result) == 0
+    assert 'no movement' in result.note
+
+
+def test_a_single_sample_gives_zero_segments(classifier):
+    demo = recording([(1.0, UP, 0)])
+    result = segment_and_classify(classifier, demo.sliced(0, 1))
+    assert len(result) == 0 and 'too short' in result.note
+
+
+def test_parts_respect_the_minimum_length_and_the_maximum_count(classifier):
+    rng = np.random.default_rng(13)
+    made = chain([primitive(label, rng) for label in ('sweep', 'push', 'lift', 'grasp')])
+    long_parts = segment_and_classify(classifier, made.demo, SegmentationOptions(min_segment=3.0))
+    assert all(s.end_time - s.start_time >= 3.0 - 1e-9 for s in long_parts)
+    one = segment_and_classify(classifier, made.demo, SegmentationOptions(max_segments=1))
+    assert len(one) == 1
+    two = segment_and_classify(classifier, made.demo, SegmentationOptions(max_segments=2))
+    assert 1 <= len(two) <= 2
+
+
+def test_a_recording_shorter_than_the_minimum_part_is_one_part(classifier):
+    rng = np.random.default_rng(14)
+    demo = primitive('push', rng)
+    result = segment_and_classify(classifier, demo, SegmentationOptions(min_segment=60.0,
+                                                                        max_segment=60.0))
+    assert len(result) == 1
+
+
+def test_motion_method_cuts_at_pauses(classifier):
+    rng = np.random.default_rng(15)
+    made = chain([primitive(label, rng) for label in ('lift', 'push')], pauses=[1.5])
+    result = segment_and_classify(classifier, made.demo, SegmentationOptions(method='motion'))
+    assert len(result) == 2
+
+
+def test_repeated_labels_only_when_allowed(classifier):
+    rng = np.random.default_rng(16)
+    made = chain([primitive('lift', rng), primitive('lift', rng)], pauses=[1.5])
+    merged = segment_and_classify(classifier, made.demo)
+    assert all(a.label != b.label for a, b in zip(merged.segments[:-1], merged.segments[1:]))
+    allowed = segment_and_classify(classifier, made.demo, SegmentationOptions(allow_repeats=True))
+    assert allowed.labels == ['lift', 'lift']
+
+
+def test_empty_classifier_and_bad_values_are_refused(classifier):
+    with pytest.raises(ValueError, match='empty'):
+        segment_and_classify(KNeighborsDTW(), recording([(1.0, UP, 0)]))
+    demo = recording([(1.0, UP, 0)])
+    demo.samples[3, 26] = np.nan
+    with pytest.raises(ValueError, match='NaN'):
+        segment_and_classify(classifier, demo)
+
+
+@pytest.mark.parametrize('field, value, message', [
+    ('tool_speed_stop', 0.5, 'tool_speed_start must be'),
+    ('min_segment', -1.0, 'min_segment must be'),
+    ('max_segments', 0, 'max_segments must be'),
+    ('max_stretch', 0.5, 'max_stretch must be'),
+    ('method', 'magic', 'method must be'),
+    ('speed_window', 0.0, 'speed_window must be'),
+])
+def test_options_are_checked(field, value, message):
+    with pytest.raises(ValueError, match=message):
+        SegmentationOptions(**{field: value})
+
+
+def test_parameter_table_gives_the_options_defaults():
+    values = resolve(SEGMENTATION_PARAMETERS, lambda name, default: default)
+    assert SegmentationOptions.from_parameters(values) == SegmentationOptions()
+    assert {p.name for p in SEGMENTATION_PARAMETERS} == set(SegmentationOptions().__dataclass_fields__)
+
+
+def test_trim_rest_keeps_the_motion():
+    demo = recording([(1.0, STILL, 0), (2.0, UP, 0), (1.0, STILL, 0)])
+    trimmed = trim_rest(demo)
+    assert abs(len(trimmed) - 80) <= 6
+    assert analyse_motion(trimmed).moving[2:-2].all()
