@@ -89,7 +89,7 @@ def test_plot_writes_a_png(files, capsys):
     (['-d', '{train}', '-t', '{test}', '--band', '-2'], 'band must be'),
     (['-d', '{train}', '-t', '{test}', '--cross-validate'], 'not both'),
     (['-d', '{train}', '-t', '{test}', '-s'], 'not available yet'),
-    (['-d', '{train}', '-t', '{test}', '-g'], 'not available yet'),
+    (['-d', '{train}', '-g'], '-g needs -t TEST'),
 ])
 def test_bad_input_is_one_line_on_stderr(files, capsys, argv, message):
     argv = [a.format(**files) for a in argv]

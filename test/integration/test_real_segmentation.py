@@ -1,0 +1,54 @@
+"""Segmentation on the real demonstrations (skipped where they are absent).
+
+Chains of real primitives, labelled by construction, against a classifier
+trained on other files (benchmarks/bench_segmentation.py measures more of
+them); and the real group recordings through ``classify_action -g``.
+"""
+import json
+import os
+
+import numpy as np
+
+from lfd_actions import offline
+from lfd_actions.chaining import random_chains
+from lfd_actions.classifier import KNeighborsDTW
+from lfd_actions.dataset import read_dataset
+from lfd_actions.group_evaluation import BoundaryScore
+from lfd_actions.segmentation import segment_and_classify
+
+LABELLED = ['test_set_1.csv', 'test_set_2.csv', 'test_set_3.csv', 'demo_set.csv', 'extra_set.csv']
+
+
+def labelled(real_data, *names):
+    return [d for name in names for d in read_dataset(os.path.join(real_data, name)) if d.label]
+
+
+def test_chains_of_three_real_primitives_without_pauses(real_data):
+    classifier = KNeighborsDTW().fit(labelled(real_data, 'test_set_1.csv', 'test_set_2.csv',
+                                              'demo_set.csv', 'extra_set.csv'))
+    chains = random_chains(labelled(real_data, 'test_set_3.csv'), 10, 3,
+                           np.random.default_rng(99), trim=True)
+    exact = 0
+    boundaries = BoundaryScore()
+    for made in chains:
+        result = segment_and_classify(classifier, made.demo)
+        exact += result.labels == made.labels
+        boundaries.add(result.boundaries, made.boundaries)
+    assert exact >= 8
+    assert boundaries.f1 >= 0.85
+
+
+def test_real_group_recordings_are_segmented_and_plotted(real_data, capsys, tmp_path):
+    arguments = []
+    for name in LABELLED:
+        arguments += ['-d', os.path.join(real_data, name)]
+    plots = tmp_path / 'plots'
+    status = offline.main(arguments + ['-t', os.path.join(real_data, 'actions_group_test.csv'),
+                                       '-g', '--json', '--plot', str(plots)])
+    assert status == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result['total'] == 0 and result['accuracy'] is None  # the file has no labels
+    assert len(result['recordings']) == 10
+    for recording in result['recordings']:
+        assert 2 <= len(recording['segments']) <= 5, recording['labels']
+    assert len(list(plots.glob('actions_group_test_line*.png'))) == 10

@@ -1,0 +1,92 @@
+"""Chaining primitives into one recording: no jumps, truth by construction."""
+import numpy as np
+import pytest
+
+from lfd_actions.chaining import chain, random_chains, trim_rest
+from lfd_actions.dataset import Demonstration
+from lfd_actions.features import features_from_samples
+from lfd_actions.segmentation import analyse_motion
+from lfd_actions.synthetic import make_demonstration
+
+
+@pytest.fixture(scope='module')
+def primitives():
+    rng = np.random.default_rng(5)
+    return [make_demonstration(label, rng) for label in ('lift', 'sweep', 'grasp', 'push')]
+
+
+def steps(samples, columns):
+    return np.abs(np.diff(samples[:, columns], axis=0))
+
+
+def test_the_arm_never_jumps_at_a_join(primitives):
+    made = chain(primitives, pauses=[0.0, 1.0, 0.0])
+    samples = made.demo.samples
+    inside = max(steps(p.samples, slice(25, 28)).max() for p in primitives)
+    assert steps(samples, slice(25, 28)).max() <= 1.5 * inside      # tool position, m
+    inside = max(steps(p.samples, slice(1, 19, 3)).max() for p in primitives)
+    assert steps(samples, slice(1, 19, 3)).max() <= 1.5 * inside    # arm joints, rad
+    inside = max(steps(p.samples, slice(2, 26, 3)).max() for p in primitives)
+    assert steps(samples, slice(2, 26, 3)).max() <= 1.5 * inside    # joint velocities
+    quaternions = samples[:, 28:32]
+    dots = np.abs(np.sum(quaternions[1:] * quaternions[:-1], axis=1))
+    assert dots.min() > 0.999                                        # orientation
+    assert np.all(np.diff(made.demo.times) > 0)
+
+
+def test_labels_parts_and_boundaries_come_from_the_construction(primitives):
+    made = chain(primitives, pauses=[0.0, 1.0, 0.0])
+    assert made.demo.label == 'lift|sweep|grasp|push'
+    assert made.labels == ['lift', 'sweep', 'grasp', 'push']
+    times = made.demo.times
+    assert len(made.boundaries) == 3 and len(made.parts) == 4
+    for (end_previous, start_next), (a, _), (_, b) in zip(made.boundaries, made.parts[1:],
+                                                          made.parts[:-1]):
+        assert end_previous == times[b - 1] and start_next == times[a]
+    pause = made.boundaries[1][1] - made.boundaries[1][0]
+    transition = made.boundaries[0][1] - made.boundaries[0][0]
+    assert pause == pytest.approx(1.0 + transition, abs=0.05)
+
+
+def test_each_part_looks_as_it_did_alone(primitives):
+    made = chain(primitives)
+    for original, (a, b) in zip(primitives, made.parts):
+        alone = features_from_samples(original.samples)
+        there = features_from_samples(made.demo.samples[a:b])
+        assert there == pytest.approx(alone, abs=1e-9)
+
+
+def test_a_stale_first_sample_is_dropped_before_joining(primitives):
+    stale = primitives[1].samples.copy()
+    stale = np.concatenate([stale[:1], stale])
+    stale[0, 0] -= 30.0
+    stale[0, 25:28] += 0.5
+    made = chain([primitives[0], Demonstration(stale, 'sweep')])
+    assert len(made.demo) == len(primitives[0]) + len(primitives[1]) + (
+        made.parts[1][0] - made.parts[0][1])
+
+
+def test_chaining_needs_single_labels_and_matching_pauses(primitives):
+    with pytest.raises(ValueError, match='one label'):
+        chain([Demonstration(primitives[0].samples, 'lift|push')])
+    with pytest.raises(ValueError, match='pauses'):
+        chain(primitives[:2], pauses=[1.0, 2.0])
+    with pytest.raises(ValueError, match='nothing to chain'):
+        chain([])
+
+
+def test_trim_rest_cuts_the_rest_at_both_ends(primitives):
+    lift = primitives[0]
+    trimmed = trim_rest(lift)
+    assert len(trimmed) < len(lift) and trimmed.label == 'lift'
+    assert analyse_motion(trimmed).moving.mean() > 0.95
+    assert analyse_motion(lift).moving.mean() < 0.9
+
+
+def test_random_chains_are_seeded_and_never_repeat_a_label(primitives):
+    first = random_chains(primitives, 5, 4, np.random.default_rng(1))
+    second = random_chains(primitives, 5, 4, np.random.default_rng(1))
+    assert [c.demo.label for c in first] == [c.demo.label for c in second]
+    for made in first:
+        assert all(a != b for a, b in zip(made.labels[:-1], made.labels[1:]))
+        assert len(made.labels) == 4
