@@ -171,6 +171,8 @@ def count_for(arguments, primitives: int) -> int:
 def real_section(arguments, options) -> Dict[str, dict]:
     rows = {}
     for fold, (chained, trained) in FOLDS.items():
+        if fold not in arguments.folds:
+            continue
         classifier = KNeighborsDTW().fit(load(trained))
         pool = load(chained)
         for mode in MODES:
@@ -244,6 +246,7 @@ def main(argv=None) -> int:
     parser.add_argument('--chains', help='a dataset of chained recordings to score (e.g. the simulator\'s)')
     parser.add_argument('--boundaries', help='their true boundaries (default CHAINS.boundaries)')
     parser.add_argument('--train', action='append', default=[], help='stored primitives for --chains')
+    parser.add_argument('--folds', default='AB', help='folds of the real chains (default AB)')
     parser.add_argument('--sections', default='sim,real,variants,timing,group',
                         help='which sections to run (default all)')
     parser.add_argument('--set', action='append', default=[], metavar='NAME=VALUE',

@@ -72,6 +72,7 @@ class SegmentationOptions:
     max_segment: float = 30.0          # s
     max_segments: int = 8
     max_stretch: float = 2.0
+    search_stride: int = 2
     segment_penalty: float = 0.0
     allow_repeats: bool = False
     method: str = 'joint'
@@ -95,6 +96,8 @@ class SegmentationOptions:
             if stop > start or start <= 0:
                 raise ValueError(f'{name}_start must be > 0 and >= {name}_stop, '
                                  f'got {start!r} and {stop!r}')
+        if not isinstance(self.search_stride, int) or self.search_stride < 1:
+            raise ValueError(f'search_stride must be an integer >= 1, got {self.search_stride!r}')
         if not isinstance(self.max_segments, int) or self.max_segments < 1:
             raise ValueError(f'max_segments must be an integer >= 1, got {self.max_segments!r}')
         if self.max_stretch < 1:
@@ -132,6 +135,8 @@ _MEANINGS = {
     'max_segments': ('', 'most parts in one recording'),
     'max_stretch': ('', 'a part is compared only with stored primitives at most this many times '
                         'longer or shorter'),
+    'search_stride': ('', 'the search compares every n-th sample (1: all); the parts it chooses '
+                          'are classified on all their samples'),
     'segment_penalty': ('m', 'added to a partition\'s cost for each part (0: none)'),
     'allow_repeats': ('', 'let neighbouring parts have the same label'),
     'method': ('', 'joint: search partitions scored by the classifier; motion: cut at pauses'),
@@ -139,7 +144,8 @@ _MEANINGS = {
 SEGMENTATION_PARAMETERS = [
     Parameter(name, getattr(_DEFAULTS, name), unit, meaning,
               choices=METHODS if name == 'method' else (),
-              minimum=None if name in ('method', 'allow_repeats') else (1 if name == 'max_segments' else 0.0))
+              minimum=None if name in ('method', 'allow_repeats')
+              else (1 if name in ('max_segments', 'search_stride') else 0.0))
     for name, (unit, meaning) in _MEANINGS.items()
 ]
 
@@ -497,8 +503,9 @@ def _label_costs(classifier, demo: Demonstration, nodes: List[int], options: Seg
     stored_lengths = np.array([len(p) for p in classifier.stored_], dtype=np.float64)
     times = demo.times
     fast = classifier.method == 'dtw' and classifier.band is None
+    stride = options.search_stride
     if fast:
-        stacked, lengths = stack_features([p.features for p in classifier.stored_])
+        stacked, lengths = stack_features([p.features[::stride] for p in classifier.stored_])
         weights = classifier.weights.as_array()
     table: Dict[Tuple[int, int], np.ndarray] = {}
     for a in range(len(nodes) - 1):
@@ -510,15 +517,16 @@ def _label_costs(classifier, demo: Demonstration, nodes: List[int], options: Seg
             continue
         if fast:
             length = nodes[ends[-1]] - start
-            rows = _segment_features(classifier, demo, start, start + length)
-            distances = open_end_distances(stacked, lengths, rows, weights, length, stretch)
+            rows = _segment_features(classifier, demo, start, start + length)[::stride]
+            distances = open_end_distances(stacked, lengths, np.ascontiguousarray(rows), weights,
+                                           rows.shape[0], stretch)
         for b in ends:
             n = nodes[b] - start
             comparable = (stored_lengths <= stretch * n) & (n <= stretch * stored_lengths)
             if not comparable.any():
                 continue
             if fast:
-                column = distances[:, n - 1]
+                column = distances[:, (n - 1) // stride]
             else:
                 part = classifier.prepare(demo.sliced(start, nodes[b]))
                 column = np.array([classifier.distance(part, s) if ok else np.inf
