@@ -92,7 +92,62 @@ def open_end_costs(stored, recording, weights, length):
 
 
 @njit(cache=True)
-def open_end_distances(stored_features, stored_lengths, recording, weights, length, max_ratio):
+def open_end_costs_slope(stored, recording, weights, length):
+    """As ``open_end_costs``, with the path's slope kept between 1/2 and 2.
+
+    Sakoe and Chiba's symmetric step pattern with slope constraint P = 1:
+
+        g[i, j] = min(g[i-1, j-2] + 2 d[i, j-1] + d[i, j],
+                      g[i-1, j-1] + 2 d[i, j],
+                      g[i-2, j-1] + 2 d[i-1, j] + d[i, j]),   g[0, 0] = 2 d[0, 0]
+
+    Every path weighs n + m in total, like the unconstrained one, but no
+    stretch of one series can wait on a single sample of the other for more
+    than one step: a stored primitive cannot swallow a whole other motion
+    by resting through it. Prefixes shorter than half or longer than twice
+    the stored primitive stay infinite.
+    """
+    m = stored.shape[0]
+    n = min(length, recording.shape[0])
+    out = np.full(length, np.inf)
+    if m == 0 or n == 0:
+        return out
+    older = np.full(n, np.inf)      # g, row i-2
+    previous = np.full(n, np.inf)   # g, row i-1
+    current = np.full(n, np.inf)    # g, row i
+    local_previous = np.zeros(n)    # d, row i-1
+    local = np.zeros(n)             # d, row i
+    for i in range(m):
+        # Row i is reachable up to column 2i + 1 at most (slope <= 2).
+        reach = min(n, 2 * i + 2)
+        for j in range(reach):
+            local[j] = _sample_cost(stored, i, recording, j, weights)
+        for j in range(n):
+            current[j] = np.inf
+        if i == 0:
+            current[0] = 2.0 * local[0]
+        else:
+            for j in range(1, reach):
+                best = previous[j - 1] + 2.0 * local[j]
+                if j >= 2:
+                    candidate = previous[j - 2] + 2.0 * local[j - 1] + local[j]
+                    if candidate < best:
+                        best = candidate
+                if i >= 2:
+                    candidate = older[j - 1] + 2.0 * local_previous[j] + local[j]
+                    if candidate < best:
+                        best = candidate
+                current[j] = best
+        older, previous, current = previous, current, older
+        local_previous, local = local, local_previous
+    for j in range(n):
+        out[j] = previous[j]
+    return out
+
+
+@njit(cache=True)
+def open_end_distances(stored_features, stored_lengths, recording, weights, length, max_ratio,
+                       slope=False):
     """Normalised distances (n_stored, length) of every stored primitive to every prefix.
 
     ``stored_features`` is the stored primitives' rows stacked, primitive r
@@ -100,7 +155,8 @@ def open_end_distances(stored_features, stored_lengths, recording, weights, leng
     primitive r against ``recording[0:e]`` divided by (m_r + e): the
     classifier's distance. Prefixes longer than ``max_ratio`` times the
     primitive are not computed (left infinite): such a stretch is never the
-    nearest match, and skipping them bounds the work.
+    nearest match, and skipping them bounds the work. With ``slope`` the
+    path's slope is constrained (``open_end_costs_slope``).
     """
     count = stored_lengths.shape[0]
     out = np.full((count, length), np.inf)
@@ -111,7 +167,11 @@ def open_end_distances(stored_features, stored_lengths, recording, weights, leng
         if max_ratio * m < length:
             limit = int(math.ceil(max_ratio * m))
         if limit > 0:
-            costs = open_end_costs(stored_features[offset:offset + m], recording, weights, limit)
+            if slope:
+                costs = open_end_costs_slope(stored_features[offset:offset + m], recording,
+                                             weights, limit)
+            else:
+                costs = open_end_costs(stored_features[offset:offset + m], recording, weights, limit)
             for j in range(limit):
                 out[r, j] = costs[j] / (m + j + 1)
         offset += m

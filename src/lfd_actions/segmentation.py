@@ -73,6 +73,7 @@ class SegmentationOptions:
     max_segments: int = 8
     max_stretch: float = 2.0
     search_stride: int = 2
+    slope_constraint: bool = False
     segment_penalty: float = 0.0
     allow_repeats: bool = False
     method: str = 'joint'
@@ -80,9 +81,9 @@ class SegmentationOptions:
     def __post_init__(self):
         for item in fields(self):
             value = getattr(self, item.name)
-            if item.name == 'allow_repeats':
+            if item.name in ('allow_repeats', 'slope_constraint'):
                 if not isinstance(value, bool):
-                    raise ValueError(f'allow_repeats must be true or false, got {value!r}')
+                    raise ValueError(f'{item.name} must be true or false, got {value!r}')
                 continue
             if item.name == 'method':
                 if value not in METHODS:
@@ -137,6 +138,7 @@ _MEANINGS = {
                         'longer or shorter'),
     'search_stride': ('', 'the search compares every n-th sample (1: all); the parts it chooses '
                           'are classified on all their samples'),
+    'slope_constraint': ('', 'the search keeps warping paths\' slopes within 1/2 and 2 (Sakoe-Chiba P=1)'),
     'segment_penalty': ('m', 'added to a partition\'s cost for each part (0: none)'),
     'allow_repeats': ('', 'let neighbouring parts have the same label'),
     'method': ('', 'joint: search partitions scored by the classifier; motion: cut at pauses'),
@@ -144,7 +146,7 @@ _MEANINGS = {
 SEGMENTATION_PARAMETERS = [
     Parameter(name, getattr(_DEFAULTS, name), unit, meaning,
               choices=METHODS if name == 'method' else (),
-              minimum=None if name in ('method', 'allow_repeats')
+              minimum=None if name in ('method', 'allow_repeats', 'slope_constraint')
               else (1 if name in ('max_segments', 'search_stride') else 0.0))
     for name, (unit, meaning) in _MEANINGS.items()
 ]
@@ -519,7 +521,7 @@ def _label_costs(classifier, demo: Demonstration, nodes: List[int], options: Seg
             length = nodes[ends[-1]] - start
             rows = _segment_features(classifier, demo, start, start + length)[::stride]
             distances = open_end_distances(stacked, lengths, np.ascontiguousarray(rows), weights,
-                                           rows.shape[0], stretch)
+                                           rows.shape[0], stretch, options.slope_constraint)
         for b in ends:
             n = nodes[b] - start
             comparable = (stored_lengths <= stretch * n) & (n <= stretch * stored_lengths)
