@@ -329,7 +329,8 @@ def plot_segmentation(outcome: GroupOutcome, path: str) -> None:
     if outcome.scored:
         title += f'   (true {"|".join(outcome.truth)})'
     axes.set_title(title, fontsize=10)
-    axes.set_xlabel('time since the first sample (s)')
+    axes.set_xlabel('time since the first sample (s); shaded: parts (black line: first sample), '
+                    'grey: pauses, dotted: candidate boundaries, red: true boundaries')
     axes.set_ylabel('tool speed (m/s)')
     figure.tight_layout()
     figure.savefig(path, dpi=90)

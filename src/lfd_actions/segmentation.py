@@ -2,38 +2,38 @@
 
 Two stages:
 
-1. **Boundary proposals from the motion itself.** Tool speed, arm joint
-   speed and finger speed are measured over a short window (a difference
-   across ``speed_window``, which averages out sensor noise). A sample is
-   *moving* once any speed rises above its ``*_start`` threshold and stays
-   so until all fall below their ``*_stop`` thresholds (hysteresis: noise
-   around one threshold does not flicker). Still spans shorter than
-   ``min_pause`` and moving spans shorter than ``min_motion`` do not count.
-   Candidate boundaries are then: both edges of every pause (and the point
-   ``lead_in`` before the next motion starts), the start and end of every
-   finger motion (gripper state changes), every marked dip of the speed
-   (people ease off the stick between primitives even when they never stop),
-   and every sharp turn of the tool's direction of travel (change points of
-   the motion's direction: lift, push and sweep go different ways).
+1. **Candidate boundaries from the motion itself.** Tool speed, arm joint
+   speed and finger speed are differences across ``speed_window`` (which
+   averages out sensor noise). A sample is *moving* once any speed rises
+   above its ``*_start`` threshold, and stays so until all fall below their
+   ``*_stop`` thresholds (hysteresis: noise around one threshold does not
+   flicker). Pauses shorter than ``min_pause`` and motions shorter than
+   ``min_motion`` do not count. Candidates are both edges of every pause
+   (and ``lead_in`` before the next motion), every start and end of a finger
+   motion (gripper changes), every marked dip of the tool or joint speed
+   (people ease off the stick between primitives even when they never
+   stop), and every sharp turn of the tool's travel direction (change points
+   of the direction: lift, push and sweep go different ways).
 
-2. **Segment and label jointly.** Among all partitions of the recording at
-   those candidates (each part at least ``min_segment`` long, at most
-   ``max_segments`` parts), dynamic programming picks the one whose parts
-   the stored primitives explain best: each part costs its length times the
-   classifier's distance (normalised DTW, features taken from the part's own
-   first sample) to the nearest stored primitive of some label, plus
-   ``segment_penalty``; two neighbouring parts may have the same label only
-   across a pause (a lift that never stops is one lift). Open-ended DTW
-   (``open_dtw``) scores every end of a part starting at one candidate in one
-   pass per stored primitive. Each chosen part is then classified by the
-   classifier itself (k-NN vote), which gives its label and confidence.
+2. **Segment and label jointly.** Dynamic programming over the candidates
+   picks the partition that the stored primitives explain best. A part
+   costs the raw DTW cost (the classifier's normalised distance times the
+   two lengths) to the nearest stored primitive of some label, with the
+   part featurised from its own first sample; summed, that is the cost of
+   laying stored primitives end to end along the recording. Parts are at
+   least ``min_segment`` long, at most ``max_segments`` many, compared only
+   with stored primitives at most ``max_stretch`` times longer or shorter,
+   and never share a label with their neighbour unless ``allow_repeats``
+   (across a pause). A still span may lie between two parts and belong to
+   neither. Open-ended DTW (``open_dtw``) scores every end of a part that
+   starts at one candidate in one pass per stored primitive, on every
+   ``search_stride``-th sample. Each chosen part is then classified by the
+   classifier itself (k-NN vote, all samples): its label and confidence.
 
-``method='motion'`` skips stage 2's search: it cuts at every pause and
-classifies the pieces (the 2016 tool's idea with hysteresis); it is kept
-for comparison.
-
-The README (``Segmenting group recordings``) gives the measurements behind
-the defaults.
+``method='motion'`` skips the search: it cuts at every pause and classifies
+the pieces (the 2016 tool's idea, with hysteresis); it is kept for
+comparison. The README (``Segmenting group recordings``) gives the
+measurements behind the defaults.
 """
 from __future__ import annotations
 
@@ -67,7 +67,7 @@ class SegmentationOptions:
     lead_in: float = 0.5               # s
     dip_ratio: float = 0.5
     turn_angle: float = 0.7854         # rad (45 degrees)
-    turn_window: float = 0.5           # s
+    proposal_window: float = 0.5       # s
     min_segment: float = 1.0           # s
     max_segment: float = 30.0          # s
     max_segments: int = 8
@@ -128,9 +128,12 @@ _MEANINGS = {
     'min_pause': ('s', 'shorter still spans are not pauses'),
     'min_motion': ('s', 'shorter motions are noise'),
     'lead_in': ('s', 'rest kept before a motion, as the stored primitives have'),
-    'dip_ratio': ('', 'a speed minimum below this fraction of the peaks around it is a candidate'),
-    'turn_angle': ('rad', 'a turn of the travel direction above this is a candidate'),
-    'turn_window': ('s', 'travel directions before and after a sample are taken over this'),
+    'dip_ratio': ('', 'a speed minimum below this fraction of the peaks on both sides is a '
+                      'candidate (0: no dips)'),
+    'turn_angle': ('rad', 'a turn of the tool\'s travel direction by more than this is a '
+                          'candidate (pi or more: no turns)'),
+    'proposal_window': ('s', 'a dip is measured against the peaks, a turn between the travels, '
+                              'within this before and after a sample'),
     'min_segment': ('s', 'shortest part'),
     'max_segment': ('s', 'longest part'),
     'max_segments': ('', 'most parts in one recording'),
@@ -140,7 +143,7 @@ _MEANINGS = {
                           'are classified on all their samples'),
     'slope_constraint': ('', 'the search keeps warping paths\' slopes within 1/2 and 2 (Sakoe-Chiba P=1)'),
     'segment_penalty': ('m', 'added to a partition\'s cost for each part (0: none)'),
-    'allow_repeats': ('', 'let neighbouring parts have the same label'),
+    'allow_repeats': ('', 'let neighbouring parts have the same label when a pause separates them'),
     'method': ('', 'joint: search partitions scored by the classifier; motion: cut at pauses'),
 }
 SEGMENTATION_PARAMETERS = [
@@ -359,7 +362,7 @@ def analyse_motion(demo: Demonstration, options: SegmentationOptions = Segmentat
         if value:
             candidates.update(c for c in (a, b) if 0 < c < n)
 
-    window = max(1, int(round(options.turn_window / interval)))
+    window = max(1, int(round(options.proposal_window / interval)))
     for signal in (tool_speed, joint_speed):
         candidates.update(_dips(signal, moving, window, options.dip_ratio))
     candidates.update(_turns(used[:, 25:28], moving, window, options.turn_angle))
@@ -554,14 +557,18 @@ def _best_partition(classifier, demo: Demonstration, motion: Motion, first: int,
     gap_from = {s: [a for a in range(s) if still[nodes[a]:nodes[s]].all()] for s in range(len(nodes))}
     for stretch in (options.max_stretch, np.inf):
         labels, table = _label_costs(classifier, demo, nodes, options, stretch)
-        parts = _cheapest(nodes, labels, table, gap_from, options)
+        parts = _cheapest(nodes, labels, table, gap_from, set(motion.pause_candidates), options)
         if parts:
             return parts
     return [(first, last)]
 
 
-def _cheapest(nodes, labels, table, gap_from, options) -> List[Tuple[int, int]]:
-    """Dynamic programming over parts; [] when no partition is possible."""
+def _cheapest(nodes, labels, table, gap_from, at_pause, options) -> List[Tuple[int, int]]:
+    """Dynamic programming over parts; [] when no partition is possible.
+
+    With ``allow_repeats`` two neighbouring parts may share a label when a
+    pause separates them (a rest between them, or a cut at a pause's edge).
+    """
     count = len(nodes)
     n_labels = len(labels)
     limit = options.max_segments
@@ -584,6 +591,7 @@ def _cheapest(nodes, labels, table, gap_from, options) -> List[Tuple[int, int]]:
             for a in [s] + gap_from[s]:
                 if a == 0:
                     continue
+                repeat = options.allow_repeats and (a != s or nodes[s] in at_pause)
                 for k in range(1, limit):
                     previous = ending[a, k - 1]
                     if not np.isfinite(previous).any():
@@ -592,7 +600,7 @@ def _cheapest(nodes, labels, table, gap_from, options) -> List[Tuple[int, int]]:
                         if not np.isfinite(cost[l]):
                             continue
                         allowed = previous.copy()
-                        if not options.allow_repeats:
+                        if not repeat:
                             allowed[l] = np.inf
                         p = int(np.argmin(allowed))
                         total = allowed[p] + cost[l]

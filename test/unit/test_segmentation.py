@@ -9,7 +9,8 @@ from lfd_actions.chaining import chain, trim_rest
 from lfd_actions.distance import DistanceWeights, cost_matrix
 from lfd_actions.dtw import dtw_reference
 from lfd_actions.features import FeatureOptions, features_from_samples
-from lfd_actions.open_dtw import open_end_costs, open_end_distances, stack_features
+from lfd_actions.open_dtw import (open_end_costs, open_end_costs_slope, open_end_distances,
+                                  stack_features)
 from lfd_actions.parameters import resolve
 from lfd_actions.segmentation import (SEGMENTATION_PARAMETERS, Segmentation, SegmentationOptions,
                                       analyse_motion, hysteresis, runs, segment_and_classify,
@@ -148,6 +149,36 @@ def test_open_end_costs_equal_dtw_of_every_prefix():
     costs = open_end_costs(stored, query, weights, 40)
     for e in (1, 7, 25, 40):
         assert costs[e - 1] == pytest.approx(dtw_reference(query[:e], stored), rel=1e-9)
+
+
+def slope_reference(stored, recording):
+    """Sakoe-Chiba P=1 over the full matrix, in plain numpy: the last row."""
+    local = cost_matrix(stored, recording)
+    m, n = local.shape
+    total = np.full((m, n), np.inf)
+    total[0, 0] = 2 * local[0, 0]
+    for i in range(1, m):
+        for j in range(1, n):
+            steps = [total[i - 1, j - 1] + 2 * local[i, j]]
+            if j >= 2:
+                steps.append(total[i - 1, j - 2] + 2 * local[i, j - 1] + local[i, j])
+            if i >= 2:
+                steps.append(total[i - 2, j - 1] + 2 * local[i - 1, j] + local[i, j])
+            total[i, j] = min(steps)
+    return total[m - 1]
+
+
+def test_slope_constrained_open_end_costs_match_the_reference():
+    rng = np.random.default_rng(6)
+    stored = features_from_samples(make_demonstration('lift', rng).samples)[:20]
+    query = features_from_samples(make_demonstration('sweep', rng).samples)[:50]
+    costs = open_end_costs_slope(stored, query, DistanceWeights().as_array(), 50)
+    expected = slope_reference(stored, query)
+    assert np.array_equal(np.isfinite(costs), np.isfinite(expected))
+    # reachable last columns: from (m - 1) / 2 to 2 (m - 1), m = 20
+    assert np.flatnonzero(np.isfinite(costs))[[0, -1]].tolist() == [10, 38]
+    finite = np.isfinite(expected)
+    assert costs[finite] == pytest.approx(expected[finite], rel=1e-9)
 
 
 def test_open_end_sample_cost_is_the_distance_of_distance_py():
@@ -298,3 +329,14 @@ def test_trim_rest_keeps_the_motion():
     trimmed = trim_rest(demo)
     assert abs(len(trimmed) - 80) <= 6
     assert analyse_motion(trimmed).moving[2:-2].all()
+
+
+def test_readme_documents_the_parameters_with_the_codes_defaults():
+    import os
+    import re
+    from lfd_actions.parameters import readme_table
+    readme = os.path.join(os.path.dirname(__file__), '..', '..', 'README.md')
+    with open(readme) as handle:
+        found = re.search(r'<!-- segmentation-parameters -->\n((?:\|.*\n)+)', handle.read())
+    assert found, 'README lacks the "<!-- segmentation-parameters -->" table'
+    assert found.group(1).strip() == readme_table(SEGMENTATION_PARAMETERS)
