@@ -43,6 +43,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .classifier import MINIMUM_SAMPLES
 from .dataset import Demonstration, check_finite
 from .features import FeatureOptions, clean_samples, features_from_samples
 from .open_dtw import open_end_distances, stack_features
@@ -457,8 +458,11 @@ def segment_and_classify(classifier, demo: Demonstration,
     if not motion.moving.any():
         return Segmentation([], 'no movement above the thresholds: zero segments', motion)
     first, last = _active_range(motion, options)
+    if last - first < MINIMUM_SAMPLES:
+        return Segmentation([], 'the movement is too short to classify: zero segments', motion)
     if options.method == 'motion':
-        cuts = [first] + [a for a, _ in motion.pauses if first < a < last] + [last]
+        cuts = [first] + [a for a, _ in motion.pauses
+                          if first + MINIMUM_SAMPLES <= a <= last - MINIMUM_SAMPLES] + [last]
         parts = list(zip(cuts[:-1], cuts[1:]))
     else:
         parts = _best_partition(classifier, demo, motion, first, last, options)
@@ -516,7 +520,8 @@ def _label_costs(classifier, demo: Demonstration, nodes: List[int], options: Seg
     for a in range(len(nodes) - 1):
         start = nodes[a]
         ends = [b for b in range(a + 1, len(nodes))
-                if options.min_segment - 1e-9 <= times[nodes[b] - 1] - times[start]
+                if nodes[b] - start >= MINIMUM_SAMPLES
+                and options.min_segment - 1e-9 <= times[nodes[b] - 1] - times[start]
                 <= options.max_segment + 1e-9]
         if not ends:
             continue

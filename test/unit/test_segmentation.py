@@ -340,3 +340,27 @@ def test_readme_documents_the_parameters_with_the_codes_defaults():
         found = re.search(r'<!-- segmentation-parameters -->\n((?:\|.*\n)+)', handle.read())
     assert found, 'README lacks the "<!-- segmentation-parameters -->" table'
     assert found.group(1).strip() == readme_table(SEGMENTATION_PARAMETERS)
+
+
+@pytest.mark.parametrize('settings', [{'method': 'bins'}, {'band': 0.3}])
+def test_other_classifier_settings_score_parts_one_by_one(settings):
+    rng = np.random.default_rng(17)
+    stored = KNeighborsDTW(**settings).fit([primitive(label, rng) for label in
+                                            ('lift', 'push', 'sweep', 'grasp') * 3])
+    made = chain([primitive(label, rng) for label in ('grasp', 'lift')], pauses=[1.0])
+    result = segment_and_classify(stored, made.demo)
+    assert 1 <= len(result) <= 2 and result.note == ''
+
+
+@pytest.mark.parametrize('length', [2, 3, 5, 12, 80])
+@pytest.mark.parametrize('method', ['joint', 'motion'])
+def test_every_input_gets_a_result(classifier, length, method):
+    rng = np.random.default_rng(length)
+    samples = rng.normal(size=(length, 32))
+    samples[:, 0] = 1.5e9 + np.cumsum(rng.uniform(0.01, 0.5, size=length))
+    samples[:, 28:32] /= np.linalg.norm(samples[:, 28:32], axis=1, keepdims=True)
+    options = SegmentationOptions(method=method, min_segment=0.0)
+    result = segment_and_classify(classifier, Demonstration(samples), options)
+    assert len(result) > 0 or result.note
+    for segment in result:
+        assert segment.end - segment.start >= 2
