@@ -45,7 +45,8 @@ from lfd_actions.chaining import random_chains  # noqa: E402
 from lfd_actions.classifier import KNeighborsDTW  # noqa: E402
 from lfd_actions.dataset import Demonstration, read_dataset, write_dataset  # noqa: E402
 from lfd_actions.group_evaluation import (BoundaryScore, edit_distance, line_number,  # noqa: E402
-                                          read_boundaries, sidecar_path, write_boundaries)
+                                          find_sidecar, read_boundaries, sidecar_path,
+                                          write_boundaries)
 from lfd_actions.segmentation import SegmentationOptions, segment_and_classify  # noqa: E402
 from lfd_actions.synthetic import PRIMITIVES, make_dataset, make_demonstration  # noqa: E402
 
@@ -127,8 +128,8 @@ def chains_for(pool, primitives: int, mode: str, count: int, seed: int):
 def read_chain_file(path: str, boundaries_path: Optional[str]):
     """[(demo, boundaries)] of a dataset of chained recordings and its sidecar."""
     demos = list(read_dataset(path, strict=True))
-    sidecar = boundaries_path or sidecar_path(path)
-    known = read_boundaries(sidecar) if os.path.isfile(sidecar) else None
+    sidecar = boundaries_path or find_sidecar(path)
+    known = read_boundaries(sidecar) if sidecar else None
     return [(d, known.get(line_number(d), []) if known is not None else None) for d in demos]
 
 
@@ -247,7 +248,8 @@ def main(argv=None) -> int:
                         help='chains per configuration of 3 primitives (default 40)')
     parser.add_argument('--lengths', default='2,3,4,5', help='primitives per chain (default 2,3,4,5)')
     parser.add_argument('--chains', help='a dataset of chained recordings to score (e.g. the simulator\'s)')
-    parser.add_argument('--boundaries', help='their true boundaries (default CHAINS.boundaries)')
+    parser.add_argument('--boundaries', help='their true boundaries (default CHAINS.boundaries or '
+                        'the simulator\'s CHAINS.boundaries.jsonl)')
     parser.add_argument('--train', action='append', default=[], help='stored primitives for --chains')
     parser.add_argument('--folds', default='AB', help='folds of the real chains (default AB)')
     parser.add_argument('--sections', default='sim,real,variants,timing,group',

@@ -15,10 +15,13 @@
 True boundaries of a test file come from a sidecar file (``read_boundaries``):
 line i holds the boundaries of the dataset's line i, comma-separated, each a
 time ``t`` or an interval ``t1:t2`` in seconds on the recordings' own clock
-(the dataset's time column); an empty line means a single primitive.
+(the dataset's time column); an empty line means a single primitive. The
+simulator's demonstrator writes JSON Lines instead (``TEST.boundaries.jsonl``),
+which is read as well.
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import re
@@ -227,7 +230,14 @@ def parse_boundaries(text: str, path: str = '<string>', line: int = 1) -> List[I
 
 
 def read_boundaries(path: str) -> Dict[int, List[Interval]]:
-    """Sidecar file -> {dataset line number: boundaries}."""
+    """Sidecar file -> {dataset line number: boundaries}.
+
+    Two formats: the plain one above, and the simulator's demonstrator's
+    JSON Lines (``DATASET.boundaries.jsonl``, a name ending in ``.jsonl``):
+    one object per chained line, ``{"line": N, "segments": [{"start_time",
+    "stop_time", ...}, ...]}``; the boundary between two segments is then
+    the interval from the one's last sample to the next one's first.
+    """
     try:
         with open(path, 'r', encoding='utf-8') as handle:
             lines = handle.read().splitlines()
@@ -237,12 +247,42 @@ def read_boundaries(path: str) -> Dict[int, List[Interval]]:
         raise DatasetError('is a directory, not a boundaries file', path) from None
     except (PermissionError, UnicodeDecodeError) as error:
         raise DatasetError(f'cannot read it ({error})', path) from None
+    if path.endswith('.jsonl'):
+        return _json_lines_boundaries(lines, path)
     return {number: parse_boundaries(text, path, number) for number, text in enumerate(lines, start=1)}
 
 
+def _json_lines_boundaries(lines: Sequence[str], path: str) -> Dict[int, List[Interval]]:
+    result: Dict[int, List[Interval]] = {}
+    for number, text in enumerate(lines, start=1):
+        if not text.strip():
+            continue
+        try:
+            record = json.loads(text)
+            segments = record['segments']
+            times = [(float(s['start_time']), float(s['stop_time'])) for s in segments]
+            line = int(record['line'])
+        except (ValueError, KeyError, TypeError) as error:
+            raise DatasetError(f'not a boundaries record ({error!r})', path, number) from None
+        boundaries = [(previous[1], following[0]) for previous, following in zip(times[:-1], times[1:])]
+        if any(not (math.isfinite(lo) and math.isfinite(hi)) or hi < lo for lo, hi in boundaries):
+            raise DatasetError('segments out of order or not finite', path, number)
+        result[line] = boundaries
+    return result
+
+
 def sidecar_path(test_path: str) -> str:
-    """Where a test file's boundaries are looked for by default: ``TEST.boundaries``."""
+    """Where boundaries are written beside a test file: ``TEST.boundaries``."""
     return test_path + '.boundaries'
+
+
+def find_sidecar(test_path: str) -> Optional[str]:
+    """The boundaries of a test file, if any: ``TEST.boundaries``, else the simulator's
+    ``TEST.boundaries.jsonl``."""
+    for candidate in (sidecar_path(test_path), test_path + '.boundaries.jsonl'):
+        if os.path.isfile(candidate):
+            return candidate
+    return None
 
 
 def line_number(demo: Demonstration) -> Optional[int]:

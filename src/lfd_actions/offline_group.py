@@ -3,8 +3,9 @@
 Each line is partitioned into primitives (``segmentation``) and the label
 sequence printed with sample ranges. A labelled line (``a|b|c``) is scored:
 exact sequence, label edit distance, and, where true boundaries are known
-(the sidecar file ``TEST.boundaries`` beside the test file, or
-``--boundaries FILE``; format in ``group_evaluation``), boundary precision,
+(the sidecar file ``TEST.boundaries`` or the simulator's
+``TEST.boundaries.jsonl`` beside the test file, or ``--boundaries FILE``;
+formats in ``group_evaluation``), boundary precision,
 recall and F1. ``--plot DIR`` writes one PNG per recording.
 """
 from __future__ import annotations
@@ -16,7 +17,7 @@ from typing import Dict, List, Optional
 
 from .evaluation import Progress
 from .group_evaluation import (GroupEvaluation, GroupOutcome, format_group_report, line_number,
-                               plot_name, plot_segmentation, read_boundaries, sidecar_path)
+                               plot_name, plot_segmentation, read_boundaries, find_sidecar)
 from .dataset import DatasetError
 from .segmentation import METHODS, SegmentationOptions, segment_and_classify
 
@@ -26,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group('group recordings (-g)')
     group.add_argument('--boundaries', metavar='FILE',
                        help='true boundaries of the test file\'s lines (default: TEST.boundaries '
-                            'when it exists)')
+                            'or TEST.boundaries.jsonl when one exists)')
     group.add_argument('--max-segments', type=int, default=SegmentationOptions().max_segments,
                        metavar='N', help='most parts per recording (default %(default)s)')
     group.add_argument('--min-segment', type=float, default=SegmentationOptions().min_segment,
@@ -102,8 +103,8 @@ def run_group(arguments: argparse.Namespace, classifier) -> int:
 
 def _boundaries_for(path: str, explicit: Optional[str], error_type) -> Optional[Dict[int, List]]:
     """True boundaries of one test file's lines, or None when none are known."""
-    source = explicit or sidecar_path(path)
-    if not explicit and not os.path.isfile(source):
+    source = explicit or find_sidecar(path)
+    if source is None:
         return None
     try:
         return read_boundaries(source)

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from lfd_actions.dataset import DatasetError
-from lfd_actions.group_evaluation import (BoundaryScore, edit_distance, format_boundaries,
-                                          match_boundaries, parse_boundaries, read_boundaries,
+from lfd_actions.group_evaluation import (BoundaryScore, edit_distance, find_sidecar,
+                                          format_boundaries, match_boundaries, parse_boundaries, read_boundaries,
                                           write_boundaries)
 
 
@@ -85,3 +85,24 @@ def test_malformed_sidecar_lines_name_file_and_line(text, message):
     with pytest.raises(DatasetError, match=message) as caught:
         parse_boundaries(text, 'b.txt', 7)
     assert str(caught.value).startswith('b.txt:7: ')
+
+
+def test_the_simulators_json_lines_sidecar_is_read(tmp_path):
+    path = tmp_path / 'chains.csv.boundaries.jsonl'
+    path.write_text(
+        '{"line": 2, "label": "lift|push", "segments": [{"label": "lift", "start": 0, "stop": 50, '
+        '"start_time": 10.0, "stop_time": 11.25}, {"label": "push", "start": 50, "stop": 90, '
+        '"start_time": 11.275, "stop_time": 12.25}], "seed": 3}\n')
+    assert read_boundaries(str(path)) == {2: [(11.25, 11.275)]}
+    path.write_text('{"line": 1}\n')
+    with pytest.raises(DatasetError, match='chains.csv.boundaries.jsonl:1: not a boundaries record'):
+        read_boundaries(str(path))
+
+
+def test_the_sidecar_is_found_beside_the_test_file(tmp_path):
+    test = str(tmp_path / 'groups.csv')
+    assert find_sidecar(test) is None
+    (tmp_path / 'groups.csv.boundaries.jsonl').write_text('')
+    assert find_sidecar(test).endswith('groups.csv.boundaries.jsonl')
+    (tmp_path / 'groups.csv.boundaries').write_text('')
+    assert find_sidecar(test).endswith('groups.csv.boundaries')
