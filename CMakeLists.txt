@@ -26,10 +26,12 @@ catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime sensor_msgs std_msgs
 #catkin_lint: ignore uninstalled_script[script~test/.*]
 catkin_install_python(PROGRAMS
   scripts/classify_action
+  scripts/joy_node
+  scripts/xbox_teleop
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 
-install(DIRECTORY data
+install(DIRECTORY config data launch
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
 )
 

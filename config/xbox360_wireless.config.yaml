@@ -1,0 +1,36 @@
+# Xbox 360 wireless pad (Linux xpad driver, wireless receiver), as sensor_msgs/Joy:
+# sticks read +1 at left/up, triggers +1 at rest and -1 fully pressed; the
+# receiver reports the D-pad as buttons 11-14 instead of axes 6, 7.
+# The lab's 2016 layout otherwise.
+#
+# Each entry: axis or button (the Joy index), target, scale, offset. Its value
+# is scale * reading + offset. Motion targets add their entries' values, a
+# fraction of ~scale (m/s or rad/s); action targets are pressed when every one
+# of their entries has a value of at least 0.5 (two entries = a chord).
+# A, B, X, Y (buttons 0-3) and the stick clicks (9, 10) are deliberately free.
+
+trigger_axes: [2, 5]  # LT, RT: rest at +1 but read 0 until first touched
+
+mapping:
+  # Arm motion (arm mode)
+  - {axis: 1, target: linear_x, scale: 1.0, offset: 0.0}     # left stick up/down: up = +x
+  - {axis: 0, target: linear_y, scale: 1.0, offset: 0.0}     # left stick left/right: left = +y
+  - {axis: 2, target: linear_z, scale: -0.5, offset: 0.5}    # LT: 0 at rest .. 1 pressed = up
+  - {axis: 5, target: linear_z, scale: 0.5, offset: -0.5}    # RT: 0 at rest .. -1 pressed = down
+  - {axis: 4, target: angular_x, scale: 1.0, offset: 0.0}    # right stick up/down: roll
+  - {axis: 3, target: angular_y, scale: 1.0, offset: 0.0}    # right stick left/right: pitch
+  - {button: 4, target: angular_z, scale: -1.0, offset: 0.0} # LB: yaw -z
+  - {button: 5, target: angular_z, scale: 1.0, offset: 0.0}  # RB: yaw +z
+  # Fingers
+  - {button: 13, target: fingers_open, scale: 1.0, offset: 0.0}         # D-pad up (button 13): open fully
+  - {button: 14, target: fingers_close, scale: 1.0, offset: 0.0}        # D-pad down (button 14): close fully
+  - {button: 11, target: fingers_step_close, scale: 1.0, offset: 0.0}   # D-pad left (button 11): close a step while held
+  - {button: 12, target: fingers_step_open, scale: 1.0, offset: 0.0}    # D-pad right (button 12): open a step while held
+  # Arm and mode
+  - {button: 8, target: home, scale: 1.0, offset: 0.0}         # Guide: home the arm, once per press
+  - {button: 6, target: mode_switch, scale: 1.0, offset: 0.0}  # Back  } held together for ~mode_hold:
+  - {button: 7, target: mode_switch, scale: 1.0, offset: 0.0}  # Start } toggle arm / base mode
+  # Base motion (base mode, only while the deadman is held)
+  - {button: 5, target: deadman, scale: 1.0, offset: 0.0}          # RB: deadman
+  - {axis: 1, target: base_linear_x, scale: 1.0, offset: 0.0}      # left stick up/down: forward
+  - {axis: 0, target: base_angular_z, scale: 1.0, offset: 0.0}     # left stick left/right: turn left

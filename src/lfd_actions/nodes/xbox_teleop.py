@@ -1,0 +1,228 @@
+"""xbox_teleop: the Xbox controller drives the MICO arm (and the base), safely.
+
+Subscribes ``joy`` (sensor_msgs/Joy) and ``<prefix>/out/finger_position``;
+publishes ``<prefix>/in/cartesian_velocity`` at ``~rate`` (``jaco``:
+geometry_msgs/TwistStamped, ``kinova``: kinova_msgs/PoseVelocity),
+``cmd_vel`` (geometry_msgs/Twist) in base mode and ``~mode``
+(std_msgs/String, latched); sends goals to the driver's fingers action and
+calls its ``<prefix>/in/home_arm`` service, both off the command loop. The
+logic lives in ``lfd_actions.teleop``; parameters are in PARAMETERS (README).
+"""
+from __future__ import annotations
+
+import os
+import threading
+import time
+
+import actionlib
+import rospkg
+import rospy
+from geometry_msgs.msg import Twist, TwistStamped
+from sensor_msgs.msg import Joy
+from std_msgs.msg import String
+
+from lfd_actions.joy_layout import layout_from_dict, load_layout
+from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.teleop import BASE_TOPIC, TeleopCore, configure
+
+PARAMETERS = [
+    Parameter('driver', 'jaco', '', 'driver generation: `jaco` (2016 lab driver, TwistStamped) '
+              'or `kinova` (kinova-ros, PoseVelocity)', choices=('jaco', 'kinova')),
+    Parameter('prefix', '', '', 'the driver\'s namespace (relative, so remappable); "" = '
+              '`mico_arm_driver` (jaco) or `m1n6s200_driver` (kinova)'),
+    Parameter('rate', 0.0, 'Hz', 'command rate; 0 = the driver\'s: 40 (jaco), 100 (kinova, '
+              'which needs exactly 100)', minimum=0.0, maximum=1000.0),
+    Parameter('scale', 0.6, 'm/s or rad/s', 'speed of a fully deflected stick axis (a layout '
+              'entry of value 1)', minimum=0.0),
+    Parameter('deadzone', 0.2, '', 'axis values below this count as 0; motion starts smoothly '
+              'from its edge', minimum=0.0, maximum=0.95),
+    Parameter('max_linear_speed', 0.6, 'm/s', 'clamp on the norm of the linear velocity',
+              minimum=0.001),
+    Parameter('max_angular_speed', 0.6, 'rad/s', 'clamp on the norm of the angular velocity',
+              minimum=0.001),
+    Parameter('max_linear_acceleration', 1.5, 'm/s^2', 'how fast a linear component may speed '
+              'up (slowing down is immediate); 0 = no limit', minimum=0.0),
+    Parameter('max_angular_acceleration', 1.5, 'rad/s^2', 'how fast an angular component may '
+              'speed up (slowing down is immediate); 0 = no limit', minimum=0.0),
+    Parameter('joy_timeout', 0.25, 's', 'no Joy message for this long (by arrival time): '
+              'command zero until fresh input', minimum=0.01),
+    Parameter('mode_hold', 1.0, 's', 'how long Back+Start must be held to toggle arm/base mode',
+              minimum=0.0),
+    Parameter('base_speed', 0.4, 'm/s', 'base speed (cmd_vel linear x) at full deflection',
+              minimum=0.0),
+    Parameter('base_turn', 0.4, 'rad/s', 'base turn rate (cmd_vel angular z) at full deflection',
+              minimum=0.0),
+    Parameter('finger_open', -1.0, 'count', 'finger goal of D-pad up, raw driver units; < 0 = '
+              'the driver\'s: 100 (jaco), 0 (kinova)'),
+    Parameter('finger_closed', -1.0, 'count', 'finger goal of D-pad down, raw driver units; '
+              '< 0 = the driver\'s: 7200 (jaco), 6800 (kinova)'),
+    Parameter('finger_step', 600.0, 'count', 'finger step of D-pad left (close) and right (open)',
+              minimum=0.0),
+    Parameter('finger_step_interval', 0.2, 's', 'a held D-pad left/right steps again after this',
+              minimum=0.01),
+    Parameter('service_timeout', 1.0, 's', 'how long a Guide press or finger goal waits for the '
+              'driver\'s home service or fingers action to appear', minimum=0.0),
+    Parameter('mapping', [], '', 'the layout entries (`config/*.config.yaml`, loaded by '
+              '`teleop.launch`); [] = `config/xbox360.config.yaml`'),
+    Parameter('trigger_axes', [2, 5], '', 'axes that rest at +1 but read 0 until first touched '
+              '(with `~mapping`)'),
+]
+
+
+def _driver_types(driver: str):
+    if driver == 'kinova':
+        from kinova_msgs.msg import (FingerPosition, PoseVelocity, SetFingersPositionAction,
+                                     SetFingersPositionGoal)
+        from kinova_msgs.srv import HomeArm
+        return FingerPosition, PoseVelocity, SetFingersPositionAction, SetFingersPositionGoal, HomeArm
+    from jaco_msgs.msg import FingerPosition, SetFingersPositionAction, SetFingersPositionGoal
+    from jaco_msgs.srv import HomeArm
+    return FingerPosition, TwistStamped, SetFingersPositionAction, SetFingersPositionGoal, HomeArm
+
+
+def _load_layout(values):
+    if values['mapping']:
+        return layout_from_dict({'mapping': values['mapping'],
+                                 'trigger_axes': values['trigger_axes']},
+                                source=rospy.resolve_name('~mapping'))
+    path = os.path.join(rospkg.RosPack().get_path('lfd_actions'), 'config', 'xbox360.config.yaml')
+    return load_layout(path)
+
+
+class XboxTeleop:
+    """Wires lfd_actions.teleop.TeleopCore to topics, the fingers action and home service."""
+
+    def __init__(self):
+        values = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
+        self.config = configure(values)
+        layout = _load_layout(values)
+        (FingerPosition, self.velocity_type, action_type, self.goal_type,
+         self.home_type) = _driver_types(self.config.driver.name)
+        self.finger_type = FingerPosition
+        self.service_timeout = values['service_timeout']
+        self.core = TeleopCore(layout, self.config.settings)
+        self.lock = threading.Lock()
+        self.stopped = False
+        self.arm_pub = rospy.Publisher(self.config.velocity_topic, self.velocity_type, queue_size=1)
+        self.base_pub = rospy.Publisher(BASE_TOPIC, Twist, queue_size=1)
+        self.mode_pub = rospy.Publisher('~mode', String, queue_size=1, latch=True)
+        self.fingers = actionlib.SimpleActionClient(self.config.fingers_action, action_type)
+        self.finger_goal = None
+        self.finger_wakeup = threading.Condition()
+        self.home_thread = None
+        rospy.loginfo('xbox_teleop parameters:\n%s', describe(PARAMETERS, values))
+        rospy.loginfo('xbox_teleop: %s driver, %s at %g Hz, fingers action %s, home service %s; '
+                      'mapping from %s:\n%s', self.config.driver.name,
+                      rospy.resolve_name(self.config.velocity_topic), self.config.settings.rate,
+                      rospy.resolve_name(self.config.fingers_action),
+                      rospy.resolve_name(self.config.home_service), layout.source, layout.describe())
+        for warning in self.config.warnings:
+            rospy.logwarn('xbox_teleop: %s', warning)
+        self.mode_pub.publish(String(self.core.mode))
+        threading.Thread(target=self._finger_worker, name='fingers', daemon=True).start()
+        rospy.Subscriber(self.config.finger_position_topic, FingerPosition, self.on_finger_position,
+                         queue_size=1)
+        rospy.Subscriber('joy', Joy, self.on_joy, queue_size=10)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / self.config.settings.rate), self.on_tick)
+        rospy.on_shutdown(self.on_shutdown)
+
+    def on_joy(self, message: Joy) -> None:
+        try:
+            with self.lock:
+                problems = self.core.on_joy(message.axes, message.buttons, rospy.get_time())
+        except Exception as error:  # a bad message must never stop the arm's safety loop
+            rospy.logwarn_throttle(5.0, f'xbox_teleop: Joy message ignored: {error}')
+            return
+        for problem in problems:
+            rospy.logwarn('xbox_teleop: %s', problem)
+
+    def on_finger_position(self, message) -> None:
+        with self.lock:
+            self.core.set_finger_position(message.finger1)
+
+    def on_tick(self, _event) -> None:
+        with self.lock:
+            if self.stopped:
+                return
+            commands = self.core.tick(rospy.get_time())
+            self._publish(commands)
+        for level, text in commands.log:
+            getattr(rospy, 'logwarn' if level == 'warn' else 'loginfo')('xbox_teleop: %s', text)
+        if commands.mode is not None:
+            self.mode_pub.publish(String(commands.mode))
+        if commands.fingers is not None:
+            with self.finger_wakeup:
+                self.finger_goal = commands.fingers
+                self.finger_wakeup.notify()
+        if commands.home:
+            self._start_home()
+
+    def _publish(self, commands) -> None:
+        if commands.arm is not None:
+            self.arm_pub.publish(self._arm_message(commands.arm))
+        if commands.base is not None:
+            twist = Twist()
+            twist.linear.x, twist.angular.z = commands.base
+            self.base_pub.publish(twist)
+
+    def _arm_message(self, velocity):
+        if self.velocity_type is TwistStamped:
+            message = TwistStamped()
+            message.header.stamp = rospy.Time.now()
+            message.header.frame_id = 'mico_link_base'
+            (message.twist.linear.x, message.twist.linear.y, message.twist.linear.z,
+             message.twist.angular.x, message.twist.angular.y, message.twist.angular.z) = velocity
+            return message
+        return self.velocity_type(*velocity)
+
+    def _finger_worker(self) -> None:
+        name = rospy.resolve_name(self.config.fingers_action)
+        while not rospy.is_shutdown():
+            with self.finger_wakeup:
+                self.finger_wakeup.wait(0.5)
+                goal, self.finger_goal = self.finger_goal, None
+            if goal is None:
+                continue
+            if not self.fingers.wait_for_server(rospy.Duration(self.service_timeout or 0.001)):
+                rospy.logerr('xbox_teleop: fingers action %s is not available: finger goal %g '
+                             'not sent (the teleop keeps running)', name, goal)
+                continue
+            # Non-blocking; the driver's action server preempts the previous goal.
+            self.fingers.send_goal(self.goal_type(fingers=self.finger_type(goal, goal, 0.0)))
+
+    def _start_home(self) -> None:
+        if self.home_thread is not None and self.home_thread.is_alive():
+            rospy.logwarn('xbox_teleop: homing is already in progress')
+            return
+        self.home_thread = threading.Thread(target=self._home, name='home', daemon=True)
+        self.home_thread.start()
+
+    def _home(self) -> None:
+        name = rospy.resolve_name(self.config.home_service)
+        rospy.loginfo('xbox_teleop: Guide: homing the arm through %s', name)
+        try:
+            rospy.wait_for_service(name, timeout=self.service_timeout or None)
+            response = rospy.ServiceProxy(name, self.home_type)()
+            rospy.loginfo('xbox_teleop: home: %s', response.homearm_result or 'done')
+        except rospy.ROSInterruptException:
+            pass
+        except (rospy.ROSException, rospy.ServiceException) as error:
+            rospy.logerr('xbox_teleop: home service %s is not available or failed (%s): the arm '
+                         'was not homed (the teleop keeps running)', name, error)
+
+    def on_shutdown(self) -> None:
+        with self.lock:
+            self.stopped = True
+            self.timer.shutdown()
+            self._publish(self.core.shutdown())
+        time.sleep(0.1)   # let the publishers' queues reach the driver before the node exits
+
+
+def main() -> None:
+    rospy.init_node('xbox_teleop')
+    try:
+        XboxTeleop()
+    except ValueError as error:
+        rospy.logfatal('xbox_teleop: %s', error)
+        raise SystemExit(1) from None
+    rospy.spin()
