@@ -192,8 +192,9 @@ class JoystickReader:
     """Reads a joystick device and calls ``publish(axes, buttons)``; survives unplugging.
 
     ``log(level, text)`` receives 'info', 'warn' and 'error' lines. The device
-    is reopened every ``retry_interval`` s while it is missing, with one error
-    line per outage. ``opener`` and ``clock`` exist so that tests can feed a
+    is reopened every ``retry_interval`` s while it is missing: one error line
+    when it is lost, one when it cannot be opened (with a hint), none while
+    retrying. ``opener`` and ``clock`` exist so that tests can feed a
     pipe instead of a device.
     """
 
@@ -233,14 +234,12 @@ class JoystickReader:
                     reported = True
                 self._wait(self.retry_interval, keep_going)
                 continue
+            reported = False
             try:
                 self._read(fd, keep_going)
             finally:
                 os.close(fd)
                 self.connected = False
-            # Lost (or stopping): the loss was said once; wait before reopening,
-            # and say nothing more until the device is back.
-            reported = True
             self._wait(self.retry_interval, keep_going)
 
     def _wait(self, seconds: float, keep_going: Callable[[], bool]) -> None:
