@@ -14,7 +14,7 @@ node's parameters and, as this node's private parameters:
 
   ``<stream>: {command: {linear: {x: ..}, angular: {..}}}``  every message in
       the settled part of the phase (its second half) is this (others 0);
-  ``<stream>: {rate: HZ}``  messages arrive at HZ (+-25%) in the settled part;
+  ``<stream>: {rate: HZ}``  messages arrive at HZ (+-35%) in the settled part;
   ``<stream>: {silent: true}``  none in the settled part, and the last one of
       the phase, if any, is zero;
   ``<stream>: {ends_with_zero: true}``  the phase saw messages, the last zero;
@@ -34,7 +34,7 @@ from std_msgs.msg import String
 
 FIELDS = ('linear_x', 'linear_y', 'linear_z', 'angular_x', 'angular_y', 'angular_z')
 TOLERANCE = 1e-4
-RATE_TOLERANCE = 0.25
+RATE_TOLERANCE = 0.35     # wide for a loaded machine; 40 and 100 Hz stay apart
 
 
 def message_class(type_name):

@@ -144,7 +144,12 @@ class XboxTeleop:
         with self.lock:
             if self.stopped:
                 return
-            commands = self.core.tick(rospy.get_time())
+            try:
+                commands = self.core.tick(rospy.get_time())
+            except Exception as error:  # the loop must go on, and a fault stops the arm
+                rospy.logerr_throttle(5.0, f'xbox_teleop: command loop fault ({error!r}): '
+                                           'commanding zero')
+                commands = self.core.shutdown()
             self._publish(commands)
         for level, text in commands.log:
             getattr(rospy, 'logwarn' if level == 'warn' else 'loginfo')('xbox_teleop: %s', text)
