@@ -32,9 +32,11 @@
   <exec_depend condition="$ROS_PYTHON_VERSION == 3">python3-scipy</exec_depend>
   <exec_depend condition="$ROS_PYTHON_VERSION == 3">python3-yaml</exec_depend>
   <exec_depend condition="$ROS_PYTHON_VERSION == 3">python3-matplotlib</exec_depend>
+  <exec_depend condition="$ROS_PYTHON_VERSION == 3">python3-rospkg</exec_depend>
   <!-- numba and pybullet have no rosdep key: requirements.txt pins them (pip, in the venv). -->
 
   <test_depend>rostest</test_depend>
   <test_depend>roslaunch</test_depend>
+  <test_depend>rosnode</test_depend>
   <test_depend condition="$ROS_PYTHON_VERSION == 3">python3-pytest</test_depend>
 </package>
