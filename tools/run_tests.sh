@@ -17,6 +17,30 @@ python -m pytest -q -p no:cacheprovider test/unit test/integration 2>&1 | tee "$
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 summaries+=("pytest: $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")
 
+echo "== pytest, pure core under Python 3.8 (ROS Noetic's Python)"
+py38=""
+for candidate in "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.8*/bin/python /usr/bin/python3.8 "$(command -v python3.8 || true)"; do
+  # pyenv's shims exist even where they cannot run: try each one
+  if [ -x "$candidate" ] && "$candidate" -c 'import sys; assert sys.version_info[:2] == (3, 8)' 2>/dev/null; then
+    py38="$candidate"; break
+  fi
+done
+if [ -n "$py38" ]; then
+  venv38="$root/.venv38"
+  if [ ! -f "$venv38/.installed" ] || [ requirements-py38.txt -nt "$venv38/.installed" ]; then
+    echo "Setting up .venv38 from $py38"
+    "$py38" -m venv "$venv38" && "$venv38/bin/python" -m pip install -q --disable-pip-version-check \
+      -r requirements-py38.txt 2>&1 | { grep -v "is ignored: it is neither a file nor a directory" || true; }
+    touch "$venv38/.installed"
+  fi
+  log38="$root/.ws/pytest38.log"
+  env -u PYTHONPATH "$venv38/bin/python" -m pytest -q -p no:cacheprovider test/unit 2>&1 | tee "$log38"
+  [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+  summaries+=("pytest (Python 3.8): $(tail -n 1 "$log38" | sed 's/=//g; s/^ *//; s/ *$//')")
+else
+  summaries+=("pytest (Python 3.8): skipped, no Python 3.8 interpreter on this machine (vermin still checks 3.8)")
+fi
+
 echo "== rostest and launch-file checks"
 build="$root/.ws/build"
 rm -rf "$build/test_results/lfd_actions"
