@@ -38,6 +38,10 @@ N_FEATURES = 23
 # before the second one. Real stale samples are 2 to 50 s old at 40 Hz
 # (100+ intervals); honest gaps stay under 3 intervals.
 STALE_GAP_FACTOR = 10.0
+# ... or when the tool would have had to move faster than this to get from it
+# to the second sample: the MICO's hand moves at 0.2 m/s at most, so 2 m/s
+# means the first pose is left over from before the recording.
+STALE_TOOL_SPEED = 2.0  # m/s
 
 
 @dataclass(frozen=True)
@@ -53,20 +57,29 @@ class FeatureOptions:
     drop_stale_first: bool = True
 
 
-def stale_first_sample(times: np.ndarray) -> bool:
-    """Whether the first sample lies far before the rest (a recorder leftover)."""
+def stale_first_sample(times: np.ndarray, tool_positions=None) -> bool:
+    """Whether the first sample is a recorder leftover from before the motion.
+
+    It is when it lies far before the rest in time, or so far from the second
+    sample in space that the arm could not have moved between them.
+    """
     if times.shape[0] < 3:
         return False
     gaps = np.diff(times)
     typical = float(np.median(gaps[1:]))
     if not np.isfinite(typical) or typical <= 0:
         return False
-    return bool(gaps[0] > STALE_GAP_FACTOR * typical)
+    if gaps[0] > STALE_GAP_FACTOR * typical:
+        return True
+    if tool_positions is not None:
+        jump = float(np.linalg.norm(tool_positions[1] - tool_positions[0]))
+        return bool(jump > STALE_TOOL_SPEED * max(float(gaps[0]), typical))
+    return False
 
 
 def clean_samples(samples: np.ndarray, options: FeatureOptions = FeatureOptions()) -> np.ndarray:
     """Samples without a stale first one (a view or a copy of ``samples``)."""
-    if options.drop_stale_first and stale_first_sample(samples[:, 0]):
+    if options.drop_stale_first and stale_first_sample(samples[:, 0], samples[:, 25:28]):
         return samples[1:]
     return samples
 

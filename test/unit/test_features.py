@@ -15,6 +15,15 @@ def test_a_first_sample_seconds_older_than_the_rest_is_stale():
     assert stale_first_sample(times)
 
 
+def test_a_first_pose_the_arm_could_not_have_left_in_time_is_stale():
+    times = 100.0 + np.arange(10) * 0.025
+    positions = np.zeros((10, 3))
+    positions[1:, 2] = np.arange(9) * 0.003  # 0.12 m/s, an honest motion
+    assert not stale_first_sample(times, positions)
+    positions[0] = [0.4, 0.0, 0.0]  # 0.4 m in 25 ms: 16 m/s
+    assert stale_first_sample(times, positions)
+
+
 def test_a_slightly_late_first_sample_is_kept():
     times = 100.0 + np.arange(10) * 0.025
     times[0] -= 0.03
