@@ -26,6 +26,11 @@ catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime sensor_msgs std_msgs
 #catkin_lint: ignore uninstalled_script[script~test/.*]
 catkin_install_python(PROGRAMS
   scripts/classify_action
+  scripts/export_bag
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
+)
+
+install(PROGRAMS scripts/capture_all.sh
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 

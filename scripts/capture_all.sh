@@ -1,0 +1,148 @@
+#!/usr/bin/env bash
+# capture_all.sh: record what the arm and its camera publish, with rosbag,
+# into a timestamped, lz4-compressed bag; stop cleanly on Ctrl-C or SIGTERM
+# and say what was written. See `capture_all.sh --help`.
+set -uo pipefail
+
+usage() {
+  cat <<'EOF'
+usage: rosrun lfd_actions capture_all.sh [-o DIR] [--driver jaco|kinova] [--no-camera]
+                                         [--camera NS] [--split-size MB] [--duration T]
+                                         [-- extra rosbag record arguments]
+       rosrun lfd_actions capture_all.sh --export BAG [-o DIR] [--images] [--clouds]
+
+Records the arm driver's finger position, joint efforts, joint states and tool
+pose, and the camera's point cloud and RGB video, until Ctrl-C or SIGTERM (or
+for --duration), into DIR/capture_<date>.bag (default DIR:
+~/.ros/lfd_actions/captures). Topic names follow the driver generation and
+are relative, so ROS_NAMESPACE and remapping apply.
+
+  -o, --output DIR     where bags go (with --export: where the files go)
+  --driver NAME        jaco (2016 lab driver, default) or kinova (kinova-ros)
+  --driver-prefix NS   the kinova driver's node name (default m1n6s200_driver)
+  --no-camera          do not record the camera topics
+  --camera NS          camera namespace (default xtion_camera)
+  --split-size MB      start a new bag every MB megabytes
+  --duration T         stop after T (seconds, or with m/h: 90, 5m, 1h)
+  --export BAG         convert a finished bag to one CSV per topic
+  --images, --clouds   with --export: images as PNG, point clouds as PCD
+  -h, --help           this help
+EOF
+}
+
+fail() { echo "capture_all.sh: $*" >&2; echo "try: capture_all.sh --help" >&2; exit 2; }
+
+out_dir=""
+driver="jaco"
+kinova_prefix="m1n6s200_driver"
+camera=1
+camera_ns="xtion_camera"
+split_size=""
+duration=""
+export_bag=""
+export_flags=()
+extra=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    -o|--output) [ $# -ge 2 ] || fail "$1 needs a directory"; out_dir="$2"; shift 2 ;;
+    --driver) [ $# -ge 2 ] || fail "--driver needs jaco or kinova"; driver="$2"; shift 2 ;;
+    --driver-prefix) [ $# -ge 2 ] || fail "--driver-prefix needs a name"; kinova_prefix="$2"; shift 2 ;;
+    --no-camera) camera=0; shift ;;
+    --camera) [ $# -ge 2 ] || fail "--camera needs a namespace"; camera_ns="$2"; shift 2 ;;
+    --split-size) [ $# -ge 2 ] || fail "--split-size needs megabytes"; split_size="$2"; shift 2 ;;
+    --duration) [ $# -ge 2 ] || fail "--duration needs a time"; duration="$2"; shift 2 ;;
+    --export) [ $# -ge 2 ] || fail "--export needs a bag"; export_bag="$2"; shift 2 ;;
+    --images) export_flags+=(--images); shift ;;
+    --clouds) export_flags+=(--clouds); shift ;;
+    -h|--help) usage; exit 0 ;;
+    --) shift; extra=("$@"); break ;;
+    *:=*) shift ;;  # roslaunch's __name:= and __log:= arguments
+    *) fail "unknown argument '$1'" ;;
+  esac
+done
+
+case "$driver" in jaco|kinova) ;; *) fail "--driver must be jaco or kinova, not '$driver'" ;; esac
+[ -z "$split_size" ] || [[ "$split_size" =~ ^[1-9][0-9]*$ ]] || fail "--split-size must be a whole number of MB, not '$split_size'"
+[ -z "$duration" ] || [[ "$duration" =~ ^[0-9]+(\.[0-9]+)?[smh]?$ ]] || fail "--duration must look like 90, 30s, 5m or 1h, not '$duration'"
+
+if [ -n "$export_bag" ]; then
+  [ -f "$export_bag" ] || fail "no such bag: $export_bag"
+  exec rosrun lfd_actions export_bag ${out_dir:+-o "$out_dir"} "${export_flags[@]}" "$export_bag"
+fi
+[ ${#export_flags[@]} -eq 0 ] || fail "--images and --clouds go with --export"
+
+if [ "$driver" = jaco ]; then
+  topics=(mico_arm_driver/out/finger_position mico_arm_driver/out/joint_efforts joint_states
+          mico_arm_driver/out/tool_position)
+else
+  topics=("$kinova_prefix/out/finger_position" "$kinova_prefix/out/joint_torques" joint_states
+          "$kinova_prefix/out/tool_pose")
+fi
+[ "$camera" = 1 ] && topics+=("$camera_ns/depth_registered/points" "$camera_ns/rgb/image_raw")
+
+rostopic list >/dev/null 2>&1 || { echo "capture_all.sh: no ROS master at ${ROS_MASTER_URI:-http://localhost:11311}" >&2; exit 1; }
+
+out_dir="${out_dir:-$HOME/.ros/lfd_actions/captures}"
+mkdir -p "$out_dir" || exit 1
+marker="$(mktemp "$out_dir/.capture_started.XXXXXX")"
+trap 'rm -f "$marker"' EXIT
+
+record=(rosbag record --lz4 -o "$out_dir/capture")
+[ -n "$split_size" ] && record+=(--split "--size=$split_size")
+[ -n "$duration" ] && record+=("--duration=$duration")
+record+=("${extra[@]}" "${topics[@]}")
+
+echo "Recording ${#topics[@]} topics into $out_dir (Ctrl-C to stop):"
+printf '  %s\n' "${topics[@]}"
+# rosbag runs in its own session, so that a Ctrl-C reaches it exactly once,
+# from us, and we can wait for it to close its bag. `rosbag record` is a
+# wrapper around a recorder process: signal the whole group.
+setsid "${record[@]}" >"$marker.log" 2>&1 &
+recorder=$!
+stop() { kill -INT -- "-$recorder" 2>/dev/null || kill -INT "$recorder" 2>/dev/null; }
+trap stop INT TERM
+while kill -0 "$recorder" 2>/dev/null; do
+  wait "$recorder"
+done
+wait "$recorder" 2>/dev/null
+# The wrapper can exit before its recorder has closed the bag: wait for the
+# whole group (up to a minute: closing a large bag takes a while).
+for _ in $(seq 600); do
+  pgrep -g "$recorder" >/dev/null 2>&1 || break
+  sleep 0.1
+done
+trap - INT TERM
+
+status=0
+found=0
+for bag in "$out_dir"/capture_*.bag "$out_dir"/capture_*.bag.active; do
+  [ -e "$bag" ] && [ "$bag" -nt "$marker" ] || continue
+  found=1
+  if [[ "$bag" == *.active ]]; then
+    # rosbag died before it closed the bag (killed, or its machine went
+    # away): rebuild the index in place (rosbag keeps the original as
+    # *.orig.active until the rebuilt bag is known to read back).
+    fixed="${bag%.active}"
+    if rosbag reindex -q -f "$bag" >/dev/null 2>&1 && mv -f "$bag" "$fixed" \
+        && rosrun lfd_actions export_bag --summary "$fixed" >/dev/null 2>&1; then
+      rm -f "${bag%.bag.active}.bag.orig.active"
+      echo "$bag was not closed cleanly; reindexed into $fixed"
+      bag="$fixed"
+    else
+      echo "capture_all.sh: $bag was not closed cleanly and could not be reindexed" \
+           "(original kept as ${bag%.bag.active}.bag.orig.active)" >&2
+      status=1
+      continue
+    fi
+  else
+    echo "$bag closed cleanly"
+  fi
+  rosrun lfd_actions export_bag --summary $(printf -- '--expect %s ' "${topics[@]}") "$bag" || status=1
+done
+if [ "$found" = 0 ]; then
+  echo "capture_all.sh: rosbag wrote no bag; its output:" >&2
+  cat "$marker.log" >&2
+  status=1
+fi
+rm -f "$marker.log"
+exit "$status"

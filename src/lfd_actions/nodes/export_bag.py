@@ -1,0 +1,118 @@
+"""export_bag: what a capture holds, and its topics as CSV, PNG and PCD files.
+
+    export_bag --summary [--expect TOPIC ...] BAG     file, duration, counts per topic
+    export_bag [-o DIR] [--images] [--clouds] BAG     one CSV per topic (+ PNG, PCD)
+
+Reads bags with the rosbag API (not ``rostopic echo``). Used by
+capture_all.sh to report what it wrote and to export a finished capture.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Dict, List, Optional
+
+import rosbag
+
+from lfd_actions.bag_export import (
+    TopicCsvWriter, cloud_to_array, image_to_array, points_to_pcd, topic_file_name)
+
+
+def summarise(path: str, expected: List[str]) -> int:
+    """Print the bag's duration and counts; name expected topics that are empty."""
+    with rosbag.Bag(path) as bag:
+        info = bag.get_type_and_topic_info()
+        counts = {_plain(topic): details.message_count for topic, details in info.topics.items()}
+        start = bag.get_start_time() if counts else 0.0
+        end = bag.get_end_time() if counts else 0.0
+        size = os.path.getsize(path)
+    print(f'wrote {path} ({size / 1e6:.1f} MB, {end - start:.1f} s of messages)')
+    for topic in sorted(set(counts) | {_plain(t) for t in expected}):
+        count = counts.get(topic, 0)
+        note = '' if count else '   <- published nothing'
+        print(f'  {count:8d}  {topic}{note}')
+    silent = [t for t in expected if counts.get(_plain(t), 0) == 0]
+    if silent:
+        print(f'warning: {len(silent)} topic(s) published nothing: {", ".join(silent)}',
+              file=sys.stderr)
+    return 0
+
+
+def _plain(topic: str) -> str:
+    """A topic name without its leading slash: rosbag keeps relative names as given."""
+    return topic.lstrip('/')
+
+
+def export(path: str, directory: str, images: bool, clouds: bool) -> int:
+    """Write one CSV per topic, and PNG/PCD files if asked, into ``directory``."""
+    os.makedirs(directory, exist_ok=True)
+    writers: Dict[str, TopicCsvWriter] = {}
+    handles = []
+    counters: Dict[str, int] = {}
+    try:
+        with rosbag.Bag(path) as bag:
+            for topic, message, stamp in bag.read_messages():
+                name = topic_file_name(topic)
+                if topic not in writers:
+                    handle = open(os.path.join(directory, name + '.csv'), 'w', newline='')
+                    handles.append(handle)
+                    writers[topic] = TopicCsvWriter(handle)
+                writers[topic].write(stamp.to_sec(), message)
+                index = counters[topic] = counters.get(topic, 0) + 1
+                kind = getattr(message, '_type', '')
+                if images and kind == 'sensor_msgs/Image':
+                    _write_png(message, os.path.join(directory, name, f'{index:06d}.png'))
+                elif clouds and kind == 'sensor_msgs/PointCloud2':
+                    _write_pcd(message, os.path.join(directory, name, f'{index:06d}.pcd'))
+    finally:
+        for handle in handles:
+            handle.close()
+    for topic, writer in sorted(writers.items()):
+        extra = f' ({writer.dropped} values beyond the first message\'s columns dropped)' \
+            if writer.dropped else ''
+        print(f'  {writer.rows:8d} rows  {topic}{extra}')
+    print(f'exported {path} to {directory}')
+    return 0
+
+
+def _write_png(message, path: str) -> None:
+    from PIL import Image
+    pixels = image_to_array(message.encoding, message.height, message.width, message.step,
+                            message.data, bool(message.is_bigendian))
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    Image.fromarray(pixels).save(path)
+
+
+def _write_pcd(message, path: str) -> None:
+    points = cloud_to_array(message.fields, message.point_step, message.width, message.height,
+                            message.data, bool(message.is_bigendian))
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, 'w') as handle:
+        handle.write(points_to_pcd(points))
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog='export_bag', description=__doc__.split('\n')[0])
+    parser.add_argument('bags', nargs='+', metavar='BAG')
+    parser.add_argument('--summary', action='store_true', help='only print what the bag holds')
+    parser.add_argument('--expect', action='append', default=[], metavar='TOPIC',
+                        help='with --summary: report this topic if it published nothing')
+    parser.add_argument('-o', '--output', help='directory for the files (default: BAG without .bag)')
+    parser.add_argument('--images', action='store_true', help='also write images as PNG files')
+    parser.add_argument('--clouds', action='store_true', help='also write point clouds as PCD files')
+    arguments = parser.parse_args([a for a in (sys.argv[1:] if argv is None else argv) if ':=' not in a])
+    status = 0
+    for path in arguments.bags:
+        try:
+            if arguments.summary:
+                summarise(path, arguments.expect)
+            else:
+                directory = arguments.output or os.path.splitext(path)[0]
+                if len(arguments.bags) > 1 and arguments.output:
+                    directory = os.path.join(arguments.output, os.path.splitext(os.path.basename(path))[0])
+                export(path, directory, arguments.images, arguments.clouds)
+        except (OSError, rosbag.ROSBagException, ValueError) as error:
+            print(f'export_bag: {path}: {error}', file=sys.stderr)
+            status = 1
+    return status
