@@ -12,8 +12,15 @@ find_package(catkin REQUIRED COMPONENTS
 catkin_python_setup()
 
 add_message_files(FILES
+  ClassificationResult.msg
+  ClassifiedSegment.msg
   Demonstration.msg
   DemonstrationSample.msg
+)
+
+add_service_files(FILES
+  ClassifyAction.srv
+  ConfirmAction.srv
 )
 
 generate_messages(DEPENDENCIES geometry_msgs sensor_msgs std_msgs)
@@ -29,7 +36,7 @@ catkin_install_python(PROGRAMS
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 
-install(DIRECTORY data
+install(DIRECTORY data launch
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
 )
 

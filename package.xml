@@ -22,6 +22,7 @@
 
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>rospy</exec_depend>
+  <exec_depend condition="$ROS_PYTHON_VERSION == 3">python3-rospkg</exec_depend>
   <exec_depend>actionlib</exec_depend>
   <exec_depend>message_filters</exec_depend>
   <exec_depend>rosbag</exec_depend>

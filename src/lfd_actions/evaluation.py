@@ -100,6 +100,19 @@ def evaluate(classifier: KNeighborsDTW, tests: Sequence[Demonstration],
     return evaluation
 
 
+def evaluate_with(classify: Callable[[Demonstration], Classification],
+                  tests: Sequence[Demonstration], k: int, method: str,
+                  on_outcome: Optional[Callable[[Outcome], None]] = None) -> Evaluation:
+    """Like ``evaluate``, for any classifying function (e.g. a call to the live service)."""
+    evaluation = Evaluation(k=k, method=method)
+    for demo in tests:
+        outcome = Outcome(demo, demo.label, classify(demo))
+        evaluation.outcomes.append(outcome)
+        if on_outcome is not None:
+            on_outcome(outcome)
+    return evaluation
+
+
 def format_report(evaluation: Evaluation) -> str:
     """The confusion table, per-label counts and the overall percentage."""
     labels = evaluation.labels()

@@ -11,9 +11,11 @@ import sys
 from typing import List, Optional, Sequence
 
 from .classifier import METHODS, KNeighborsDTW
-from .dataset import Dataset, DatasetError, read_dataset
+from .dataset import Dataset, DatasetError, Demonstration, read_dataset
 from .features import FeatureOptions
-from .evaluation import Progress, evaluate, format_neighbours, format_report, plot_confusion
+from .evaluation import (Evaluation, Progress, evaluate, format_neighbours, format_report,
+                         plot_confusion)
+from .supervision import Supervisor
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
@@ -28,7 +30,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog='classify_action',
         description='Classify demonstrations of primitive actions by k-nearest neighbours '
                     'under dynamic time warping. With -t or --cross-validate it evaluates '
-                    'offline; otherwise it runs the live /classify_action service.')
+                    'offline; otherwise it runs the live /classify_action service.',
+        epilog='classify_action --via-service -t TEST [--service NAME] [-k K] [--json] scores '
+               'the running service on TEST instead, with the same report (see README).')
     parser.add_argument('-d', '--dataset', action='append', default=[], metavar='DATASET',
                         help='labelled demonstrations to compare with (repeatable)')
     parser.add_argument('-t', '--test', action='append', default=[], metavar='TEST',
@@ -71,9 +75,6 @@ def load(paths: Sequence[str], strict: bool, what: str) -> Dataset:
 
 
 def run(arguments: argparse.Namespace) -> int:
-    if arguments.supervised:
-        raise UsageError('-s (supervised) is not available yet: it comes with the '
-                         'ClassifyAction service')
     if arguments.group:
         raise UsageError('-g (group recordings) is not available yet: it comes with '
                          'the segmentation work')
@@ -81,6 +82,8 @@ def run(arguments: argparse.Namespace) -> int:
         raise UsageError('no dataset given (-d DATASET)')
     if arguments.test and arguments.cross_validate:
         raise UsageError('give either -t TEST or --cross-validate, not both')
+    if arguments.supervised and not arguments.test:
+        raise UsageError('-s (supervised) needs -t TEST: the demonstrations to ask about')
     if arguments.k < 1:
         raise UsageError(f'-k must be at least 1, got {arguments.k}')
     try:
@@ -101,16 +104,11 @@ def run(arguments: argparse.Namespace) -> int:
 
     if arguments.cross_validate:
         tests = labelled
+    elif arguments.supervised:
+        tests = load(arguments.test, arguments.strict, 'test file').demonstrations
+        return print_results(supervise(classifier, tests, arguments.dataset[0]), arguments)
     else:
-        test_set = load(arguments.test, arguments.strict, 'test file')
-        tests = [d for d in test_set if d.label]
-        if not tests:
-            raise UsageError('the test file holds no labelled demonstration to score: '
-                             + ', '.join(arguments.test))
-        unlabelled = len(test_set) - len(tests)
-        if unlabelled:
-            print(f'warning: {unlabelled} unlabelled test demonstrations not scored',
-                  file=sys.stderr)
+        tests = load_tests(arguments)
 
     progress = Progress(len(tests))
 
@@ -124,7 +122,36 @@ def run(arguments: argparse.Namespace) -> int:
                               leave_one_out=arguments.cross_validate)
     except ValueError as error:
         raise UsageError(f'test file: {error}') from None
+    return print_results(evaluation, arguments)
 
+
+def load_tests(arguments: argparse.Namespace) -> List[Demonstration]:
+    """The labelled demonstrations of the -t files; warns about unlabelled ones."""
+    test_set = load(arguments.test, arguments.strict, 'test file')
+    tests = [d for d in test_set if d.label]
+    if not tests:
+        raise UsageError('the test file holds no labelled demonstration to score: '
+                         + ', '.join(arguments.test))
+    unlabelled = len(test_set) - len(tests)
+    if unlabelled:
+        print(f'warning: {unlabelled} unlabelled test demonstrations not scored', file=sys.stderr)
+    return tests
+
+
+def supervise(classifier: KNeighborsDTW, tests: List[Demonstration], path: str) -> Evaluation:
+    """-s: ask about each guess in the terminal, append what is confirmed or corrected."""
+    try:
+        result = Supervisor(classifier, path).run(tests)
+    except OSError as error:
+        raise UsageError(f'cannot append to {path}: {error.strerror or error}') from None
+    except ValueError as error:
+        raise UsageError(f'test file: {error}') from None
+    print(result.summary(path), file=sys.stderr)
+    return result.evaluation
+
+
+def print_results(evaluation: Evaluation, arguments: argparse.Namespace) -> int:
+    """The report (or --json) on stdout, and the --plot; shared with --via-service."""
     if arguments.json:
         print(json.dumps(evaluation.as_json(), sort_keys=True))
     else:
