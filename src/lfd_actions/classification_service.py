@@ -268,9 +268,7 @@ class ClassificationService:
                     if learnable else '')
             return Answer(False, 'the dataset is empty: nothing to compare with' + hint,
                           id=record_id, k=k, method=classifier.method, samples=len(demo))
-        if k > model.size:
-            return self.refusal(f'k={k} but the dataset holds only {model.size} demonstrations',
-                                model)
+        k = min(k, model.size)  # a small dataset (just started, say) votes with all it has
         try:
             result = classifier.classify(prepared, k)
         except ValueError as error:

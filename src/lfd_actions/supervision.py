@@ -61,12 +61,12 @@ class Supervisor:
 
     def __init__(self, classifier: KNeighborsDTW, dataset_path: str,
                  answer_stream: Optional[TextIO] = None, ask_stream: Optional[TextIO] = None,
-                 append: Callable[[str, Demonstration], None] = append_demonstration):
+                 append: Optional[Callable[[str, Demonstration], None]] = None):
         self.classifier = classifier
         self.dataset_path = dataset_path
         self.answers = answer_stream if answer_stream is not None else sys.stdin
         self.out = ask_stream if ask_stream is not None else sys.stderr
-        self.append = append
+        self.append = append if append is not None else append_demonstration
 
     def _ask(self, prompt: str) -> str:
         self.out.write(prompt)

@@ -88,7 +88,7 @@ def test_plot_writes_a_png(files, capsys):
     (['-d', '{train}', '-t', '{test}', '-k', '0'], '-k must be at least 1'),
     (['-d', '{train}', '-t', '{test}', '--band', '-2'], 'band must be'),
     (['-d', '{train}', '-t', '{test}', '--cross-validate'], 'not both'),
-    (['-d', '{train}', '-t', '{test}', '-s'], 'not available yet'),
+    (['-d', '{train}', '--cross-validate', '-s'], '-s (supervised) needs -t TEST'),
     (['-d', '{train}', '-t', '{test}', '-g'], 'not available yet'),
 ])
 def test_bad_input_is_one_line_on_stderr(files, capsys, argv, message):
