@@ -75,6 +75,8 @@ class Supervisor:
         if not line:
             self.out.write('\n')
             raise Stopped()
+        if not (hasattr(self.answers, 'isatty') and self.answers.isatty()):
+            self.out.write(line if line.endswith('\n') else line + '\n')  # a log reads like a session
         return line.strip()
 
     def _true_label(self) -> str:
