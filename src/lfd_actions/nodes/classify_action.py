@@ -68,6 +68,9 @@ class ClassifyActionNode:
         loaded = load_datasets(path or default, values['more_datasets'])
         for problem in loaded.problems:
             rospy.logwarn(f'classify_action: skipped {problem}')
+        if loaded.missing_dataset and not values['supervised']:
+            raise DatasetError('no such file (and with ~supervised: false nothing would create '
+                               'it)', path)
         if loaded.missing_dataset:
             rospy.logwarn(f'classify_action: {path} does not exist yet; the first confirmed '
                           'demonstration creates it')
