@@ -41,8 +41,9 @@ from lfd_actions.srv import (ClassifyAction, ClassifyActionResponse, ConfirmActi
                              ConfirmActionResponse)
 
 PARAMETERS = [
-    Parameter('dataset', '', '', 'dataset file: read at start, confirmed demonstrations are '
-              'appended to it (created if missing); "": the embedded default dataset, read-only'),
+    Parameter('dataset', '', '', 'dataset file, read at start; confirmed demonstrations are '
+              'appended to it (supervised, it may not exist yet: the first one creates it); "": '
+              'the embedded default dataset, read-only'),
     Parameter('more_datasets', [], '', 'further dataset files read at start, never written'),
     Parameter('k', 3, '', 'neighbours that vote when a request gives k = 0', minimum=1),
     Parameter('supervised', True, '', 'ConfirmAction adds the demonstration; false: nothing '
