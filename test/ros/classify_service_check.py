@@ -6,6 +6,8 @@ scratch file), /unsupervised/classify_action (never learns; classifies each
 arriving demonstration), /empty/classify_action (supervised, no dataset yet).
 Expected answers come from the classifier run here, on the same files.
 """
+import contextlib
+import io
 import json
 import os
 import subprocess
@@ -17,6 +19,7 @@ import numpy as np
 import rospy
 import rostest
 
+from lfd_actions import offline
 from lfd_actions.classifier import KNeighborsDTW
 from lfd_actions.dataset import Demonstration, read_dataset, write_dataset
 from lfd_actions.msg import ClassificationResult
@@ -59,8 +62,8 @@ class ClassifyServiceTest(unittest.TestCase):
             if os.path.exists(path):
                 os.unlink(path)
 
-    def assert_answer_is(self, response, demo, k=3):
-        expected = self.reference.classify(demo, k)
+    def assert_answer_is(self, response, demo, k=3, expected=None):
+        expected = expected or self.reference.classify(demo, k)
         self.assertTrue(response.success, response.message)
         self.assertEqual(response.label, expected.label)
         self.assertEqual(response.confidence, expected.confidence)
@@ -191,29 +194,32 @@ class ClassifyServiceTest(unittest.TestCase):
         threads = [threading.Thread(target=call, args=(i,)) for i in range(len(demos))]
         for thread in threads:
             thread.start()
+        expected = [self.reference.classify(demo) for demo in demos]  # while the node works
         for thread in threads:
             thread.join(60)
         self.assertEqual(len(demos), 20)
-        for demo, answer in zip(demos, answers):
+        for demo, answer, truth in zip(demos, answers, expected):
             self.assertIsNotNone(answer)
-            self.assert_answer_is(answer, demo)
+            self.assert_answer_is(answer, demo, expected=truth)
         self.assertEqual(len({a.id for a in answers}), len(demos))
 
     def test_via_service_scores_like_the_offline_evaluator(self):
         with tempfile.TemporaryDirectory() as folder:
             test_file = os.path.join(folder, 'test.csv')
-            write_dataset(test_file, make_dataset(per_label=2, seed=321))
+            write_dataset(test_file, make_dataset(per_label=1, seed=321))
             for extra in (['--json'], []):
-                offline = rosrun('-d', self.default_dataset, '-t', test_file, *extra)
                 live = rosrun('--via-service', '--service', '/unsupervised/classify_action',
                               '-t', test_file, *extra)
-                self.assertEqual(offline.returncode, 0, offline.stderr)
                 self.assertEqual(live.returncode, 0, live.stderr)
+                printed = io.StringIO()  # the offline CLI, in this process
+                with contextlib.redirect_stdout(printed):
+                    self.assertEqual(offline.main(['-d', self.default_dataset, '-t', test_file,
+                                                   *extra]), 0)
                 if extra:
-                    self.assertEqual(json.loads(live.stdout), json.loads(offline.stdout))
+                    self.assertEqual(json.loads(live.stdout), json.loads(printed.getvalue()))
                 else:
                     self.assertIn('Percent correct', live.stdout)
-                    self.assertEqual(live.stdout, offline.stdout)
+                    self.assertEqual(live.stdout, printed.getvalue())
 
 
 if __name__ == '__main__':

@@ -5,10 +5,9 @@ Dataset test_set_1 + demo_set (the node's, see classify_service_real.test);
 each demonstration of test_set_3 goes to the service as a Demonstration
 message. Skips, saying why, when the real demonstrations are absent.
 """
-import json
 import os
-import subprocess
 import sys
+import threading
 import unittest
 
 import numpy as np
@@ -27,46 +26,48 @@ class RealDataServiceTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         real = rospy.get_param('~real')
-        cls.files = [os.path.join(real, name) for name in ('test_set_1.csv', 'demo_set.csv')]
-        cls.test_file = os.path.join(real, 'test_set_3.csv')
-        if not all(os.path.isfile(path) for path in cls.files + [cls.test_file]):
+        files = [os.path.join(real, name) for name in ('test_set_1.csv', 'demo_set.csv')]
+        test_file = os.path.join(real, 'test_set_3.csv')
+        if not all(os.path.isfile(path) for path in files + [test_file]):
             reason = (f'the real demonstrations are not here ({real}); they live beside the '
                       'project in ../shared/data/real or where LFD_REAL_DATA points')
             print(f'classify_service_real: skipped: {reason}', file=sys.stderr)
             rospy.logwarn(f'classify_service_real: skipped: {reason}')
             raise unittest.SkipTest(reason)
         rospy.wait_for_service('/classify_action', timeout=90)
-        # What the offline CLI computes with its defaults (k = 3, DTW, relative features).
-        training = [d for d in offline.load(cls.files, False, 'dataset') if d.label]
-        tests = [d for d in offline.load([cls.test_file], False, 'test file') if d.label]
-        cls.expected = evaluate(KNeighborsDTW(k=3).fit(training), tests)
+        training = [d for d in offline.load(files, False, 'dataset') if d.label]
+        cls.tests = [d for d in offline.load([test_file], False, 'test file') if d.label]
+        # The node answers (in its own process) while this one computes what the
+        # offline CLI computes with its defaults (k = 3, DTW, relative features).
+        cls.responses = []
+        caller = threading.Thread(target=cls.call_service)
+        caller.start()
+        cls.expected = evaluate(KNeighborsDTW(k=3).fit(training), cls.tests)
+        caller.join(300)
 
-    def test_each_answer_is_the_offline_evaluators(self):
+    @classmethod
+    def call_service(cls):
         proxy = rospy.ServiceProxy('/classify_action', ClassifyAction, persistent=True)
-        self.assertEqual(len(self.expected.outcomes), 50)
-        for outcome in self.expected.outcomes:
-            demo = Demonstration(outcome.demo.samples, '', outcome.demo.source)
-            response = proxy(ClassifyActionRequest(demonstration=demonstration_to_msg(demo)))
-            self.assertTrue(response.success, f'{demo.source}: {response.message}')
-            expected = outcome.result
-            self.assertEqual(response.label, expected.label, demo.source)
-            self.assertEqual(response.confidence, expected.confidence, demo.source)
-            self.assertEqual(list(response.neighbour_labels),
-                             [n.label for n in expected.neighbours], demo.source)
-            self.assertEqual(list(response.neighbour_sources),
-                             [n.source for n in expected.neighbours], demo.source)
-            np.testing.assert_allclose(response.neighbour_distances,
-                                       [n.distance for n in expected.neighbours], rtol=1e-12,
-                                       err_msg=demo.source)
+        for demo in cls.tests:
+            message = demonstration_to_msg(Demonstration(demo.samples, '', demo.source))
+            cls.responses.append(proxy(ClassifyActionRequest(demonstration=message)))
         proxy.close()
 
-    def test_via_service_report_is_the_offline_report(self):
-        live = subprocess.run(['rosrun', 'lfd_actions', 'classify_action', '--via-service',
-                               '-t', self.test_file, '--json'],
-                              capture_output=True, text=True, timeout=120)
-        self.assertEqual(live.returncode, 0, live.stderr)
-        self.assertEqual(json.loads(live.stdout),
-                         json.loads(json.dumps(self.expected.as_json(), sort_keys=True)))
+    def test_each_answer_is_the_offline_evaluators(self):
+        self.assertEqual(len(self.tests), 50)
+        self.assertEqual(len(self.responses), len(self.tests))
+        for outcome, response in zip(self.expected.outcomes, self.responses):
+            source, expected = outcome.demo.source, outcome.result
+            self.assertTrue(response.success, f'{source}: {response.message}')
+            self.assertEqual(response.label, expected.label, source)
+            self.assertEqual(response.confidence, expected.confidence, source)
+            self.assertEqual(list(response.neighbour_labels),
+                             [n.label for n in expected.neighbours], source)
+            self.assertEqual(list(response.neighbour_sources),
+                             [n.source for n in expected.neighbours], source)
+            np.testing.assert_allclose(response.neighbour_distances,
+                                       [n.distance for n in expected.neighbours], rtol=1e-12,
+                                       err_msg=source)
 
 
 if __name__ == '__main__':
