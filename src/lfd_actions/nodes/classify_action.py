@@ -28,8 +28,8 @@ import rospkg
 import rospy
 
 from lfd_actions import offline
-from lfd_actions.classification_service import (ClassificationService, check_joint_names,
-                                                load_datasets)
+from lfd_actions.classification_service import (ClassificationService, ConfirmAnswer,
+                                                check_joint_names, load_datasets)
 from lfd_actions.classifier import METHODS, KNeighborsDTW
 from lfd_actions.dataset import DatasetError
 from lfd_actions.features import FeatureOptions
@@ -116,7 +116,7 @@ class ClassifyActionNode:
                 self.arrivals.put_nowait(demo)
             except queue.Full:
                 rospy.logwarn_throttle(5, 'classify_action: classifying too slowly, '
-                                               'dropped an arriving demonstration')
+                                          'dropped an arriving demonstration')
 
     def _classify_arrivals(self) -> None:
         while not rospy.is_shutdown():
@@ -124,7 +124,10 @@ class ClassifyActionNode:
                 demo = self.arrivals.get(timeout=0.5)
             except queue.Empty:
                 continue
-            self._publish(self.core.classify(demo), 'arrival')
+            try:
+                self._publish(self.core.classify(demo), 'arrival')
+            except Exception as error:  # keep the worker alive whatever happens
+                rospy.logerr(f'classify_action: internal error on arrival: {error!r}')
 
     def on_classify(self, request):
         try:
@@ -144,11 +147,15 @@ class ClassifyActionNode:
         return _fill(ClassifyActionResponse(), answer)
 
     def on_confirm(self, request):
-        answer = self.core.confirm(request.label, request.id)
+        try:
+            answer = self.core.confirm(request.label, request.id)
+        except Exception as error:  # never die on a request: answer and log it
+            rospy.logerr(f'classify_action: internal error: {error!r}')
+            answer = ConfirmAnswer(False, f'internal error: {error!r}')
         if answer.success:
             rospy.loginfo(f'classify_action: learned classification {answer.id} as '
-                               f'{request.label!r} (guess {answer.guess!r}); '
-                               f'{answer.dataset_size} demonstrations')
+                          f'{request.label!r} (guess {answer.guess!r}); '
+                          f'{answer.dataset_size} demonstrations')
         else:
             rospy.logwarn_throttle(5, f'classify_action: confirmation refused: {answer.message}')
         return ConfirmActionResponse(answer.success, answer.message, answer.id, answer.guess,
