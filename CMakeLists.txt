@@ -12,8 +12,15 @@ find_package(catkin REQUIRED COMPONENTS
 catkin_python_setup()
 
 add_message_files(FILES
+  ClassificationResult.msg
+  ClassifiedSegment.msg
   Demonstration.msg
   DemonstrationSample.msg
+)
+
+add_service_files(FILES
+  ClassifyAction.srv
+  ConfirmAction.srv
 )
 
 generate_messages(DEPENDENCIES geometry_msgs sensor_msgs std_msgs)
