@@ -1,0 +1,276 @@
+"""Kinematics of the Kinova MICO (6 DOF, 2 fingers), in the drivers' conventions.
+
+Kinova's DH model chains six standard DH transforms
+``T_i = RotZ(theta_i) TransZ(d_i) TransX(a_i) RotX(alpha_i)`` on the raw
+actuator angles ``q`` (what the arm's firmware reports). The two driver
+generations publish other angles on ``/joint_states``:
+
+* the 2016 lab driver (``jaco``): ``j1 = 180 - q1``, ``j2 = q2 - 270``,
+  ``j3 = 90 - q3``, ``j4 = 180 - q4``, ``j5 = 180 - q5``, ``j6 = 270 - q6``
+  (degrees), fingers ``counts * 0.7 / 5000`` rad. Its joint *velocities*
+  are the raw angle rates ``dq/dt`` (rad/s), not ``dj/dt``: on the real
+  recordings the velocity of joints 1, 3, 4, 5, 6 has the opposite sign of
+  the position's time derivative. Finger velocities are 0.
+* Kinova's noetic driver (``kinova``): the raw angles themselves, in rad;
+  fingers ``counts * 80 / 6800`` degrees.
+
+The tool pose the drivers publish (``out/tool_position``, frame
+``mico_link_base``) is the last DH frame itself: on the real demonstrations
+the chain below reproduces the recorded position to a few micrometres
+(median) and the recorded quaternion with no extra fixed rotation
+(``test/integration/test_kinematics_real.py`` checks it).
+
+Everything here is plain numpy, so the simulator, the tests and any node can
+share it.
+"""
+from __future__ import annotations
+
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+# Kinova's DH parameters of the MICO (m, rad).
+D1, D2, D3, D4, D5, D6, E2 = 0.2755, 0.29, 0.1233, 0.0741, 0.0741, 0.160, 0.0070
+WRIST_HALF_ANGLE = np.radians(30.0)  # aa: half the 60 degree wrist angle
+_SA, _S2A = np.sin(WRIST_HALF_ANGLE), np.sin(2 * WRIST_HALF_ANGLE)
+D4B = D3 + _SA / _S2A * D4
+D5B = _SA / _S2A * (D4 + D5)
+D6B = _SA / _S2A * D5 + D6
+
+# One row per joint: (a, d, alpha, sign, offset), theta_i = sign * q_i + offset.
+DH_TABLE = (
+    (0.0, D1, np.pi / 2, -1.0, 0.0),
+    (D2, 0.0, np.pi, 1.0, -np.pi / 2),
+    (0.0, -E2, np.pi / 2, 1.0, np.pi / 2),
+    (0.0, -D4B, 2 * WRIST_HALF_ANGLE, 1.0, 0.0),
+    (0.0, -D5B, 2 * WRIST_HALF_ANGLE, 1.0, -np.pi),
+    (0.0, -D6B, np.pi, 1.0, np.pi / 2),
+)
+N_ARM = 6
+
+# The 2016 driver's joint states: j = RAW_TO_JOINT_OFFSET + RAW_TO_JOINT_SIGN * q.
+RAW_TO_JOINT_SIGN = np.array([-1.0, 1.0, -1.0, -1.0, -1.0, -1.0])
+RAW_TO_JOINT_OFFSET = np.radians([180.0, -270.0, 90.0, 180.0, 180.0, 270.0])
+
+# Limits (raw angles; joints 1, 4, 5, 6 turn without end).
+RAW_LOWER = np.array([-np.inf, np.radians(50.0), np.radians(35.0), -np.inf, -np.inf, -np.inf])
+RAW_UPPER = np.array([np.inf, np.radians(310.0), np.radians(325.0), np.inf, np.inf, np.inf])
+MAX_JOINT_SPEED = np.radians([36.0, 36.0, 36.0, 48.0, 48.0, 48.0])  # rad/s
+MAX_JOINT_TORQUE = np.array([40.0, 80.0, 40.0, 20.0, 20.0, 20.0])  # N m
+FINGER_LOWER, FINGER_UPPER = 0.0, 1.51  # rad, finger joints
+
+# A home pose in raw angles (rad), as MoveIt's MICO configuration names it.
+HOME_RAW = np.array([4.80469, 2.92482, 1.002, 4.20319, 1.4458, 1.3233])
+
+# Finger units: raw counts of each driver and the angle each publishes.
+JACO_FINGER_OPEN, JACO_FINGER_CLOSED = 100.0, 7200.0
+JACO_RAD_PER_COUNT = 0.7 / 5000.0
+KINOVA_FINGER_OPEN, KINOVA_FINGER_CLOSED = 0.0, 6800.0
+KINOVA_RAD_PER_COUNT = np.radians(80.0 / 6800.0)
+
+
+def joint_to_raw(joint_positions: Sequence[float]) -> np.ndarray:
+    """Raw actuator angles (rad) from the 2016 driver's six arm joint positions."""
+    joints = np.asarray(joint_positions, dtype=np.float64)[..., :N_ARM]
+    return (joints - RAW_TO_JOINT_OFFSET) * RAW_TO_JOINT_SIGN
+
+
+def raw_to_joint(raw_angles: Sequence[float]) -> np.ndarray:
+    """The 2016 driver's arm joint positions (rad) from raw actuator angles (rad)."""
+    raw = np.asarray(raw_angles, dtype=np.float64)[..., :N_ARM]
+    return RAW_TO_JOINT_OFFSET + RAW_TO_JOINT_SIGN * raw
+
+
+def joint_rates_to_raw(joint_rates: Sequence[float]) -> np.ndarray:
+    """Raw angle rates dq/dt from joint-state rates dj/dt (what the 2016 driver publishes)."""
+    return np.asarray(joint_rates, dtype=np.float64)[..., :N_ARM] * RAW_TO_JOINT_SIGN
+
+
+JOINT_LOWER = np.where(RAW_TO_JOINT_SIGN > 0, raw_to_joint(RAW_LOWER), raw_to_joint(RAW_UPPER))
+JOINT_UPPER = np.where(RAW_TO_JOINT_SIGN > 0, raw_to_joint(RAW_UPPER), raw_to_joint(RAW_LOWER))
+HOME_JOINTS = raw_to_joint(HOME_RAW)
+
+
+def dh_transform(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
+    """The standard DH transform RotZ(theta) TransZ(d) TransX(a) RotX(alpha)."""
+    ct, st = np.cos(theta), np.sin(theta)
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    return np.array([
+        [ct, -st * ca, st * sa, a * ct],
+        [st, ct * ca, -ct * sa, a * st],
+        [0.0, sa, ca, d],
+        [0.0, 0.0, 0.0, 1.0],
+    ])
+
+
+def raw_frames(raw_angles: Sequence[float]) -> List[np.ndarray]:
+    """The base frame and the six DH frames (4x4, in ``mico_link_base``) for raw angles."""
+    raw = np.asarray(raw_angles, dtype=np.float64)
+    if raw.shape != (N_ARM,):
+        raise ValueError(f'expected {N_ARM} raw joint angles, got shape {raw.shape}')
+    frames = [np.eye(4)]
+    for q, (a, d, alpha, sign, offset) in zip(raw, DH_TABLE):
+        frames.append(frames[-1] @ dh_transform(sign * q + offset, d, a, alpha))
+    return frames
+
+
+def tool_transform(joint_positions: Sequence[float]) -> np.ndarray:
+    """The tool frame (4x4) in ``mico_link_base`` for the 2016 driver's joint positions."""
+    return raw_frames(joint_to_raw(joint_positions))[-1]
+
+
+def forward_kinematics(joint_positions: Sequence[float]) -> Tuple[np.ndarray, np.ndarray]:
+    """Tool position (m) and orientation quaternion (x, y, z, w), as ``out/tool_position``.
+
+    ``joint_positions`` are the 2016 driver's (six arm joints; extra entries,
+    such as the fingers, are ignored).
+    """
+    transform = tool_transform(np.asarray(joint_positions, dtype=np.float64)[:N_ARM])
+    return transform[:3, 3].copy(), matrix_to_quaternion(transform[:3, :3])
+
+
+def jacobian(joint_positions: Sequence[float]) -> np.ndarray:
+    """Geometric Jacobian (6x6) of the tool point w.r.t. the 2016 driver's joint angles.
+
+    Rows are the linear (m/s) then angular (rad/s) velocity of the tool frame
+    in ``mico_link_base``; column i is the effect of d j_i / dt. Joint i turns
+    about the z axis of DH frame i-1, by ``d theta_i = sign_i dq_i`` and
+    ``dq_i = RAW_TO_JOINT_SIGN_i dj_i``.
+    """
+    frames = raw_frames(joint_to_raw(np.asarray(joint_positions, dtype=np.float64)[:N_ARM]))
+    tool = frames[-1][:3, 3]
+    columns = np.empty((6, N_ARM))
+    for i in range(N_ARM):
+        axis = frames[i][:3, 2]
+        origin = frames[i][:3, 3]
+        scale = DH_TABLE[i][3] * RAW_TO_JOINT_SIGN[i]
+        columns[:3, i] = scale * np.cross(axis, tool - origin)
+        columns[3:, i] = scale * axis
+    return columns
+
+
+def damped_least_squares(jac: np.ndarray, twist: np.ndarray, threshold: float = 0.02,
+                         max_damping: float = 0.04) -> np.ndarray:
+    """Joint rates that best produce ``twist``, damped near singularities.
+
+    Solves ``min |J qdot - twist|^2 + lambda^2 |qdot|^2`` through the SVD
+    (``jac`` may have fewer columns than rows, for locked joints). The damping
+    is 0 while the smallest singular value exceeds ``threshold`` and grows
+    smoothly to ``max_damping`` as it falls to 0 (Nakamura's scheme), so the
+    arm slows down near a singularity instead of demanding huge rates. On the
+    real demonstrations the smallest singular value stays above 0.017 and
+    above 0.027 in 95% of samples: the default threshold damps only the rare
+    near-singular poses.
+    """
+    u, singular, vt = np.linalg.svd(jac, full_matrices=False)
+    smallest = singular[-1]
+    damping_sq = 0.0
+    if smallest < threshold:
+        damping_sq = (1.0 - (smallest / threshold) ** 2) * max_damping ** 2
+    gains = singular / (singular ** 2 + damping_sq)
+    return vt.T @ (gains * (u.T @ twist))
+
+
+def resolve_twist(joint_positions: Sequence[float], twist: Sequence[float], dt: float,
+                  lower: Optional[np.ndarray] = None, upper: Optional[np.ndarray] = None,
+                  max_speed: Optional[np.ndarray] = None, margin: float = 0.02) -> Tuple[np.ndarray, float]:
+    """Joint rates (rad/s, 2016 convention) for a tool twist, within the arm's limits.
+
+    ``twist`` is (vx, vy, vz, wx, wy, wz) in ``mico_link_base``. A joint that
+    would come within ``margin`` (rad) of a position limit during ``dt`` while
+    moving towards it is locked and the twist re-solved with the others, so
+    the arm slides along the limit rather than through it. If a rate then
+    exceeds its joint's speed limit, all rates are scaled down together, so
+    the tool keeps its direction and goes slower. Returns the rates and that
+    scale (1 when nothing was limited).
+    """
+    lower = JOINT_LOWER if lower is None else lower
+    upper = JOINT_UPPER if upper is None else upper
+    max_speed = MAX_JOINT_SPEED if max_speed is None else max_speed
+    positions = np.asarray(joint_positions, dtype=np.float64)[:N_ARM]
+    wanted = np.asarray(twist, dtype=np.float64)
+    jac = jacobian(positions)
+    locked = np.zeros(N_ARM, dtype=bool)
+    rates = np.zeros(N_ARM)
+    for _ in range(N_ARM):
+        free = ~locked
+        rates = np.zeros(N_ARM)
+        if free.any():
+            rates[free] = damped_least_squares(jac[:, free], wanted)
+        after = positions + rates * dt
+        hitting = free & (((after < lower + margin) & (rates < 0)) |
+                          ((after > upper - margin) & (rates > 0)))
+        if not hitting.any():
+            break
+        locked |= hitting
+    peak = float(np.max(np.abs(rates) / max_speed))
+    scale = 1.0 if peak <= 1.0 else 1.0 / peak
+    return rates * scale, scale
+
+
+def manipulability_floor(joint_positions: Sequence[float]) -> float:
+    """The smallest singular value of the Jacobian: near 0 at a singularity."""
+    return float(np.linalg.svd(jacobian(joint_positions), compute_uv=False)[-1])
+
+
+def matrix_to_quaternion(rotation: np.ndarray) -> np.ndarray:
+    """Unit quaternion (x, y, z, w), w >= 0, of a 3x3 rotation matrix (Shepperd's method)."""
+    m = np.asarray(rotation, dtype=np.float64)
+    trace = m[0, 0] + m[1, 1] + m[2, 2]
+    if trace > 0:
+        s = 2.0 * np.sqrt(trace + 1.0)
+        q = np.array([(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s,
+                      (m[1, 0] - m[0, 1]) / s, 0.25 * s])
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        q = np.array([0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s,
+                      (m[2, 1] - m[1, 2]) / s])
+    elif m[1, 1] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+        q = np.array([(m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s,
+                      (m[0, 2] - m[2, 0]) / s])
+    else:
+        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+        q = np.array([(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s,
+                      (m[1, 0] - m[0, 1]) / s])
+    q /= np.linalg.norm(q)
+    return -q if q[3] < 0 else q
+
+
+def quaternion_to_matrix(quaternion: Sequence[float]) -> np.ndarray:
+    """3x3 rotation matrix of a quaternion (x, y, z, w); it need not be normalised."""
+    x, y, z, w = np.asarray(quaternion, dtype=np.float64) / np.linalg.norm(quaternion)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle (rad) of the rotation between two 3x3 rotation matrices."""
+    cosine = (np.trace(np.asarray(a).T @ np.asarray(b)) - 1.0) / 2.0
+    return float(np.arccos(np.clip(cosine, -1.0, 1.0)))
+
+
+def rotation_vector(rotation: np.ndarray) -> np.ndarray:
+    """Axis times angle (rad) of a 3x3 rotation matrix (the log map)."""
+    angle = rotation_angle(np.eye(3), rotation)
+    skew = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
+                     rotation[1, 0] - rotation[0, 1]])
+    if angle < 1e-9:
+        return 0.5 * skew
+    if np.pi - angle < 1e-6:
+        # Near half a turn the skew part vanishes: take the axis from the diagonal.
+        axis = np.sqrt(np.maximum((np.diag(rotation) + 1.0) / 2.0, 0.0))
+        k = int(np.argmax(axis))
+        axis[[i for i in range(3) if i != k]] *= np.sign(
+            [rotation[k, i] + rotation[i, k] for i in range(3) if i != k])
+        return angle * axis / np.linalg.norm(axis)
+    return angle / (2.0 * np.sin(angle)) * skew
+
+
+def wrap_near(angles: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """``angles`` shifted by whole turns to lie within pi of ``reference``."""
+    angles = np.asarray(angles, dtype=np.float64)
+    return reference + (angles - reference + np.pi) % (2 * np.pi) - np.pi

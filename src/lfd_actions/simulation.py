@@ -1,0 +1,497 @@
+"""A PyBullet simulation of the MICO arm as its driver drives it (no ROS here).
+
+The arm (``urdf/mico.urdf``, joint angles in the 2016 driver's convention)
+stands at the origin of the world, which is the driver's ``mico_link_base``
+frame, beside a table with a few blocks and a bowl. The controller does
+what the Kinova firmware does with a Cartesian velocity command:
+
+* the last twist received is applied until ``command_timeout`` (0.25 s)
+  passes without a new one, then the arm stops and holds;
+* the twist is turned into joint rates by damped least squares on the
+  Jacobian (``kinematics.resolve_twist``): joints approaching a position
+  limit are locked, all rates are scaled down together when one exceeds its
+  joint's speed limit, and the damping grows near singularities, so the arm
+  slows down there rather than lurching. A small feedback on a reference
+  pose integrated from the commands keeps the tool on its line (the
+  firmware holds orientation the same way);
+* the joint set-points are tracked by PyBullet's position motors with the
+  real arm's torque limits, so the table and objects push back.
+
+Fingers move towards their goal at ``finger_speed``; homing moves every
+joint at once, at ``home_speed``, arriving together. The physics is stepped
+explicitly (``step``), so a run is deterministic: the same seed, scene and
+commands give the same trajectory. Commands may come from other threads
+(ROS callbacks); PyBullet itself is only touched by the thread that steps.
+
+The physics client is created once by the caller (``connect``) and passed
+in, never held globally, so tests can run several simulations side by side.
+"""
+from __future__ import annotations
+
+import math
+import threading
+from dataclasses import dataclass, field
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import kinematics as kin
+
+ARM_JOINTS = tuple(f'mico_joint_{i}' for i in range(1, 7))
+FINGER_JOINTS = ('mico_joint_finger_1', 'mico_joint_finger_2')
+TOOL_LINK = 'mico_end_effector'
+
+# Commands faster than this many times the arm's Cartesian limits are
+# nonsense (a unit mix-up, a corrupted message): refused, not clamped.
+REJECT_FACTOR = 10.0
+# Feedback towards the reference pose (1/s) and how far the reference may
+# run ahead of the tool before it is pulled back (m, rad).
+POSITION_GAIN, ORIENTATION_GAIN = 4.0, 4.0
+MAX_POSITION_LAG, MAX_ORIENTATION_LAG = 0.02, 0.05
+# The joint set-point never runs further than this ahead of the measured
+# joint (rad), so the arm does not jump when an obstacle releases it.
+MAX_SETPOINT_LAG = 0.05
+FINGER_FORCE = 2.0  # N m, what a finger motor may push with
+
+
+def connect(gui: bool = False) -> int:
+    """A new PyBullet physics client: headless (DIRECT) unless ``gui``."""
+    import pybullet
+    return pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
+
+
+def disconnect(client: int) -> None:
+    import pybullet
+    if pybullet.isConnected(physicsClientId=client):
+        pybullet.disconnect(physicsClientId=client)
+
+
+class CommandRejected(ValueError):
+    """A velocity or finger command that the simulated arm refuses, with the reason."""
+
+
+@dataclass(frozen=True)
+class Scene:
+    """The world around the arm; positions in ``mico_link_base`` (m).
+
+    blocks: (x, y) of each cube standing on the table; bowl: (x, y) of the
+    bowl, or empty for none. ``object_jitter`` moves each object by a random
+    offset (standard deviation, m) drawn from the simulation's seed.
+    """
+
+    table: bool = True
+    table_height: float = 0.0
+    table_centre: Tuple[float, float] = (0.55, 0.0)
+    table_size: Tuple[float, float] = (0.7, 1.4)
+    blocks: Tuple[Tuple[float, float], ...] = ((0.45, -0.2), (0.45, 0.2))
+    block_size: float = 0.05
+    bowl: Tuple[float, ...] = (0.55, 0.0)
+    object_jitter: float = 0.0
+
+    def __post_init__(self):
+        for index, block in enumerate(self.blocks):
+            if len(block) != 2 or not all(math.isfinite(v) for v in block):
+                raise ValueError(f'block {index} must be [x, y] in metres, got {list(block)!r}')
+        if len(self.bowl) not in (0, 2) or not all(math.isfinite(v) for v in self.bowl):
+            raise ValueError(f'bowl must be [x, y] in metres or [] for none, got {list(self.bowl)!r}')
+        if not (0.005 <= self.block_size <= 0.3):
+            raise ValueError(f'block_size must be 0.005 to 0.3 m, got {self.block_size!r}')
+
+
+@dataclass(frozen=True)
+class ArmState:
+    """What the simulated arm measures at one instant (2016 driver's convention).
+
+    joint_velocities are d(angle)/dt of the published angles; the driver
+    publishes raw rates instead, which ``kinematics.joint_rates_to_raw`` gives.
+    """
+
+    time: float
+    joint_positions: np.ndarray  # 6 arm joints then 2 fingers (rad)
+    joint_velocities: np.ndarray  # rad/s
+    joint_efforts: np.ndarray  # N m
+    tool_position: np.ndarray  # m, in mico_link_base
+    tool_orientation: np.ndarray  # quaternion x, y, z, w
+    moving: bool  # a twist is being applied
+    homing: bool
+
+    @property
+    def finger_angles(self) -> np.ndarray:
+        return self.joint_positions[6:8]
+
+
+@dataclass
+class _Inbox:
+    """Commands handed over by other threads, read by the stepping thread."""
+
+    twist: Optional[np.ndarray] = None
+    twist_time: float = -math.inf
+    finger_goal: Optional[np.ndarray] = None
+    home_requested: bool = False
+    reset_requested: bool = False
+    events: List[str] = field(default_factory=list)
+
+
+class MicoSimulation:
+    """The simulated arm and its world, stepped explicitly.
+
+    Parameters
+    ----------
+    client : int
+        A PyBullet physics client (``connect()``); the caller owns it.
+    urdf_path : str
+        The MICO model in the 2016 driver's joint convention (``urdf/mico.urdf``).
+    initial_joints : sequence of 6 floats
+        Arm joint angles at start and after ``reset`` (rad; default the home pose).
+    initial_fingers : float
+        Finger angle at start (rad).
+    home_fingers : float
+        Finger angle after homing (rad; the driver re-initialises the fingers
+        open).
+    scene : Scene
+    seed : int
+        Seeds the object jitter and the joint-measurement noise.
+    time_step : float
+        Physics step (s). The controller runs every ``control_period``.
+    """
+
+    def __init__(self, client: int, urdf_path: str, *, initial_joints: Sequence[float] = tuple(kin.HOME_JOINTS),
+                 initial_fingers: float = kin.JACO_FINGER_CLOSED * kin.JACO_RAD_PER_COUNT,
+                 scene: Scene = Scene(), seed: int = 0, time_step: float = 0.005,
+                 control_period: float = 0.005, command_timeout: float = 0.25,
+                 max_linear_speed: float = 0.2, max_angular_speed: float = 1.0,
+                 finger_speed: float = 0.85, home_speed: float = math.radians(20.0),
+                 joint_noise: float = 0.0,
+                 home_fingers: float = kin.JACO_FINGER_OPEN * kin.JACO_RAD_PER_COUNT):
+        import pybullet
+        self._pb = pybullet
+        self.client = client
+        self.urdf_path = urdf_path
+        self.initial_joints = np.asarray(initial_joints, dtype=np.float64)
+        if self.initial_joints.shape != (6,) or not np.all(np.isfinite(self.initial_joints)):
+            raise ValueError(f'initial_joints must be 6 finite angles (rad), got {list(initial_joints)!r}')
+        self.initial_fingers = float(np.clip(initial_fingers, kin.FINGER_LOWER, kin.FINGER_UPPER))
+        self.scene = scene
+        self.seed = seed
+        if time_step <= 0 or control_period < time_step:
+            raise ValueError(f'need 0 < time_step <= control_period, got {time_step!r}, {control_period!r}')
+        self.time_step = time_step
+        self.steps_per_control = max(1, int(round(control_period / time_step)))
+        self.control_period = self.steps_per_control * time_step
+        self.command_timeout = command_timeout
+        self.max_linear_speed = max_linear_speed
+        self.max_angular_speed = max_angular_speed
+        self.finger_speed = finger_speed
+        self.home_speed = home_speed
+        self.joint_noise = joint_noise
+        self.home_fingers = float(np.clip(home_fingers, kin.FINGER_LOWER, kin.FINGER_UPPER))
+        self._lock = threading.Lock()
+        self._inbox = _Inbox()
+        self._build_world()
+        self._reset_state()
+
+    # --- the world -------------------------------------------------------------
+
+    def _build_world(self) -> None:
+        pb, client = self._pb, self.client
+        pb.resetSimulation(physicsClientId=client)
+        pb.setGravity(0, 0, -9.81, physicsClientId=client)
+        pb.setPhysicsEngineParameter(fixedTimeStep=self.time_step, numSolverIterations=30,
+                                     deterministicOverlappingPairs=1, physicsClientId=client)
+        rng = np.random.default_rng(self.seed)
+        self.robot = pb.loadURDF(self.urdf_path, [0, 0, 0], useFixedBase=True,
+                                 flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client)
+        indices = {pb.getJointInfo(self.robot, i, physicsClientId=client)[1].decode(): i
+                   for i in range(pb.getNumJoints(self.robot, physicsClientId=client))}
+        links = {pb.getJointInfo(self.robot, i, physicsClientId=client)[12].decode(): i
+                 for i in range(pb.getNumJoints(self.robot, physicsClientId=client))}
+        missing = [n for n in ARM_JOINTS + FINGER_JOINTS if n not in indices]
+        if missing or TOOL_LINK not in links:
+            raise ValueError(f'{self.urdf_path} lacks {", ".join(missing or [TOOL_LINK])}')
+        self.arm_indices = [indices[n] for n in ARM_JOINTS]
+        self.finger_indices = [indices[n] for n in FINGER_JOINTS]
+        self.tool_link = links[TOOL_LINK]
+        for index in self.arm_indices + self.finger_indices:
+            pb.changeDynamics(self.robot, index, linearDamping=0, angularDamping=0, jointDamping=0.05,
+                              physicsClientId=client)
+        self.objects = {}
+        scene = self.scene
+        top = scene.table_height
+        if scene.table:
+            half = [scene.table_size[0] / 2, scene.table_size[1] / 2, 0.02]
+            shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=client)
+            visual = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=[0.6, 0.45, 0.3, 1],
+                                          physicsClientId=client)
+            self.objects['table'] = pb.createMultiBody(
+                0, shape, visual, [scene.table_centre[0], scene.table_centre[1], top - 0.02],
+                physicsClientId=client)
+        for number, (x, y) in enumerate(scene.blocks):
+            dx, dy = rng.normal(0.0, scene.object_jitter, 2) if scene.object_jitter > 0 else (0.0, 0.0)
+            half = [scene.block_size / 2] * 3
+            shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=client)
+            visual = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=[0.8, 0.2, 0.2, 1],
+                                          physicsClientId=client)
+            body = pb.createMultiBody(0.1, shape, visual, [x + dx, y + dy, top + scene.block_size / 2],
+                                      physicsClientId=client)
+            pb.changeDynamics(body, -1, lateralFriction=0.8, physicsClientId=client)
+            self.objects[f'block_{number + 1}'] = body
+        if scene.bowl:
+            dx, dy = rng.normal(0.0, scene.object_jitter, 2) if scene.object_jitter > 0 else (0.0, 0.0)
+            self.objects['bowl'] = self._make_bowl(scene.bowl[0] + dx, scene.bowl[1] + dy, top)
+        self._noise = np.random.default_rng(rng.integers(2 ** 32))
+
+    def _make_bowl(self, x: float, y: float, top: float, radius: float = 0.08, height: float = 0.05,
+                   walls: int = 12) -> int:
+        """A bowl: a disc and a ring of thin slabs, one rigid body."""
+        pb, client = self._pb, self.client
+        kinds = [pb.GEOM_CYLINDER]
+        sizes = {'radii': [radius], 'lengths': [0.006], 'halfExtents': [[0, 0, 0]]}
+        positions = [[0, 0, 0.003]]
+        orientations = [[0, 0, 0, 1]]
+        chord = 2 * radius * math.sin(math.pi / walls) + 0.004
+        for k in range(walls):
+            angle = 2 * math.pi * k / walls
+            kinds.append(pb.GEOM_BOX)
+            sizes['radii'].append(0)
+            sizes['lengths'].append(0)
+            sizes['halfExtents'].append([0.003, chord / 2, height / 2])
+            positions.append([radius * math.cos(angle), radius * math.sin(angle), height / 2])
+            orientations.append(pb.getQuaternionFromEuler([0, 0, angle]))
+        shape = pb.createCollisionShapeArray(kinds, radii=sizes['radii'], halfExtents=sizes['halfExtents'],
+                                             lengths=sizes['lengths'], collisionFramePositions=positions,
+                                             collisionFrameOrientations=orientations, physicsClientId=client)
+        visual = pb.createVisualShapeArray(kinds, radii=sizes['radii'], halfExtents=sizes['halfExtents'],
+                                           lengths=sizes['lengths'], visualFramePositions=positions,
+                                           visualFrameOrientations=orientations, physicsClientId=client)
+        body = pb.createMultiBody(0.3, shape, visual, [x, y, top], physicsClientId=client)
+        pb.changeDynamics(body, -1, lateralFriction=0.8, physicsClientId=client)
+        return body
+
+    def _reset_state(self) -> None:
+        pb, client = self._pb, self.client
+        for index, angle in zip(self.arm_indices, self.initial_joints):
+            pb.resetJointState(self.robot, index, float(angle), 0.0, physicsClientId=client)
+        for index in self.finger_indices:
+            pb.resetJointState(self.robot, index, self.initial_fingers, 0.0, physicsClientId=client)
+        self.time = 0.0
+        self._steps = 0
+        self._setpoint = self.initial_joints.copy()
+        self._rates = np.zeros(6)
+        self._finger_setpoint = np.full(2, self.initial_fingers)
+        self._finger_goal = self._finger_setpoint.copy()
+        self._reference: Optional[Tuple[np.ndarray, np.ndarray]] = None
+        self._home_target: Optional[np.ndarray] = None
+        self.homes_completed = 0
+        self.last_twist_scale = 1.0
+        self._apply_motors()
+        self.state = self._measure(moving=False)
+
+    # --- commands (any thread) -------------------------------------------------
+
+    def command_twist(self, linear: Sequence[float], angular: Sequence[float]) -> None:
+        """Apply this tool twist (m/s, rad/s in ``mico_link_base``) until the next or the timeout.
+
+        Raises CommandRejected (and the arm holds) for NaN, infinite or absurdly
+        large values; values above the arm's Cartesian limits are scaled down.
+        """
+        twist = np.concatenate([np.asarray(linear, dtype=np.float64).reshape(3),
+                                np.asarray(angular, dtype=np.float64).reshape(3)])
+        with self._lock:
+            if not np.all(np.isfinite(twist)):
+                self._inbox.twist = None
+                raise CommandRejected(f'velocity command holds NaN or infinity: {twist.tolist()}')
+            linear_speed, angular_speed = np.linalg.norm(twist[:3]), np.linalg.norm(twist[3:])
+            if linear_speed > REJECT_FACTOR * self.max_linear_speed or \
+                    angular_speed > REJECT_FACTOR * self.max_angular_speed:
+                self._inbox.twist = None
+                raise CommandRejected(
+                    f'velocity command of {linear_speed:.3g} m/s, {angular_speed:.3g} rad/s is beyond '
+                    f'{REJECT_FACTOR:g} times the arm\'s limits ({self.max_linear_speed:g} m/s, '
+                    f'{self.max_angular_speed:g} rad/s)')
+            if linear_speed > self.max_linear_speed:
+                twist[:3] *= self.max_linear_speed / linear_speed
+            if angular_speed > self.max_angular_speed:
+                twist[3:] *= self.max_angular_speed / angular_speed
+            self._inbox.twist = twist
+            self._inbox.twist_time = self.time
+
+    def stop(self) -> None:
+        """Stop at once, as a zero twist would."""
+        with self._lock:
+            self._inbox.twist = None
+
+    def command_fingers(self, angles: Sequence[float]) -> np.ndarray:
+        """Move the two fingers to ``angles`` (rad); returns the goal after clamping to the joints' range."""
+        goal = np.asarray(angles, dtype=np.float64).reshape(2)
+        if not np.all(np.isfinite(goal)):
+            raise CommandRejected(f'finger goal holds NaN or infinity: {goal.tolist()}')
+        goal = np.clip(goal, kin.FINGER_LOWER, kin.FINGER_UPPER)
+        with self._lock:
+            self._inbox.finger_goal = goal
+        return goal
+
+    def request_home(self) -> None:
+        """Start moving home (then open the fingers, as the driver re-initialises them)."""
+        with self._lock:
+            self._inbox.home_requested = True
+            self._inbox.twist = None
+
+    def request_reset(self) -> None:
+        """Put arm and objects back where they started, at the next step."""
+        with self._lock:
+            self._inbox.reset_requested = True
+
+    # --- stepping (one thread) -------------------------------------------------
+
+    def step(self, count: int = 1) -> ArmState:
+        """Advance the physics by ``count`` time steps; returns the new state."""
+        for _ in range(count):
+            if self._steps % self.steps_per_control == 0:
+                if self._control():
+                    continue
+            self._pb.stepSimulation(physicsClientId=self.client)
+            self._steps += 1
+            with self._lock:
+                self.time = self._steps * self.time_step
+            self.state = self._measure(moving=self.state.moving)
+        return self.state
+
+    def run(self, duration: float) -> ArmState:
+        """Step for ``duration`` seconds of simulated time."""
+        return self.step(max(0, int(round(duration / self.time_step))))
+
+    def _control(self) -> bool:
+        """One controller update; True when a reset replaced the step."""
+        with self._lock:
+            inbox = self._inbox
+            if inbox.reset_requested:
+                self._inbox = _Inbox()
+                reset = True
+            else:
+                reset = False
+                twist = inbox.twist if self.time - inbox.twist_time <= self.command_timeout else None
+                if inbox.home_requested:
+                    inbox.home_requested = False
+                    self._home_target = kin.wrap_near(kin.HOME_JOINTS, self.state.joint_positions[:6])
+                    self._reference = None
+                if inbox.finger_goal is not None:
+                    self._finger_goal = inbox.finger_goal
+                    inbox.finger_goal = None
+        if reset:
+            self._build_world()
+            self._reset_state()
+            return True
+        measured = self.state.joint_positions[:6]
+        dt = self.control_period
+        moving = False
+        if self._home_target is not None:
+            rates = self._home_rates(dt)
+        elif twist is not None:
+            rates = self._twist_rates(twist, dt)
+            moving = True
+        else:
+            rates = np.zeros(6)
+            self._reference = None
+        self._rates = rates
+        self._setpoint = self._setpoint + rates * dt
+        self._setpoint = np.clip(self._setpoint, measured - MAX_SETPOINT_LAG, measured + MAX_SETPOINT_LAG)
+        self._setpoint = np.clip(self._setpoint, kin.JOINT_LOWER, kin.JOINT_UPPER)
+        finger_step = self.finger_speed * dt
+        self._finger_setpoint = self._finger_setpoint + np.clip(
+            self._finger_goal - self._finger_setpoint, -finger_step, finger_step)
+        self._apply_motors()
+        self.state = self._measure(moving=moving)
+        return False
+
+    def _home_rates(self, dt: float) -> np.ndarray:
+        remaining = self._home_target - self._setpoint
+        duration = float(np.max(np.abs(remaining))) / self.home_speed
+        if duration <= dt:
+            self._home_target = None
+            self.homes_completed += 1
+            self._finger_goal = np.full(2, self.home_fingers)
+            return remaining / dt
+        # Every joint covers its share in the same time: they arrive together.
+        return remaining / duration
+
+    def _twist_rates(self, twist: np.ndarray, dt: float) -> np.ndarray:
+        position, orientation = self.state.tool_position, kin.quaternion_to_matrix(self.state.tool_orientation)
+        if self._reference is None:
+            self._reference = (position.copy(), orientation.copy())
+        ref_position, ref_orientation = self._reference
+        position_error = ref_position - position
+        lag = np.linalg.norm(position_error)
+        if lag > MAX_POSITION_LAG:
+            position_error *= MAX_POSITION_LAG / lag
+            ref_position = position + position_error
+        orientation_error = kin.rotation_vector(ref_orientation @ orientation.T)
+        turn = np.linalg.norm(orientation_error)
+        if turn > MAX_ORIENTATION_LAG:
+            orientation_error *= MAX_ORIENTATION_LAG / turn
+            ref_orientation = _exp_rotation(orientation_error) @ orientation
+        wanted = twist + np.concatenate([POSITION_GAIN * position_error, ORIENTATION_GAIN * orientation_error])
+        rates, scale = kin.resolve_twist(self.state.joint_positions[:6], wanted, dt)
+        self.last_twist_scale = scale
+        # The reference advances by what the arm can actually do, so that a
+        # slowed-down arm is not chased by a reference running away from it.
+        achieved = twist * scale
+        self._reference = (ref_position + achieved[:3] * dt, _exp_rotation(achieved[3:] * dt) @ ref_orientation)
+        return rates
+
+    def _apply_motors(self) -> None:
+        pb = self._pb
+        pb.setJointMotorControlArray(
+            self.robot, self.arm_indices, pb.POSITION_CONTROL,
+            targetPositions=self._setpoint.tolist(), targetVelocities=self._rates.tolist(),
+            forces=kin.MAX_JOINT_TORQUE.tolist(), positionGains=[0.3] * 6, velocityGains=[1.0] * 6,
+            physicsClientId=self.client)
+        pb.setJointMotorControlArray(
+            self.robot, self.finger_indices, pb.POSITION_CONTROL,
+            targetPositions=self._finger_setpoint.tolist(), forces=[FINGER_FORCE] * 2,
+            positionGains=[0.3] * 2, velocityGains=[1.0] * 2, physicsClientId=self.client)
+
+    def _measure(self, moving: bool) -> ArmState:
+        states = self._pb.getJointStates(self.robot, self.arm_indices + self.finger_indices,
+                                         physicsClientId=self.client)
+        positions = np.array([s[0] for s in states])
+        velocities = np.array([s[1] for s in states])
+        efforts = np.array([s[3] for s in states])
+        if self.joint_noise > 0:
+            positions = positions + self._noise.normal(0.0, self.joint_noise, positions.shape)
+        tool_position, tool_orientation = kin.forward_kinematics(positions[:6])
+        return ArmState(self.time, positions, velocities, efforts, tool_position, tool_orientation,
+                        moving, self._home_target is not None)
+
+    # --- queries -----------------------------------------------------------------
+
+    @property
+    def homing(self) -> bool:
+        with self._lock:
+            return self._inbox.home_requested or self._home_target is not None
+
+    def finger_goal(self) -> np.ndarray:
+        with self._lock:
+            pending = self._inbox.finger_goal
+        return (pending if pending is not None else self._finger_goal).copy()
+
+    def object_pose(self, name: str) -> Tuple[np.ndarray, np.ndarray]:
+        """Position and quaternion of a scene object (``table``, ``block_1``, ``bowl``, ...)."""
+        position, orientation = self._pb.getBasePositionAndOrientation(self.objects[name],
+                                                                       physicsClientId=self.client)
+        return np.array(position), np.array(orientation)
+
+    def urdf_tool_pose(self) -> Tuple[np.ndarray, np.ndarray]:
+        """The tool frame as PyBullet computes it from the URDF (a check on the kinematics)."""
+        link = self._pb.getLinkState(self.robot, self.tool_link, computeForwardKinematics=True,
+                                     physicsClientId=self.client)
+        return np.array(link[4]), np.array(link[5])
+
+
+def _exp_rotation(rotation_vector: np.ndarray) -> np.ndarray:
+    """The rotation matrix of an axis-angle vector (Rodrigues)."""
+    angle = float(np.linalg.norm(rotation_vector))
+    if angle < 1e-12:
+        return np.eye(3)
+    axis = rotation_vector / angle
+    skew = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(angle) * skew + (1 - math.cos(angle)) * skew @ skew
