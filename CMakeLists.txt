@@ -26,10 +26,11 @@ catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime sensor_msgs std_msgs
 #catkin_lint: ignore uninstalled_script[script~test/.*]
 catkin_install_python(PROGRAMS
   scripts/classify_action
+  scripts/mico_sim
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 
-install(DIRECTORY data
+install(DIRECTORY data urdf
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
 )
 

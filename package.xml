@@ -26,6 +26,7 @@
   <exec_depend>message_filters</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>rviz</exec_depend>
   <exec_depend>jaco_msgs</exec_depend>
   <exec_depend>kinova_msgs</exec_depend>
   <exec_depend condition="$ROS_PYTHON_VERSION == 3">python3-numpy</exec_depend>
@@ -34,7 +35,10 @@
   <exec_depend condition="$ROS_PYTHON_VERSION == 3">python3-matplotlib</exec_depend>
   <!-- numba and pybullet have no rosdep key: requirements.txt pins them (pip, in the venv). -->
 
+  <exec_depend>rospkg</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>tf2_msgs</test_depend>
   <test_depend>roslaunch</test_depend>
   <test_depend condition="$ROS_PYTHON_VERSION == 3">python3-pytest</test_depend>
 </package>

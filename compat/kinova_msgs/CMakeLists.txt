@@ -5,6 +5,7 @@ find_package(catkin REQUIRED COMPONENTS actionlib_msgs message_generation std_ms
 
 add_message_files(FILES
   FingerPosition.msg
+  JointAngles.msg
   PoseVelocity.msg
 )
 add_service_files(FILES HomeArm.srv)

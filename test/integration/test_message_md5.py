@@ -15,7 +15,12 @@ EXPECTED = {
     'SetFingersPositionResult': 'bdbf88b45be6ef8cd65f0b4fc487d49d',
     'SetFingersPositionFeedback': 'bdbf88b45be6ef8cd65f0b4fc487d49d',
 }
-KINOVA_ONLY = {'PoseVelocity': '37cb696ff239fbcc6aa4a04f7318d9da'}
+KINOVA_ONLY = {
+    'PoseVelocity': '37cb696ff239fbcc6aa4a04f7318d9da',
+    # out/joint_torques and out/joint_angles (noetic: seven float32 joints; the
+    # sum is that of kinova_msgs/JointVelocity, which has the same fields).
+    'JointAngles': 'bf16c4e5154848a0767d1aaab0a4796b',
+}
 HOME_ARM = '46e470f2c1a7177398c57a43eafe8d67'
 TWIST_STAMPED = '98d34b0043a2093cf9d9345ab6eef12e'
 

@@ -1,0 +1,31 @@
+<launch>
+  <!-- The simulated MICO with its driver's interface, robot_state_publisher
+       for TF and, if asked, RViz and the PyBullet window.
+         roslaunch lfd_actions sim.launch                  headless, 2016 driver
+         roslaunch lfd_actions sim.launch gui:=true rviz:=true driver:=kinova -->
+  <arg name="driver" default="jaco" doc="jaco (2016 lab driver) or kinova (kinova-ros noetic)"/>
+  <arg name="gui" default="false" doc="open the PyBullet window"/>
+  <arg name="rviz" default="false" doc="open RViz on config/mico.rviz"/>
+  <arg name="publish_clock" default="false" doc="publish /clock and run everything on simulated time"/>
+  <arg name="real_time_factor" default="1.0" doc="simulated seconds per wall second (0: as fast as possible)"/>
+  <arg name="seed" default="0"/>
+  <arg name="node_name" default="$(eval 'mico_arm_driver' if driver == 'jaco' else 'm1n6s200_driver')"/>
+  <arg name="urdf" default="$(eval 'mico.urdf' if driver == 'jaco' else 'm1n6s200.urdf')"/>
+
+  <param name="use_sim_time" value="$(arg publish_clock)"/>
+  <param name="robot_description" textfile="$(find lfd_actions)/urdf/$(arg urdf)"/>
+
+  <node name="$(arg node_name)" pkg="lfd_actions" type="mico_sim" output="screen" required="true">
+    <param name="driver" value="$(arg driver)"/>
+    <param name="gui" value="$(arg gui)"/>
+    <param name="publish_clock" value="$(arg publish_clock)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <!-- As the drivers' own launch files do. -->
+    <remap from="$(arg node_name)/out/joint_state" to="joint_states"/>
+  </node>
+
+  <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher"/>
+
+  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find lfd_actions)/config/mico.rviz"/>
+</launch>

@@ -1,0 +1,255 @@
+"""mico_sim: a simulated MICO that offers its driver's interface (node ``mico_arm_driver``).
+
+``~driver`` picks the generation (``lfd_actions.driver_profiles``): ``jaco``
+(the 2016 lab driver, default) or ``kinova`` (kinova-ros noetic; run the node
+as ``m1n6s200_driver``). Topics, the fingers action and the home service are
+the driver's, under the node's private namespace; like the driver, the joint
+states go out on ``~out/joint_state``, which launch files remap to
+``/joint_states`` (``launch/sim.launch`` does). Private services ``~reset``
+(std_srvs/Empty) and ``~pause`` (std_srvs/SetBool) come on top.
+
+With ``~publish_clock`` the node publishes ``/clock`` from the simulation and
+stamps everything with simulated time (run the others with
+``use_sim_time``); ``~real_time_factor`` 0 then runs as fast as it can.
+"""
+from __future__ import annotations
+
+import importlib
+import math
+import os
+import threading
+import time
+
+import actionlib
+import rospkg
+import rospy
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
+
+from lfd_actions import driver_profiles, kinematics
+from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.simulation import CommandRejected, MicoSimulation, Scene, connect, disconnect
+
+PARAMETERS = [
+    Parameter('driver', 'jaco', '', 'driver generation whose interface to offer', choices=('jaco', 'kinova')),
+    Parameter('gui', False, '', 'open the PyBullet window (needs a display)'),
+    Parameter('urdf', '', '', 'arm model; empty: the package\'s urdf/mico.urdf'),
+    Parameter('publish_clock', False, '', 'publish /clock and stamp with simulated time'),
+    Parameter('real_time_factor', 1.0, '', 'simulated seconds per wall second; 0: as fast as possible',
+              minimum=0.0),
+    Parameter('time_step', 0.005, 's', 'physics and control step', minimum=0.001, maximum=0.02),
+    Parameter('command_timeout', 0.25, 's', 'stop this long after the last velocity command', minimum=0.0),
+    Parameter('max_linear_speed', 0.2, 'm/s', 'tool speed limit (faster commands are scaled down)',
+              minimum=0.0),
+    Parameter('max_angular_speed', 1.0, 'rad/s', 'tool turn-rate limit', minimum=0.0),
+    Parameter('finger_speed', 0.85, 'rad/s', 'finger joint speed (the real hand\'s)', minimum=0.01),
+    Parameter('home_speed', 0.349, 'rad/s', 'joint speed when homing (the lab driver\'s 20 deg/s)',
+              minimum=0.01),
+    Parameter('initial_joints', [-1.6631, -1.7876, 0.5688, -1.0616, 1.6958, 3.3891], 'rad',
+              'arm joint angles at start and reset (2016 convention; default home)'),
+    Parameter('fingers_closed', True, '', 'start with the fingers closed (else open)'),
+    Parameter('table', True, '', 'put a table in front of the arm'),
+    Parameter('table_height', 0.0, 'm', 'height of the table top in mico_link_base'),
+    Parameter('blocks', [[0.45, -0.2], [0.45, 0.2]], 'm', 'x, y of each block on the table'),
+    Parameter('block_size', 0.05, 'm', 'edge of the cubic blocks', minimum=0.005, maximum=0.3),
+    Parameter('bowl', [0.55, 0.0], 'm', 'x, y of the bowl; [] for none'),
+    Parameter('object_jitter', 0.0, 'm', 'random offset of each object (standard deviation)', minimum=0.0),
+    Parameter('joint_noise', 0.0, 'rad', 'noise on measured joint angles (standard deviation)', minimum=0.0),
+    Parameter('seed', 0, '', 'seeds object jitter and noise: same seed, same run'),
+]
+STALL_TIME = 0.5  # s without finger progress: the action gives up, as the driver's does
+FINGER_TOLERANCE = 0.01  # of the finger range
+
+
+class MicoSimNode:
+    """The adapter: parameters, driver topics, services and action around MicoSimulation."""
+
+    def __init__(self, params: dict):
+        self.params = params
+        profile = self.profile = driver_profiles.profile(params['driver'])
+        package = 'jaco_msgs' if profile.generation == 'jaco' else 'kinova_msgs'
+        self.msgs = importlib.import_module(f'{package}.msg')
+        srvs = importlib.import_module(f'{package}.srv')
+        urdf = params['urdf'] or os.path.join(rospkg.RosPack().get_path('lfd_actions'), 'urdf', 'mico.urdf')
+        scene = Scene(table=params['table'], table_height=params['table_height'],
+                      blocks=tuple(tuple(b) for b in params['blocks']), block_size=params['block_size'],
+                      bowl=tuple(params['bowl']), object_jitter=params['object_jitter'])
+        fingers = profile.finger_closed if params['fingers_closed'] else profile.finger_open
+        self.client = connect(params['gui'])
+        self.sim = MicoSimulation(
+            self.client, urdf, initial_joints=params['initial_joints'],
+            initial_fingers=float(profile.counts_to_angle(fingers)),
+            home_fingers=float(profile.counts_to_angle(profile.finger_open)), scene=scene,
+            seed=params['seed'], time_step=params['time_step'], command_timeout=params['command_timeout'],
+            max_linear_speed=params['max_linear_speed'], max_angular_speed=params['max_angular_speed'],
+            finger_speed=params['finger_speed'], home_speed=params['home_speed'],
+            joint_noise=params['joint_noise'])
+        self.stepped = threading.Condition()
+        self.paused = False
+        self.joint_state_pub = rospy.Publisher('~' + profile.joint_state_topic, JointState, queue_size=10)
+        self.tool_pub = rospy.Publisher('~' + profile.tool_pose_topic, PoseStamped, queue_size=10)
+        self.finger_pub = rospy.Publisher('~' + profile.finger_topic, self.msgs.FingerPosition, queue_size=10)
+        if profile.generation == 'jaco':
+            self.effort_pub = rospy.Publisher('~' + profile.effort_topic, JointState, queue_size=10)
+            rospy.Subscriber('~' + profile.velocity_topic, TwistStamped, self.on_twist, queue_size=1)
+        else:
+            self.effort_pub = rospy.Publisher('~' + profile.effort_topic, self.msgs.JointAngles, queue_size=10)
+            self.angles_pub = rospy.Publisher('~out/joint_angles', self.msgs.JointAngles, queue_size=10)
+            rospy.Subscriber('~' + profile.velocity_topic, self.msgs.PoseVelocity, self.on_pose_velocity,
+                             queue_size=1)
+        self.clock_pub = rospy.Publisher('/clock', Clock, queue_size=10) if params['publish_clock'] else None
+        self.home_response = srvs.HomeArmResponse
+        rospy.Service('~' + profile.home_service, srvs.HomeArm, self.on_home)
+        rospy.Service('~reset', Empty, self.on_reset)
+        rospy.Service('~pause', SetBool, self.on_pause)
+        self.fingers = actionlib.SimpleActionServer('~' + profile.fingers_action,
+                                                    self.msgs.SetFingersPositionAction,
+                                                    execute_cb=self.on_fingers, auto_start=False)
+        self.fingers.start()
+
+    # --- inputs ----------------------------------------------------------------------
+
+    def on_twist(self, message: TwistStamped) -> None:
+        linear, angular = message.twist.linear, message.twist.angular
+        self._command((linear.x, linear.y, linear.z), (angular.x, angular.y, angular.z))
+
+    def on_pose_velocity(self, message) -> None:
+        self._command((message.twist_linear_x, message.twist_linear_y, message.twist_linear_z),
+                      (message.twist_angular_x, message.twist_angular_y, message.twist_angular_z))
+
+    def _command(self, linear, angular) -> None:
+        try:
+            self.sim.command_twist(linear, angular)
+        except CommandRejected as error:
+            rospy.logwarn_throttle(2.0, f'{error}; the arm holds')
+
+    def on_home(self, _request):
+        self.sim.request_home()
+        done = self._wait(lambda: not self.sim.homing, 120.0)
+        opened = done and self._wait(lambda: self._fingers_at(self.sim.finger_goal()), 10.0)
+        if not opened:
+            return self.home_response('home did not complete (paused or blocked?)')
+        return self.home_response(self.profile.home_result)
+
+    def on_reset(self, _request):
+        self.sim.request_reset()
+        return EmptyResponse()
+
+    def on_pause(self, request):
+        self.paused = bool(request.data)
+        return SetBoolResponse(True, 'paused' if self.paused else 'running')
+
+    def on_fingers(self, goal) -> None:
+        profile, result = self.profile, self.msgs.SetFingersPositionResult()
+        wanted = (goal.fingers.finger1, goal.fingers.finger2)
+        try:
+            counts, notes = profile.clamp_counts(wanted)
+        except ValueError as error:
+            rospy.logwarn_throttle(2.0, f'finger goal refused: {error}')
+            self.fingers.set_aborted(self._finger_result(result), f'refused: {error}')
+            return
+        if goal.fingers.finger3 != 0:
+            notes.append('finger3 ignored: the MICO has two fingers')
+        if notes:
+            rospy.logwarn(f'finger goal {wanted}: {"; ".join(notes)}')
+        self.sim.command_fingers(profile.counts_to_angle(counts))
+        progress_at, last = self.sim.time, self.sim.state.finger_angles.copy()
+        while not rospy.is_shutdown():
+            if self.fingers.is_preempt_requested():
+                self.sim.command_fingers(self.sim.state.finger_angles)
+                self.fingers.set_preempted(self._finger_result(result), 'preempted')
+                return
+            if self._fingers_at(profile.counts_to_angle(counts)):
+                self.fingers.set_succeeded(self._finger_result(result), '; '.join(notes) or 'reached')
+                return
+            now, angles = self.sim.time, self.sim.state.finger_angles.copy()
+            if max(abs(angles - last)) > 1e-3:
+                progress_at, last = now, angles
+            elif now - progress_at > STALL_TIME:
+                self.fingers.set_preempted(self._finger_result(result),
+                                           'fingers stalled (holding an object?)')
+                return
+            self._wait(lambda: self.sim.time > now, 1.0)
+
+    def _finger_result(self, result):
+        result.fingers.finger1, result.fingers.finger2, result.fingers.finger3 = \
+            self.profile.finger_counts(self.sim.state.finger_angles)
+        return result
+
+    def _fingers_at(self, angles) -> bool:
+        span = self.profile.counts_to_angle(self.profile.finger_closed - self.profile.finger_open)
+        return bool(max(abs(self.sim.state.finger_angles - angles)) <= FINGER_TOLERANCE * span)
+
+    def _wait(self, predicate, sim_seconds: float) -> bool:
+        deadline = self.sim.time + sim_seconds
+        with self.stepped:
+            while not predicate():
+                if rospy.is_shutdown() or self.sim.time > deadline:
+                    return False
+                self.stepped.wait(0.5)
+        return True
+
+    # --- the loop --------------------------------------------------------------------
+
+    def spin(self) -> None:
+        rate_factor = self.params['real_time_factor']
+        status_every = max(1, int(round(1.0 / (self.profile.status_rate * self.sim.time_step))))
+        wall_start, sim_start = time.monotonic(), self.sim.time
+        steps = 0
+        while not rospy.is_shutdown():
+            if self.paused:
+                time.sleep(0.01)
+                wall_start, sim_start = time.monotonic(), self.sim.time
+                continue
+            state = self.sim.step()
+            steps += 1
+            with self.stepped:
+                self.stepped.notify_all()
+            stamp = rospy.Time.from_sec(state.time) if self.clock_pub else rospy.Time.now()
+            if self.clock_pub:
+                self.clock_pub.publish(Clock(clock=stamp))
+            if steps % status_every == 0:
+                self.publish_status(state, stamp)
+            if rate_factor > 0:
+                ahead = sim_start + (time.monotonic() - wall_start) * rate_factor
+                if state.time > ahead:
+                    time.sleep((state.time - ahead) / rate_factor)
+        disconnect(self.client)
+
+    def publish_status(self, state, stamp) -> None:
+        profile = self.profile
+        positions, velocities, efforts = profile.joint_state(state.joint_positions, state.joint_velocities,
+                                                             state.joint_efforts)
+        joints = JointState(name=profile.joint_names, position=positions, velocity=velocities, effort=efforts)
+        joints.header.stamp = stamp
+        self.joint_state_pub.publish(joints)
+        pose = PoseStamped()
+        pose.header.stamp, pose.header.frame_id = stamp, profile.base_frame
+        (pose.pose.position.x, pose.pose.position.y, pose.pose.position.z) = state.tool_position.tolist()
+        (pose.pose.orientation.x, pose.pose.orientation.y, pose.pose.orientation.z,
+         pose.pose.orientation.w) = state.tool_orientation.tolist()
+        self.tool_pub.publish(pose)
+        self.finger_pub.publish(self.msgs.FingerPosition(*profile.finger_counts(state.finger_angles)))
+        if profile.generation == 'jaco':
+            effort = JointState(name=profile.joint_names, effort=efforts)
+            effort.header.stamp = stamp
+            self.effort_pub.publish(effort)
+        else:
+            self.effort_pub.publish(self.msgs.JointAngles(*(efforts[:6] + [0.0])))
+            raw_degrees = [math.degrees(v) for v in kinematics.joint_to_raw(state.joint_positions[:6])]
+            self.angles_pub.publish(self.msgs.JointAngles(*(raw_degrees + [0.0])))
+
+
+def main() -> None:
+    rospy.init_node('mico_arm_driver')
+    try:
+        params = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
+        node = MicoSimNode(params)
+    except (ValueError, rospkg.ResourceNotFound) as error:
+        rospy.logfatal(f'mico_sim: {error}')
+        raise SystemExit(1)
+    rospy.loginfo(f'mico_sim: simulating the {params["driver"]} driver as {rospy.get_name()}\n'
+                  + describe(PARAMETERS, params))
+    node.spin()

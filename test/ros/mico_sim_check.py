@@ -1,0 +1,230 @@
+#!/usr/bin/env python3
+"""rostest: the simulated arm answers as its driver does (either generation).
+
+Runs on simulated time (the simulator publishes /clock), so speeds and
+timings are measured in the simulation's seconds, whatever the machine's load.
+"""
+import importlib
+import math
+import threading
+import unittest
+
+import actionlib
+import numpy as np
+import rospy
+import rostest
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+from lfd_actions import driver_profiles, kinematics
+
+
+class Recorder:
+    """Keeps every message of a topic, and the (simulated) time each arrived."""
+
+    def __init__(self, topic, kind):
+        self.lock = threading.Lock()
+        self.messages = []
+        self.arrivals = []
+        self.subscriber = rospy.Subscriber(topic, kind, self.on_message, queue_size=100)
+
+    def on_message(self, message):
+        with self.lock:
+            self.messages.append(message)
+            self.arrivals.append(rospy.get_time())
+
+    def rate(self, start, end):
+        with self.lock:
+            count = sum(1 for t in self.arrivals if start <= t < end)
+        return count / (end - start)
+
+    def since(self, stamp):
+        with self.lock:
+            return [m for m in self.messages if m.header.stamp >= stamp]
+
+    def last(self):
+        with self.lock:
+            return self.messages[-1] if self.messages else None
+
+
+class MicoSimTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.profile = driver_profiles.profile(rospy.get_param('~driver', 'jaco'))
+        cls.node = rospy.get_param('~node', '/' + cls.profile.node_name)
+        package = 'jaco_msgs' if cls.profile.generation == 'jaco' else 'kinova_msgs'
+        cls.msgs = importlib.import_module(package + '.msg')
+        cls.srvs = importlib.import_module(package + '.srv')
+        cls.poses = Recorder(f'{cls.node}/{cls.profile.tool_pose_topic}', PoseStamped)
+        cls.joints = Recorder('joint_states', JointState)
+        if cls.profile.generation == 'jaco':
+            cls.velocity = rospy.Publisher(f'{cls.node}/{cls.profile.velocity_topic}', TwistStamped,
+                                           queue_size=1)
+        else:
+            cls.velocity = rospy.Publisher(f'{cls.node}/{cls.profile.velocity_topic}',
+                                           cls.msgs.PoseVelocity, queue_size=1)
+        cls.fingers = actionlib.SimpleActionClient(f'{cls.node}/{cls.profile.fingers_action}',
+                                                   cls.msgs.SetFingersPositionAction)
+        assert cls.fingers.wait_for_server(rospy.Duration(30)), 'no fingers action server'
+        rospy.wait_for_service(f'{cls.node}/{cls.profile.home_service}', 30)
+        deadline = rospy.Time.now() + rospy.Duration(10)
+        while (cls.velocity.get_num_connections() == 0 or cls.poses.last() is None) \
+                and rospy.Time.now() < deadline:
+            rospy.sleep(0.05)
+
+    # --- helpers ---------------------------------------------------------------------
+
+    def send(self, linear, angular=(0.0, 0.0, 0.0)):
+        if self.profile.generation == 'jaco':
+            message = TwistStamped()
+            message.header.stamp = rospy.Time.now()
+            (message.twist.linear.x, message.twist.linear.y, message.twist.linear.z) = linear
+            (message.twist.angular.x, message.twist.angular.y, message.twist.angular.z) = angular
+        else:
+            message = self.msgs.PoseVelocity(*(list(linear) + list(angular)))
+        self.velocity.publish(message)
+
+    def drive(self, linear, seconds, angular=(0.0, 0.0, 0.0)):
+        """Publish a twist at the driver's command rate for ``seconds``; returns the last send time."""
+        rate = rospy.Rate(self.profile.command_rate)
+        end = rospy.Time.now() + rospy.Duration(seconds)
+        while rospy.Time.now() < end:
+            self.send(linear, angular)
+            last = rospy.Time.now()
+            rate.sleep()
+        return last
+
+    def position(self):
+        p = self.poses.last().pose.position
+        return np.array([p.x, p.y, p.z])
+
+    def home(self):
+        home = rospy.ServiceProxy(f'{self.node}/{self.profile.home_service}', self.srvs.HomeArm)
+        return home().homearm_result
+
+    def finger_goal(self, counts):
+        goal = self.msgs.SetFingersPositionGoal()
+        goal.fingers.finger1, goal.fingers.finger2, goal.fingers.finger3 = counts
+        self.fingers.send_goal(goal)
+        self.assertTrue(self.fingers.wait_for_result(rospy.Duration(20)), 'no finger result')
+        return self.fingers.get_state(), self.fingers.get_result(), self.fingers.get_goal_status_text()
+
+    # --- tests -----------------------------------------------------------------------
+
+    def test_0_every_topic_at_the_driver_rate(self):
+        profile, node = self.profile, self.node
+        effort_type = JointState if profile.generation == 'jaco' else self.msgs.JointAngles
+        recorders = {
+            'joint_states': (Recorder('joint_states', JointState), profile.status_rate),
+            profile.tool_pose_topic: (Recorder(f'{node}/{profile.tool_pose_topic}', PoseStamped),
+                                      profile.status_rate),
+            profile.finger_topic: (Recorder(f'{node}/{profile.finger_topic}', self.msgs.FingerPosition),
+                                   profile.status_rate),
+            profile.effort_topic: (Recorder(f'{node}/{profile.effort_topic}', effort_type), profile.status_rate),
+            '/clock': (Recorder('/clock', Clock), 1.0 / 0.005),
+        }
+        rospy.sleep(0.5)
+        start = rospy.get_time()
+        rospy.sleep(3.0)
+        end = rospy.get_time()
+        for topic, (recorder, expected) in recorders.items():
+            rate = recorder.rate(start, end)
+            self.assertAlmostEqual(rate, expected, delta=0.05 * expected, msg=f'{topic} at {rate:.1f} Hz')
+            recorder.subscriber.unregister()
+
+    def test_1_joint_states_and_tool_pose(self):
+        message = self.joints.last()
+        self.assertIsNotNone(message, 'no joint states')
+        self.assertEqual(list(message.name), self.profile.joint_names)
+        self.assertEqual(len(message.position), len(self.profile.joint_names))
+        pose = self.poses.last()
+        self.assertEqual(pose.header.frame_id, self.profile.base_frame)
+        arm = np.array(message.position[:6])
+        if self.profile.generation == 'kinova':
+            arm = kinematics.raw_to_joint(arm)
+        position, _ = kinematics.forward_kinematics(arm)
+        np.testing.assert_allclose(position, self.position(), atol=0.01)
+
+    def test_2_home_answers_and_arrives(self):
+        self.drive((0.0, 0.08, 0.0), 1.0)
+        result = self.home()
+        self.assertEqual(result, self.profile.home_result)
+        arm = np.array(self.joints.last().position[:6])
+        if self.profile.generation == 'kinova':
+            arm = kinematics.raw_to_joint(arm)
+        error = kinematics.wrap_near(arm, kinematics.HOME_JOINTS) - kinematics.HOME_JOINTS
+        self.assertLess(np.max(np.abs(error)), 0.01)
+
+    def test_3_fingers_close_open_and_clamp(self):
+        closed, opened = self.profile.finger_closed, self.profile.finger_open
+        tolerance = 0.02 * (closed - opened)
+        state, result, _ = self.finger_goal((closed, closed, 0.0))
+        self.assertEqual(state, actionlib.GoalStatus.SUCCEEDED)
+        self.assertAlmostEqual(result.fingers.finger1, closed, delta=tolerance)
+        self.assertAlmostEqual(result.fingers.finger2, closed, delta=tolerance)
+        state, result, _ = self.finger_goal((opened, opened, 0.0))
+        self.assertEqual(state, actionlib.GoalStatus.SUCCEEDED)
+        self.assertAlmostEqual(result.fingers.finger1, opened, delta=tolerance)
+        state, result, text = self.finger_goal((closed + 5000.0, closed, 0.0))
+        self.assertEqual(state, actionlib.GoalStatus.SUCCEEDED)
+        self.assertAlmostEqual(result.fingers.finger1, closed, delta=tolerance)
+        self.assertIn('clamped', text)
+        state, _, text = self.finger_goal((math.nan, closed, 0.0))
+        self.assertEqual(state, actionlib.GoalStatus.ABORTED)
+        self.assertIn('NaN', text)
+        finger = self.last_finger_position()
+        self.assertAlmostEqual(finger.finger1, closed, delta=tolerance)
+        self.assertEqual(finger.finger3, 0.0)
+
+    def last_finger_position(self):
+        return rospy.wait_for_message(f'{self.node}/{self.profile.finger_topic}', self.msgs.FingerPosition, 5)
+
+    def test_4_constant_twist_moves_at_that_speed_then_stops(self):
+        speed = 0.08
+        self.drive((speed, 0.0, 0.0), 0.5)  # get going
+        start = rospy.Time.now()
+        last_command = self.drive((speed, 0.0, 0.0), 2.0)
+        poses = self.poses.since(start)
+        self.assertGreater(len(poses), 40)
+        times = np.array([p.header.stamp.to_sec() for p in poses])
+        positions = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in poses])
+        velocity = (positions[-1] - positions[0]) / (times[-1] - times[0])
+        self.assertAlmostEqual(velocity[0], speed, delta=0.1 * speed, msg=f'velocity {velocity}')
+        self.assertLess(np.linalg.norm(velocity[1:]), 0.1 * speed, f'velocity {velocity}')
+        # Silence: the driver stops 0.25 s after the last command; allow 0.3 s.
+        rospy.sleep(1.0)
+        after = self.poses.since(last_command + rospy.Duration(0.3))
+        travel = np.linalg.norm(np.subtract(
+            [after[-1].pose.position.x, after[-1].pose.position.y, after[-1].pose.position.z],
+            [after[0].pose.position.x, after[0].pose.position.y, after[0].pose.position.z]))
+        self.assertLess(travel, 0.002, 'still moving 0.3 s after the last command')
+        moving = self.poses.since(last_command + rospy.Duration(0.15))
+        moved = moving[3].pose.position.x - moving[0].pose.position.x
+        self.assertGreater(moved, 0.0, 'stopped before the 0.25 s timeout')
+
+    def test_5_zero_twist_stops_at_once(self):
+        self.drive((0.0, 0.0, 0.06), 1.0)
+        self.send((0.0, 0.0, 0.0))
+        stop = rospy.Time.now()
+        rospy.sleep(0.8)
+        after = self.poses.since(stop + rospy.Duration(0.3))
+        self.assertLess(abs(after[-1].pose.position.z - after[0].pose.position.z), 0.002)
+
+    def test_6_bad_velocities_are_refused_and_the_node_lives(self):
+        before = self.position()
+        for bad in ((math.nan, 0.0, 0.0), (1e6, 0.0, 0.0), (0.0, math.inf, 0.0)):
+            self.drive(bad, 0.3)
+        rospy.sleep(0.3)
+        np.testing.assert_allclose(self.position(), before, atol=0.002)
+        stamp = rospy.Time.now()
+        rospy.sleep(0.5)
+        self.assertTrue(self.poses.since(stamp), 'the simulator stopped publishing')
+        start = self.position()
+        self.drive((0.0, 0.0, -0.05), 0.6)
+        self.assertGreater(np.linalg.norm(self.position() - start), 0.01, 'no longer obeys good commands')
+
+
+if __name__ == '__main__':
+    rospy.init_node('mico_sim_check')
+    rostest.rosrun('lfd_actions', 'mico_sim_check', MicoSimTest)
