@@ -32,8 +32,8 @@
   <link name="mico_link_1">
     <inertial>
       <origin xyz="0 0 0.19775" rpy="0 0 0"/>
-      <mass value="0.74"/>
-      <inertia ixx="0.00186574042" ixy="0" ixz="0" iyy="0.00186574042" iyz="0" izz="0.00074925"/>
+      <mass value="0.75"/>
+      <inertia ixx="0.00189095313" ixy="0" ixz="0" iyy="0.00189095313" iyz="0" izz="0.000759375"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.19775" rpy="0 0 -1.57079633"/>
@@ -55,8 +55,8 @@
   <link name="mico_link_2">
     <inertial>
       <origin xyz="0.108162909 0 0" rpy="0 0 0"/>
-      <mass value="0.85"/>
-      <inertia ixx="0.000744496427" ixy="0" ixz="0" iyy="0.00831493157" iyz="0" izz="0.00830908315"/>
+      <mass value="0.99"/>
+      <inertia ixx="0.000867119368" ixy="0" ixz="0" iyy="0.00968444971" iyz="0" izz="0.00967763803"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -87,8 +87,8 @@
   <link name="mico_link_3">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.17"/>
-      <inertia ixx="0.000176729167" ixy="0" ixz="0" iyy="0.000176729167" iyz="0" izz="0.000172125"/>
+      <mass value="0.4"/>
+      <inertia ixx="0.000415833333" ixy="0" ixz="0" iyy="0.000415833333" iyz="0" izz="0.000405"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -110,8 +110,8 @@
   <link name="mico_link_4">
     <inertial>
       <origin xyz="0 0 -0.0520736634" rpy="0 0 0"/>
-      <mass value="0.6"/>
-      <inertia ixx="0.0021135819" ixy="0" ixz="0" iyy="0.0021135819" iyz="0" izz="0.000323713785"/>
+      <mass value="0.7"/>
+      <inertia ixx="0.00246584554" ixy="0" ixz="0" iyy="0.00246584554" iyz="0" izz="0.000377666082"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -142,8 +142,8 @@
   <link name="mico_link_5">
     <inertial>
       <origin xyz="0 0 -0.0198587587" rpy="0 0 0"/>
-      <mass value="0.2"/>
-      <inertia ixx="0.000260684639" ixy="0" ixz="0" iyy="0.000260684639" iyz="0" izz="0.000111696009"/>
+      <mass value="0.43"/>
+      <inertia ixx="0.000560471974" ixy="0" ixz="0" iyy="0.000560471974" iyz="0" izz="0.00024014642"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -174,8 +174,8 @@
   <link name="mico_link_hand">
     <inertial>
       <origin xyz="0 0 -0.0565528487" rpy="0 0 0"/>
-      <mass value="0.58"/>
-      <inertia ixx="0.00176530434" ixy="0" ixz="0" iyy="0.00176530434" iyz="0" izz="0.000435758649"/>
+      <mass value="0.73"/>
+      <inertia ixx="0.00222184857" ixy="0" ixz="0" iyy="0.00222184857" iyz="0" izz="0.000548454851"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>

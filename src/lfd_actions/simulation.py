@@ -41,9 +41,9 @@ ARM_JOINTS = tuple(f'mico_joint_{i}' for i in range(1, 7))
 FINGER_JOINTS = ('mico_joint_finger_1', 'mico_joint_finger_2')
 TOOL_LINK = 'mico_end_effector'
 
-# Commands faster than this many times the arm's Cartesian limits are
+# Commands faster than this (the lab joystick tops out near 1 m/s) are
 # nonsense (a unit mix-up, a corrupted message): refused, not clamped.
-REJECT_FACTOR = 10.0
+REJECT_LINEAR_SPEED, REJECT_ANGULAR_SPEED = 5.0, 10.0  # m/s, rad/s
 # Feedback towards the reference pose (1/s) and how far the reference may
 # run ahead of the tool before it is pulled back (m, rad).
 POSITION_GAIN, ORIENTATION_GAIN = 4.0, 4.0
@@ -51,7 +51,12 @@ MAX_POSITION_LAG, MAX_ORIENTATION_LAG = 0.02, 0.05
 # The joint set-point never runs further than this ahead of the measured
 # joint (rad), so the arm does not jump when an obstacle releases it.
 MAX_SETPOINT_LAG = 0.05
+# Joint acceleration (rad/s^2): commanded rates change no faster, all joints
+# scaled together so the tool keeps its line while speeding up or stopping
+# (0.6 rad/s to rest in 0.06 s, well inside the driver's 0.3 s stop).
+MAX_JOINT_ACCELERATION = 10.0
 FINGER_FORCE = 2.0  # N m, what a finger motor may push with
+SETPOINT_GAIN = 10.0  # 1/s, joint velocity per radian behind the set-point
 
 
 def connect(gui: bool = False) -> int:
@@ -277,6 +282,7 @@ class MicoSimulation:
         self._steps = 0
         self._setpoint = self.initial_joints.copy()
         self._rates = np.zeros(6)
+        self._behind = np.zeros(6)
         self._finger_setpoint = np.full(2, self.initial_fingers)
         self._finger_goal = self._finger_setpoint.copy()
         self._reference: Optional[Tuple[np.ndarray, np.ndarray]] = None
@@ -301,13 +307,12 @@ class MicoSimulation:
                 self._inbox.twist = None
                 raise CommandRejected(f'velocity command holds NaN or infinity: {twist.tolist()}')
             linear_speed, angular_speed = np.linalg.norm(twist[:3]), np.linalg.norm(twist[3:])
-            if linear_speed > REJECT_FACTOR * self.max_linear_speed or \
-                    angular_speed > REJECT_FACTOR * self.max_angular_speed:
+            if linear_speed > REJECT_LINEAR_SPEED or angular_speed > REJECT_ANGULAR_SPEED:
                 self._inbox.twist = None
                 raise CommandRejected(
                     f'velocity command of {linear_speed:.3g} m/s, {angular_speed:.3g} rad/s is beyond '
-                    f'{REJECT_FACTOR:g} times the arm\'s limits ({self.max_linear_speed:g} m/s, '
-                    f'{self.max_angular_speed:g} rad/s)')
+                    f'anything the arm could do (refusing above {REJECT_LINEAR_SPEED:g} m/s, '
+                    f'{REJECT_ANGULAR_SPEED:g} rad/s)')
             if linear_speed > self.max_linear_speed:
                 twist[:3] *= self.max_linear_speed / linear_speed
             if angular_speed > self.max_angular_speed:
@@ -392,10 +397,13 @@ class MicoSimulation:
         else:
             rates = np.zeros(6)
             self._reference = None
+        change = rates - self._rates
+        peak = float(np.max(np.abs(change))) / (MAX_JOINT_ACCELERATION * dt)
+        if peak > 1.0:
+            rates = self._rates + change / peak
         self._rates = rates
-        self._setpoint = self._setpoint + rates * dt
-        self._setpoint = np.clip(self._setpoint, measured - MAX_SETPOINT_LAG, measured + MAX_SETPOINT_LAG)
-        self._setpoint = np.clip(self._setpoint, kin.JOINT_LOWER, kin.JOINT_UPPER)
+        self._behind = np.clip(self._setpoint - measured, -MAX_SETPOINT_LAG, MAX_SETPOINT_LAG)
+        self._setpoint = np.clip(measured + self._behind + rates * dt, kin.JOINT_LOWER, kin.JOINT_UPPER)
         finger_step = self.finger_speed * dt
         self._finger_setpoint = self._finger_setpoint + np.clip(
             self._finger_goal - self._finger_setpoint, -finger_step, finger_step)
@@ -405,14 +413,18 @@ class MicoSimulation:
 
     def _home_rates(self, dt: float) -> np.ndarray:
         remaining = self._home_target - self._setpoint
-        duration = float(np.max(np.abs(remaining))) / self.home_speed
-        if duration <= dt:
+        farthest = float(np.max(np.abs(remaining)))
+        if farthest < 1e-5:
             self._home_target = None
             self.homes_completed += 1
             self._finger_goal = np.full(2, self.home_fingers)
-            return remaining / dt
-        # Every joint covers its share in the same time: they arrive together.
-        return remaining / duration
+            return np.zeros(6)
+        # Every joint covers its share in the same time, so they arrive
+        # together; the farthest goes at home_speed, slowing down at the end
+        # within the acceleration limit so that it stops on the pose.
+        speed = min(self.home_speed, math.sqrt(2.0 * MAX_JOINT_ACCELERATION * farthest) * 0.9,
+                    farthest / dt)
+        return remaining * (speed / farthest)
 
     def _twist_rates(self, twist: np.ndarray, dt: float) -> np.ndarray:
         position, orientation = self.state.tool_position, kin.quaternion_to_matrix(self.state.tool_orientation)
@@ -440,11 +452,14 @@ class MicoSimulation:
 
     def _apply_motors(self) -> None:
         pb = self._pb
+        # Velocity motors at the commanded rates, plus a gentle pull towards
+        # the set-point that takes up what gravity or an obstacle took away;
+        # never beyond the joints' speed limits.
+        velocity = self._rates + SETPOINT_GAIN * self._behind
+        velocity = np.clip(velocity, -kin.MAX_JOINT_SPEED, kin.MAX_JOINT_SPEED)
         pb.setJointMotorControlArray(
-            self.robot, self.arm_indices, pb.POSITION_CONTROL,
-            targetPositions=self._setpoint.tolist(), targetVelocities=self._rates.tolist(),
-            forces=kin.MAX_JOINT_TORQUE.tolist(), positionGains=[0.3] * 6, velocityGains=[1.0] * 6,
-            physicsClientId=self.client)
+            self.robot, self.arm_indices, pb.VELOCITY_CONTROL, targetVelocities=velocity.tolist(),
+            forces=kin.MAX_JOINT_TORQUE.tolist(), physicsClientId=self.client)
         pb.setJointMotorControlArray(
             self.robot, self.finger_indices, pb.POSITION_CONTROL,
             targetPositions=self._finger_setpoint.tolist(), forces=[FINGER_FORCE] * 2,

@@ -16,7 +16,7 @@ enters the DH angle as ``theta_i = k_i * angle_i + b_i``:
 
 Geometry is simple on purpose: a cylinder per actuator, a cylinder along each
 link's span, boxes for the fingers; inertias are those of these solids with
-the MICO's link masses (4.6 kg arm). Regenerate the committed files with
+masses close to Kinova's for the MICO (4.5 kg in all). Regenerate the committed files with
 ``python -m lfd_actions.urdf_model --output-dir urdf`` (a test checks they
 match).
 """
@@ -35,7 +35,7 @@ GENERATIONS = ('jaco', 'kinova')
 URDF_FILES = {'jaco': 'mico.urdf', 'kinova': 'm1n6s200.urdf'}
 
 # Link masses (kg): base, links 1-5, hand; fingers apart.
-LINK_MASSES = (0.46, 0.74, 0.85, 0.17, 0.60, 0.20, 0.58)
+LINK_MASSES = (0.46, 0.75, 0.99, 0.40, 0.70, 0.43, 0.73)
 FINGER_MASS = 0.02
 FINGER_TIP_MASS = 0.01
 # The hand: fingers hinge this far from the wrist along the approach axis,
