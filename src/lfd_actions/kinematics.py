@@ -139,14 +139,17 @@ def jacobian(joint_positions: Sequence[float]) -> np.ndarray:
     """
     frames = raw_frames(joint_to_raw(np.asarray(joint_positions, dtype=np.float64)[:N_ARM]))
     tool = frames[-1][:3, 3]
-    columns = np.empty((6, N_ARM))
-    for i in range(N_ARM):
-        axis = frames[i][:3, 2]
-        origin = frames[i][:3, 3]
-        scale = DH_TABLE[i][3] * RAW_TO_JOINT_SIGN[i]
-        columns[:3, i] = scale * np.cross(axis, tool - origin)
-        columns[3:, i] = scale * axis
-    return columns
+    axes = np.array([frame[:3, 2] for frame in frames[:N_ARM]])
+    arms = tool - np.array([frame[:3, 3] for frame in frames[:N_ARM]])
+    # axis x arm, written out: numpy's cross is slow on such small arrays
+    linear = np.column_stack([axes[:, 1] * arms[:, 2] - axes[:, 2] * arms[:, 1],
+                              axes[:, 2] * arms[:, 0] - axes[:, 0] * arms[:, 2],
+                              axes[:, 0] * arms[:, 1] - axes[:, 1] * arms[:, 0]])
+    scale = _JACOBIAN_SIGNS[:, None]
+    return np.concatenate([(scale * linear).T, (scale * axes).T])
+
+
+_JACOBIAN_SIGNS = np.array([row[3] for row in DH_TABLE]) * RAW_TO_JOINT_SIGN
 
 
 def damped_least_squares(jac: np.ndarray, twist: np.ndarray, threshold: float = 0.02,

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 import threading
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -408,7 +408,7 @@ class MicoSimulation:
         self._finger_setpoint = self._finger_setpoint + np.clip(
             self._finger_goal - self._finger_setpoint, -finger_step, finger_step)
         self._apply_motors()
-        self.state = self._measure(moving=moving)
+        self.state = replace(self.state, moving=moving, homing=self._home_target is not None)
         return False
 
     def _home_rates(self, dt: float) -> np.ndarray:

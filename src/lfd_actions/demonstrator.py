@@ -1,0 +1,366 @@
+"""Scripted demonstrations of the four primitives, as a person with the joystick makes them.
+
+No ROS here: ``perform`` drives any ``Driver`` (the ROS node's, or a
+simulation stepped in-process by the tests) through the arm's Cartesian
+velocity input and its fingers action, at the joystick's command rate.
+
+What the primitives look like was read off the real recordings
+(``../shared/data/real``), not invented:
+
+* **lift**: the closed hand rises 0.16-0.40 m at 0.075-0.12 m/s, keeping
+  its orientation (real: 0.17-0.42 m, 0.08-0.12 m/s);
+* **push**: the hand moves 0.15-0.30 m along where it points, level and a
+  little down, at 0.08-0.14 m/s (real: 0.2-0.3 m along the hand, 1-4 cm
+  lower at the end);
+* **sweep**: the hand swings sideways across the workspace on an arc about
+  the base, 1.4-2.8 rad at 0.2-0.33 rad/s, turning with the arc and drifting
+  a little inwards. The real sweeps are such arcs (their orientation turns
+  about the vertical by as much as their azimuth, mostly joint 1 moving),
+  not straight lines;
+* **grasp**: the hand opens (about 1.2 s at the real fingers' speed), waits,
+  dips 0-2 cm, and closes again; the arm barely moves.
+
+Each starts after a rest of 0.35-0.8 s and the recording ends just after
+the motion, like the real ones. Speeds ease in and out over 0.15-0.35 s and
+carry a slow random wobble (5-10% of the speed, as a thumb on a stick does).
+Everything is drawn from one ``numpy.random.Generator``: a seed gives the
+same plans. Start poses are drawn near the real ones: the home pose turned
+about the base (mostly on the right, a third of the time on the left),
+0.28-0.5 m out and 0.2-0.6 m high.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import kinematics as kin
+
+PRIMITIVES = ('lift', 'push', 'sweep', 'grasp')
+SHOULDER = np.array([0.0, 0.0, kin.D1])
+REACH = 0.6  # m from the shoulder: the hand stays inside it
+HOME_POSITION, _HOME_QUATERNION = kin.forward_kinematics(kin.HOME_JOINTS)
+HOME_ROTATION = kin.quaternion_to_matrix(_HOME_QUATERNION)
+HOME_AZIMUTH = math.atan2(HOME_POSITION[1], HOME_POSITION[0])
+
+
+def rot_z(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def envelope(t: float, duration: float, ramp: float) -> float:
+    """0 to 1 and back: raised-cosine ease-in and ease-out of ``ramp`` seconds."""
+    if t <= 0.0 or t >= duration:
+        return 0.0
+    ramp = min(ramp, duration / 2)
+    edge = min(t, duration - t)
+    return 1.0 if edge >= ramp else 0.5 - 0.5 * math.cos(math.pi * edge / ramp)
+
+
+def wobble(rng: np.random.Generator, duration: float, rate: float, scale: float,
+           correlation: float = 0.4) -> np.ndarray:
+    """A slow random velocity error (n, 3), standard deviation ``scale``: an Ornstein-Uhlenbeck walk."""
+    count = max(1, int(math.ceil(duration * rate)) + 1)
+    keep = math.exp(-1.0 / (rate * correlation))
+    noise = rng.normal(0.0, scale * math.sqrt(1 - keep ** 2), (count, 3))
+    values = np.empty((count, 3))
+    values[0] = rng.normal(0.0, scale, 3)
+    for k in range(1, count):
+        values[k] = keep * values[k - 1] + noise[k]
+    return values
+
+
+# --- phases -------------------------------------------------------------------------
+
+@dataclass
+class Rest:
+    """Hands off the joystick: nothing is sent."""
+
+    duration: float
+
+
+@dataclass
+class Move:
+    """A straight move at ``velocity`` (m/s), eased in and out, with a wobble."""
+
+    duration: float
+    velocity: np.ndarray
+    ramp: float
+    jitter: np.ndarray  # (n, 3) m/s at the command rate
+
+    def twist(self, t: float, rate: float, position: np.ndarray) -> np.ndarray:
+        scale = envelope(t, self.duration, self.ramp)
+        wobble_now = self.jitter[min(int(t * rate), len(self.jitter) - 1)]
+        return np.concatenate([(self.velocity + wobble_now) * scale, np.zeros(3)])
+
+
+@dataclass
+class Arc:
+    """A swing about the base's vertical axis at ``omega`` (rad/s), hand turning with it."""
+
+    duration: float
+    omega: float
+    radial_speed: float  # m/s, + outwards
+    ramp: float
+    jitter: np.ndarray
+
+    def twist(self, t: float, rate: float, position: np.ndarray) -> np.ndarray:
+        scale = envelope(t, self.duration, self.ramp)
+        horizontal = np.array([position[0], position[1], 0.0])
+        radius = max(np.linalg.norm(horizontal), 1e-6)
+        tangential = self.omega * np.array([-position[1], position[0], 0.0])
+        radial = self.radial_speed * horizontal / radius
+        wobble_now = self.jitter[min(int(t * rate), len(self.jitter) - 1)]
+        linear = (tangential + radial + wobble_now) * scale
+        return np.concatenate([linear, [0.0, 0.0, self.omega * scale]])
+
+
+@dataclass
+class Fingers:
+    """Open or close the hand through the fingers action, and wait for it."""
+
+    goal: str  # 'open' or 'closed'
+    duration: Optional[float] = None
+
+
+@dataclass
+class PrimitivePlan:
+    label: str
+    phases: List[object]
+    parameters: Dict[str, float] = field(default_factory=dict)
+
+    @property
+    def moving_duration(self) -> float:
+        return sum(p.duration for p in self.phases if isinstance(p, (Move, Arc)))
+
+
+# --- planning -----------------------------------------------------------------------
+
+def _room_along(position: np.ndarray, direction: np.ndarray, reach: float = REACH) -> float:
+    """How far the hand can go from ``position`` along unit ``direction`` inside the reach sphere."""
+    offset = position - SHOULDER
+    b = float(offset @ direction)
+    c = float(offset @ offset) - reach ** 2
+    disc = b * b - c
+    return max(0.0, -b + math.sqrt(disc)) if disc > 0 else 0.0
+
+
+def approach_axis(rotation: np.ndarray) -> np.ndarray:
+    """Where the hand points: the tool frame's z axis (from the wrist through the fingers)."""
+    return rotation[:, 2]
+
+
+def plan_primitive(label: str, rng: np.random.Generator, position: np.ndarray, rotation: np.ndarray,
+                   rate: float, lead_rest: Tuple[float, float] = (0.35, 0.8)) -> PrimitivePlan:
+    """A randomised plan of ``label`` starting from the hand at ``position``/``rotation``."""
+    if label not in PRIMITIVES:
+        raise ValueError(f'primitive must be one of {", ".join(PRIMITIVES)}, got {label!r}')
+    position = np.asarray(position, dtype=np.float64)
+    phases: List[object] = [Rest(float(rng.uniform(*lead_rest)))]
+    ramp = float(rng.uniform(0.15, 0.35))
+    tail = Rest(float(rng.uniform(0.0, 0.15)))
+    if label == 'lift':
+        speed = float(rng.uniform(0.075, 0.12))
+        room = _room_along(position, np.array([0.0, 0.0, 1.0])) - 0.02
+        distance = float(np.clip(rng.uniform(0.16, 0.40), 0.05, max(room, 0.05)))
+        sideways = rng.normal(0.0, 0.03, 2) * speed
+        velocity = np.array([sideways[0], sideways[1], speed])
+        duration = distance / speed + ramp
+        phases.append(Move(duration, velocity, ramp, wobble(rng, duration, rate, 0.06 * speed)))
+        parameters = {'distance': distance, 'speed': speed}
+    elif label == 'push':
+        speed = float(rng.uniform(0.08, 0.14))
+        pointing = approach_axis(rotation).copy()
+        pointing[2] = 0.0
+        if np.linalg.norm(pointing) < 0.3:  # hand pointing up or down: push outwards instead
+            pointing = np.array([position[0], position[1], 0.0])
+        heading = math.atan2(pointing[1], pointing[0]) + float(rng.normal(0.0, 0.25))
+        direction = np.array([math.cos(heading), math.sin(heading), 0.0])
+        room = _room_along(position, direction) - 0.02
+        distance = float(np.clip(rng.uniform(0.15, 0.30), 0.05, max(room, 0.05)))
+        drop = float(rng.uniform(0.0, 0.035))
+        duration = distance / speed + ramp
+        velocity = direction * speed + np.array([0.0, 0.0, -drop / duration])
+        phases.append(Move(duration, velocity, ramp, wobble(rng, duration, rate, 0.07 * speed)))
+        parameters = {'distance': distance, 'speed': speed, 'heading': heading, 'drop': drop}
+    elif label == 'sweep':
+        azimuth = math.atan2(position[1], position[0])
+        # Towards the other side: from the right (azimuth below the middle) anticlockwise.
+        sign = 1.0 if azimuth < 0.3 else -1.0
+        angle = float(rng.uniform(1.4, 2.8))
+        omega = sign * float(rng.uniform(0.2, 0.33))
+        duration = angle / abs(omega) + ramp
+        radius = float(np.hypot(position[0], position[1]))
+        inwards = float(np.clip(rng.uniform(-0.02, 0.15), -0.02, max(radius - 0.25, 0.0)))
+        phases.append(Arc(duration, omega, -inwards / duration, ramp,
+                          wobble(rng, duration, rate, 0.05 * abs(omega) * radius)))
+        parameters = {'angle': angle, 'omega': omega, 'inwards': inwards}
+    else:
+        hold = float(rng.uniform(0.1, 0.6))
+        dip = float(rng.uniform(0.0, 0.02))
+        phases.append(Fingers('open'))
+        if dip > 0.002:
+            dip_speed = 0.02
+            dip_ramp = 0.1
+            duration = dip / dip_speed + dip_ramp
+            phases.append(Move(duration, np.array([0.0, 0.0, -dip_speed]), dip_ramp,
+                               wobble(rng, duration, rate, 0.1 * dip_speed)))
+        phases.append(Rest(hold))
+        phases.append(Fingers('closed'))
+        parameters = {'hold': hold, 'dip': dip}
+    phases.append(tail)
+    return PrimitivePlan(label, phases, parameters)
+
+
+def plan_start(label: str, rng: np.random.Generator) -> Tuple[np.ndarray, np.ndarray]:
+    """A start pose (position, rotation) near the real recordings' for ``label``."""
+    left = rng.uniform() < 0.35
+    turn = float(rng.uniform(1.3, 2.1) if left else rng.uniform(-0.6, 0.5))
+    radius_range = {'lift': (0.28, 0.42), 'push': (0.28, 0.38), 'sweep': (0.32, 0.5),
+                    'grasp': (0.28, 0.5)}.get(label, (0.28, 0.45))
+    height_range = {'lift': (0.2, 0.45), 'push': (0.2, 0.55)}.get(label, (0.2, 0.6))
+    radius = float(rng.uniform(*radius_range))
+    height = float(rng.uniform(*height_range))
+    azimuth = HOME_AZIMUTH + turn
+    position = np.array([radius * math.cos(azimuth), radius * math.sin(azimuth), height])
+    tilt = rng.normal(0.0, 0.04, 3)
+    rotation = _exp(tilt) @ rot_z(turn) @ HOME_ROTATION
+    return position, rotation
+
+
+def _exp(vector: np.ndarray) -> np.ndarray:
+    angle = float(np.linalg.norm(vector))
+    if angle < 1e-12:
+        return np.eye(3)
+    axis = vector / angle
+    skew = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(angle) * skew + (1 - math.cos(angle)) * skew @ skew
+
+
+def approach_twist(position: np.ndarray, rotation: np.ndarray, target_position: np.ndarray,
+                   target_rotation: np.ndarray) -> Tuple[np.ndarray, bool]:
+    """A twist bringing the hand to the target pose, and whether it is there.
+
+    Far round the base, it first swings about the vertical axis (joint 1's
+    motion, which keeps the arm's shape); close, it closes in on position and
+    orientation together.
+    """
+    azimuth = math.atan2(position[1], position[0])
+    target_azimuth = math.atan2(target_position[1], target_position[0])
+    turn = (target_azimuth - azimuth + math.pi) % (2 * math.pi) - math.pi
+    if abs(turn) > 0.08:
+        omega = float(np.clip(2.0 * turn, -0.5, 0.5))
+        return np.array([-omega * position[1], omega * position[0], 0.0, 0.0, 0.0, omega]), False
+    error = target_position - position
+    rotation_error = kin.rotation_vector(target_rotation @ rotation.T)
+    done = np.linalg.norm(error) < 0.004 and np.linalg.norm(rotation_error) < 0.03
+    linear = 3.0 * error
+    if np.linalg.norm(linear) > 0.12:
+        linear *= 0.12 / np.linalg.norm(linear)
+    angular = 3.0 * rotation_error
+    if np.linalg.norm(angular) > 0.5:
+        angular *= 0.5 / np.linalg.norm(angular)
+    return np.concatenate([linear, angular]), bool(done)
+
+
+# --- performing ---------------------------------------------------------------------
+
+class Driver:
+    """What ``perform`` needs of the arm; the ROS node and the tests each provide one."""
+
+    rate: float  # Hz, how often velocity commands are sent
+
+    def now(self) -> float:
+        raise NotImplementedError
+
+    def pose(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Tool position and rotation matrix, as the driver last reported."""
+        raise NotImplementedError
+
+    def send_twist(self, twist: np.ndarray) -> None:
+        raise NotImplementedError
+
+    def wait_until(self, time: float) -> None:
+        raise NotImplementedError
+
+    def fingers(self, goal: str) -> bool:
+        """Open or close the hand; block until done. False if it failed."""
+        raise NotImplementedError
+
+    def home(self) -> bool:
+        """Send the arm home (the driver's service); block until there."""
+        raise NotImplementedError
+
+    def ok(self) -> bool:
+        return True
+
+
+def perform(plan: PrimitivePlan, driver: Driver, on_start: Optional[Callable[[float], None]] = None) -> None:
+    """Carry out ``plan`` through ``driver``: ticks at its rate for moves, waits for the fingers."""
+    if on_start is not None:
+        on_start(driver.now())
+    period = 1.0 / driver.rate
+    for phase in plan.phases:
+        if not driver.ok():
+            return
+        if isinstance(phase, Fingers):
+            driver.fingers(phase.goal)
+            continue
+        start = driver.now()
+        if isinstance(phase, Rest):
+            driver.wait_until(start + phase.duration)
+            continue
+        tick = 0
+        while driver.ok():
+            t = tick * period
+            if t >= phase.duration:
+                break
+            position, _ = driver.pose()
+            driver.send_twist(phase.twist(t, driver.rate, position))
+            tick += 1
+            driver.wait_until(start + tick * period)
+
+
+def approach(driver: Driver, target_position: np.ndarray, target_rotation: np.ndarray,
+             timeout: float = 30.0) -> bool:
+    """Drive the hand to a start pose (not part of any demonstration); True when there."""
+    period = 1.0 / driver.rate
+    start = driver.now()
+    tick = 0
+    while driver.ok() and driver.now() - start < timeout:
+        position, rotation = driver.pose()
+        twist, done = approach_twist(position, rotation, target_position, target_rotation)
+        if done:
+            return True
+        driver.send_twist(twist)
+        tick += 1
+        driver.wait_until(start + tick * period)
+    return False
+
+
+def get_ready(driver: Driver, target_position: np.ndarray, target_rotation: np.ndarray,
+              timeout: float = 20.0) -> bool:
+    """Home, close the hand and drive to the start pose, as the lab did between demonstrations.
+
+    Homing first keeps the arm in the shape people used (wrist and elbow
+    not wound up by earlier sweeps). True when the start pose was reached;
+    otherwise the arm stays where it got to, which is a start pose too.
+    """
+    driver.home()
+    driver.fingers('closed')
+    return approach(driver, target_position, target_rotation, timeout)
+
+
+def schedule(primitives: Sequence[str], count: int, chain: bool) -> List[List[str]]:
+    """The demonstrations to make: ``count`` of each primitive, interleaved, or ``count`` chains."""
+    for label in primitives:
+        if label not in PRIMITIVES:
+            raise ValueError(f'primitive must be one of {", ".join(PRIMITIVES)}, got {label!r}')
+    if not primitives:
+        raise ValueError('no primitives given')
+    if chain:
+        return [list(primitives) for _ in range(count)]
+    return [[label] for _ in range(count) for label in primitives]
