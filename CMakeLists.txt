@@ -26,6 +26,7 @@ catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime sensor_msgs std_msgs
 #catkin_lint: ignore uninstalled_script[script~test/.*]
 catkin_install_python(PROGRAMS
   scripts/classify_action
+  scripts/demonstrate
   scripts/mico_sim
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )

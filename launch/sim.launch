@@ -9,6 +9,7 @@
   <arg name="publish_clock" default="false" doc="publish /clock and run everything on simulated time"/>
   <arg name="real_time_factor" default="1.0" doc="simulated seconds per wall second (0: as fast as possible)"/>
   <arg name="seed" default="0"/>
+  <arg name="robot_state_publisher" default="true" doc="publish TF for every link"/>
   <arg name="node_name" default="$(eval 'mico_arm_driver' if driver == 'jaco' else 'm1n6s200_driver')"/>
   <arg name="urdf" default="$(eval 'mico.urdf' if driver == 'jaco' else 'm1n6s200.urdf')"/>
 
@@ -25,7 +26,8 @@
     <remap from="$(arg node_name)/out/joint_state" to="joint_states"/>
   </node>
 
-  <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher"/>
+  <node if="$(arg robot_state_publisher)" name="robot_state_publisher" pkg="robot_state_publisher"
+        type="robot_state_publisher"/>
 
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find lfd_actions)/config/mico.rviz"/>
 </launch>

@@ -155,9 +155,14 @@ def approach_axis(rotation: np.ndarray) -> np.ndarray:
 
 def plan_primitive(label: str, rng: np.random.Generator, position: np.ndarray, rotation: np.ndarray,
                    rate: float, lead_rest: Tuple[float, float] = (0.35, 0.8)) -> PrimitivePlan:
-    """A randomised plan of ``label`` starting from the hand at ``position``/``rotation``."""
+    """A randomised plan of ``label`` starting from the hand at ``position``/``rotation``.
+
+    It takes exactly one number from ``rng`` (the seed of its own generator),
+    so the plans that follow do not depend on how this one turned out.
+    """
     if label not in PRIMITIVES:
         raise ValueError(f'primitive must be one of {", ".join(PRIMITIVES)}, got {label!r}')
+    rng = np.random.default_rng(int(rng.integers(2 ** 63)))
     position = np.asarray(position, dtype=np.float64)
     phases: List[object] = [Rest(float(rng.uniform(*lead_rest)))]
     ramp = float(rng.uniform(0.15, 0.35))
@@ -216,7 +221,11 @@ def plan_primitive(label: str, rng: np.random.Generator, position: np.ndarray, r
 
 
 def plan_start(label: str, rng: np.random.Generator) -> Tuple[np.ndarray, np.ndarray]:
-    """A start pose (position, rotation) near the real recordings' for ``label``."""
+    """A start pose (position, rotation) near the real recordings' for ``label``.
+
+    Takes one number from ``rng``, like ``plan_primitive``.
+    """
+    rng = np.random.default_rng(int(rng.integers(2 ** 63)))
     left = rng.uniform() < 0.35
     turn = float(rng.uniform(1.3, 2.1) if left else rng.uniform(-0.6, 0.5))
     radius_range = {'lift': (0.28, 0.42), 'push': (0.28, 0.38), 'sweep': (0.32, 0.5),

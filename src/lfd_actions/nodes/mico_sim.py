@@ -61,6 +61,9 @@ PARAMETERS = [
 ]
 STALL_TIME = 0.5  # s without finger progress: the action gives up, as the driver's does
 FINGER_TOLERANCE = 0.01  # of the finger range
+# /clock every second step (100 Hz at the default step): fine enough for
+# 40 Hz clients, and half the messages every node on simulated time handles.
+CLOCK_EVERY = 2
 
 
 class MicoSimNode:
@@ -208,7 +211,7 @@ class MicoSimNode:
             with self.stepped:
                 self.stepped.notify_all()
             stamp = rospy.Time.from_sec(state.time) if self.clock_pub else rospy.Time.now()
-            if self.clock_pub:
+            if self.clock_pub and steps % CLOCK_EVERY == 0:
                 self.clock_pub.publish(Clock(clock=stamp))
             if steps % status_every == 0:
                 self.publish_status(state, stamp)

@@ -1,0 +1,208 @@
+"""demonstrate: scripted demonstrations through the arm driver's interface, recorded to a dataset.
+
+Drives the arm (the simulator, or a real arm if you dare) as a person with
+the joystick would (``lfd_actions.demonstrator``): the driver's Cartesian
+velocity topic at the joystick's rate, its fingers action and home service.
+It records what the driver publishes, ``joint_states`` paired with the tool
+pose by approximate time (message_filters), through
+``lfd_actions.recording``, and appends each demonstration to ``~output``.
+Chained demonstrations (``~chain``) are labelled ``a|b|c`` and their true
+boundaries go to ``OUTPUT.boundaries.jsonl``. Run it on simulated time with
+``launch/demonstrate.launch``; it exits when done.
+"""
+from __future__ import annotations
+
+import importlib
+import os
+import threading
+
+import actionlib
+import message_filters
+import numpy as np
+import rospy
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from sensor_msgs.msg import JointState
+
+from lfd_actions import demonstrator, driver_profiles, kinematics
+from lfd_actions.dataset import append_demonstration, write_dataset
+from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.recording import DemonstrationRecorder, append_boundaries, boundaries_path, count_lines
+
+PARAMETERS = [
+    Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=('jaco', 'kinova')),
+    Parameter('arm', '', '', 'the driver node\'s namespace; empty: /mico_arm_driver or /m1n6s200_driver'),
+    Parameter('output', '', '', 'dataset file to append to (required)'),
+    Parameter('overwrite', False, '', 'start ~output afresh instead of appending'),
+    Parameter('primitives', 'lift,push,sweep,grasp', '', 'comma-separated primitives to demonstrate'),
+    Parameter('count', 10, '', 'demonstrations of each primitive (or chains)', minimum=1),
+    Parameter('chain', False, '', 'perform the primitives one after another as one demonstration'),
+    Parameter('pauses', True, '', 'rest 0.5-1.5 s between chained primitives'),
+    Parameter('seed', 0, '', 'seeds start poses, distances, speeds and wobble'),
+    Parameter('command_rate', 0.0, 'Hz', 'velocity command rate; 0: the driver\'s (40 jaco, 100 kinova)',
+              minimum=0.0),
+    Parameter('slop', 0.01, 's', 'joint states and tool pose pair when this close in time', minimum=0.0),
+]
+
+
+class RosDriver(demonstrator.Driver):
+    """The demonstrator's view of the arm: the driver's topics, action and service."""
+
+    def __init__(self, profile, arm: str, rate: float):
+        self.profile, self.rate = profile, rate
+        package = 'jaco_msgs' if profile.generation == 'jaco' else 'kinova_msgs'
+        self.msgs = importlib.import_module(package + '.msg')
+        srvs = importlib.import_module(package + '.srv')
+        self.velocity_type = TwistStamped if profile.generation == 'jaco' else self.msgs.PoseVelocity
+        self.velocity = rospy.Publisher(f'{arm}/{profile.velocity_topic}', self.velocity_type, queue_size=1)
+        self.finger_client = actionlib.SimpleActionClient(f'{arm}/{profile.fingers_action}',
+                                                          self.msgs.SetFingersPositionAction)
+        self.home_service = rospy.ServiceProxy(f'{arm}/{profile.home_service}', srvs.HomeArm)
+        self.home_name = f'{arm}/{profile.home_service}'
+        self.latest_pose = None
+
+    def wait_for_arm(self, timeout: float) -> str:
+        """'' when the driver answers, else what is missing."""
+        if not self.finger_client.wait_for_server(rospy.Duration(timeout)):
+            return 'no fingers action server'
+        try:
+            rospy.wait_for_service(self.home_name, timeout)
+        except rospy.ROSException:
+            return 'no home service'
+        deadline = rospy.get_time() + timeout
+        while self.latest_pose is None or self.velocity.get_num_connections() == 0:
+            if rospy.is_shutdown() or rospy.get_time() > deadline:
+                return 'no tool pose, or nobody listens to the velocity topic'
+            rospy.sleep(0.05)
+        return ''
+
+    def on_pose(self, message: PoseStamped) -> None:
+        p, q = message.pose.position, message.pose.orientation
+        self.latest_pose = (np.array([p.x, p.y, p.z]), kinematics.quaternion_to_matrix([q.x, q.y, q.z, q.w]))
+
+    def now(self) -> float:
+        return rospy.get_time()
+
+    def pose(self):
+        return self.latest_pose
+
+    def send_twist(self, twist) -> None:
+        if self.profile.generation == 'jaco':
+            message = TwistStamped()
+            message.header.stamp = rospy.Time.now()
+            (message.twist.linear.x, message.twist.linear.y, message.twist.linear.z,
+             message.twist.angular.x, message.twist.angular.y, message.twist.angular.z) = twist.tolist()
+        else:
+            message = self.msgs.PoseVelocity(*twist.tolist())
+        self.velocity.publish(message)
+
+    def wait_until(self, time: float) -> None:
+        remaining = time - rospy.get_time()
+        if remaining > 0:
+            rospy.sleep(remaining)
+
+    def fingers(self, goal: str) -> bool:
+        counts = self.profile.finger_open if goal == 'open' else self.profile.finger_closed
+        request = self.msgs.SetFingersPositionGoal()
+        request.fingers.finger1 = request.fingers.finger2 = counts
+        self.finger_client.send_goal(request)
+        if not self.finger_client.wait_for_result(rospy.Duration(15.0)):
+            self.finger_client.cancel_goal()
+            return False
+        return self.finger_client.get_state() in (actionlib.GoalStatus.SUCCEEDED, actionlib.GoalStatus.PREEMPTED)
+
+    def home(self) -> bool:
+        try:
+            self.home_service()
+        except rospy.ServiceException as error:
+            rospy.logwarn(f'home failed: {error}')
+            return False
+        return True
+
+    def ok(self) -> bool:
+        return not rospy.is_shutdown()
+
+
+class Demonstrate:
+    """The adapter: parameters, pairing of the driver's topics, the recording loop."""
+
+    def __init__(self, params: dict):
+        self.params = params
+        self.profile = driver_profiles.profile(params['driver'])
+        self.labels = [p.strip() for p in params['primitives'].split(',') if p.strip()]
+        self.plan = demonstrator.schedule(self.labels, params['count'], params['chain'])
+        if not params['output']:
+            raise ValueError('parameter ~output must name the dataset file to write')
+        self.output = os.path.abspath(params['output'])
+        arm = params['arm'] or '/' + self.profile.node_name
+        rate = params['command_rate'] or self.profile.command_rate
+        self.driver = RosDriver(self.profile, arm, rate)
+        self.recorder = DemonstrationRecorder(convention=self.profile.generation)
+        self.lock = threading.Lock()
+        joints = message_filters.Subscriber('joint_states', JointState)
+        poses = message_filters.Subscriber(f'{arm}/{self.profile.tool_pose_topic}', PoseStamped)
+        poses.registerCallback(self.driver.on_pose)
+        self.sync = message_filters.ApproximateTimeSynchronizer([joints, poses], 50, params['slop'])
+        self.sync.registerCallback(self.on_pair)
+
+    def on_pair(self, joints: JointState, pose: PoseStamped) -> None:
+        p, q = pose.pose.position, pose.pose.orientation
+        try:
+            with self.lock:
+                self.recorder.add(joints.header.stamp.to_sec(), joints.name, joints.position,
+                                  joints.velocity, joints.effort, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+        except ValueError as error:
+            rospy.logwarn_throttle(2.0, f'sample skipped: {error}')
+
+    def run(self) -> int:
+        missing = self.driver.wait_for_arm(30.0)
+        if missing:
+            rospy.logfatal(f'demonstrate: the arm driver does not answer: {missing}')
+            return 1
+        if self.params['overwrite']:
+            write_dataset(self.output, [])
+        rng = np.random.default_rng(self.params['seed'])
+        for number, labels in enumerate(self.plan, start=1):
+            if rospy.is_shutdown():
+                return 1
+            target = demonstrator.plan_start(labels[0], rng)
+            if not demonstrator.get_ready(self.driver, *target):
+                rospy.loginfo('start pose out of reach; starting where the arm got to')
+            with self.lock:
+                self.recorder.start()
+            plans = []
+            for index, label in enumerate(labels):
+                lead = (0.35, 0.8) if index == 0 else ((0.5, 1.5) if self.params['pauses'] else (0.0, 0.1))
+                position, rotation = self.driver.pose()
+                plan = demonstrator.plan_primitive(label, rng, position, rotation, self.driver.rate, lead)
+                plans.append(plan)
+                demonstrator.perform(plan, self.driver,
+                                     on_start=lambda t, label=label: self._mark(label, t))
+            rospy.sleep(2.0 / self.profile.status_rate)  # the last samples in flight
+            with self.lock:
+                demo = self.recorder.finish('|'.join(labels), source=f'demonstrate seed {self.params["seed"]}')
+                segments = self.recorder.boundaries(demo)
+            append_demonstration(self.output, demo)
+            if self.params['chain']:
+                append_boundaries(boundaries_path(self.output), {
+                    'line': count_lines(self.output), 'label': demo.label, 'segments': segments,
+                    'seed': self.params['seed'], 'parameters': [p.parameters for p in plans]})
+            rospy.loginfo(f'demonstration {number}/{len(self.plan)}: {demo.label}, {len(demo)} samples, '
+                          f'{demo.times[-1] - demo.times[0]:.1f} s')
+        rospy.loginfo(f'demonstrate: wrote {len(self.plan)} demonstrations to {self.output}')
+        return 0
+
+    def _mark(self, label: str, time: float) -> None:
+        with self.lock:
+            self.recorder.mark(label, time)
+
+
+def main() -> int:
+    rospy.init_node('demonstrator')
+    try:
+        params = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
+        node = Demonstrate(params)
+    except ValueError as error:
+        rospy.logfatal(f'demonstrate: {error}')
+        return 1
+    rospy.loginfo('demonstrate:\n' + describe(PARAMETERS, params))
+    return node.run()
