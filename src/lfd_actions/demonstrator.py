@@ -303,6 +303,10 @@ class Driver:
         """Send the arm home (the driver's service); block until there."""
         raise NotImplementedError
 
+    def joints(self) -> Optional[np.ndarray]:
+        """The six arm joint angles (2016 convention) last reported, if known."""
+        return None
+
     def ok(self) -> bool:
         return True
 
@@ -352,15 +356,31 @@ def approach(driver: Driver, target_position: np.ndarray, target_rotation: np.nd
 
 def get_ready(driver: Driver, target_position: np.ndarray, target_rotation: np.ndarray,
               timeout: float = 20.0) -> bool:
-    """Home, close the hand and drive to the start pose, as the lab did between demonstrations.
+    """Home if need be, close the hand and drive to the start pose, as the lab did.
 
-    Homing first keeps the arm in the shape people used (wrist and elbow
-    not wound up by earlier sweeps). True when the start pose was reached;
+    Homing keeps the arm in the shape people used: it happens when the arm's
+    shape (joints 2 to 6; joint 1 only turns it about the base) has strayed
+    from home's by more than ``SHAPE_TOLERANCE``, as earlier moves leave it,
+    or when the start pose could not be reached. True when it was reached;
     otherwise the arm stays where it got to, which is a start pose too.
     """
+    joints = driver.joints()
+    if joints is None or _strayed(joints):
+        driver.home()
+    driver.fingers('closed')
+    if approach(driver, target_position, target_rotation, timeout):
+        return True
     driver.home()
     driver.fingers('closed')
     return approach(driver, target_position, target_rotation, timeout)
+
+
+SHAPE_TOLERANCE = 0.8  # rad
+
+
+def _strayed(joints: np.ndarray) -> bool:
+    shape = kin.wrap_near(np.asarray(joints[1:6]), kin.HOME_JOINTS[1:6]) - kin.HOME_JOINTS[1:6]
+    return bool(np.max(np.abs(shape)) > SHAPE_TOLERANCE)
 
 
 def schedule(primitives: Sequence[str], count: int, chain: bool) -> List[List[str]]:

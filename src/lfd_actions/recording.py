@@ -118,22 +118,22 @@ class DemonstrationRecorder:
             self._names = names
         count = len(names)
         values = {}
-        for field, given, required in (('position', positions, True), ('velocity', velocities, False),
-                                       ('effort', efforts, False)):
+        for field, given, required in (('positions', positions, True), ('velocities', velocities, False),
+                                       ('efforts', efforts, False)):
             given = np.asarray(given, dtype=np.float64)
             if given.size == 0 and not required:
                 given = np.zeros(count)
             if given.size != count:
-                raise ValueError(f'{given.size} joint {field}s for {count} joint names')
+                raise ValueError(f'{given.size} joint {field} for {count} joint names')
             values[field] = given[self._order]
         pose = np.concatenate([np.asarray(tool_position, dtype=np.float64).reshape(3),
                                np.asarray(tool_orientation, dtype=np.float64).reshape(4)])
-        if not (math.isfinite(stamp) and np.all(np.isfinite(values['position'])) and
-                np.all(np.isfinite(values['velocity'])) and np.all(np.isfinite(pose))):
+        if not (math.isfinite(stamp) and np.all(np.isfinite(values['positions'])) and
+                np.all(np.isfinite(values['velocities'])) and np.all(np.isfinite(pose))):
             raise ValueError('sample holds NaN or infinite values')
         if self._rows and stamp <= self._rows[-1][0]:
             return False
-        positions8, velocities8 = values['position'], values['velocity']
+        positions8, velocities8 = values['positions'], values['velocities']
         if self.convention == 'kinova':
             positions8 = positions8.copy()
             positions8[:6] = kin.raw_to_joint(positions8[:6])
@@ -142,7 +142,7 @@ class DemonstrationRecorder:
         row[0] = stamp
         row[1:25:3] = positions8
         row[2:25:3] = velocities8
-        row[3:25:3] = values['effort']
+        row[3:25:3] = values['efforts']
         row[25:32] = pose
         self._rows.append(row)
         return True

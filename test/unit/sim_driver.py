@@ -50,6 +50,9 @@ class SimDriver(Driver):
                 return True
         return False
 
+    def joints(self):
+        return self.sim.state.joint_positions[:6].copy()
+
     def home(self):
         self.sim.request_home()
         deadline = self.sim.time + 60.0

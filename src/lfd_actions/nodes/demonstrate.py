@@ -23,7 +23,7 @@ import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from sensor_msgs.msg import JointState
 
-from lfd_actions import demonstrator, driver_profiles, kinematics
+from lfd_actions import demonstrator, driver_profiles, kinematics, recording
 from lfd_actions.dataset import append_demonstration, write_dataset
 from lfd_actions.parameters import Parameter, describe, resolve
 from lfd_actions.recording import DemonstrationRecorder, append_boundaries, boundaries_path, count_lines
@@ -59,6 +59,8 @@ class RosDriver(demonstrator.Driver):
         self.home_service = rospy.ServiceProxy(f'{arm}/{profile.home_service}', srvs.HomeArm)
         self.home_name = f'{arm}/{profile.home_service}'
         self.latest_pose = None
+        self.latest_joints = None
+        self.latest_fingers = None
 
     def wait_for_arm(self, timeout: float) -> str:
         """'' when the driver answers, else what is missing."""
@@ -78,6 +80,18 @@ class RosDriver(demonstrator.Driver):
     def on_pose(self, message: PoseStamped) -> None:
         p, q = message.pose.position, message.pose.orientation
         self.latest_pose = (np.array([p.x, p.y, p.z]), kinematics.quaternion_to_matrix([q.x, q.y, q.z, q.w]))
+
+    def on_joints(self, message: JointState) -> None:
+        try:
+            order = recording.joint_order(message.name)
+        except ValueError:
+            return
+        arm = np.array([message.position[i] for i in order[:6]])
+        self.latest_fingers = np.array([message.position[i] for i in order[6:8]])
+        self.latest_joints = arm if self.profile.generation == 'jaco' else kinematics.raw_to_joint(arm)
+
+    def joints(self):
+        return self.latest_joints
 
     def now(self) -> float:
         return rospy.get_time()
@@ -102,6 +116,10 @@ class RosDriver(demonstrator.Driver):
 
     def fingers(self, goal: str) -> bool:
         counts = self.profile.finger_open if goal == 'open' else self.profile.finger_closed
+        span = self.profile.counts_to_angle(self.profile.finger_closed - self.profile.finger_open)
+        if self.latest_fingers is not None and \
+                np.max(np.abs(self.latest_fingers - self.profile.counts_to_angle(counts))) < 0.01 * span:
+            return True  # already there (and no goal that the server would finish at once)
         request = self.msgs.SetFingersPositionGoal()
         request.fingers.finger1 = request.fingers.finger2 = counts
         self.finger_client.send_goal(request)
@@ -141,6 +159,7 @@ class Demonstrate:
         joints = message_filters.Subscriber('joint_states', JointState)
         poses = message_filters.Subscriber(f'{arm}/{self.profile.tool_pose_topic}', PoseStamped)
         poses.registerCallback(self.driver.on_pose)
+        joints.registerCallback(self.driver.on_joints)
         self.sync = message_filters.ApproximateTimeSynchronizer([joints, poses], 50, params['slop'])
         self.sync.registerCallback(self.on_pair)
 
