@@ -25,8 +25,9 @@ the motion, like the real ones. Speeds ease in and out over 0.15-0.35 s and
 carry a slow random wobble (5-10% of the speed, as a thumb on a stick does).
 Everything is drawn from one ``numpy.random.Generator``: a seed gives the
 same plans. Start poses are drawn near the real ones: the home pose turned
-about the base (mostly on the right, a third of the time on the left),
-0.28-0.5 m out and 0.2-0.6 m high.
+about the base (on the right, or on the left for a quarter of the lifts,
+pushes and grasps and half the sweeps, as in the lab), 0.28-0.5 m out and
+0.2-0.6 m high.
 """
 from __future__ import annotations
 
@@ -220,13 +221,39 @@ def plan_primitive(label: str, rng: np.random.Generator, position: np.ndarray, r
     return PrimitivePlan(label, phases, parameters)
 
 
-def plan_start(label: str, rng: np.random.Generator) -> Tuple[np.ndarray, np.ndarray]:
-    """A start pose (position, rotation) near the real recordings' for ``label``.
+# The real starts: a quarter of lifts, pushes and grasps on the left, half
+# the sweeps (which go across the workspace, so their direction follows).
+LEFT_SHARE = {'lift': 0.25, 'push': 0.25, 'sweep': 0.5, 'grasp': 0.25}
 
-    Takes one number from ``rng``, like ``plan_primitive``.
+
+def start_sides(plan: Sequence[Sequence[str]], rng: np.random.Generator) -> List[bool]:
+    """Whether each demonstration of ``plan`` starts on the left.
+
+    Per primitive, the share of left starts is ``LEFT_SHARE`` (rounded) and
+    their order is shuffled, so a few dozen demonstrations cover both sides
+    as the real ones do, whatever the seed. Takes one number from ``rng``.
     """
     rng = np.random.default_rng(int(rng.integers(2 ** 63)))
-    left = rng.uniform() < 0.35
+    sides: Dict[str, List[bool]] = {}
+    for label in sorted({labels[0] for labels in plan}):
+        count = sum(1 for labels in plan if labels[0] == label)
+        lefts = int(round(LEFT_SHARE.get(label, 0.25) * count))
+        quota = [True] * lefts + [False] * (count - lefts)
+        rng.shuffle(quota)
+        sides[label] = quota
+    return [sides[labels[0]].pop() for labels in plan]
+
+
+def plan_start(label: str, rng: np.random.Generator, left: Optional[bool] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """A start pose (position, rotation) near the real recordings' for ``label``.
+
+    ``left`` picks the side; None draws it with ``LEFT_SHARE``. Takes one
+    number from ``rng``, like ``plan_primitive``.
+    """
+    rng = np.random.default_rng(int(rng.integers(2 ** 63)))
+    draw = rng.uniform()
+    if left is None:
+        left = draw < LEFT_SHARE.get(label, 0.25)
     turn = float(rng.uniform(1.3, 2.1) if left else rng.uniform(-0.6, 0.5))
     radius_range = {'lift': (0.28, 0.42), 'push': (0.28, 0.38), 'sweep': (0.32, 0.5),
                     'grasp': (0.28, 0.5)}.get(label, (0.28, 0.45))
@@ -311,14 +338,21 @@ class Driver:
         return True
 
 
-def perform(plan: PrimitivePlan, driver: Driver, on_start: Optional[Callable[[float], None]] = None) -> None:
-    """Carry out ``plan`` through ``driver``: ticks at its rate for moves, waits for the fingers."""
+def perform(plan: PrimitivePlan, driver: Driver, on_start: Optional[Callable[[float], None]] = None) -> float:
+    """Carry out ``plan`` through ``driver``: ticks at its rate for moves, waits for the fingers.
+
+    Returns the worst lateness of a velocity command (s of the driver's
+    clock): when it nears the driver's 0.25 s timeout, the arm stopped
+    mid-move because this process fell behind a simulation running faster
+    than real time, and the demonstration is not what was planned.
+    """
     if on_start is not None:
         on_start(driver.now())
     period = 1.0 / driver.rate
+    worst = 0.0
     for phase in plan.phases:
         if not driver.ok():
-            return
+            return worst
         if isinstance(phase, Fingers):
             driver.fingers(phase.goal)
             continue
@@ -331,10 +365,12 @@ def perform(plan: PrimitivePlan, driver: Driver, on_start: Optional[Callable[[fl
             t = tick * period
             if t >= phase.duration:
                 break
+            worst = max(worst, driver.now() - (start + t))
             position, _ = driver.pose()
             driver.send_twist(phase.twist(t, driver.rate, position))
             tick += 1
             driver.wait_until(start + tick * period)
+    return worst
 
 
 def approach(driver: Driver, target_position: np.ndarray, target_rotation: np.ndarray,
@@ -347,10 +383,16 @@ def approach(driver: Driver, target_position: np.ndarray, target_rotation: np.nd
         position, rotation = driver.pose()
         twist, done = approach_twist(position, rotation, target_position, target_rotation)
         if done:
+            # Let go as a joystick node does, with one zero command (else the
+            # driver keeps the last one for 0.25 s), and let the arm settle.
+            driver.send_twist(np.zeros(6))
+            driver.wait_until(driver.now() + 0.3)
             return True
         driver.send_twist(twist)
         tick += 1
         driver.wait_until(start + tick * period)
+    driver.send_twist(np.zeros(6))
+    driver.wait_until(driver.now() + 0.3)
     return False
 
 

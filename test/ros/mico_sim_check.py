@@ -122,7 +122,7 @@ class MicoSimTest(unittest.TestCase):
             profile.finger_topic: (Recorder(f'{node}/{profile.finger_topic}', self.msgs.FingerPosition),
                                    profile.status_rate),
             profile.effort_topic: (Recorder(f'{node}/{profile.effort_topic}', effort_type), profile.status_rate),
-            '/clock': (Recorder('/clock', Clock), 100.0),
+            '/clock': (Recorder('/clock', Clock), profile.status_rate),
         }
         rospy.sleep(0.5)
         start = rospy.get_time()

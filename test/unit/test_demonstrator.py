@@ -81,7 +81,17 @@ def test_start_poses_near_the_real_ones():
         assert 0.28 <= radius <= 0.38 and 0.2 <= position[2] <= 0.55
         assert np.allclose(rotation @ rotation.T, np.eye(3), atol=1e-9)
         sides.append(position[1] > 0)
-    assert 0.15 < np.mean(sides) < 0.55  # mostly on the right, as in the lab
+    assert 0.1 < np.mean(sides) < 0.45  # mostly on the right, as in the lab
+
+
+def test_start_sides_follow_the_real_shares():
+    plan = demo.schedule(list(demo.PRIMITIVES), 10, False)
+    sides = demo.start_sides(plan, np.random.default_rng(2016))
+    for label in demo.PRIMITIVES:
+        lefts = sum(left for labels, left in zip(plan, sides) if labels[0] == label)
+        assert lefts == round(demo.LEFT_SHARE[label] * 10)
+    position, _ = demo.plan_start('sweep', np.random.default_rng(0), left=True)
+    assert position[1] > 0
 
 
 def test_approach_swings_about_the_base_first():

@@ -44,6 +44,40 @@ PARAMETERS = [
 ]
 
 
+ATTEMPTS = 5
+# A command this late (s) means the arm may have paused (the driver stops
+# 0.25 s after the last one); samples this many periods apart mean some
+# were lost. Either way the demonstration is made again.
+LATE_LIMIT = 0.15
+GAP_LIMIT_PERIODS = 4
+
+
+class _OrderedActionClient(actionlib.SimpleActionClient):
+    """SimpleActionClient without its send_goal race.
+
+    It learns its goal handle only when ``send_goal`` returns, but the
+    server's answer may come first (a fast simulated arm, a busy machine):
+    the client then drops the transition ("not tracking") and can miss the
+    result. Transitions here wait until ``send_goal`` has returned.
+    """
+
+    def __init__(self, *args, **kwargs):
+        self._sending = threading.RLock()
+        super().__init__(*args, **kwargs)
+
+    def send_goal(self, *args, **kwargs):
+        with self._sending:
+            super().send_goal(*args, **kwargs)
+
+    def _handle_transition(self, gh):
+        with self._sending:
+            super()._handle_transition(gh)
+
+    def _handle_feedback(self, gh, feedback):
+        with self._sending:
+            super()._handle_feedback(gh, feedback)
+
+
 class RosDriver(demonstrator.Driver):
     """The demonstrator's view of the arm: the driver's topics, action and service."""
 
@@ -54,13 +88,14 @@ class RosDriver(demonstrator.Driver):
         srvs = importlib.import_module(package + '.srv')
         self.velocity_type = TwistStamped if profile.generation == 'jaco' else self.msgs.PoseVelocity
         self.velocity = rospy.Publisher(f'{arm}/{profile.velocity_topic}', self.velocity_type, queue_size=1)
-        self.finger_client = actionlib.SimpleActionClient(f'{arm}/{profile.fingers_action}',
+        self.finger_client = _OrderedActionClient(f'{arm}/{profile.fingers_action}',
                                                           self.msgs.SetFingersPositionAction)
         self.home_service = rospy.ServiceProxy(f'{arm}/{profile.home_service}', srvs.HomeArm)
         self.home_name = f'{arm}/{profile.home_service}'
         self.latest_pose = None
         self.latest_joints = None
         self.latest_fingers = None
+        self.joints_stamp = -1.0
 
     def wait_for_arm(self, timeout: float) -> str:
         """'' when the driver answers, else what is missing."""
@@ -89,6 +124,7 @@ class RosDriver(demonstrator.Driver):
         arm = np.array([message.position[i] for i in order[:6]])
         self.latest_fingers = np.array([message.position[i] for i in order[6:8]])
         self.latest_joints = arm if self.profile.generation == 'jaco' else kinematics.raw_to_joint(arm)
+        self.joints_stamp = message.header.stamp.to_sec()
 
     def joints(self):
         return self.latest_joints
@@ -117,8 +153,10 @@ class RosDriver(demonstrator.Driver):
     def fingers(self, goal: str) -> bool:
         counts = self.profile.finger_open if goal == 'open' else self.profile.finger_closed
         span = self.profile.counts_to_angle(self.profile.finger_closed - self.profile.finger_open)
-        if self.latest_fingers is not None and \
-                np.max(np.abs(self.latest_fingers - self.profile.counts_to_angle(counts))) < 0.01 * span:
+        asked = rospy.get_time()
+        while self.joints_stamp < asked and not rospy.is_shutdown():  # a state from after now
+            rospy.sleep(0.5 / self.profile.status_rate)
+        if np.max(np.abs(self.latest_fingers - self.profile.counts_to_angle(counts))) < 0.01 * span:
             return True  # already there (and no goal that the server would finish at once)
         request = self.msgs.SetFingersPositionGoal()
         request.fingers.finger1 = request.fingers.finger2 = counts
@@ -180,25 +218,20 @@ class Demonstrate:
         if self.params['overwrite']:
             write_dataset(self.output, [])
         rng = np.random.default_rng(self.params['seed'])
-        for number, labels in enumerate(self.plan, start=1):
-            if rospy.is_shutdown():
-                return 1
-            target = demonstrator.plan_start(labels[0], rng)
-            if not demonstrator.get_ready(self.driver, *target):
-                rospy.loginfo('start pose out of reach; starting where the arm got to')
+        sides = demonstrator.start_sides(self.plan, rng)
+        for number, (labels, left) in enumerate(zip(self.plan, sides), start=1):
+            target = demonstrator.plan_start(labels[0], rng, left)
+            seeds = [int(rng.integers(2 ** 63)) for _ in labels]
+            for attempt in range(1, ATTEMPTS + 1):
+                if rospy.is_shutdown():
+                    return 1
+                demo, plans, problem = self.record(labels, target, seeds)
+                if not problem:
+                    break
+                rospy.logwarn(f'demonstration {number} ({demo.label}), attempt {attempt}: {problem}; '
+                              + ('doing it again' if attempt < ATTEMPTS else 'keeping it anyway')
+                              + ' (a lower real_time_factor avoids this)')
             with self.lock:
-                self.recorder.start()
-            plans = []
-            for index, label in enumerate(labels):
-                lead = (0.35, 0.8) if index == 0 else ((0.5, 1.5) if self.params['pauses'] else (0.0, 0.1))
-                position, rotation = self.driver.pose()
-                plan = demonstrator.plan_primitive(label, rng, position, rotation, self.driver.rate, lead)
-                plans.append(plan)
-                demonstrator.perform(plan, self.driver,
-                                     on_start=lambda t, label=label: self._mark(label, t))
-            rospy.sleep(2.0 / self.profile.status_rate)  # the last samples in flight
-            with self.lock:
-                demo = self.recorder.finish('|'.join(labels), source=f'demonstrate seed {self.params["seed"]}')
                 segments = self.recorder.boundaries(demo)
             append_demonstration(self.output, demo)
             if self.params['chain']:
@@ -209,6 +242,32 @@ class Demonstrate:
                           f'{demo.times[-1] - demo.times[0]:.1f} s')
         rospy.loginfo(f'demonstrate: wrote {len(self.plan)} demonstrations to {self.output}')
         return 0
+
+    def record(self, labels, target, seeds):
+        """Get ready, perform the labels' plans while recording; the demonstration, plans, any problem."""
+        if not demonstrator.get_ready(self.driver, *target):
+            rospy.loginfo('start pose out of reach; starting where the arm got to')
+        with self.lock:
+            self.recorder.start()
+        plans, late = [], 0.0
+        for index, (label, seed) in enumerate(zip(labels, seeds)):
+            lead = (0.35, 0.8) if index == 0 else ((0.5, 1.5) if self.params['pauses'] else (0.0, 0.1))
+            position, rotation = self.driver.pose()
+            plan = demonstrator.plan_primitive(label, np.random.default_rng(seed), position, rotation,
+                                               self.driver.rate, lead)
+            plans.append(plan)
+            late = max(late, demonstrator.perform(plan, self.driver,
+                                                  on_start=lambda t, label=label: self._mark(label, t)))
+        rospy.sleep(2.0 / self.profile.status_rate)  # the last samples in flight
+        with self.lock:
+            demo = self.recorder.finish('|'.join(labels), source=f'demonstrate seed {self.params["seed"]}')
+        gap = float(np.max(np.diff(demo.times)))
+        problem = ''
+        if late > LATE_LIMIT:
+            problem = f'a velocity command went out {late:.2f} s late'
+        elif gap > GAP_LIMIT_PERIODS / self.profile.status_rate:
+            problem = f'the recording has a {gap:.2f} s gap'
+        return demo, plans, problem
 
     def _mark(self, label: str, time: float) -> None:
         with self.lock:

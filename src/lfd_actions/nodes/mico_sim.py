@@ -61,9 +61,6 @@ PARAMETERS = [
 ]
 STALL_TIME = 0.5  # s without finger progress: the action gives up, as the driver's does
 FINGER_TOLERANCE = 0.01  # of the finger range
-# /clock every second step (100 Hz at the default step): fine enough for
-# 40 Hz clients, and half the messages every node on simulated time handles.
-CLOCK_EVERY = 2
 
 
 class MicoSimNode:
@@ -200,7 +197,7 @@ class MicoSimNode:
         rate_factor = self.params['real_time_factor']
         status_every = max(1, int(round(1.0 / (self.profile.status_rate * self.sim.time_step))))
         wall_start, sim_start = time.monotonic(), self.sim.time
-        steps = 0
+        steps, offset, last = 0, 0.0, 0.0
         while not rospy.is_shutdown():
             if self.paused:
                 time.sleep(0.01)
@@ -208,13 +205,20 @@ class MicoSimNode:
                 continue
             state = self.sim.step()
             steps += 1
+            if state.time < last:  # a reset: simulated time goes on, never back
+                offset += last
+                wall_start, sim_start = time.monotonic(), state.time
+            last = state.time
             with self.stepped:
                 self.stepped.notify_all()
-            stamp = rospy.Time.from_sec(state.time) if self.clock_pub else rospy.Time.now()
-            if self.clock_pub and steps % CLOCK_EVERY == 0:
+            if steps % status_every:
+                continue
+            # /clock ticks with the status messages (the driver's rate): every
+            # node on simulated time handles each tick, so no more than needed.
+            stamp = rospy.Time.from_sec(offset + state.time) if self.clock_pub else rospy.Time.now()
+            if self.clock_pub:
                 self.clock_pub.publish(Clock(clock=stamp))
-            if steps % status_every == 0:
-                self.publish_status(state, stamp)
+            self.publish_status(state, stamp)
             if rate_factor > 0:
                 ahead = sim_start + (time.monotonic() - wall_start) * rate_factor
                 if state.time > ahead:
