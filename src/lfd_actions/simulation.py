@@ -95,12 +95,19 @@ class Scene:
 
     def __post_init__(self):
         for index, block in enumerate(self.blocks):
-            if len(block) != 2 or not all(math.isfinite(v) for v in block):
-                raise ValueError(f'block {index} must be [x, y] in metres, got {list(block)!r}')
-        if len(self.bowl) not in (0, 2) or not all(math.isfinite(v) for v in self.bowl):
-            raise ValueError(f'bowl must be [x, y] in metres or [] for none, got {list(self.bowl)!r}')
+            if not _is_point(block):
+                raise ValueError(f'block {index} must be [x, y] in metres, got {block!r}')
+        if not (_is_point(self.bowl) or (isinstance(self.bowl, (list, tuple)) and len(self.bowl) == 0)):
+            raise ValueError(f'bowl must be [x, y] in metres or [] for none, got {self.bowl!r}')
         if not (0.005 <= self.block_size <= 0.3):
             raise ValueError(f'block_size must be 0.005 to 0.3 m, got {self.block_size!r}')
+
+
+def _is_point(value) -> bool:
+    try:
+        return len(value) == 2 and all(math.isfinite(float(v)) for v in value)
+    except (TypeError, ValueError):
+        return False
 
 
 @dataclass(frozen=True)

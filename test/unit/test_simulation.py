@@ -215,6 +215,8 @@ def test_the_scene_holds_table_blocks_and_bowl(client):
 @pytest.mark.parametrize('options, match', [
     ({'scene': None, 'blocks': ((0.1,),)}, 'block 0'),
     ({'scene': None, 'bowl': (0.1, 0.2, 0.3)}, 'bowl'),
+    ({'scene': None, 'blocks': (('a', 0.2),)}, 'block 0'),
+    ({'scene': None, 'bowl': (None, 0.2)}, 'bowl'),
 ])
 def test_bad_scenes_are_refused(options, match):
     options.pop('scene')

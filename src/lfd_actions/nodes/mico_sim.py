@@ -86,6 +86,10 @@ class MicoSimNode:
             max_linear_speed=params['max_linear_speed'], max_angular_speed=params['max_angular_speed'],
             finger_speed=params['finger_speed'], home_speed=params['home_speed'],
             joint_noise=params['joint_noise'])
+        period_steps = 1.0 / (profile.status_rate * self.sim.time_step)
+        if abs(period_steps - round(period_steps)) > 1e-6:
+            raise ValueError(f'~time_step {params["time_step"]} s must divide the {profile.generation} '
+                             f'driver\'s status period ({1.0 / profile.status_rate:g} s)')
         self.stepped = threading.Condition()
         self.paused = False
         self.joint_state_pub = rospy.Publisher('~' + profile.joint_state_topic, JointState, queue_size=10)
@@ -254,7 +258,7 @@ def main() -> None:
     try:
         params = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
         node = MicoSimNode(params)
-    except (ValueError, rospkg.ResourceNotFound) as error:
+    except (ValueError, TypeError, rospkg.ResourceNotFound) as error:
         rospy.logfatal(f'mico_sim: {error}')
         raise SystemExit(1)
     rospy.loginfo(f'mico_sim: simulating the {params["driver"]} driver as {rospy.get_name()}\n'
