@@ -41,7 +41,7 @@ from . import kinematics as kin
 
 PRIMITIVES = ('lift', 'push', 'sweep', 'grasp')
 SHOULDER = np.array([0.0, 0.0, kin.D1])
-REACH = 0.6  # m from the shoulder: the hand stays inside it
+REACH = 0.62  # m from the shoulder: the hand stays inside it (the arm spans 0.69 m)
 HOME_POSITION, _HOME_QUATERNION = kin.forward_kinematics(kin.HOME_JOINTS)
 HOME_ROTATION = kin.quaternion_to_matrix(_HOME_QUATERNION)
 HOME_AZIMUTH = math.atan2(HOME_POSITION[1], HOME_POSITION[0])
@@ -155,8 +155,12 @@ def approach_axis(rotation: np.ndarray) -> np.ndarray:
 
 
 def plan_primitive(label: str, rng: np.random.Generator, position: np.ndarray, rotation: np.ndarray,
-                   rate: float, lead_rest: Tuple[float, float] = (0.35, 0.8)) -> PrimitivePlan:
+                   rate: float, lead_rest: Tuple[float, float] = (0.35, 0.8),
+                   ceiling: Optional[float] = None) -> PrimitivePlan:
     """A randomised plan of ``label`` starting from the hand at ``position``/``rotation``.
+
+    ``ceiling`` (m) caps the height a lift ends at (``CHAIN_CEILING`` when
+    more primitives follow it in a chain).
 
     It takes exactly one number from ``rng`` (the seed of its own generator),
     so the plans that follow do not depend on how this one turned out.
@@ -171,6 +175,8 @@ def plan_primitive(label: str, rng: np.random.Generator, position: np.ndarray, r
     if label == 'lift':
         speed = float(rng.uniform(0.075, 0.12))
         room = _room_along(position, np.array([0.0, 0.0, 1.0])) - 0.02
+        if ceiling is not None:
+            room = min(room, ceiling - position[2])
         distance = float(np.clip(rng.uniform(0.16, 0.40), 0.05, max(room, 0.05)))
         sideways = rng.normal(0.0, 0.03, 2) * speed
         velocity = np.array([sideways[0], sideways[1], speed])
@@ -244,20 +250,31 @@ def start_sides(plan: Sequence[Sequence[str]], rng: np.random.Generator) -> List
     return [sides[labels[0]].pop() for labels in plan]
 
 
-def plan_start(label: str, rng: np.random.Generator, left: Optional[bool] = None) -> Tuple[np.ndarray, np.ndarray]:
-    """A start pose (position, rotation) near the real recordings' for ``label``.
+RADIUS_RANGE = {'lift': (0.28, 0.42), 'push': (0.28, 0.38), 'sweep': (0.32, 0.5), 'grasp': (0.28, 0.5)}
+HEIGHT_RANGE = {'lift': (0.2, 0.45), 'push': (0.2, 0.55), 'sweep': (0.2, 0.6), 'grasp': (0.2, 0.6)}
+# In a chain, a lift ends no higher than this, so that what follows it
+# (a push outwards above all) still has room inside the reach.
+CHAIN_CEILING = 0.55
 
-    ``left`` picks the side; None draws it with ``LEFT_SHARE``. Takes one
-    number from ``rng``, like ``plan_primitive``.
+
+def plan_start(labels, rng: np.random.Generator, left: Optional[bool] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """A start pose (position, rotation) near the real recordings' for a primitive or a chain.
+
+    ``labels`` is one primitive or the chain's list; a chain starts where
+    each of its primitives could (the ranges' overlap). ``left`` picks the
+    side; None draws it with the first primitive's ``LEFT_SHARE``. Takes
+    one number from ``rng``, like ``plan_primitive``.
     """
+    labels = [labels] if isinstance(labels, str) else list(labels)
     rng = np.random.default_rng(int(rng.integers(2 ** 63)))
     draw = rng.uniform()
     if left is None:
-        left = draw < LEFT_SHARE.get(label, 0.25)
+        left = draw < LEFT_SHARE.get(labels[0], 0.25)
     turn = float(rng.uniform(1.3, 2.1) if left else rng.uniform(-0.6, 0.5))
-    radius_range = {'lift': (0.28, 0.42), 'push': (0.28, 0.38), 'sweep': (0.32, 0.5),
-                    'grasp': (0.28, 0.5)}.get(label, (0.28, 0.45))
-    height_range = {'lift': (0.2, 0.45), 'push': (0.2, 0.55)}.get(label, (0.2, 0.6))
+    radius_range = (max(RADIUS_RANGE.get(label, (0.28, 0.45))[0] for label in labels),
+                    min(RADIUS_RANGE.get(label, (0.28, 0.45))[1] for label in labels))
+    height_range = (max(HEIGHT_RANGE.get(label, (0.2, 0.6))[0] for label in labels),
+                    min(HEIGHT_RANGE.get(label, (0.2, 0.6))[1] for label in labels))
     radius = float(rng.uniform(*radius_range))
     height = float(rng.uniform(*height_range))
     azimuth = HOME_AZIMUTH + turn

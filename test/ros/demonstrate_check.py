@@ -71,10 +71,13 @@ class DemonstrateTest(unittest.TestCase):
             self.assertLess(horizontal, 0.3 * shape.travel[2], 'lift drifted sideways')
             self.assertGreater(shape.fingers.min(), 0.9 * FINGERS_CLOSED, 'lift with an open hand')
         elif label == 'push':
-            self.assertGreater(horizontal, 0.1, f'push moved {horizontal:.3f} m')
+            # In a chain a push may start high and far out, with little room
+            # left or near a wrist singularity, so it goes less far there.
+            least = rospy.get_param('~least_push', 0.1)
+            self.assertGreater(horizontal, least, f'push moved {horizontal:.3f} m')
             along = shape.travel[:2] @ shape.pointing[:2] / horizontal
             self.assertGreater(along, math.cos(math.radians(45)), 'push not along the hand')
-            self.assertGreater(shape.travel[:2] @ shape.outwards[:2], 0.05, 'push not outwards')
+            self.assertGreater(shape.travel[:2] @ shape.outwards[:2], 0.5 * least, 'push not outwards')
             self.assertLess(abs(shape.travel[2]), 0.05)
         elif label == 'sweep':
             self.assertGreater(abs(shape.turn), 1.0, f'sweep turned {shape.turn:.2f} rad about the base')

@@ -7,6 +7,7 @@ timings are measured in the simulation's seconds, whatever the machine's load.
 import importlib
 import math
 import threading
+import time
 import unittest
 
 import actionlib
@@ -181,7 +182,7 @@ class MicoSimTest(unittest.TestCase):
         return rospy.wait_for_message(f'{self.node}/{self.profile.finger_topic}', self.msgs.FingerPosition, 5)
 
     def test_4_constant_twist_moves_at_that_speed_then_stops(self):
-        speed = 0.08
+        speed = 0.05  # within what the arm can do along x from home (joint speed limits)
         self.drive((speed, 0.0, 0.0), 0.5)  # get going
         start = rospy.Time.now()
         last_command = self.drive((speed, 0.0, 0.0), 2.0)
@@ -223,6 +224,24 @@ class MicoSimTest(unittest.TestCase):
         start = self.position()
         self.drive((0.0, 0.0, -0.05), 0.6)
         self.assertGreater(np.linalg.norm(self.position() - start), 0.01, 'no longer obeys good commands')
+
+    def test_7_pause_and_reset(self):
+        from std_srvs.srv import Empty, SetBool
+        pause = rospy.ServiceProxy(f'{self.node}/pause', SetBool)
+        self.assertTrue(pause(True).success)
+        frozen = rospy.get_time()
+        time.sleep(0.5)  # wall time: simulated time stands still
+        self.assertAlmostEqual(rospy.get_time(), frozen, delta=0.03)
+        self.assertTrue(pause(False).success)
+        rospy.sleep(0.2)
+        self.assertGreater(rospy.get_time(), frozen)
+        self.drive((0.0, 0.0, 0.05), 0.6)
+        rospy.ServiceProxy(f'{self.node}/reset', Empty)()
+        rospy.sleep(0.5)
+        arm = np.array(self.joints.last().position[:6])
+        if self.profile.generation == 'kinova':
+            arm = kinematics.raw_to_joint(arm)
+        np.testing.assert_allclose(arm, kinematics.HOME_JOINTS, atol=0.01)
 
 
 if __name__ == '__main__':

@@ -84,6 +84,21 @@ def test_start_poses_near_the_real_ones():
     assert 0.1 < np.mean(sides) < 0.45  # mostly on the right, as in the lab
 
 
+def test_a_chain_starts_where_each_of_its_primitives_could():
+    rng = np.random.default_rng(3)
+    for _ in range(30):
+        position, _ = demo.plan_start(['grasp', 'lift', 'sweep', 'push'], rng)
+        radius = math.hypot(position[0], position[1])
+        assert 0.32 <= radius <= 0.38 and 0.2 <= position[2] <= 0.45
+
+
+def test_a_lift_in_a_chain_stays_under_the_ceiling():
+    start = np.array([0.3, -0.1, 0.45])
+    lift = demo.plan_primitive('lift', np.random.default_rng(0), start, demo.HOME_ROTATION, 40.0,
+                               ceiling=demo.CHAIN_CEILING)
+    assert start[2] + lift.parameters['distance'] <= demo.CHAIN_CEILING + 1e-9
+
+
 def test_start_sides_follow_the_real_shares():
     plan = demo.schedule(list(demo.PRIMITIVES), 10, False)
     sides = demo.start_sides(plan, np.random.default_rng(2016))

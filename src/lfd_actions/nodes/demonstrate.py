@@ -220,7 +220,7 @@ class Demonstrate:
         rng = np.random.default_rng(self.params['seed'])
         sides = demonstrator.start_sides(self.plan, rng)
         for number, (labels, left) in enumerate(zip(self.plan, sides), start=1):
-            target = demonstrator.plan_start(labels[0], rng, left)
+            target = demonstrator.plan_start(labels, rng, left)
             seeds = [int(rng.integers(2 ** 63)) for _ in labels]
             for attempt in range(1, ATTEMPTS + 1):
                 if rospy.is_shutdown():
@@ -253,8 +253,9 @@ class Demonstrate:
         for index, (label, seed) in enumerate(zip(labels, seeds)):
             lead = (0.35, 0.8) if index == 0 else ((0.5, 1.5) if self.params['pauses'] else (0.0, 0.1))
             position, rotation = self.driver.pose()
+            ceiling = demonstrator.CHAIN_CEILING if index + 1 < len(labels) else None
             plan = demonstrator.plan_primitive(label, np.random.default_rng(seed), position, rotation,
-                                               self.driver.rate, lead)
+                                               self.driver.rate, lead, ceiling)
             plans.append(plan)
             late = max(late, demonstrator.perform(plan, self.driver,
                                                   on_start=lambda t, label=label: self._mark(label, t)))
