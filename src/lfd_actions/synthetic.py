@@ -1,7 +1,7 @@
-"""A synthetic generator of the four primitives: the embedded default dataset.
+"""A synthetic generator of the four primitives, for the unit tests.
 
-A clearly documented stand-in until the simulator's scripted demonstrator
-exists. The tool moves along a minimum-jerk profile (as a person easing a
+It made the embedded default dataset until the simulator's scripted
+demonstrator (``lfd_actions.demonstrator``) replaced it. The tool moves along a minimum-jerk profile (as a person easing a
 joystick in and out does), between rests, at 40 Hz; the joints follow the
 tool through a fixed linear map (not real kinematics), so joint angles and
 velocities look plausible but are not those of a MICO.
@@ -11,8 +11,8 @@ velocities look plausible but are not those of a MICO.
 * sweep: the hand moves sideways (+y or -y) 0.45-0.90 m;
 * grasp: the fingers open and close again; the arm stays still.
 
-Regenerate the default dataset with
-``python -m lfd_actions.synthetic --seed 2016 --per-label 10 -o data/default_demonstrations.csv``.
+Write such a dataset with
+``python -m lfd_actions.synthetic --seed 2016 --per-label 10 -o synthetic.csv``.
 """
 from __future__ import annotations
 
