@@ -1,8 +1,8 @@
 """A synthetic generator of the four primitives, for the unit tests.
 
 It made the embedded default dataset until the simulator's scripted
-demonstrator (``lfd_actions.demonstrator``) replaced it. The tool moves along a minimum-jerk profile (as a person easing a
-joystick in and out does), between rests, at 40 Hz; the joints follow the
+demonstrator (``lfd_actions.demonstrator``) replaced it. The tool moves
+along a minimum-jerk profile (as a person easing a joystick in and out does), between rests, at 40 Hz; the joints follow the
 tool through a fixed linear map (not real kinematics), so joint angles and
 velocities look plausible but are not those of a MICO.
 
