@@ -442,6 +442,78 @@ def _strayed(joints: np.ndarray) -> bool:
     return bool(np.max(np.abs(shape)) > SHAPE_TOLERANCE)
 
 
+ATTEMPTS = 5
+# A command this late (s) means the arm may have paused (the driver stops
+# 0.25 s after the last one); samples this many periods apart mean some
+# were lost. Either way the demonstration is made again.
+LATE_LIMIT = 0.15
+GAP_LIMIT_PERIODS = 4
+
+
+@dataclass
+class Recording:
+    """One finished demonstration and how it was made."""
+
+    demonstration: object  # lfd_actions.dataset.Demonstration
+    plans: List[PrimitivePlan]
+    segments: List[Dict]
+    problem: str = ''
+    attempts: int = 1
+
+
+def make_demonstrations(driver: Driver, recorder, plan: Sequence[Sequence[str]], seed: int,
+                        pauses: bool = True, status_rate: float = 40.0,
+                        log: Callable[[str], None] = print):
+    """Perform and record every demonstration of ``plan`` (see ``schedule``); yields ``Recording``s.
+
+    ``recorder`` is a ``recording.DemonstrationRecorder`` that something else
+    (the node's subscribers, a test's driver) feeds with the arm's samples.
+    Start poses, sides and primitive plans all come from ``seed``. A
+    demonstration whose commands went out late or whose samples have a gap
+    is made again with the same plan, up to ``ATTEMPTS`` times (then kept,
+    with its problem said).
+    """
+    rng = np.random.default_rng(seed)
+    sides = start_sides(plan, rng)
+    for number, (labels, left) in enumerate(zip(plan, sides), start=1):
+        target = plan_start(labels, rng, left)
+        seeds = [int(rng.integers(2 ** 63)) for _ in labels]
+        for attempt in range(1, ATTEMPTS + 1):
+            if not driver.ok():
+                return
+            recording = _record(driver, recorder, labels, target, seeds, pauses, status_rate, log)
+            recording.attempts = attempt
+            if not recording.problem:
+                break
+            log(f'demonstration {number} ({"|".join(labels)}), attempt {attempt}: {recording.problem}; '
+                + ('doing it again' if attempt < ATTEMPTS else 'keeping it anyway')
+                + ' (a lower real_time_factor avoids this)')
+        yield recording
+
+
+def _record(driver, recorder, labels, target, seeds, pauses, status_rate, log) -> Recording:
+    if not get_ready(driver, *target):
+        log('start pose out of reach; starting where the arm got to')
+    recorder.start()
+    plans, late = [], 0.0
+    for index, (label, seed) in enumerate(zip(labels, seeds)):
+        lead = (0.35, 0.8) if index == 0 else ((0.5, 1.5) if pauses else (0.0, 0.1))
+        position, rotation = driver.pose()
+        ceiling = CHAIN_CEILING if index + 1 < len(labels) else None
+        plan = plan_primitive(label, np.random.default_rng(seed), position, rotation, driver.rate, lead, ceiling)
+        plans.append(plan)
+        late = max(late, perform(plan, driver, on_start=lambda t, label=label: recorder.mark(label, t)))
+    driver.wait_until(driver.now() + 2.0 / status_rate)  # the last samples in flight
+    demo = recorder.finish('|'.join(labels), source='demonstrator')
+    gap = float(np.max(np.diff(demo.times)))
+    problem = ''
+    if late > LATE_LIMIT:
+        problem = f'a velocity command went out {late:.2f} s late'
+    elif gap > GAP_LIMIT_PERIODS / status_rate:
+        problem = f'the recording has a {gap:.2f} s gap'
+    return Recording(demo, plans, recorder.boundaries(demo), problem)
+
+
 def schedule(primitives: Sequence[str], count: int, chain: bool) -> List[List[str]]:
     """The demonstrations to make: ``count`` of each primitive, interleaved, or ``count`` chains."""
     for label in primitives:

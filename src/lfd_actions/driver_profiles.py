@@ -120,6 +120,46 @@ class DriverProfile:
         return float(counts[0]), float(counts[1]), 0.0
 
 
+STALL_TIME = 0.5  # s without finger progress: the drivers' action gives up
+FINGER_TOLERANCE = 0.01  # of the finger range: close enough to the goal
+
+
+class FingerGoal:
+    """One goal of the fingers action, judged as the drivers' action servers do.
+
+    ``counts`` is the goal in this driver's raw units; it is clamped to the
+    range (``notes`` says what was clamped; a goal for finger3, which the
+    two-finger MICO lacks, is noted and ignored). ValueError for NaN or
+    infinite goals. ``check`` then says when the fingers got there, or
+    stalled (no progress for ``STALL_TIME``, as when they hold an object).
+    """
+
+    def __init__(self, profile: DriverProfile, counts: Sequence[float], finger3: float, now: float,
+                 angles: Sequence[float]):
+        self.profile = profile
+        self.counts, self.notes = profile.clamp_counts(counts)
+        if finger3 != 0:
+            self.notes.append('finger3 ignored: the MICO has two fingers')
+        self.angles = profile.counts_to_angle(self.counts)
+        self.tolerance = FINGER_TOLERANCE * float(
+            profile.counts_to_angle(profile.finger_closed - profile.finger_open))
+        self._progress_at, self._last = now, np.asarray(angles, dtype=np.float64).copy()
+
+    def reached(self, angles: Sequence[float]) -> bool:
+        return bool(np.max(np.abs(np.asarray(angles) - self.angles)) <= self.tolerance)
+
+    def check(self, now: float, angles: Sequence[float]) -> str:
+        """'reached', 'stalled' or '' (still going)."""
+        angles = np.asarray(angles, dtype=np.float64)
+        if self.reached(angles):
+            return 'reached'
+        if np.max(np.abs(angles - self._last)) > 1e-3:
+            self._progress_at, self._last = now, angles.copy()
+        elif now - self._progress_at > STALL_TIME:
+            return 'stalled'
+        return ''
+
+
 JACO = DriverProfile(
     generation='jaco', node_name='mico_arm_driver', prefix='mico_', status_rate=40.0, command_rate=40.0,
     velocity_topic='in/cartesian_velocity', fingers_action='fingers/finger_positions',

@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import threading
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
@@ -74,9 +75,13 @@ class DemonstrationRecorder:
     max_samples : int
         A guard against a recording left running: beyond it, samples are
         refused (``add`` raises) and nothing already held is lost.
+
+    Its methods may be called from several threads (subscriber callbacks
+    adding, the main thread starting and finishing).
     """
 
     def __init__(self, convention: str = 'jaco', max_samples: int = 100000):
+        self._lock = threading.RLock()
         if convention not in CONVENTIONS:
             raise ValueError(f'convention must be one of {", ".join(CONVENTIONS)}, got {convention!r}')
         self.convention = convention
@@ -92,13 +97,15 @@ class DemonstrationRecorder:
 
     def start(self) -> None:
         """Forget any buffered samples and start recording."""
-        self._rows = []
-        self.segments = []
-        self.recording = True
+        with self._lock:
+            self._rows = []
+            self.segments = []
+            self.recording = True
 
     def mark(self, label: str, start_time: float) -> None:
         """Note that primitive ``label`` begins at ``start_time`` (for the boundaries sidecar)."""
-        self.segments.append(SegmentMark(validate_label(label), float(start_time)))
+        with self._lock:
+            self.segments.append(SegmentMark(validate_label(label), float(start_time)))
 
     def add(self, stamp: float, names: Sequence[str], positions: Sequence[float],
             velocities: Sequence[float], efforts: Sequence[float],
@@ -108,6 +115,10 @@ class DemonstrationRecorder:
         Raises ValueError (and keeps what it has) for a sample that cannot be
         one: missing joints, mismatched lengths, NaN values.
         """
+        with self._lock:
+            return self._add(stamp, names, positions, velocities, efforts, tool_position, tool_orientation)
+
+    def _add(self, stamp, names, positions, velocities, efforts, tool_position, tool_orientation) -> bool:
         if not self.recording:
             return False
         if len(self._rows) >= self.max_samples:
@@ -149,18 +160,21 @@ class DemonstrationRecorder:
 
     def finish(self, label: str, source: str = 'recording') -> Demonstration:
         """Stop recording and return the demonstration; ValueError if it has under 2 samples."""
-        self.recording = False
-        validate_label(label)
-        if len(self._rows) < 2:
-            raise ValueError(f'recording holds {len(self._rows)} sample(s); a demonstration needs 2 or more')
-        return Demonstration(np.array(self._rows), label, source)
+        with self._lock:
+            self.recording = False
+            validate_label(label)
+            if len(self._rows) < 2:
+                raise ValueError(f'recording holds {len(self._rows)} sample(s); a demonstration needs 2 or more')
+            return Demonstration(np.array(self._rows), label, source)
 
     def boundaries(self, demo: Demonstration) -> List[Dict]:
         """The marked segments as sample ranges of ``demo``: label, start, stop (exclusive), times."""
         times = demo.times
-        starts = [int(np.searchsorted(times, mark.start_time, side='left')) for mark in self.segments]
+        with self._lock:
+            segments = list(self.segments)
+        starts = [int(np.searchsorted(times, mark.start_time, side='left')) for mark in segments]
         result = []
-        for index, (mark, start) in enumerate(zip(self.segments, starts)):
+        for index, (mark, start) in enumerate(zip(segments, starts)):
             stop = starts[index + 1] if index + 1 < len(starts) else len(times)
             result.append({'label': mark.label, 'start': start, 'stop': stop,
                            'start_time': float(times[min(start, len(times) - 1)]),

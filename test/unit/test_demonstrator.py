@@ -167,3 +167,39 @@ def test_get_ready_reaches_a_start_pose(driver):
     reached, turned = driver.pose()
     assert np.linalg.norm(reached - position) < 0.01
     assert kin.rotation_angle(turned, rotation) < 0.05
+
+
+def test_make_demonstrations_records_singles_and_chains(driver):
+    plan = [['lift'], ['grasp', 'push']]
+    recordings = list(demo.make_demonstrations(driver, driver.recorder, plan, seed=4, log=lambda m: None))
+    assert [r.demonstration.label for r in recordings] == ['lift', 'grasp|push']
+    assert all(not r.problem and r.attempts == 1 for r in recordings)
+    chain = recordings[1]
+    assert [s['label'] for s in chain.segments] == ['grasp', 'push']
+    assert chain.segments[0]['start'] == 0 and chain.segments[1]['stop'] == len(chain.demonstration)
+    assert chain.segments[0]['stop'] == chain.segments[1]['start']
+
+
+class LaggingDriver(SimDriver):
+    """Falls behind the simulation once, in the middle of the first move."""
+
+    lagged = False
+
+    def send_twist(self, twist):
+        super().send_twist(twist)
+        if self.recorder.recording and not self.lagged and np.linalg.norm(twist[:3]) > 0.05:
+            self.lagged = True
+            self.wait_until(self.now() + 0.4)  # the simulation runs on without commands
+
+
+def test_a_demonstration_that_fell_behind_is_made_again():
+    client = connect()
+    try:
+        lagging = LaggingDriver(MicoSimulation(client, URDF))
+        messages = []
+        recordings = list(demo.make_demonstrations(lagging, lagging.recorder, [['lift']], seed=1,
+                                                   log=messages.append))
+    finally:
+        disconnect(client)
+    assert recordings[0].attempts == 2 and not recordings[0].problem
+    assert 'late' in messages[0] and 'doing it again' in messages[0]

@@ -65,3 +65,19 @@ def test_kinova_publishes_raw_angles_and_finger_tips():
     np.testing.assert_allclose(published[:6], kin.HOME_RAW, atol=1e-12)
     assert published[6:] == [0.5, 0.6, 0.0, 0.0]
     assert len(velocities) == 10
+
+
+def test_a_finger_goal_is_reached_or_stalls():
+    jaco = driver_profiles.JACO
+    goal = driver_profiles.FingerGoal(jaco, [9000.0, 7200.0], 0.0, 0.0, [0.014, 0.014])
+    assert goal.notes == ['finger1 9000 clamped to 7200']
+    closed = jaco.counts_to_angle(7200)
+    assert goal.check(0.1, [0.3, 0.3]) == ''
+    assert goal.check(0.2, [closed - 0.005, closed]) == 'reached'
+    blocked = driver_profiles.FingerGoal(jaco, [7200.0, 7200.0], 5000.0, 1.0, [0.5, 0.5])
+    assert 'finger3 ignored' in blocked.notes[0]
+    assert blocked.check(1.3, [0.6, 0.6]) == ''  # moving
+    assert blocked.check(1.7, [0.6, 0.6]) == ''  # still for 0.4 s
+    assert blocked.check(1.9, [0.6, 0.6]) == 'stalled'  # still for 0.6 s: holding something
+    with pytest.raises(ValueError, match='NaN'):
+        driver_profiles.FingerGoal(jaco, [math.nan, 0.0], 0.0, 0.0, [0.0, 0.0])

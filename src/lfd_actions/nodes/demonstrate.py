@@ -44,14 +44,6 @@ PARAMETERS = [
 ]
 
 
-ATTEMPTS = 5
-# A command this late (s) means the arm may have paused (the driver stops
-# 0.25 s after the last one); samples this many periods apart mean some
-# were lost. Either way the demonstration is made again.
-LATE_LIMIT = 0.15
-GAP_LIMIT_PERIODS = 4
-
-
 class _OrderedActionClient(actionlib.SimpleActionClient):
     """SimpleActionClient without its send_goal race.
 
@@ -193,7 +185,6 @@ class Demonstrate:
         rate = params['command_rate'] or self.profile.command_rate
         self.driver = RosDriver(self.profile, arm, rate)
         self.recorder = DemonstrationRecorder(convention=self.profile.generation)
-        self.lock = threading.Lock()
         joints = message_filters.Subscriber('joint_states', JointState)
         poses = message_filters.Subscriber(f'{arm}/{self.profile.tool_pose_topic}', PoseStamped)
         poses.registerCallback(self.driver.on_pose)
@@ -204,9 +195,8 @@ class Demonstrate:
     def on_pair(self, joints: JointState, pose: PoseStamped) -> None:
         p, q = pose.pose.position, pose.pose.orientation
         try:
-            with self.lock:
-                self.recorder.add(joints.header.stamp.to_sec(), joints.name, joints.position,
-                                  joints.velocity, joints.effort, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+            self.recorder.add(joints.header.stamp.to_sec(), joints.name, joints.position,
+                              joints.velocity, joints.effort, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
         except ValueError as error:
             rospy.logwarn_throttle(2.0, f'sample skipped: {error}')
 
@@ -217,62 +207,22 @@ class Demonstrate:
             return 1
         if self.params['overwrite']:
             write_dataset(self.output, [])
-        rng = np.random.default_rng(self.params['seed'])
-        sides = demonstrator.start_sides(self.plan, rng)
-        for number, (labels, left) in enumerate(zip(self.plan, sides), start=1):
-            target = demonstrator.plan_start(labels, rng, left)
-            seeds = [int(rng.integers(2 ** 63)) for _ in labels]
-            for attempt in range(1, ATTEMPTS + 1):
-                if rospy.is_shutdown():
-                    return 1
-                demo, plans, problem = self.record(labels, target, seeds)
-                if not problem:
-                    break
-                rospy.logwarn(f'demonstration {number} ({demo.label}), attempt {attempt}: {problem}; '
-                              + ('doing it again' if attempt < ATTEMPTS else 'keeping it anyway')
-                              + ' (a lower real_time_factor avoids this)')
-            with self.lock:
-                segments = self.recorder.boundaries(demo)
+        recordings = demonstrator.make_demonstrations(
+            self.driver, self.recorder, self.plan, self.params['seed'], self.params['pauses'],
+            self.profile.status_rate, log=rospy.logwarn)
+        for number, recording in enumerate(recordings, start=1):
+            demo = recording.demonstration
             append_demonstration(self.output, demo)
             if self.params['chain']:
                 append_boundaries(boundaries_path(self.output), {
-                    'line': count_lines(self.output), 'label': demo.label, 'segments': segments,
-                    'seed': self.params['seed'], 'parameters': [p.parameters for p in plans]})
+                    'line': count_lines(self.output), 'label': demo.label, 'segments': recording.segments,
+                    'seed': self.params['seed'], 'parameters': [p.parameters for p in recording.plans]})
             rospy.loginfo(f'demonstration {number}/{len(self.plan)}: {demo.label}, {len(demo)} samples, '
                           f'{demo.times[-1] - demo.times[0]:.1f} s')
+        if rospy.is_shutdown():
+            return 1
         rospy.loginfo(f'demonstrate: wrote {len(self.plan)} demonstrations to {self.output}')
         return 0
-
-    def record(self, labels, target, seeds):
-        """Get ready, perform the labels' plans while recording; the demonstration, plans, any problem."""
-        if not demonstrator.get_ready(self.driver, *target):
-            rospy.loginfo('start pose out of reach; starting where the arm got to')
-        with self.lock:
-            self.recorder.start()
-        plans, late = [], 0.0
-        for index, (label, seed) in enumerate(zip(labels, seeds)):
-            lead = (0.35, 0.8) if index == 0 else ((0.5, 1.5) if self.params['pauses'] else (0.0, 0.1))
-            position, rotation = self.driver.pose()
-            ceiling = demonstrator.CHAIN_CEILING if index + 1 < len(labels) else None
-            plan = demonstrator.plan_primitive(label, np.random.default_rng(seed), position, rotation,
-                                               self.driver.rate, lead, ceiling)
-            plans.append(plan)
-            late = max(late, demonstrator.perform(plan, self.driver,
-                                                  on_start=lambda t, label=label: self._mark(label, t)))
-        rospy.sleep(2.0 / self.profile.status_rate)  # the last samples in flight
-        with self.lock:
-            demo = self.recorder.finish('|'.join(labels), source=f'demonstrate seed {self.params["seed"]}')
-        gap = float(np.max(np.diff(demo.times)))
-        problem = ''
-        if late > LATE_LIMIT:
-            problem = f'a velocity command went out {late:.2f} s late'
-        elif gap > GAP_LIMIT_PERIODS / self.profile.status_rate:
-            problem = f'the recording has a {gap:.2f} s gap'
-        return demo, plans, problem
-
-    def _mark(self, label: str, time: float) -> None:
-        with self.lock:
-            self.recorder.mark(label, time)
 
 
 def main() -> int:

@@ -29,6 +29,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 
 from lfd_actions import driver_profiles, kinematics
+from lfd_actions.driver_profiles import FingerGoal
 from lfd_actions.parameters import Parameter, describe, resolve
 from lfd_actions.simulation import CommandRejected, MicoSimulation, Scene, connect, disconnect
 
@@ -59,8 +60,6 @@ PARAMETERS = [
     Parameter('joint_noise', 0.0, 'rad', 'noise on measured joint angles (standard deviation)', minimum=0.0),
     Parameter('seed', 0, '', 'seeds object jitter and noise: same seed, same run'),
 ]
-STALL_TIME = 0.5  # s without finger progress: the action gives up, as the driver's does
-FINGER_TOLERANCE = 0.01  # of the finger range
 
 
 class MicoSimNode:
@@ -132,7 +131,8 @@ class MicoSimNode:
     def on_home(self, _request):
         self.sim.request_home()
         done = self._wait(lambda: not self.sim.homing, 120.0)
-        opened = done and self._wait(lambda: self._fingers_at(self.sim.finger_goal()), 10.0)
+        opened = done and self._wait(lambda: max(abs(self.sim.state.finger_angles - self.sim.finger_goal()))
+                                     < 0.01, 10.0)
         if not opened:
             return self.home_response('home did not complete (paused or blocked?)')
         return self.home_response(self.profile.home_result)
@@ -146,34 +146,29 @@ class MicoSimNode:
         return SetBoolResponse(True, 'paused' if self.paused else 'running')
 
     def on_fingers(self, goal) -> None:
-        profile, result = self.profile, self.msgs.SetFingersPositionResult()
-        wanted = (goal.fingers.finger1, goal.fingers.finger2)
+        result, wanted = self.msgs.SetFingersPositionResult(), (goal.fingers.finger1, goal.fingers.finger2)
         try:
-            counts, notes = profile.clamp_counts(wanted)
+            target = FingerGoal(self.profile, wanted, goal.fingers.finger3, self.sim.time,
+                                self.sim.state.finger_angles)
         except ValueError as error:
             rospy.logwarn_throttle(2.0, f'finger goal refused: {error}')
             self.fingers.set_aborted(self._finger_result(result), f'refused: {error}')
             return
-        if goal.fingers.finger3 != 0:
-            notes.append('finger3 ignored: the MICO has two fingers')
-        if notes:
-            rospy.logwarn(f'finger goal {wanted}: {"; ".join(notes)}')
-        self.sim.command_fingers(profile.counts_to_angle(counts))
-        progress_at, last = self.sim.time, self.sim.state.finger_angles.copy()
+        if target.notes:
+            rospy.logwarn(f'finger goal {wanted}: {"; ".join(target.notes)}')
+        self.sim.command_fingers(target.angles)
         while not rospy.is_shutdown():
             if self.fingers.is_preempt_requested():
                 self.sim.command_fingers(self.sim.state.finger_angles)
                 self.fingers.set_preempted(self._finger_result(result), 'preempted')
                 return
-            if self._fingers_at(profile.counts_to_angle(counts)):
-                self.fingers.set_succeeded(self._finger_result(result), '; '.join(notes) or 'reached')
+            now = self.sim.time
+            outcome = target.check(now, self.sim.state.finger_angles)
+            if outcome == 'reached':
+                self.fingers.set_succeeded(self._finger_result(result), '; '.join(target.notes) or 'reached')
                 return
-            now, angles = self.sim.time, self.sim.state.finger_angles.copy()
-            if max(abs(angles - last)) > 1e-3:
-                progress_at, last = now, angles
-            elif now - progress_at > STALL_TIME:
-                self.fingers.set_preempted(self._finger_result(result),
-                                           'fingers stalled (holding an object?)')
+            if outcome == 'stalled':  # the driver's action gives up the same way
+                self.fingers.set_preempted(self._finger_result(result), 'fingers stalled (holding an object?)')
                 return
             self._wait(lambda: self.sim.time > now, 1.0)
 
@@ -181,10 +176,6 @@ class MicoSimNode:
         result.fingers.finger1, result.fingers.finger2, result.fingers.finger3 = \
             self.profile.finger_counts(self.sim.state.finger_angles)
         return result
-
-    def _fingers_at(self, angles) -> bool:
-        span = self.profile.counts_to_angle(self.profile.finger_closed - self.profile.finger_open)
-        return bool(max(abs(self.sim.state.finger_angles - angles)) <= FINGER_TOLERANCE * span)
 
     def _wait(self, predicate, sim_seconds: float) -> bool:
         deadline = self.sim.time + sim_seconds
