@@ -36,7 +36,8 @@ from lfd_actions.simulation import CommandRejected, MicoSimulation, Scene, conne
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation whose interface to offer', choices=('jaco', 'kinova')),
     Parameter('gui', False, '', 'open the PyBullet window (needs a display)'),
-    Parameter('urdf', '', '', 'arm model; empty: the package\'s urdf/mico.urdf'),
+    Parameter('urdf', '', '', 'arm model in the 2016 naming and angles (both interfaces use it); '
+              'empty: the package\'s urdf/mico.urdf'),
     Parameter('publish_clock', False, '', 'publish /clock and stamp with simulated time'),
     Parameter('real_time_factor', 1.0, '', 'simulated seconds per wall second; 0: as fast as possible',
               minimum=0.0),
