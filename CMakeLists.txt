@@ -33,8 +33,10 @@ catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime sensor_msgs std_msgs
 #catkin_lint: ignore uninstalled_script[script~test/.*]
 catkin_install_python(PROGRAMS
   scripts/classify_action
+  scripts/demonstrate
   scripts/export_bag
   scripts/joy_node
+  scripts/mico_sim
   scripts/xbox_teleop
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
@@ -43,7 +45,7 @@ install(PROGRAMS scripts/capture_all.sh
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 
-install(DIRECTORY config data launch
+install(DIRECTORY config data launch urdf
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
 )
 
