@@ -44,9 +44,14 @@ demo: build
 lint: build
 	@./env.sh tools/lint.sh
 
+# The peers get a venv of their own: aeon 1.6.0 needs numba < 0.64 (and so an
+# older numpy), which would silently downgrade the runtime pins in .venv.
+BENCH_VENV := $(ROOT)/.venv-bench
+
 $(STAMPS)/bench-venv: requirements-bench.txt $(STAMPS)/venv
-	@echo "Installing the benchmark's peers (requirements-bench.txt) into .venv"
-	@$(PYTHON) -m pip install -q --disable-pip-version-check -r requirements-bench.txt 2>&1 \
+	@test -x $(BENCH_VENV)/bin/python || /usr/bin/python3 -m venv $(BENCH_VENV)
+	@echo "Installing the benchmark's peers (requirements-bench.txt) into .venv-bench"
+	@$(BENCH_VENV)/bin/python -m pip install -q --disable-pip-version-check -r requirements-bench.txt 2>&1 \
 		| { grep -v "is ignored: it is neither a file nor a directory" || true; }
 	@touch $@
 
