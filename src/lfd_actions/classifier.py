@@ -4,10 +4,21 @@ The distance between two demonstrations is their DTW cost divided by the sum
 of their lengths, so that a long demonstration is not far from everything
 merely for being long. Votes follow the study's tie rule: when labels tie,
 the farthest of the k neighbours is dropped until the tie breaks.
+
+The neighbours are found by the exact pruned search of ``search.py``
+(``search='pruned'``, the default), which returns what comparing with every
+stored demonstration (``search='brute'``) returns, only faster.
+
+Threads: ``add`` may run while other threads classify. A classification
+uses the stored demonstrations as they were when it started (an immutable
+snapshot); one started after ``add`` returned sees the new demonstration.
 """
 from __future__ import annotations
 
 import hashlib
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import List, Optional, Sequence
 
@@ -18,8 +29,10 @@ from .dataset import Demonstration, check_finite
 from .distance import DistanceWeights
 from .dtw import band_radius, dtw_kernel
 from .features import FeatureOptions, clean_samples, features_from_samples
+from .search import DemonstrationStore, StoredView, search as search_snapshot
 
 METHODS = ('dtw', 'bins')
+SEARCHES = ('pruned', 'brute')
 MINIMUM_SAMPLES = 2
 
 
@@ -102,27 +115,46 @@ class KNeighborsDTW:
         How samples become features.
     n_bins : int
         Bins of the temporal-bins baseline.
+    search : {'pruned', 'brute'}
+        How DTW neighbours are found: the exact pruned search (default) or
+        by comparing with every stored demonstration. Both give the same
+        neighbours.
     """
 
     def __init__(self, k: int = 3, method: str = 'dtw', band: Optional[float] = None,
                  weights: DistanceWeights = DistanceWeights(),
-                 features: FeatureOptions = FeatureOptions(), n_bins: int = DEFAULT_BINS):
+                 features: FeatureOptions = FeatureOptions(), n_bins: int = DEFAULT_BINS,
+                 search: str = 'pruned'):
         self.k = k
         self.method = method
         self.band = band
         self.weights = weights
         self.features = features
         self.n_bins = n_bins
+        self.search = search
         self._validate()
-        self.stored_: List[PreparedDemonstration] = []
+        self._store = DemonstrationStore()
+        self._add_lock = threading.Lock()
         self._weights_array = weights.as_array()
+        self.last_counters_: dict = {}
 
     def _validate(self) -> None:
         if not isinstance(self.k, (int, np.integer)) or self.k < 1:
             raise ValueError(f'k must be an integer >= 1, got {self.k!r}')
         if self.method not in METHODS:
             raise ValueError(f'method must be one of {METHODS}, got {self.method!r}')
+        if self.search not in SEARCHES:
+            raise ValueError(f'search must be one of {SEARCHES}, got {self.search!r}')
         band_radius(10, 10, self.band)  # raises on a bad band
+
+    @property
+    def stored_(self) -> StoredView:
+        """The stored demonstrations (prepared), read-only, in the order added."""
+        return StoredView(self._store.snapshot)
+
+    @stored_.setter
+    def stored_(self, prepared: Sequence[PreparedDemonstration]) -> None:
+        self._store = DemonstrationStore(prepared)
 
     def prepare(self, demo: Demonstration) -> PreparedDemonstration:
         """Features of a demonstration; raises ValueError if it cannot be classified."""
@@ -135,21 +167,26 @@ class KNeighborsDTW:
             if not demo.label:
                 raise ValueError(f'demonstration {demo.source} has no label')
             prepared.append(self.prepare(demo))
-        self.stored_ = prepared
+        self._store = DemonstrationStore(prepared)
         return self
 
     def add(self, demo: Demonstration) -> None:
-        """Store one more labelled demonstration: a neighbour from now on."""
+        """Store one more labelled demonstration: a neighbour from now on.
+
+        Amortised O(1) in the number stored; safe while other threads classify.
+        """
         if not demo.label:
             raise ValueError('cannot learn from a demonstration without a label')
-        self.stored_ = self.stored_ + [self.prepare(demo)]
+        prepared = self.prepare(demo)
+        with self._add_lock:
+            self._store.append(prepared)
 
     @property
     def labels_(self) -> List[str]:
         return sorted({p.demo.label for p in self.stored_})
 
     def __len__(self) -> int:
-        return len(self.stored_)
+        return len(self._store)
 
     def distance(self, query: PreparedDemonstration, stored: PreparedDemonstration,
                  cutoff: float = np.inf) -> float:
@@ -164,30 +201,85 @@ class KNeighborsDTW:
 
     def kneighbors(self, demo, k: Optional[int] = None,
                    exclude_keys: Sequence[str] = ()) -> List[Neighbour]:
-        """The k nearest stored demonstrations, nearest first.
+        """The k nearest stored demonstrations, nearest first (ties: lower index first).
 
         ``exclude_keys`` leaves out stored demonstrations with those content
         keys (leave-one-out uses it to hold a demonstration and its copies out).
         """
-        if not self.stored_:
+        snapshot = self._store.snapshot
+        if not snapshot.count:
             raise ValueError('the dataset is empty: nothing to compare with')
         k = self.k if not k else k
         if k < 1:
             raise ValueError(f'k must be >= 1, got {k!r}')
         query = demo if isinstance(demo, PreparedDemonstration) else self.prepare(demo)
-        excluded = set(exclude_keys)
-        candidates = [(i, s) for i, s in enumerate(self.stored_) if s.key not in excluded]
-        if not candidates:
+        excluded = snapshot.indices_of(exclude_keys)
+        if len(set(excluded)) == snapshot.count:
             raise ValueError('no stored demonstration left to compare with')
-        distances = np.array([self.distance(query, stored) for _, stored in candidates])
+        if self.method == 'dtw' and self.search == 'pruned':
+            indices, distances, self.last_counters_ = search_snapshot(
+                snapshot, query.features, k, self._weights_array, self.band, excluded)
+        else:
+            indices, distances = self._brute_force(snapshot, query, k, excluded)
+        items = snapshot.items
+        return [Neighbour(int(i), items[i].demo.label, float(d), items[i].demo.source)
+                for i, d in zip(indices, distances)]
+
+    def _brute_force(self, snapshot, query, k, excluded):
+        """Every distance, sorted (stable, so ties go to the lower index)."""
+        left_out = set(excluded)
+        candidates = [i for i in range(snapshot.count) if i not in left_out]
+        distances = np.array([self.distance(query, snapshot.items[i]) for i in candidates])
         order = np.argsort(distances, kind='stable')[:k]
-        return [Neighbour(candidates[o][0], candidates[o][1].demo.label, float(distances[o]),
-                          candidates[o][1].demo.source) for o in order]
+        return [candidates[o] for o in order], distances[order]
 
     def classify(self, demo, k: Optional[int] = None,
                  exclude_keys: Sequence[str] = ()) -> Classification:
         """Label, confidence and neighbours of one demonstration."""
         return vote(self.kneighbors(demo, k, exclude_keys))
 
-    def predict(self, demonstrations: Sequence[Demonstration]) -> List[str]:
-        return [self.classify(demo).label for demo in demonstrations]
+    def classify_many(self, demonstrations: Sequence, k: Optional[int] = None,
+                      exclude_keys: Optional[Sequence[Sequence[str]]] = None,
+                      jobs: int = 1):
+        """Classify each demonstration, ``jobs`` at a time; yields results in order.
+
+        The compiled kernels release the GIL, so threads use several cores;
+        each result is what ``classify`` gives alone.
+        """
+        if exclude_keys is None:
+            exclude_keys = [()] * len(demonstrations)
+        work = list(zip(demonstrations, exclude_keys))
+        if jobs <= 1 or len(work) < 2:
+            for demo, keys in work:
+                yield self.classify(demo, k, keys)
+            return
+        with ThreadPoolExecutor(max_workers=jobs) as pool:
+            yield from pool.map(lambda item: self.classify(item[0], k, item[1]), work)
+
+    def predict(self, demonstrations: Sequence[Demonstration], jobs: int = 1) -> List[str]:
+        return [result.label for result in self.classify_many(demonstrations, jobs=jobs)]
+
+
+def warm_up() -> float:
+    """Load (or compile, the first time) every compiled kernel; returns seconds taken.
+
+    A node calls it at start so that its first request is not slow. The
+    kernels are cached on disk (see ``_numba.py``), so this is quick from the
+    second process on.
+    """
+    started = time.perf_counter()
+    samples = np.zeros((6, 32))
+    samples[:, 0] = np.arange(6) / 40.0
+    samples[:, 31] = 1.0
+    samples[:, 1] = np.linspace(0.0, 0.5, 6)
+    other = samples.copy()
+    other[:, 26] = np.linspace(0.0, 0.2, 6)
+    demos = [Demonstration(samples, 'a'), Demonstration(other, 'b')]
+    for band in (None, 0.5):
+        for searching in SEARCHES:
+            classifier = KNeighborsDTW(k=1, band=band, search=searching).fit(demos)
+            classifier.add(Demonstration(other.copy(), 'c'))
+            for demo in demos:
+                classifier.kneighbors(demo)
+                classifier.kneighbors(demo, exclude_keys=[content_key(demo)])
+    return time.perf_counter() - started

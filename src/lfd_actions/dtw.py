@@ -9,9 +9,32 @@ from (0, 0) to (n-1, m-1), each step moving by (1, 0), (0, 1) or (1, 1):
 
 An optional Sakoe-Chiba band keeps the path within ``radius`` samples of the
 diagonal that joins the two corners, so series of different lengths still
-align end to end. The compiled kernel keeps two rows, O(m) memory, and can
-abandon early: once every cell of a row exceeds ``cutoff`` no path can finish
-below it, and it returns infinity.
+align end to end. The compiled kernel keeps two rows, O(m) memory.
+
+The kernel works on series stored column by column ("columns": shape
+(23, n), one feature per row), so that the costs of a whole row of cells
+are computed by one loop the compiler vectorises. For that, the arc cosine
+of the orientation term is evaluated by its series (``acos_unit``, within
+2 units in the last place of the C library's) instead of a library call.
+
+Given a ``cutoff`` the kernel returns the exact cost when it is at most
+``cutoff`` and infinity otherwise, and does only the work that can matter:
+
+* Costs only grow along a path, so a cell whose cumulative cost exceeds the
+  cutoff cannot be on a path that ends below it. Such cells count as
+  infinite; each row is computed only from the first to the last column a
+  surviving cell of the row above can reach (the pruning of EAPrunedDTW,
+  Herrmann & Webb 2021), and once a row has no surviving cell the kernel
+  abandons.
+* With a lower bound of what a path must still cost after a cell
+  (``future``, from ``bounds.coarse_bound``), a cell survives only if its
+  cost plus that bound stays under the cutoff.
+
+A cell's cost is a pure function of its two samples, and a surviving cell's
+value is computed with the same floating-point operations as without a
+cutoff, so results under the cutoff are identical to the bit to a full
+computation, and the pruned k-NN search returns exactly what brute force
+returns.
 """
 from __future__ import annotations
 
@@ -23,6 +46,24 @@ from ._numba import njit
 from .distance import DistanceWeights, cost_matrix
 
 INFINITY = np.inf
+
+# Relative and absolute slack on the cutoff when a lower bound of the rest
+# of the path is used: the bounds are summed in another order than the path
+# costs, and rounding must never prune a cell of the optimal path.
+BOUND_SLACK = 1e-9
+
+TWO_PI = 2.0 * math.pi
+
+# asin(t) = sum_n C(2n, n) / (4^n (2n + 1)) t^(2n + 1); for t <= 1/2 the
+# terms fall by 4 each, and 23 of them reach double precision.
+_ASIN = tuple(math.comb(2 * n, n) / (4 ** n * (2 * n + 1)) for n in range(23))
+
+# Columns (features) of a series stored column by column.
+N_COLUMNS = 23
+
+# Columns a row of costs is computed in at a time beyond the part of the
+# row that the row above reaches.
+CHUNK = 8
 
 
 def band_radius(n: int, m: int, band) -> int:
@@ -40,7 +81,17 @@ def band_radius(n: int, m: int, band) -> int:
     return int(max(math.ceil(band * longer), 1 + math.ceil(longer / shorter)))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
+def band_radius_kernel(n, m, band):
+    """``band_radius`` for compiled code; ``band`` < 0 means no band."""
+    if band < 0.0 or band >= 1.0:
+        return -1
+    longer = max(n, m)
+    shorter = max(1, min(n, m))
+    return max(int(math.ceil(band * longer)), 1 + int(math.ceil(longer / shorter)))
+
+
+@njit(cache=True, nogil=True)
 def band_limits(n, m, radius):
     """For each row i, the first and last column j inside the band."""
     lo = np.zeros(n, dtype=np.int64)
@@ -55,75 +106,248 @@ def band_limits(n, m, radius):
     return lo, hi
 
 
-@njit(cache=True, inline='always')
-def _sample_cost(a, i, b, j, weights):
-    """The per-sample distance of distance.py, one pair of rows."""
-    two_pi = 2.0 * math.pi
+@njit(cache=True, nogil=True, inline='always', error_model='numpy')
+def _asin_half(t):
+    """asin(t) for 0 <= t <= 1/2: its Taylor series, by Horner's rule in t^2."""
+    u = t * t
+    p = _ASIN[22]
+    p = p * u + _ASIN[21]
+    p = p * u + _ASIN[20]
+    p = p * u + _ASIN[19]
+    p = p * u + _ASIN[18]
+    p = p * u + _ASIN[17]
+    p = p * u + _ASIN[16]
+    p = p * u + _ASIN[15]
+    p = p * u + _ASIN[14]
+    p = p * u + _ASIN[13]
+    p = p * u + _ASIN[12]
+    p = p * u + _ASIN[11]
+    p = p * u + _ASIN[10]
+    p = p * u + _ASIN[9]
+    p = p * u + _ASIN[8]
+    p = p * u + _ASIN[7]
+    p = p * u + _ASIN[6]
+    p = p * u + _ASIN[5]
+    p = p * u + _ASIN[4]
+    p = p * u + _ASIN[3]
+    p = p * u + _ASIN[2]
+    p = p * u + _ASIN[1]
+    return t + t * u * p
+
+
+@njit(cache=True, nogil=True, inline='always', error_model='numpy')
+def acos_unit(x):
+    """acos(x) for 0 <= x <= 1, branch-free so that loops over it vectorise.
+
+    acos(x) = 2 asin(sqrt((1 - x) / 2)) near 1 and pi/2 - asin(x) below 1/2;
+    either way the argument of asin stays within [0, 1/2].
+    """
+    near_one = x >= 0.5
+    half = math.sqrt((1.0 - x) * 0.5)
+    s = _asin_half(half if near_one else x)
+    return 2.0 * s if near_one else 0.5 * math.pi - s
+
+
+@njit(cache=True, nogil=True, inline='always')
+def load_row(columns, i):
+    """Sample i of a series stored column by column, as a tuple of 23 values."""
+    return (columns[0, i], columns[1, i], columns[2, i], columns[3, i], columns[4, i],
+            columns[5, i], columns[6, i], columns[7, i], columns[8, i], columns[9, i],
+            columns[10, i], columns[11, i], columns[12, i], columns[13, i], columns[14, i],
+            columns[15, i], columns[16, i], columns[17, i], columns[18, i], columns[19, i],
+            columns[20, i], columns[21, i], columns[22, i])
+
+
+@njit(cache=True, nogil=True, inline='always', error_model='numpy')
+def _pose_terms(partial, x, b, j, w):
+    """``partial`` plus the weighted position and orientation terms of d(x, b_j)."""
+    dx = x[16] - b[16, j]
+    dy = x[17] - b[17, j]
+    dz = x[18] - b[18, j]
+    dot = min(abs(x[19] * b[19, j] + x[20] * b[20, j] + x[21] * b[21, j] + x[22] * b[22, j]),
+              1.0)
+    return (partial + w[3] * math.sqrt(dx * dx + dy * dy + dz * dz)
+            + w[4] * 2.0 * acos_unit(dot))
+
+
+@njit(cache=True, nogil=True, inline='always', error_model='numpy')
+def _fast_cost(x, b, j, w):
+    """d(x, b_j) and whether an arm joint differs by 2 pi or more.
+
+    Only then does the wrap need a remainder (slow, and not vectorisable);
+    ``cell_cost`` gives that case, and equals this one bit for bit otherwise.
+    """
     joints = 0.0
+    wide = 0
     for k in range(6):
-        difference = abs(a[i, k] - b[j, k]) % two_pi
-        if difference > math.pi:
-            difference = two_pi - difference
-        joints += difference
-    fingers = abs(a[i, 6] - b[j, 6]) + abs(a[i, 7] - b[j, 7])
+        difference = abs(x[k] - b[k, j])
+        wide += difference >= TWO_PI
+        joints += TWO_PI - difference if difference > math.pi else difference
+    fingers = abs(x[6] - b[6, j]) + abs(x[7] - b[7, j])
     velocities = 0.0
     for k in range(8, 16):
-        velocities += abs(a[i, k] - b[j, k])
-    dx = a[i, 16] - b[j, 16]
-    dy = a[i, 17] - b[j, 17]
-    dz = a[i, 18] - b[j, 18]
-    dot = abs(a[i, 19] * b[j, 19] + a[i, 20] * b[j, 20] + a[i, 21] * b[j, 21] + a[i, 22] * b[j, 22])
-    if dot > 1.0:
-        dot = 1.0
-    return (weights[0] * joints + weights[1] * fingers + weights[2] * velocities
-            + weights[3] * math.sqrt(dx * dx + dy * dy + dz * dz)
-            + weights[4] * 2.0 * math.acos(dot))
+        velocities += abs(x[k] - b[k, j])
+    partial = w[0] * joints + w[1] * fingers + w[2] * velocities
+    return _pose_terms(partial, x, b, j, w), wide
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, error_model='numpy')
+def cell_cost(x, b, j, w):
+    """The per-sample distance of distance.py between x (a tuple from
+    ``load_row``) and sample j of ``b`` (columns); ``w`` the 5 weights."""
+    joints = 0.0
+    for k in range(6):
+        difference = abs(x[k] - b[k, j])
+        if difference >= TWO_PI:
+            difference = difference % TWO_PI
+        joints += TWO_PI - difference if difference > math.pi else difference
+    fingers = abs(x[6] - b[6, j]) + abs(x[7] - b[7, j])
+    velocities = 0.0
+    for k in range(8, 16):
+        velocities += abs(x[k] - b[k, j])
+    partial = w[0] * joints + w[1] * fingers + w[2] * velocities
+    return _pose_terms(partial, x, b, j, w)
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def row_costs(x, b, first, last, w, out):
+    """out[j] = d(x, b_j) for j in first..last (a loop the compiler vectorises)."""
+    wide = 0
+    for j in range(first, last + 1):
+        cost, far = _fast_cost(x, b, j, w)
+        out[j] = cost
+        wide += far
+    if wide:
+        for j in range(first, last + 1):
+            out[j] = cell_cost(x, b, j, w)
+
+
+@njit(cache=True, nogil=True, inline='always')
+def weight_tuple(weights):
+    return (weights[0], weights[1], weights[2], weights[3], weights[4])
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def dtw_columns(a, b, weights, radius, cutoff, future, block):
+    """Cumulative DTW cost of series ``a`` (23, n) and ``b`` (23, m), stored column by column.
+
+    Returns the cost if it is at most ``cutoff``, else infinity.
+    ``future[i, j // block]`` (shape (n, ceil(m / block))) is a lower bound
+    of what any warping path still costs after its cell (i, j), not counting
+    that cell (0 after the last one); zeros are always valid.
+    """
+    n = a.shape[1]
+    m = b.shape[1]
+    if n == 0 or m == 0:
+        return np.inf
+    if block < 1 or future.shape[0] < n or future.shape[1] * block < m:
+        raise ValueError('future needs a row per sample of a and a column per block of b')
+    w = weight_tuple(weights)
+    lo, hi = band_limits(n, m, radius)
+    # A cell survives only if it can still end under the cutoff.
+    relaxed = cutoff + BOUND_SLACK * (abs(cutoff) + 1.0)
+    previous = np.empty(m)  # row i-1: its survivors lie in previous_first..previous_last
+    current = np.empty(m)
+    costs = np.empty(m)
+    previous_first = 0
+    previous_last = -1
+    for i in range(n):
+        x = load_row(a, i)
+        stop = hi[i]
+        first = -1
+        last = -1
+        if i == 0:
+            start = 0
+            left = 0.0  # as if a cell left of (0, 0) cost nothing
+            tail = 0
+        else:
+            # Columns left of the row above's first survivor, or right of
+            # its last but one, have no surviving neighbour above or
+            # diagonally; of the latter, only a surviving left neighbour
+            # reaches them (the tail, below).
+            start = max(lo[i], previous_first)
+            reach = min(stop, previous_last + 1)
+            left = np.inf
+            tail = max(start, reach + 1)
+            if start <= reach:
+                row_costs(x, b, start, reach, w, costs)
+                column_block = start // block
+                next_block = (column_block + 1) * block
+                still = future[i, column_block]
+                for j in range(start, reach + 1):
+                    if j == next_block:
+                        column_block += 1
+                        next_block += block
+                        still = future[i, column_block]
+                    # previous[] is infinite just outside its survivors (see below).
+                    best = min(left, previous[j])
+                    if j > 0:
+                        best = min(best, previous[j - 1])
+                    value = best + costs[j]
+                    if value + still > relaxed:
+                        value = np.inf
+                    current[j] = value
+                    if value < np.inf:
+                        if first < 0:
+                            first = j
+                        last = j
+                    left = value
+        # The tail: reached from the left only, a few columns at a time.
+        chunk = CHUNK
+        j = tail
+        while j <= stop and left < np.inf:
+            chunk_stop = min(stop, j + chunk - 1)
+            chunk *= 2
+            row_costs(x, b, j, chunk_stop, w, costs)
+            column_block = j // block
+            next_block = (column_block + 1) * block
+            still = future[i, column_block]
+            while j <= chunk_stop:
+                if j == next_block:
+                    column_block += 1
+                    next_block += block
+                    still = future[i, column_block]
+                value = left + costs[j]
+                if value + still > relaxed:
+                    value = np.inf
+                current[j] = value
+                left = value
+                if value == np.inf:
+                    break
+                if first < 0:
+                    first = j
+                last = j
+                j += 1
+        if first < 0:
+            return np.inf
+        # Make the next row see infinity just outside this row's survivors.
+        if first > 0:
+            current[first - 1] = np.inf
+        if last + 1 < m:
+            current[last + 1] = np.inf
+        previous_first = first
+        previous_last = last
+        previous, current = current, previous
+    if previous_last != m - 1:
+        return np.inf
+    total = previous[m - 1]
+    return total if total <= cutoff else np.inf
+
+
+@njit(cache=True, nogil=True)
 def dtw_kernel(a, b, weights, radius, cutoff):
     """Cumulative DTW cost of feature rows ``a`` (n, 23) and ``b`` (m, 23).
 
-    Returns infinity when the cost is certain to exceed ``cutoff``.
+    Returns the cost if it is at most ``cutoff``, else infinity.
     """
-    n = a.shape[0]
     m = b.shape[0]
-    if n == 0 or m == 0:
-        return np.inf
-    lo, hi = band_limits(n, m, radius)
-    previous = np.full(m, np.inf)  # row i-1 (row -1: all infinite)
-    current = np.full(m, np.inf)   # row i, written in place of row i-2
-    for i in range(n):
-        start = lo[i]
-        stop = hi[i]
-        # The cell left of the band is read as a neighbour: it must be infinite.
-        if start > 0:
-            current[start - 1] = np.inf
-        row_minimum = np.inf
-        for j in range(start, stop + 1):
-            if i == 0 and j == 0:
-                best = 0.0
-            else:
-                best = previous[j]
-                if j > 0:
-                    if previous[j - 1] < best:
-                        best = previous[j - 1]
-                    if current[j - 1] < best:
-                        best = current[j - 1]
-            value = best + _sample_cost(a, i, b, j, weights)
-            current[j] = value
-            if value < row_minimum:
-                row_minimum = value
-        # Every path crosses every row and costs only grow: abandon.
-        if row_minimum > cutoff:
-            return np.inf
-        # The next row reads this one up to its own band's end; cells past
-        # this row's band still hold row i-2 and must read as infinite.
-        if i + 1 < n:
-            for j in range(stop + 1, hi[i + 1] + 1):
-                current[j] = np.inf
-        previous, current = current, previous
-    return previous[m - 1]
+    return dtw_columns(np.ascontiguousarray(a.T), np.ascontiguousarray(b.T), weights, radius,
+                       cutoff, np.zeros((a.shape[0], 1)), max(m, 1))
+
+
+def columns_of(features: np.ndarray) -> np.ndarray:
+    """A series stored column by column (23, n), as the kernels take it."""
+    return np.ascontiguousarray(np.asarray(features, dtype=np.float64).T)
 
 
 def dtw_distance(features_a: np.ndarray, features_b: np.ndarray,

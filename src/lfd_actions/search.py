@@ -1,0 +1,344 @@
+"""Exact k-nearest-neighbour search under DTW, with lower bounds.
+
+The search returns exactly what comparing the query with every stored
+demonstration would (the same neighbours, distances and order; ties go to
+the lower stored index) but aligns few of them:
+
+1. For every candidate, the envelope bound of ``bounds.py`` (from the
+   candidate's envelope, computed once when it was stored), divided by
+   n + m like the distance itself.
+2. Candidates are visited in increasing bound order. Once k distances are
+   known, a candidate whose bound exceeds the k-th best cannot enter the k
+   nearest: it and every later one are skipped.
+3. A visited candidate is checked with the bound from its own side (its
+   samples against the query's envelope), then with the coarse bound (the
+   query against the envelopes of blocks of the candidate, computed when it
+   was stored), and only then aligned by the DTW kernel, with the coarse
+   bound telling it what the rest of a path must still cost, and with a
+   cutoff: at most the k-th best, and first only a little above the coarse
+   bound, raised after each miss (a tight cutoff prunes most cells; the
+   cost is exact whenever it comes in under the cutoff).
+
+Comparisons with the k-th best carry a relative slack of 1e-9, so rounding
+in the bounds can only make the search do more work, never skip a tie.
+
+``DemonstrationStore`` keeps the stored series column by column in one flat
+array (the arena), with their envelopes beside them. It only ever appends,
+and publishes what it holds as an immutable ``Snapshot``: a reader (a
+classification running in another thread) keeps the snapshot it started
+with, while ``append`` writes past the end of it and then replaces the
+snapshot. Appending is amortised O(1): the arrays grow geometrically, and
+only when they grow are the features copied.
+"""
+from __future__ import annotations
+
+import threading
+from typing import Dict, Iterable, List, NamedTuple, Sequence
+
+import numpy as np
+
+from ._numba import njit
+from .bounds import block_envelopes, coarse_bound, envelope, envelope_bound
+from .dtw import band_radius_kernel, columns_of, dtw_columns
+from .features import N_FEATURES
+
+SLACK = 1e-9
+
+# Samples of a stored series per block of the coarse bound.
+BLOCK = 8
+
+# The first cutoff tried, as a multiple of the coarse bound, and its growth
+# after each miss.
+FIRST_GUESS = 1.3
+GROWTH = 1.5
+
+# counters of knn_search, in this order
+COUNTERS = ('candidates', 'pruned_by_bound', 'pruned_by_reverse_bound',
+            'pruned_by_coarse_bound', 'abandoned', 'aligned', 'alignments_tried')
+
+
+@njit(cache=True, nogil=True)
+def _insert(distance, index, found, k, out_index, out_distance):
+    """Insert (distance, index) into the sorted k best; returns the new count."""
+    if found == k:
+        worst = k - 1
+        if distance > out_distance[worst] or (distance == out_distance[worst]
+                                               and index > out_index[worst]):
+            return found
+        position = worst
+    else:
+        position = found
+        found += 1
+    while position > 0 and (out_distance[position - 1] > distance
+                            or (out_distance[position - 1] == distance
+                                and out_index[position - 1] > index)):
+        out_distance[position] = out_distance[position - 1]
+        out_index[position] = out_index[position - 1]
+        position -= 1
+    out_distance[position] = distance
+    out_index[position] = index
+    return found
+
+
+@njit(cache=True, nogil=True)
+def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, uppers,
+               block_lowers, block_uppers, block_starts, block, count, excluded, k,
+               weights, band, out_index, out_distance, counters):
+    """The k nearest of the first ``count`` stored series; returns how many were found.
+
+    ``query`` is (23, n), column by column, with its envelope (23, 1).
+    Stored series c is ``arena[starts[c]:][:23 * lengths[c]]`` as (23, m),
+    its envelope column c of ``lowers``/``uppers`` (23, capacity), its
+    block envelopes (23, blocks) at ``block_starts[c]`` of the flat block
+    arrays. Distances are DTW costs divided by n + m. ``band`` < 0 means no
+    band. ``counters`` receives the figures named in ``COUNTERS``.
+    """
+    n = query.shape[1]
+    bounds = np.empty(count)
+    longest = 1
+    candidates = 0
+    for c in range(count):
+        if excluded[c]:
+            continue
+        longest = max(longest, lengths[c])
+    scratch = np.empty(max(n, longest))
+    future = np.empty((n, (longest + block - 1) // block))
+    for c in range(count):
+        if excluded[c]:
+            bounds[c] = np.inf
+            continue
+        candidates += 1
+        m = lengths[c]
+        stored = arena[starts[c]:starts[c] + N_FEATURES * m].reshape((N_FEATURES, m))
+        bounds[c] = envelope_bound(query, stored, lowers[:, c:c + 1], uppers[:, c:c + 1],
+                                   weights, scratch) / (n + m)
+    order = np.argsort(bounds, kind='mergesort')
+    found = 0
+    threshold = np.inf
+    visited = 0
+    pruned_reverse = 0
+    pruned_coarse = 0
+    abandoned = 0
+    aligned = 0
+    tried = 0
+    for position in range(count):
+        c = order[position]
+        if excluded[c]:
+            break  # excluded ones sort last
+        if bounds[c] > threshold:
+            break  # so are all after it
+        visited += 1
+        m = lengths[c]
+        length = n + m
+        stored = arena[starts[c]:starts[c] + N_FEATURES * m].reshape((N_FEATURES, m))
+        if envelope_bound(stored, query, query_lower, query_upper, weights,
+                          scratch) / length > threshold:
+            pruned_reverse += 1
+            continue
+        radius = band_radius_kernel(n, m, band)
+        blocks = (m + block - 1) // block
+        first = block_starts[c]
+        lower_bound = coarse_bound(
+            query, stored,
+            block_lowers[first:first + N_FEATURES * blocks].reshape((N_FEATURES, blocks)),
+            block_uppers[first:first + N_FEATURES * blocks].reshape((N_FEATURES, blocks)),
+            block, weights, radius, future, scratch)
+        if lower_bound / length > threshold:
+            pruned_coarse += 1
+            continue
+        limit = threshold * length
+        guess = lower_bound * FIRST_GUESS if lower_bound > 0.0 else limit
+        while True:
+            cutoff = min(guess, limit)
+            tried += 1
+            cost = dtw_columns(query, stored, weights, radius, cutoff, future, block)
+            if cost < np.inf or cutoff >= limit:
+                break
+            guess *= GROWTH
+        if cost == np.inf:
+            abandoned += 1
+            continue
+        aligned += 1
+        found = _insert(cost / length, c, found, k, out_index, out_distance)
+        if found == k:
+            threshold = out_distance[k - 1] * (1.0 + SLACK) + SLACK * 1e-3
+    counters[0] = candidates
+    counters[1] = candidates - visited
+    counters[2] = pruned_reverse
+    counters[3] = pruned_coarse
+    counters[4] = abandoned
+    counters[5] = aligned
+    counters[6] = tried
+    return found
+
+
+class Snapshot(NamedTuple):
+    """What a store held at one moment; never changes once published."""
+
+    count: int
+    items: list                # the store's list; only items[:count] belong here
+    arena: np.ndarray          # every stored series, (23, m) each, one after another
+    starts: np.ndarray         # where each series starts in the arena
+    lengths: np.ndarray
+    lowers: np.ndarray         # (23, capacity): envelope of each stored series
+    uppers: np.ndarray
+    block_lowers: np.ndarray   # block envelopes, (23, blocks) each, one after another
+    block_uppers: np.ndarray
+    block_starts: np.ndarray   # where each series' block envelopes start
+    by_key: Dict[str, List[int]]  # content key -> indices (may list some >= count)
+
+    def indices_of(self, keys: Iterable[str]) -> List[int]:
+        return [i for key in keys for i in self.by_key.get(key, ()) if i < self.count]
+
+
+class StoredView(Sequence):
+    """The prepared demonstrations of a snapshot, read-only, indexable."""
+
+    def __init__(self, snapshot: Snapshot):
+        self._snapshot = snapshot
+
+    def __len__(self) -> int:
+        return self._snapshot.count
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [self[i] for i in range(*index.indices(len(self)))]
+        count = self._snapshot.count
+        if index < 0:
+            index += count
+        if not 0 <= index < count:
+            raise IndexError(f'stored demonstration {index} of {count}')
+        return self._snapshot.items[index]
+
+    def __repr__(self) -> str:
+        return f'StoredView({self._snapshot.count} demonstrations)'
+
+
+class DemonstrationStore:
+    """Append-only features and envelopes of prepared demonstrations.
+
+    ``snapshot`` is safe to read from any thread at any time; ``append`` and
+    ``extend`` serialise among themselves. Each stored item's ``features``
+    becomes a view of the arena (an (m, 23) transpose of its columns: one
+    copy of the features in memory).
+    """
+
+    def __init__(self, prepared: Iterable = ()):
+        self._lock = threading.Lock()
+        self._items: list = []
+        self._by_key: Dict[str, List[int]] = {}
+        self._used = 0
+        self._blocks_used = 0
+        self._arena = np.empty(0)
+        self._block_lowers = np.empty(0)
+        self._block_uppers = np.empty(0)
+        self._starts = np.empty(0, dtype=np.int64)
+        self._lengths = np.empty(0, dtype=np.int64)
+        self._block_starts = np.empty(0, dtype=np.int64)
+        self._lowers = np.empty((N_FEATURES, 0))
+        self._uppers = np.empty((N_FEATURES, 0))
+        self._snapshot = self._publish()
+        self.extend(prepared)
+
+    @property
+    def snapshot(self) -> Snapshot:
+        return self._snapshot
+
+    def __len__(self) -> int:
+        return self._snapshot.count
+
+    def append(self, prepared) -> None:
+        self.extend([prepared])
+
+    def extend(self, prepared: Iterable) -> None:
+        new = list(prepared)
+        if not new:
+            return
+        with self._lock:
+            self._reserve(len(self._items) + len(new),
+                          self._used + N_FEATURES * sum(len(p) for p in new),
+                          self._blocks_used + N_FEATURES * sum(_blocks(len(p)) for p in new))
+            for item in new:
+                rows = len(item)
+                blocks = _blocks(rows)
+                index = len(self._items)
+                columns = self._columns(self._used, rows)
+                columns[:] = np.asarray(item.features, dtype=np.float64).T
+                item.features = columns.T
+                self._starts[index] = self._used
+                self._lengths[index] = rows
+                self._block_starts[index] = self._blocks_used
+                envelope(columns, self._lowers[:, index], self._uppers[:, index])
+                span = slice(self._blocks_used, self._blocks_used + N_FEATURES * blocks)
+                block_envelopes(columns, BLOCK, self._block_lowers[span].reshape(N_FEATURES, blocks),
+                                self._block_uppers[span].reshape(N_FEATURES, blocks))
+                self._used += N_FEATURES * rows
+                self._blocks_used += N_FEATURES * blocks
+                self._items.append(item)
+                self._by_key.setdefault(item.key, []).append(index)
+            self._snapshot = self._publish()
+
+    def _columns(self, start: int, rows: int) -> np.ndarray:
+        return self._arena[start:start + N_FEATURES * rows].reshape(N_FEATURES, rows)
+
+    def _publish(self) -> Snapshot:
+        return Snapshot(len(self._items), self._items, self._arena, self._starts,
+                        self._lengths, self._lowers, self._uppers, self._block_lowers,
+                        self._block_uppers, self._block_starts, self._by_key)
+
+    def _reserve(self, count: int, used: int, blocks_used: int) -> None:
+        """Grow the arrays (into new ones: old snapshots keep the old) to hold this much."""
+        if used > self._arena.shape[0]:
+            self._arena = _grown(self._arena, max(used, self._arena.shape[0] * 3 // 2))
+            for index, item in enumerate(self._items):
+                item.features = self._columns(self._starts[index], self._lengths[index]).T
+        if blocks_used > self._block_lowers.shape[0]:
+            capacity = max(blocks_used, self._block_lowers.shape[0] * 3 // 2)
+            self._block_lowers = _grown(self._block_lowers, capacity)
+            self._block_uppers = _grown(self._block_uppers, capacity)
+        if count > self._starts.shape[0]:
+            capacity = max(count, 2 * self._starts.shape[0])
+            self._starts = _grown(self._starts, capacity)
+            self._lengths = _grown(self._lengths, capacity)
+            self._block_starts = _grown(self._block_starts, capacity)
+            self._lowers = _widened(self._lowers, capacity)
+            self._uppers = _widened(self._uppers, capacity)
+
+
+def _blocks(rows: int) -> int:
+    return (rows + BLOCK - 1) // BLOCK
+
+
+def _grown(array: np.ndarray, capacity: int) -> np.ndarray:
+    """A copy of ``array`` with room for ``capacity`` entries along its first axis."""
+    grown = np.empty((capacity,) + array.shape[1:], dtype=array.dtype)
+    grown[:array.shape[0]] = array
+    return grown
+
+
+def _widened(array: np.ndarray, capacity: int) -> np.ndarray:
+    """A copy of a (23, n) ``array`` with room for ``capacity`` columns."""
+    grown = np.empty((array.shape[0], capacity), dtype=array.dtype)
+    grown[:, :array.shape[1]] = array
+    return grown
+
+
+def search(snapshot: Snapshot, query_features: np.ndarray, k: int, weights: np.ndarray, band,
+           exclude: Sequence[int] = ()):
+    """Run ``knn_search`` on a snapshot: (indices, distances, counters dict)."""
+    excluded = np.zeros(snapshot.count, dtype=np.bool_)
+    excluded[list(exclude)] = True
+    query = columns_of(query_features)
+    query_lower = np.empty((N_FEATURES, 1))
+    query_upper = np.empty((N_FEATURES, 1))
+    envelope(query, query_lower[:, 0], query_upper[:, 0])
+    out_index = np.empty(k, dtype=np.int64)
+    out_distance = np.empty(k)
+    counters = np.zeros(len(COUNTERS), dtype=np.int64)
+    found = knn_search(query, query_lower, query_upper, snapshot.arena, snapshot.starts,
+                       snapshot.lengths, snapshot.lowers, snapshot.uppers,
+                       snapshot.block_lowers, snapshot.block_uppers, snapshot.block_starts,
+                       BLOCK, snapshot.count, excluded, k, weights,
+                       -1.0 if band is None else float(band), out_index, out_distance, counters)
+    return (out_index[:found], out_distance[:found],
+            dict(zip(COUNTERS, (int(c) for c in counters))))
