@@ -91,12 +91,27 @@ def block_envelopes(columns, block, lowers, uppers):
     """Envelopes of consecutive blocks of ``block`` samples (the last may be
     shorter) into ``lowers``/``uppers`` (23, blocks), a column per block."""
     m = columns.shape[1]
-    lower = np.empty(N_FEATURES)
-    upper = np.empty(N_FEATURES)
     for number in range((m + block - 1) // block):
-        envelope(columns[:, number * block:min(m, (number + 1) * block)], lower, upper)
-        lowers[:, number] = lower
-        uppers[:, number] = upper
+        for c in range(N_FEATURES):
+            lowers[c, number] = np.inf
+            uppers[c, number] = -np.inf
+        for j in range(number * block, min(m, (number + 1) * block)):
+            sign = -1.0 if columns[W, j] < 0.0 else 1.0
+            for c in range(N_FEATURES):
+                value = columns[c, j]
+                if c >= 19:
+                    value = sign * value
+                lowers[c, number] = min(lowers[c, number], value)
+                uppers[c, number] = max(uppers[c, number], value)
+
+
+@njit(cache=True, nogil=True, inline='always')
+def load_vector(values):
+    """The 23 values of a vector as a tuple."""
+    return (values[0], values[1], values[2], values[3], values[4], values[5], values[6],
+            values[7], values[8], values[9], values[10], values[11], values[12], values[13],
+            values[14], values[15], values[16], values[17], values[18], values[19], values[20],
+            values[21], values[22])
 
 
 @njit(cache=True, nogil=True, inline='always', error_model='numpy')
@@ -194,15 +209,15 @@ def kim_bound(a, b, weights):
 def envelope_bound(a, b, lower, upper, weights, scratch):
     """Lower bound of DTW(a, b) (series as columns) from the envelope of b.
 
-    ``lower``/``upper`` (23, 1) hold the envelope, ``scratch`` at least n
-    values. The exact corner costs, plus the envelope bound of every row in
+    ``lower``/``upper`` (23 values) hold the envelope, ``scratch`` at least
+    n values. The exact corner costs, plus the envelope bound of every row in
     between.
     """
     n = a.shape[1]
     total = kim_bound(a, b, weights)
     if n < 3:
         return total
-    series_box_costs(a, 1, n - 2, load_row(lower, 0), load_row(upper, 0),
+    series_box_costs(a, 1, n - 2, load_vector(lower), load_vector(upper),
                      weight_tuple(weights), scratch)
     for i in range(1, n - 1):
         total += scratch[i]
@@ -253,10 +268,10 @@ def coarse_bound(a, b, block_lowers, block_uppers, block, weights, radius, futur
 
 
 def series_envelope(features: np.ndarray):
-    """(lower, upper), each (23, 1): the envelope of a whole series of feature rows."""
-    lower = np.empty((N_FEATURES, 1))
-    upper = np.empty((N_FEATURES, 1))
-    envelope(columns_of(features), lower[:, 0], upper[:, 0])
+    """(lower, upper), 23 values each: the envelope of a whole series of feature rows."""
+    lower = np.empty(N_FEATURES)
+    upper = np.empty(N_FEATURES)
+    envelope(columns_of(features), lower, upper)
     return lower, upper
 
 

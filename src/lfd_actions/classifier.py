@@ -19,7 +19,7 @@ import hashlib
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import List, Optional, Sequence
 
 import numpy as np
@@ -77,9 +77,13 @@ def content_key(demo: Demonstration) -> str:
 
 
 class PreparedDemonstration:
-    """A demonstration with what every comparison needs, computed once."""
+    """A demonstration with what every comparison needs, computed once.
 
-    __slots__ = ('demo', 'features', 'times', 'bins', 'key')
+    ``features`` (n, 23); for a stored demonstration, a view of the store's
+    arena. The temporal bins are computed when first asked for.
+    """
+
+    __slots__ = ('demo', 'features', 'times', '_bins', '_n_bins', 'key')
 
     def __init__(self, demo: Demonstration, options: FeatureOptions, n_bins: int):
         check_finite(demo)
@@ -89,10 +93,18 @@ class PreparedDemonstration:
                 f'demonstration {demo.source} has {len(demo)} samples; at least '
                 f'{MINIMUM_SAMPLES} are needed'.replace('  ', ' '))
         self.demo = demo
-        self.features = features_from_samples(demo.samples, options)
+        # The samples are clean already: the same features, without a second look.
+        self.features = features_from_samples(samples, replace(options, drop_stale_first=False))
         self.times = samples[:, 0].copy()
-        self.bins = temporal_bins(self.features, self.times, n_bins)
+        self._n_bins = n_bins
+        self._bins = None
         self.key = content_key(demo)
+
+    @property
+    def bins(self) -> np.ndarray:
+        if self._bins is None:
+            self._bins = temporal_bins(self.features, self.times, self._n_bins)
+        return self._bins
 
     def __len__(self) -> int:
         return self.features.shape[0]
@@ -145,6 +157,8 @@ class KNeighborsDTW:
             raise ValueError(f'method must be one of {METHODS}, got {self.method!r}')
         if self.search not in SEARCHES:
             raise ValueError(f'search must be one of {SEARCHES}, got {self.search!r}')
+        if not isinstance(self.n_bins, (int, np.integer)) or self.n_bins < 1:
+            raise ValueError(f'n_bins must be an integer >= 1, got {self.n_bins!r}')
         band_radius(10, 10, self.band)  # raises on a bad band
 
     @property

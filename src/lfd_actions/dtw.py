@@ -271,27 +271,38 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
             tail = max(start, reach + 1)
             if start <= reach:
                 row_costs(x, b, start, reach, w, costs)
-                column_block = start // block
-                next_block = (column_block + 1) * block
-                still = future[i, column_block]
+                # min(left, up, diagonal) + cost is min(left + cost, min(up,
+                # diagonal) + cost), exactly, as rounding is monotone: the
+                # second part vectorises, leaving a short chain along the row.
+                if start == 0:
+                    current[0] = previous[0] + costs[0]
+                for j in range(max(start, 1), reach + 1):
+                    current[j] = min(previous[j], previous[j - 1]) + costs[j]
                 for j in range(start, reach + 1):
-                    if j == next_block:
-                        column_block += 1
-                        next_block += block
-                        still = future[i, column_block]
-                    # previous[] is infinite just outside its survivors (see below).
-                    best = min(left, previous[j])
-                    if j > 0:
-                        best = min(best, previous[j - 1])
-                    value = best + costs[j]
-                    if value + still > relaxed:
-                        value = np.inf
-                    current[j] = value
-                    if value < np.inf:
-                        if first < 0:
-                            first = j
+                    left = min(left + costs[j], current[j])
+                    current[j] = left
+                # Then drop, block by block, what cannot end under the
+                # cutoff. (A dropped cell's value may have reached its right
+                # neighbours meanwhile; that only keeps more of the true
+                # values, and cells on the cheapest path are never dropped.)
+                j = start
+                while j <= reach:
+                    number = j // block
+                    block_stop = min(reach, (number + 1) * block - 1)
+                    limit = relaxed - future[i, number]
+                    for column in range(j, block_stop + 1):
+                        if current[column] > limit:
+                            current[column] = np.inf
+                    j = block_stop + 1
+                for j in range(start, reach + 1):
+                    if current[j] < np.inf:
+                        first = j
+                        break
+                for j in range(reach, start - 1, -1):
+                    if current[j] < np.inf:
                         last = j
-                    left = value
+                        break
+                left = current[reach]
         # The tail: reached from the left only, a few columns at a time.
         chunk = CHUNK
         j = tail

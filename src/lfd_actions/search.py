@@ -45,11 +45,11 @@ from .features import N_FEATURES
 SLACK = 1e-9
 
 # Samples of a stored series per block of the coarse bound.
-BLOCK = 8
+BLOCK = 16
 
 # The first cutoff tried, as a multiple of the coarse bound, and its growth
 # after each miss.
-FIRST_GUESS = 1.3
+FIRST_GUESS = 1.5
 GROWTH = 1.5
 
 # counters of knn_search, in this order
@@ -81,26 +81,87 @@ def _insert(distance, index, found, k, out_index, out_distance):
 
 
 @njit(cache=True, nogil=True)
+def _heap_push(keys, items, size, key, item):
+    """Push onto a binary min-heap of (key, item) pairs; returns the new size."""
+    position = size
+    while position > 0:
+        parent = (position - 1) // 2
+        if keys[parent] < key or (keys[parent] == key and items[parent] < item):
+            break
+        keys[position] = keys[parent]
+        items[position] = items[parent]
+        position = parent
+    keys[position] = key
+    items[position] = item
+    return size + 1
+
+
+@njit(cache=True, nogil=True)
+def _heap_pop(keys, items, size):
+    """Remove the smallest pair (read it at index 0 first); returns the new size."""
+    size -= 1
+    key = keys[size]
+    item = items[size]
+    position = 0
+    while True:
+        child = 2 * position + 1
+        if child >= size:
+            break
+        if child + 1 < size and (keys[child + 1] < keys[child] or (
+                keys[child + 1] == keys[child] and items[child + 1] < items[child])):
+            child += 1
+        if key < keys[child] or (key == keys[child] and item < items[child]):
+            break
+        keys[position] = keys[child]
+        items[position] = items[child]
+        position = child
+    keys[position] = key
+    items[position] = item
+    return size
+
+
+@njit(cache=True, nogil=True)
+def _stored(arena, starts, lengths, c):
+    m = lengths[c]
+    return arena[starts[c]:starts[c] + N_FEATURES * m].reshape((N_FEATURES, m))
+
+
+@njit(cache=True, nogil=True)
+def _coarse(query, stored, block_lowers, block_uppers, first, block, weights, radius,
+            future, scratch):
+    blocks = (stored.shape[1] + block - 1) // block
+    return coarse_bound(
+        query, stored,
+        block_lowers[first:first + N_FEATURES * blocks].reshape((N_FEATURES, blocks)),
+        block_uppers[first:first + N_FEATURES * blocks].reshape((N_FEATURES, blocks)),
+        block, weights, radius, future, scratch)
+
+
+@njit(cache=True, nogil=True)
 def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, uppers,
                block_lowers, block_uppers, block_starts, block, count, excluded, k,
                weights, band, out_index, out_distance, counters):
     """The k nearest of the first ``count`` stored series; returns how many were found.
 
-    ``query`` is (23, n), column by column, with its envelope (23, 1).
+    ``query`` is (23, n), column by column, with its envelope (23 values).
     Stored series c is ``arena[starts[c]:][:23 * lengths[c]]`` as (23, m),
-    its envelope column c of ``lowers``/``uppers`` (23, capacity), its
+    its envelope ``lowers``/``uppers[23 c:][:23]``, its
     block envelopes (23, blocks) at ``block_starts[c]`` of the flat block
     arrays. Distances are DTW costs divided by n + m. ``band`` < 0 means no
     band. ``counters`` receives the figures named in ``COUNTERS``.
+
+    Best first: candidates wait in the order of their envelope bound; the
+    one with the smallest bound known is taken next. Taken for the first
+    time, it gets its coarse bound, and is aligned at once if that is still
+    the smallest bound known, else waits again with it (in a heap).
     """
     n = query.shape[1]
     bounds = np.empty(count)
     longest = 1
     candidates = 0
     for c in range(count):
-        if excluded[c]:
-            continue
-        longest = max(longest, lengths[c])
+        if not excluded[c]:
+            longest = max(longest, lengths[c])
     scratch = np.empty(max(n, longest))
     future = np.empty((n, (longest + block - 1) // block))
     for c in range(count):
@@ -109,10 +170,15 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
             continue
         candidates += 1
         m = lengths[c]
-        stored = arena[starts[c]:starts[c] + N_FEATURES * m].reshape((N_FEATURES, m))
-        bounds[c] = envelope_bound(query, stored, lowers[:, c:c + 1], uppers[:, c:c + 1],
+        bounds[c] = envelope_bound(query, _stored(arena, starts, lengths, c),
+                                   lowers[N_FEATURES * c:N_FEATURES * (c + 1)],
+                                   uppers[N_FEATURES * c:N_FEATURES * (c + 1)],
                                    weights, scratch) / (n + m)
     order = np.argsort(bounds, kind='mergesort')
+    waiting_keys = np.empty(max(candidates, 1))
+    waiting = np.empty(max(candidates, 1), dtype=np.int64)
+    waiting_size = 0
+    position = 0
     found = 0
     threshold = np.inf
     visited = 0
@@ -121,31 +187,49 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
     abandoned = 0
     aligned = 0
     tried = 0
-    for position in range(count):
-        c = order[position]
-        if excluded[c]:
-            break  # excluded ones sort last
-        if bounds[c] > threshold:
-            break  # so are all after it
-        visited += 1
+    while True:
+        # The smallest bound known: the next in envelope order, or a waiting one.
+        fresh = position < candidates
+        if waiting_size > 0 and (not fresh or waiting_keys[0] < bounds[order[position]]):
+            c = waiting[0]
+            key = waiting_keys[0]
+            if key > threshold:
+                break
+            waiting_size = _heap_pop(waiting_keys, waiting, waiting_size)
+            fresh = False
+        elif fresh:
+            c = order[position]
+            if bounds[c] > threshold:
+                break  # and every bound known is at least as large
+            position += 1
+        else:
+            break
         m = lengths[c]
         length = n + m
-        stored = arena[starts[c]:starts[c] + N_FEATURES * m].reshape((N_FEATURES, m))
-        if envelope_bound(stored, query, query_lower, query_upper, weights,
-                          scratch) / length > threshold:
-            pruned_reverse += 1
-            continue
+        stored = _stored(arena, starts, lengths, c)
         radius = band_radius_kernel(n, m, band)
-        blocks = (m + block - 1) // block
-        first = block_starts[c]
-        lower_bound = coarse_bound(
-            query, stored,
-            block_lowers[first:first + N_FEATURES * blocks].reshape((N_FEATURES, blocks)),
-            block_uppers[first:first + N_FEATURES * blocks].reshape((N_FEATURES, blocks)),
-            block, weights, radius, future, scratch)
+        if fresh:
+            visited += 1
+            if envelope_bound(stored, query, query_lower, query_upper, weights,
+                              scratch) / length > threshold:
+                pruned_reverse += 1
+                continue
+        lower_bound = _coarse(query, stored, block_lowers, block_uppers, block_starts[c],
+                              block, weights, radius, future, scratch)
         if lower_bound / length > threshold:
             pruned_coarse += 1
             continue
+        if fresh:
+            next_key = bounds[order[position]] if position < candidates else np.inf
+            if waiting_size > 0:
+                next_key = min(next_key, waiting_keys[0])
+            if lower_bound / length > next_key:
+                waiting_size = _heap_push(waiting_keys, waiting, waiting_size,
+                                          lower_bound / length, c)
+                continue
+        # Align under a cutoff a little above the bound first, raising it
+        # after each miss: a tight cutoff prunes most cells, and the cost
+        # is exact whenever it comes in under the cutoff.
         limit = threshold * length
         guess = lower_bound * FIRST_GUESS if lower_bound > 0.0 else limit
         while True:
@@ -180,11 +264,12 @@ class Snapshot(NamedTuple):
     arena: np.ndarray          # every stored series, (23, m) each, one after another
     starts: np.ndarray         # where each series starts in the arena
     lengths: np.ndarray
-    lowers: np.ndarray         # (23, capacity): envelope of each stored series
+    lowers: np.ndarray         # 23 values per stored series: its envelope
     uppers: np.ndarray
     block_lowers: np.ndarray   # block envelopes, (23, blocks) each, one after another
     block_uppers: np.ndarray
     block_starts: np.ndarray   # where each series' block envelopes start
+    block: int                 # samples per block
     by_key: Dict[str, List[int]]  # content key -> indices (may list some >= count)
 
     def indices_of(self, keys: Iterable[str]) -> List[int]:
@@ -223,8 +308,9 @@ class DemonstrationStore:
     copy of the features in memory).
     """
 
-    def __init__(self, prepared: Iterable = ()):
+    def __init__(self, prepared: Iterable = (), block: int = BLOCK):
         self._lock = threading.Lock()
+        self.block = block
         self._items: list = []
         self._by_key: Dict[str, List[int]] = {}
         self._used = 0
@@ -235,8 +321,8 @@ class DemonstrationStore:
         self._starts = np.empty(0, dtype=np.int64)
         self._lengths = np.empty(0, dtype=np.int64)
         self._block_starts = np.empty(0, dtype=np.int64)
-        self._lowers = np.empty((N_FEATURES, 0))
-        self._uppers = np.empty((N_FEATURES, 0))
+        self._lowers = np.empty(0)
+        self._uppers = np.empty(0)
         self._snapshot = self._publish()
         self.extend(prepared)
 
@@ -257,10 +343,10 @@ class DemonstrationStore:
         with self._lock:
             self._reserve(len(self._items) + len(new),
                           self._used + N_FEATURES * sum(len(p) for p in new),
-                          self._blocks_used + N_FEATURES * sum(_blocks(len(p)) for p in new))
+                          self._blocks_used + N_FEATURES * sum(self._blocks(len(p)) for p in new))
             for item in new:
                 rows = len(item)
-                blocks = _blocks(rows)
+                blocks = self._blocks(rows)
                 index = len(self._items)
                 columns = self._columns(self._used, rows)
                 columns[:] = np.asarray(item.features, dtype=np.float64).T
@@ -268,9 +354,10 @@ class DemonstrationStore:
                 self._starts[index] = self._used
                 self._lengths[index] = rows
                 self._block_starts[index] = self._blocks_used
-                envelope(columns, self._lowers[:, index], self._uppers[:, index])
+                span = slice(N_FEATURES * index, N_FEATURES * (index + 1))
+                envelope(columns, self._lowers[span], self._uppers[span])
                 span = slice(self._blocks_used, self._blocks_used + N_FEATURES * blocks)
-                block_envelopes(columns, BLOCK, self._block_lowers[span].reshape(N_FEATURES, blocks),
+                block_envelopes(columns, self.block, self._block_lowers[span].reshape(N_FEATURES, blocks),
                                 self._block_uppers[span].reshape(N_FEATURES, blocks))
                 self._used += N_FEATURES * rows
                 self._blocks_used += N_FEATURES * blocks
@@ -278,13 +365,16 @@ class DemonstrationStore:
                 self._by_key.setdefault(item.key, []).append(index)
             self._snapshot = self._publish()
 
+    def _blocks(self, rows: int) -> int:
+        return (rows + self.block - 1) // self.block
+
     def _columns(self, start: int, rows: int) -> np.ndarray:
         return self._arena[start:start + N_FEATURES * rows].reshape(N_FEATURES, rows)
 
     def _publish(self) -> Snapshot:
         return Snapshot(len(self._items), self._items, self._arena, self._starts,
                         self._lengths, self._lowers, self._uppers, self._block_lowers,
-                        self._block_uppers, self._block_starts, self._by_key)
+                        self._block_uppers, self._block_starts, self.block, self._by_key)
 
     def _reserve(self, count: int, used: int, blocks_used: int) -> None:
         """Grow the arrays (into new ones: old snapshots keep the old) to hold this much."""
@@ -301,12 +391,8 @@ class DemonstrationStore:
             self._starts = _grown(self._starts, capacity)
             self._lengths = _grown(self._lengths, capacity)
             self._block_starts = _grown(self._block_starts, capacity)
-            self._lowers = _widened(self._lowers, capacity)
-            self._uppers = _widened(self._uppers, capacity)
-
-
-def _blocks(rows: int) -> int:
-    return (rows + BLOCK - 1) // BLOCK
+            self._lowers = _grown(self._lowers, N_FEATURES * capacity)
+            self._uppers = _grown(self._uppers, N_FEATURES * capacity)
 
 
 def _grown(array: np.ndarray, capacity: int) -> np.ndarray:
@@ -316,29 +402,22 @@ def _grown(array: np.ndarray, capacity: int) -> np.ndarray:
     return grown
 
 
-def _widened(array: np.ndarray, capacity: int) -> np.ndarray:
-    """A copy of a (23, n) ``array`` with room for ``capacity`` columns."""
-    grown = np.empty((array.shape[0], capacity), dtype=array.dtype)
-    grown[:, :array.shape[1]] = array
-    return grown
-
-
 def search(snapshot: Snapshot, query_features: np.ndarray, k: int, weights: np.ndarray, band,
            exclude: Sequence[int] = ()):
     """Run ``knn_search`` on a snapshot: (indices, distances, counters dict)."""
     excluded = np.zeros(snapshot.count, dtype=np.bool_)
     excluded[list(exclude)] = True
     query = columns_of(query_features)
-    query_lower = np.empty((N_FEATURES, 1))
-    query_upper = np.empty((N_FEATURES, 1))
-    envelope(query, query_lower[:, 0], query_upper[:, 0])
+    query_lower = np.empty(N_FEATURES)
+    query_upper = np.empty(N_FEATURES)
+    envelope(query, query_lower, query_upper)
     out_index = np.empty(k, dtype=np.int64)
     out_distance = np.empty(k)
     counters = np.zeros(len(COUNTERS), dtype=np.int64)
     found = knn_search(query, query_lower, query_upper, snapshot.arena, snapshot.starts,
                        snapshot.lengths, snapshot.lowers, snapshot.uppers,
                        snapshot.block_lowers, snapshot.block_uppers, snapshot.block_starts,
-                       BLOCK, snapshot.count, excluded, k, weights,
+                       snapshot.block, snapshot.count, excluded, k, weights,
                        -1.0 if band is None else float(band), out_index, out_distance, counters)
     return (out_index[:found], out_distance[:found],
             dict(zip(COUNTERS, (int(c) for c in counters))))
