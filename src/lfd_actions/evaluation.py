@@ -83,17 +83,20 @@ class Progress:
 
 def evaluate(classifier: KNeighborsDTW, tests: Sequence[Demonstration],
              on_outcome: Optional[Callable[[Outcome], None]] = None,
-             leave_one_out: bool = False) -> Evaluation:
+             leave_one_out: bool = False, jobs: int = 1) -> Evaluation:
     """Classify every test demonstration and collect the outcomes.
 
     With ``leave_one_out`` each test demonstration is one of the stored ones
-    and is held out of its own vote, with any exact copies of it.
+    and is held out of its own vote, with any exact copies of it. ``jobs``
+    classifies that many at a time (threads); the outcomes, and their order,
+    are the same for any ``jobs``.
     """
     evaluation = Evaluation(k=classifier.k, method=classifier.method)
-    for demo in tests:
-        prepared = classifier.prepare(demo)
-        exclude = (prepared.key,) if leave_one_out else ()
-        outcome = Outcome(demo, demo.label, classifier.classify(prepared, exclude_keys=exclude))
+    prepared = [classifier.prepare(demo) for demo in tests]
+    exclude = [(p.key,) if leave_one_out else () for p in prepared]
+    results = classifier.classify_many(prepared, exclude_keys=exclude, jobs=jobs)
+    for demo, result in zip(tests, results):
+        outcome = Outcome(demo, demo.label, result)
         evaluation.outcomes.append(outcome)
         if on_outcome is not None:
             on_outcome(outcome)

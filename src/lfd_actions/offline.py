@@ -36,6 +36,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--cross-validate', action='store_true',
                         help='leave-one-out over the datasets (exact copies held out too)')
     parser.add_argument('-k', type=int, default=3, help='neighbours that vote (default 3)')
+    parser.add_argument('-j', '--jobs', type=int, default=1, metavar='N',
+                        help='classify N test demonstrations at a time, one per core '
+                             '(default 1; the results are the same)')
     parser.add_argument('--method', choices=METHODS, default='dtw',
                         help='dtw (default) or the study\'s temporal-bins baseline')
     parser.add_argument('--band', type=float, default=None, metavar='F',
@@ -83,6 +86,8 @@ def run(arguments: argparse.Namespace) -> int:
         raise UsageError('give either -t TEST or --cross-validate, not both')
     if arguments.k < 1:
         raise UsageError(f'-k must be at least 1, got {arguments.k}')
+    if arguments.jobs < 1:
+        raise UsageError(f'--jobs must be at least 1, got {arguments.jobs}')
     try:
         classifier = KNeighborsDTW(k=arguments.k, method=arguments.method, band=arguments.band,
                                    features=FeatureOptions(relative_to_start=not arguments.absolute))
@@ -121,7 +126,7 @@ def run(arguments: argparse.Namespace) -> int:
 
     try:
         evaluation = evaluate(classifier, tests, on_outcome=report,
-                              leave_one_out=arguments.cross_validate)
+                              leave_one_out=arguments.cross_validate, jobs=arguments.jobs)
     except ValueError as error:
         raise UsageError(f'test file: {error}') from None
 

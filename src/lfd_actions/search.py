@@ -49,8 +49,8 @@ BLOCK = 16
 
 # The first cutoff tried, as a multiple of the coarse bound, and its growth
 # after each miss.
-FIRST_GUESS = 1.5
-GROWTH = 1.5
+FIRST_GUESS = 2.0
+GROWTH = 2.0
 
 # counters of knn_search, in this order
 COUNTERS = ('candidates', 'pruned_by_bound', 'pruned_by_reverse_bound',
@@ -231,7 +231,7 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
         # after each miss: a tight cutoff prunes most cells, and the cost
         # is exact whenever it comes in under the cutoff.
         limit = threshold * length
-        guess = lower_bound * FIRST_GUESS if lower_bound > 0.0 else limit
+        guess = lower_bound * FIRST_GUESS if lower_bound > 0.0 and found < k else limit
         while True:
             cutoff = min(guess, limit)
             tried += 1
