@@ -249,7 +249,7 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
     counters[0] = candidates
     counters[1] = candidates - visited
     counters[2] = pruned_reverse
-    counters[3] = pruned_coarse
+    counters[3] = pruned_coarse + waiting_size  # still waiting: their coarse bound is too high
     counters[4] = abandoned
     counters[5] = aligned
     counters[6] = tried
