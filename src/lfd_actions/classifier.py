@@ -176,12 +176,17 @@ class KNeighborsDTW:
 
     def fit(self, demonstrations: Sequence[Demonstration]) -> 'KNeighborsDTW':
         """Store labelled demonstrations (replacing any stored before)."""
-        prepared = []
         for demo in demonstrations:
             if not demo.label:
                 raise ValueError(f'demonstration {demo.source} has no label')
-            prepared.append(self.prepare(demo))
-        self._store = DemonstrationStore(prepared)
+        # Room for all first, then one at a time: no second copy of every
+        # demonstration's features is ever held.
+        store = DemonstrationStore()
+        store.reserve([clean_samples(demo.samples, self.features).shape[0]
+                       for demo in demonstrations])
+        for demo in demonstrations:
+            store.append(self.prepare(demo))
+        self._store = store
         return self
 
     def add(self, demo: Demonstration) -> None:

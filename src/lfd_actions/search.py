@@ -336,6 +336,13 @@ class DemonstrationStore:
     def append(self, prepared) -> None:
         self.extend([prepared])
 
+    def reserve(self, lengths: Sequence[int]) -> None:
+        """Make room for more series of these lengths (so that adding them copies nothing)."""
+        with self._lock:
+            self._reserve(len(self._items) + len(lengths),
+                          self._used + N_FEATURES * sum(lengths),
+                          self._blocks_used + N_FEATURES * sum(self._blocks(n) for n in lengths))
+
     def extend(self, prepared: Iterable) -> None:
         new = list(prepared)
         if not new:
