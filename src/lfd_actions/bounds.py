@@ -199,7 +199,8 @@ def kim_bound(a, b, weights):
     if n == 0 or m == 0:
         return 0.0
     w = weight_tuple(weights)
-    total = cell_cost(load_row(a, 0), b, 0, w)
+    start = np.int64(0)  # (a literal 0 would compile cell_cost once more, for it alone)
+    total = cell_cost(load_row(a, start), b, start, w)
     if n > 1 or m > 1:
         total += cell_cost(load_row(a, n - 1), b, m - 1, w)
     return total
@@ -217,7 +218,7 @@ def envelope_bound(a, b, lower, upper, weights, scratch):
     total = kim_bound(a, b, weights)
     if n < 3:
         return total
-    series_box_costs(a, 1, n - 2, load_vector(lower), load_vector(upper),
+    series_box_costs(a, np.int64(1), n - 2, load_vector(lower), load_vector(upper),
                      weight_tuple(weights), scratch)
     for i in range(1, n - 1):
         total += scratch[i]
@@ -264,7 +265,8 @@ def coarse_bound(a, b, block_lowers, block_uppers, block, weights, radius, futur
             future[i, number] = after
             here[number] = cost + after
         below, here = here, below
-    return cell_cost(load_row(a, 0), b, 0, w) + future[0, 0]
+    start = np.int64(0)
+    return cell_cost(load_row(a, start), b, start, w) + future[0, 0]
 
 
 def series_envelope(features: np.ndarray):

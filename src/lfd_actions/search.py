@@ -150,10 +150,9 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
     arrays. Distances are DTW costs divided by n + m. ``band`` < 0 means no
     band. ``counters`` receives the figures named in ``COUNTERS``.
 
-    Best first: candidates wait in the order of their envelope bound; the
-    one with the smallest bound known is taken next. Taken for the first
-    time, it gets its coarse bound, and is aligned at once if that is still
-    the smallest bound known, else waits again with it (in a heap).
+    Best first: the candidate with the smallest bound known is taken next.
+    Taken for the first time, it gets its coarse bound, and is aligned at
+    once if that is still the smallest bound known, else waits again with it.
     """
     n = query.shape[1]
     bounds = np.empty(count)
@@ -166,7 +165,6 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
     future = np.empty((n, (longest + block - 1) // block))
     for c in range(count):
         if excluded[c]:
-            bounds[c] = np.inf
             continue
         candidates += 1
         m = lengths[c]
@@ -174,11 +172,14 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
                                    lowers[N_FEATURES * c:N_FEATURES * (c + 1)],
                                    uppers[N_FEATURES * c:N_FEATURES * (c + 1)],
                                    weights, scratch) / (n + m)
-    order = np.argsort(bounds, kind='mergesort')
-    waiting_keys = np.empty(max(candidates, 1))
-    waiting = np.empty(max(candidates, 1), dtype=np.int64)
-    waiting_size = 0
-    position = 0
+    # One heap holds every candidate: c, keyed by its envelope bound, until
+    # taken; then count + c, keyed by its coarse bound, if it has to wait.
+    keys = np.empty(2 * max(candidates, 1))
+    items = np.empty(2 * max(candidates, 1), dtype=np.int64)
+    size = 0
+    for c in range(count):
+        if not excluded[c]:
+            size = _heap_push(keys, items, size, bounds[c], c)
     found = 0
     threshold = np.inf
     visited = 0
@@ -187,23 +188,13 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
     abandoned = 0
     aligned = 0
     tried = 0
-    while True:
-        # The smallest bound known: the next in envelope order, or a waiting one.
-        fresh = position < candidates
-        if waiting_size > 0 and (not fresh or waiting_keys[0] < bounds[order[position]]):
-            c = waiting[0]
-            key = waiting_keys[0]
-            if key > threshold:
-                break
-            waiting_size = _heap_pop(waiting_keys, waiting, waiting_size)
-            fresh = False
-        elif fresh:
-            c = order[position]
-            if bounds[c] > threshold:
-                break  # and every bound known is at least as large
-            position += 1
-        else:
-            break
+    while size > 0 and keys[0] <= threshold:
+        # The smallest bound known; every other is at least as large.
+        c = items[0]
+        size = _heap_pop(keys, items, size)
+        fresh = c < count
+        if not fresh:
+            c -= count
         m = lengths[c]
         length = n + m
         stored = _stored(arena, starts, lengths, c)
@@ -219,14 +210,9 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
         if lower_bound / length > threshold:
             pruned_coarse += 1
             continue
-        if fresh:
-            next_key = bounds[order[position]] if position < candidates else np.inf
-            if waiting_size > 0:
-                next_key = min(next_key, waiting_keys[0])
-            if lower_bound / length > next_key:
-                waiting_size = _heap_push(waiting_keys, waiting, waiting_size,
-                                          lower_bound / length, c)
-                continue
+        if fresh and size > 0 and lower_bound / length > keys[0]:
+            size = _heap_push(keys, items, size, lower_bound / length, count + c)
+            continue
         # Align under a cutoff a little above the bound first, raising it
         # after each miss: a tight cutoff prunes most cells, and the cost
         # is exact whenever it comes in under the cutoff.
@@ -249,7 +235,10 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
     counters[0] = candidates
     counters[1] = candidates - visited
     counters[2] = pruned_reverse
-    counters[3] = pruned_coarse + waiting_size  # still waiting: their coarse bound is too high
+    for position in range(size):  # left waiting on a coarse bound too high
+        if items[position] >= count:
+            pruned_coarse += 1
+    counters[3] = pruned_coarse
     counters[4] = abandoned
     counters[5] = aligned
     counters[6] = tried
