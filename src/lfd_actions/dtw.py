@@ -58,9 +58,6 @@ TWO_PI = 2.0 * math.pi
 # terms fall by 4 each, and 23 of them reach double precision.
 _ASIN = tuple(math.comb(2 * n, n) / (4 ** n * (2 * n + 1)) for n in range(23))
 
-# Columns (features) of a series stored column by column.
-N_COLUMNS = 23
-
 # Columns a row of costs is computed in at a time beyond the part of the
 # row that the row above reaches.
 CHUNK = 8

@@ -7,19 +7,22 @@ the lower stored index) but aligns few of them:
 1. For every candidate, the envelope bound of ``bounds.py`` (from the
    candidate's envelope, computed once when it was stored), divided by
    n + m like the distance itself.
-2. Candidates are visited in increasing bound order. Once k distances are
-   known, a candidate whose bound exceeds the k-th best cannot enter the k
-   nearest: it and every later one are skipped.
-3. A visited candidate is checked with the bound from its own side (its
-   samples against the query's envelope), then with the coarse bound (the
-   query against the envelopes of blocks of the candidate, computed when it
-   was stored), and only then aligned by the DTW kernel, with the coarse
-   bound telling it what the rest of a path must still cost, and with a
-   cutoff: at most the k-th best, and first only a little above the coarse
-   bound, raised after each miss (a tight cutoff prunes most cells; the
-   cost is exact whenever it comes in under the cutoff).
+2. Best first: the candidate with the smallest bound known is taken next
+   (a heap). Once k distances are known, a candidate whose bound exceeds
+   the k-th best cannot enter the k nearest, nor can any other: done.
+3. A candidate taken for the first time is checked with the bound from its
+   own side (its samples against the query's envelope), then with the
+   coarse bound (the query against the envelopes of blocks of the
+   candidate, computed when it was stored); if that is no longer the
+   smallest bound known, it waits again with it. Otherwise it is aligned by
+   the DTW kernel, with the coarse bound telling it what the rest of a path
+   must still cost, and under a cutoff: the k-th best, or, while fewer than
+   k are known, a guess above the coarse bound raised after each miss (a
+   tight cutoff prunes most cells; the cost is exact whenever it comes in
+   under the cutoff).
 
-Comparisons with the k-th best carry a relative slack of 1e-9, so rounding
+The order only decides how much work is done: whatever it is, no candidate
+that could be among the k nearest is skipped. Comparisons with the k-th best carry a relative slack of 1e-9, so rounding
 in the bounds can only make the search do more work, never skip a tie.
 
 ``DemonstrationStore`` keeps the stored series column by column in one flat
