@@ -12,6 +12,8 @@ stored demonstration (``search='brute'``) returns, only faster.
 Threads: ``add`` may run while other threads classify. A classification
 uses the stored demonstrations as they were when it started (an immutable
 snapshot); one started after ``add`` returned sees the new demonstration.
+A shallow copy of a classifier shares what is stored, never what either
+adds afterwards.
 """
 from __future__ import annotations
 
@@ -145,7 +147,7 @@ class KNeighborsDTW:
         self.n_bins = n_bins
         self.search = search
         self._validate()
-        self._store = DemonstrationStore()
+        self._use(DemonstrationStore())
         self._add_lock = threading.Lock()
         self._weights_array = weights.as_array()
         self.last_counters_: dict = {}
@@ -164,11 +166,24 @@ class KNeighborsDTW:
     @property
     def stored_(self) -> StoredView:
         """The stored demonstrations (prepared), read-only, in the order added."""
-        return StoredView(self._store.snapshot)
+        return StoredView(self._snapshot)
 
     @stored_.setter
     def stored_(self, prepared: Sequence[PreparedDemonstration]) -> None:
-        self._store = DemonstrationStore(prepared)
+        self._use(DemonstrationStore(prepared))
+
+    def _use(self, store: DemonstrationStore) -> None:
+        self._store = store
+        self._snapshot = store.snapshot
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        del state['_add_lock']
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._add_lock = threading.Lock()
 
     def prepare(self, demo: Demonstration) -> PreparedDemonstration:
         """Features of a demonstration; raises ValueError if it cannot be classified."""
@@ -186,26 +201,37 @@ class KNeighborsDTW:
                        for demo in demonstrations])
         for demo in demonstrations:
             store.append(self.prepare(demo))
-        self._store = store
+        self._use(store)
         return self
 
     def add(self, demo: Demonstration) -> None:
         """Store one more labelled demonstration: a neighbour from now on.
 
-        Amortised O(1) in the number stored; safe while other threads classify.
+        Amortised O(1) in the number stored; safe while other threads classify
+        (they go on with what was stored when they started). A shallow copy
+        (``copy.copy``) shares the stored demonstrations but not what is
+        added to it later: the copy's additions never show in the original,
+        nor the original's in the copy.
         """
         if not demo.label:
             raise ValueError('cannot learn from a demonstration without a label')
         prepared = self.prepare(demo)
         with self._add_lock:
-            self._store.append(prepared)
+            snapshot = self._store.append_at(self._snapshot.count, prepared)
+            if snapshot is None:
+                # The store has grown past this classifier's view (a copy of
+                # it added to it): go on in a store of our own.
+                store = DemonstrationStore(list(StoredView(self._snapshot)))
+                snapshot = store.append_at(self._snapshot.count, prepared)
+                self._store = store
+            self._snapshot = snapshot
 
     @property
     def labels_(self) -> List[str]:
         return sorted({p.demo.label for p in self.stored_})
 
     def __len__(self) -> int:
-        return len(self._store)
+        return self._snapshot.count
 
     def distance(self, query: PreparedDemonstration, stored: PreparedDemonstration,
                  cutoff: float = np.inf) -> float:
@@ -225,7 +251,7 @@ class KNeighborsDTW:
         ``exclude_keys`` leaves out stored demonstrations with those content
         keys (leave-one-out uses it to hold a demonstration and its copies out).
         """
-        snapshot = self._store.snapshot
+        snapshot = self._snapshot
         if not snapshot.count:
             raise ValueError('the dataset is empty: nothing to compare with')
         k = self.k if not k else k

@@ -328,6 +328,25 @@ class DemonstrationStore:
     def append(self, prepared) -> None:
         self.extend([prepared])
 
+    def append_at(self, count: int, prepared):
+        """Append if the store holds exactly ``count`` items; the new snapshot, else None."""
+        with self._lock:
+            if len(self._items) != count:
+                return None
+            self._extend([prepared])
+            return self._snapshot
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        del state['_lock']
+        state['_snapshot'] = None
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._lock = threading.Lock()
+        self._snapshot = self._publish()
+
     def reserve(self, lengths: Sequence[int]) -> None:
         """Make room for more series of these lengths (so that adding them copies nothing)."""
         with self._lock:
@@ -336,10 +355,11 @@ class DemonstrationStore:
                           self._blocks_used + N_FEATURES * sum(self._blocks(n) for n in lengths))
 
     def extend(self, prepared: Iterable) -> None:
-        new = list(prepared)
-        if not new:
-            return
         with self._lock:
+            self._extend(list(prepared))
+
+    def _extend(self, new: list) -> None:
+        if new:
             self._reserve(len(self._items) + len(new),
                           self._used + N_FEATURES * sum(len(p) for p in new),
                           self._blocks_used + N_FEATURES * sum(self._blocks(len(p)) for p in new))

@@ -243,3 +243,33 @@ def test_offline_jobs_give_the_same_report(tmp_path, capsys):
     capsys.readouterr()
     assert offline.main(['-d', train, '-t', test, '--jobs', '0']) == 1
     assert '--jobs must be at least 1' in capsys.readouterr().err
+
+
+def test_a_shallow_copy_adds_without_the_original_seeing_it(stored, queries):
+    import copy
+    original = KNeighborsDTW(k=1).fit(stored[:6])
+    mine = Demonstration(queries[0].samples.copy(), 'mine')
+    branch = copy.copy(original)
+    branch.add(mine)
+    assert len(original) == 6 and len(branch) == 7
+    assert original.classify(queries[0]).label != 'mine'
+    assert branch.classify(queries[0]).label == 'mine'
+    # The original learning something else afterwards: each keeps its own.
+    theirs = Demonstration(queries[1].samples.copy(), 'theirs')
+    original.add(theirs)
+    assert len(original) == 7 and len(branch) == 7
+    assert original.classify(queries[0]).label != 'mine'
+    assert original.classify(queries[1]).label == 'theirs'
+    assert branch.classify(queries[1]).label != 'theirs'
+    brute = KNeighborsDTW(k=1, search='brute').fit(stored[:6] + [theirs])
+    assert original.kneighbors(queries[2]) == brute.kneighbors(queries[2])
+
+
+def test_a_classifier_survives_pickling_and_deep_copies(stored, queries):
+    import copy
+    import pickle
+    classifier = KNeighborsDTW(k=3).fit(stored[:10])
+    for twin in (pickle.loads(pickle.dumps(classifier)), copy.deepcopy(classifier)):
+        assert twin.kneighbors(queries[0]) == classifier.kneighbors(queries[0])
+        twin.add(stored[10])
+        assert len(twin) == 11 and len(classifier) == 10
