@@ -133,6 +133,14 @@ class KNeighborsDTW:
         How DTW neighbours are found: the exact pruned search (default) or
         by comparing with every stored demonstration. Both give the same
         neighbours.
+
+    Attributes
+    ----------
+    stored_ : sequence of PreparedDemonstration
+        What is stored, read-only (``fit``, ``add`` change it).
+    last_counters_ : dict
+        How the last pruned search went (``search.COUNTERS``: candidates,
+        how many each bound pruned, alignments abandoned and completed).
     """
 
     def __init__(self, k: int = 3, method: str = 'dtw', band: Optional[float] = None,
