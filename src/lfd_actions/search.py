@@ -1,0 +1,442 @@
+"""Exact k-nearest-neighbour search under DTW, with lower bounds.
+
+The search returns exactly what comparing the query with every stored
+demonstration would (the same neighbours, distances and order; ties go to
+the lower stored index) but aligns few of them:
+
+1. For every candidate, the envelope bound of ``bounds.py`` (from the
+   candidate's envelope, computed once when it was stored), divided by
+   n + m like the distance itself.
+2. Best first: the candidate with the smallest bound known is taken next
+   (a heap). Once k distances are known, a candidate whose bound exceeds
+   the k-th best cannot enter the k nearest, nor can any other: done.
+3. A candidate taken for the first time is checked with the bound from its
+   own side (its samples against the query's envelope), then with the
+   coarse bound (the query against the envelopes of blocks of the
+   candidate, computed when it was stored); if that is no longer the
+   smallest bound known, it waits again with it. Otherwise it is aligned by
+   the DTW kernel, with the coarse bound telling it what the rest of a path
+   must still cost, and under a cutoff: the k-th best, or, while fewer than
+   k are known, a guess above the coarse bound raised after each miss (a
+   tight cutoff prunes most cells; the cost is exact whenever it comes in
+   under the cutoff).
+
+The order only decides how much work is done: whatever it is, no candidate
+that could be among the k nearest is skipped. Comparisons with the k-th best carry a relative slack of 1e-9, so rounding
+in the bounds can only make the search do more work, never skip a tie.
+
+``DemonstrationStore`` keeps the stored series column by column in one flat
+array (the arena), with their envelopes beside them. It only ever appends,
+and publishes what it holds as an immutable ``Snapshot``: a reader (a
+classification running in another thread) keeps the snapshot it started
+with, while ``append`` writes past the end of it and then replaces the
+snapshot. Appending is amortised O(1): the arrays grow geometrically, and
+only when they grow are the features copied.
+"""
+from __future__ import annotations
+
+import threading
+from typing import Dict, Iterable, List, NamedTuple, Sequence
+
+import numpy as np
+
+from ._numba import njit
+from .bounds import block_envelopes, coarse_bound, envelope, envelope_bound
+from .dtw import band_radius_kernel, columns_of, dtw_columns
+from .features import N_FEATURES
+
+SLACK = 1e-9
+
+# Samples of a stored series per block of the coarse bound.
+BLOCK = 16
+
+# The first cutoff tried, as a multiple of the coarse bound, and its growth
+# after each miss.
+FIRST_GUESS = 2.0
+GROWTH = 2.0
+
+# counters of knn_search, in this order
+COUNTERS = ('candidates', 'pruned_by_bound', 'pruned_by_reverse_bound',
+            'pruned_by_coarse_bound', 'abandoned', 'aligned', 'alignments_tried')
+
+
+@njit(cache=True, nogil=True)
+def _insert(distance, index, found, k, out_index, out_distance):
+    """Insert (distance, index) into the sorted k best; returns the new count."""
+    if found == k:
+        worst = k - 1
+        if distance > out_distance[worst] or (distance == out_distance[worst]
+                                               and index > out_index[worst]):
+            return found
+        position = worst
+    else:
+        position = found
+        found += 1
+    while position > 0 and (out_distance[position - 1] > distance
+                            or (out_distance[position - 1] == distance
+                                and out_index[position - 1] > index)):
+        out_distance[position] = out_distance[position - 1]
+        out_index[position] = out_index[position - 1]
+        position -= 1
+    out_distance[position] = distance
+    out_index[position] = index
+    return found
+
+
+@njit(cache=True, nogil=True)
+def _heap_push(keys, items, size, key, item):
+    """Push onto a binary min-heap of (key, item) pairs; returns the new size."""
+    position = size
+    while position > 0:
+        parent = (position - 1) // 2
+        if keys[parent] < key or (keys[parent] == key and items[parent] < item):
+            break
+        keys[position] = keys[parent]
+        items[position] = items[parent]
+        position = parent
+    keys[position] = key
+    items[position] = item
+    return size + 1
+
+
+@njit(cache=True, nogil=True)
+def _heap_pop(keys, items, size):
+    """Remove the smallest pair (read it at index 0 first); returns the new size."""
+    size -= 1
+    key = keys[size]
+    item = items[size]
+    position = 0
+    while True:
+        child = 2 * position + 1
+        if child >= size:
+            break
+        if child + 1 < size and (keys[child + 1] < keys[child] or (
+                keys[child + 1] == keys[child] and items[child + 1] < items[child])):
+            child += 1
+        if key < keys[child] or (key == keys[child] and item < items[child]):
+            break
+        keys[position] = keys[child]
+        items[position] = items[child]
+        position = child
+    keys[position] = key
+    items[position] = item
+    return size
+
+
+@njit(cache=True, nogil=True)
+def _stored(arena, starts, lengths, c):
+    m = lengths[c]
+    return arena[starts[c]:starts[c] + N_FEATURES * m].reshape((N_FEATURES, m))
+
+
+@njit(cache=True, nogil=True)
+def _coarse(query, stored, block_lowers, block_uppers, first, block, weights, radius,
+            future, scratch):
+    blocks = (stored.shape[1] + block - 1) // block
+    return coarse_bound(
+        query, stored,
+        block_lowers[first:first + N_FEATURES * blocks].reshape((N_FEATURES, blocks)),
+        block_uppers[first:first + N_FEATURES * blocks].reshape((N_FEATURES, blocks)),
+        block, weights, radius, future, scratch)
+
+
+@njit(cache=True, nogil=True)
+def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, uppers,
+               block_lowers, block_uppers, block_starts, block, count, excluded, k,
+               weights, band, out_index, out_distance, counters):
+    """The k nearest of the first ``count`` stored series; returns how many were found.
+
+    ``query`` is (23, n), column by column, with its envelope (23 values).
+    Stored series c is ``arena[starts[c]:][:23 * lengths[c]]`` as (23, m),
+    its envelope ``lowers``/``uppers[23 c:][:23]``, its
+    block envelopes (23, blocks) at ``block_starts[c]`` of the flat block
+    arrays. Distances are DTW costs divided by n + m. ``band`` < 0 means no
+    band. ``counters`` receives the figures named in ``COUNTERS``.
+
+    Best first: the candidate with the smallest bound known is taken next.
+    Taken for the first time, it gets its coarse bound, and is aligned at
+    once if that is still the smallest bound known, else waits again with it.
+    """
+    n = query.shape[1]
+    bounds = np.empty(count)
+    longest = 1
+    candidates = 0
+    for c in range(count):
+        if not excluded[c]:
+            longest = max(longest, lengths[c])
+    scratch = np.empty(max(n, longest))
+    future = np.empty((n, (longest + block - 1) // block))
+    for c in range(count):
+        if excluded[c]:
+            continue
+        candidates += 1
+        m = lengths[c]
+        bounds[c] = envelope_bound(query, _stored(arena, starts, lengths, c),
+                                   lowers[N_FEATURES * c:N_FEATURES * (c + 1)],
+                                   uppers[N_FEATURES * c:N_FEATURES * (c + 1)],
+                                   weights, scratch) / (n + m)
+    # One heap holds every candidate: c, keyed by its envelope bound, until
+    # taken; then count + c, keyed by its coarse bound, if it has to wait.
+    keys = np.empty(2 * max(candidates, 1))
+    items = np.empty(2 * max(candidates, 1), dtype=np.int64)
+    size = 0
+    for c in range(count):
+        if not excluded[c]:
+            size = _heap_push(keys, items, size, bounds[c], c)
+    found = 0
+    threshold = np.inf
+    visited = 0
+    pruned_reverse = 0
+    pruned_coarse = 0
+    abandoned = 0
+    aligned = 0
+    tried = 0
+    while size > 0 and keys[0] <= threshold:
+        # The smallest bound known; every other is at least as large.
+        c = items[0]
+        size = _heap_pop(keys, items, size)
+        fresh = c < count
+        if not fresh:
+            c -= count
+        m = lengths[c]
+        length = n + m
+        stored = _stored(arena, starts, lengths, c)
+        radius = band_radius_kernel(n, m, band)
+        if fresh:
+            visited += 1
+            if envelope_bound(stored, query, query_lower, query_upper, weights,
+                              scratch) / length > threshold:
+                pruned_reverse += 1
+                continue
+        lower_bound = _coarse(query, stored, block_lowers, block_uppers, block_starts[c],
+                              block, weights, radius, future, scratch)
+        if lower_bound / length > threshold:
+            pruned_coarse += 1
+            continue
+        if fresh and size > 0 and lower_bound / length > keys[0]:
+            size = _heap_push(keys, items, size, lower_bound / length, count + c)
+            continue
+        # Align under a cutoff a little above the bound first, raising it
+        # after each miss: a tight cutoff prunes most cells, and the cost
+        # is exact whenever it comes in under the cutoff.
+        limit = threshold * length
+        guess = lower_bound * FIRST_GUESS if lower_bound > 0.0 and found < k else limit
+        while True:
+            cutoff = min(guess, limit)
+            tried += 1
+            cost = dtw_columns(query, stored, weights, radius, cutoff, future, block)
+            if cost < np.inf or cutoff >= limit:
+                break
+            guess *= GROWTH
+        if cost == np.inf:
+            abandoned += 1
+            continue
+        aligned += 1
+        found = _insert(cost / length, c, found, k, out_index, out_distance)
+        if found == k:
+            threshold = out_distance[k - 1] * (1.0 + SLACK) + SLACK * 1e-3
+    counters[0] = candidates
+    counters[1] = candidates - visited
+    counters[2] = pruned_reverse
+    for position in range(size):  # left waiting on a coarse bound too high
+        if items[position] >= count:
+            pruned_coarse += 1
+    counters[3] = pruned_coarse
+    counters[4] = abandoned
+    counters[5] = aligned
+    counters[6] = tried
+    return found
+
+
+class Snapshot(NamedTuple):
+    """What a store held at one moment; never changes once published."""
+
+    count: int
+    items: list                # the store's list; only items[:count] belong here
+    arena: np.ndarray          # every stored series, (23, m) each, one after another
+    starts: np.ndarray         # where each series starts in the arena
+    lengths: np.ndarray
+    lowers: np.ndarray         # 23 values per stored series: its envelope
+    uppers: np.ndarray
+    block_lowers: np.ndarray   # block envelopes, (23, blocks) each, one after another
+    block_uppers: np.ndarray
+    block_starts: np.ndarray   # where each series' block envelopes start
+    block: int                 # samples per block
+    by_key: Dict[str, List[int]]  # content key -> indices (may list some >= count)
+
+    def indices_of(self, keys: Iterable[str]) -> List[int]:
+        return [i for key in keys for i in self.by_key.get(key, ()) if i < self.count]
+
+
+class StoredView(Sequence):
+    """The prepared demonstrations of a snapshot, read-only, indexable."""
+
+    def __init__(self, snapshot: Snapshot):
+        self._snapshot = snapshot
+
+    def __len__(self) -> int:
+        return self._snapshot.count
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [self[i] for i in range(*index.indices(len(self)))]
+        count = self._snapshot.count
+        if index < 0:
+            index += count
+        if not 0 <= index < count:
+            raise IndexError(f'stored demonstration {index} of {count}')
+        return self._snapshot.items[index]
+
+    def __repr__(self) -> str:
+        return f'StoredView({self._snapshot.count} demonstrations)'
+
+
+class DemonstrationStore:
+    """Append-only features and envelopes of prepared demonstrations.
+
+    ``snapshot`` is safe to read from any thread at any time; ``append`` and
+    ``extend`` serialise among themselves. Each stored item's ``features``
+    becomes a view of the arena (an (m, 23) transpose of its columns: one
+    copy of the features in memory).
+    """
+
+    def __init__(self, prepared: Iterable = (), block: int = BLOCK):
+        self._lock = threading.Lock()
+        self.block = block
+        self._items: list = []
+        self._by_key: Dict[str, List[int]] = {}
+        self._used = 0
+        self._blocks_used = 0
+        self._arena = np.empty(0)
+        self._block_lowers = np.empty(0)
+        self._block_uppers = np.empty(0)
+        self._starts = np.empty(0, dtype=np.int64)
+        self._lengths = np.empty(0, dtype=np.int64)
+        self._block_starts = np.empty(0, dtype=np.int64)
+        self._lowers = np.empty(0)
+        self._uppers = np.empty(0)
+        self._snapshot = self._publish()
+        self.extend(prepared)
+
+    @property
+    def snapshot(self) -> Snapshot:
+        return self._snapshot
+
+    def __len__(self) -> int:
+        return self._snapshot.count
+
+    def append(self, prepared) -> None:
+        self.extend([prepared])
+
+    def append_at(self, count: int, prepared):
+        """Append if the store holds exactly ``count`` items; the new snapshot, else None."""
+        with self._lock:
+            if len(self._items) != count:
+                return None
+            self._extend([prepared])
+            return self._snapshot
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        del state['_lock']
+        state['_snapshot'] = None
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._lock = threading.Lock()
+        self._snapshot = self._publish()
+
+    def reserve(self, lengths: Sequence[int]) -> None:
+        """Make room for more series of these lengths (so that adding them copies nothing)."""
+        with self._lock:
+            self._reserve(len(self._items) + len(lengths),
+                          self._used + N_FEATURES * sum(lengths),
+                          self._blocks_used + N_FEATURES * sum(self._blocks(n) for n in lengths))
+
+    def extend(self, prepared: Iterable) -> None:
+        with self._lock:
+            self._extend(list(prepared))
+
+    def _extend(self, new: list) -> None:
+        if new:
+            self._reserve(len(self._items) + len(new),
+                          self._used + N_FEATURES * sum(len(p) for p in new),
+                          self._blocks_used + N_FEATURES * sum(self._blocks(len(p)) for p in new))
+            for item in new:
+                rows = len(item)
+                blocks = self._blocks(rows)
+                index = len(self._items)
+                columns = self._columns(self._used, rows)
+                columns[:] = np.asarray(item.features, dtype=np.float64).T
+                item.features = columns.T
+                self._starts[index] = self._used
+                self._lengths[index] = rows
+                self._block_starts[index] = self._blocks_used
+                span = slice(N_FEATURES * index, N_FEATURES * (index + 1))
+                envelope(columns, self._lowers[span], self._uppers[span])
+                span = slice(self._blocks_used, self._blocks_used + N_FEATURES * blocks)
+                block_envelopes(columns, self.block, self._block_lowers[span].reshape(N_FEATURES, blocks),
+                                self._block_uppers[span].reshape(N_FEATURES, blocks))
+                self._used += N_FEATURES * rows
+                self._blocks_used += N_FEATURES * blocks
+                self._items.append(item)
+                self._by_key.setdefault(item.key, []).append(index)
+            self._snapshot = self._publish()
+
+    def _blocks(self, rows: int) -> int:
+        return (rows + self.block - 1) // self.block
+
+    def _columns(self, start: int, rows: int) -> np.ndarray:
+        return self._arena[start:start + N_FEATURES * rows].reshape(N_FEATURES, rows)
+
+    def _publish(self) -> Snapshot:
+        return Snapshot(len(self._items), self._items, self._arena, self._starts,
+                        self._lengths, self._lowers, self._uppers, self._block_lowers,
+                        self._block_uppers, self._block_starts, self.block, self._by_key)
+
+    def _reserve(self, count: int, used: int, blocks_used: int) -> None:
+        """Grow the arrays (into new ones: old snapshots keep the old) to hold this much."""
+        if used > self._arena.shape[0]:
+            self._arena = _grown(self._arena, max(used, self._arena.shape[0] * 3 // 2))
+            for index, item in enumerate(self._items):
+                item.features = self._columns(self._starts[index], self._lengths[index]).T
+        if blocks_used > self._block_lowers.shape[0]:
+            capacity = max(blocks_used, self._block_lowers.shape[0] * 3 // 2)
+            self._block_lowers = _grown(self._block_lowers, capacity)
+            self._block_uppers = _grown(self._block_uppers, capacity)
+        if count > self._starts.shape[0]:
+            capacity = max(count, 2 * self._starts.shape[0])
+            self._starts = _grown(self._starts, capacity)
+            self._lengths = _grown(self._lengths, capacity)
+            self._block_starts = _grown(self._block_starts, capacity)
+            self._lowers = _grown(self._lowers, N_FEATURES * capacity)
+            self._uppers = _grown(self._uppers, N_FEATURES * capacity)
+
+
+def _grown(array: np.ndarray, capacity: int) -> np.ndarray:
+    """A copy of ``array`` with room for ``capacity`` entries along its first axis."""
+    grown = np.empty((capacity,) + array.shape[1:], dtype=array.dtype)
+    grown[:array.shape[0]] = array
+    return grown
+
+
+def search(snapshot: Snapshot, query_features: np.ndarray, k: int, weights: np.ndarray, band,
+           exclude: Sequence[int] = ()):
+    """Run ``knn_search`` on a snapshot: (indices, distances, counters dict)."""
+    excluded = np.zeros(snapshot.count, dtype=np.bool_)
+    excluded[list(exclude)] = True
+    query = columns_of(query_features)
+    query_lower = np.empty(N_FEATURES)
+    query_upper = np.empty(N_FEATURES)
+    envelope(query, query_lower, query_upper)
+    out_index = np.empty(k, dtype=np.int64)
+    out_distance = np.empty(k)
+    counters = np.zeros(len(COUNTERS), dtype=np.int64)
+    found = knn_search(query, query_lower, query_upper, snapshot.arena, snapshot.starts,
+                       snapshot.lengths, snapshot.lowers, snapshot.uppers,
+                       snapshot.block_lowers, snapshot.block_uppers, snapshot.block_starts,
+                       snapshot.block, snapshot.count, excluded, k, weights,
+                       -1.0 if band is None else float(band), out_index, out_distance, counters)
+    return (out_index[:found], out_distance[:found],
+            dict(zip(COUNTERS, (int(c) for c in counters))))
