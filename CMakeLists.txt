@@ -33,6 +33,7 @@ catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime sensor_msgs std_msgs
 #catkin_lint: ignore uninstalled_script[script~test/.*]
 catkin_install_python(PROGRAMS
   scripts/classify_action
+  scripts/demo_report
   scripts/demonstrate
   scripts/export_bag
   scripts/joy_node

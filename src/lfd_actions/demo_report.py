@@ -1,0 +1,47 @@
+"""The table `make demo` prints: what was performed, what the service said.
+
+Pure formatting and bookkeeping; the node ``lfd_actions.nodes.demo_report``
+does the calling.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from statistics import median
+from typing import List, Sequence
+
+
+@dataclass
+class DemoCall:
+    """One demonstration sent to /classify_action and its answer."""
+
+    performed: str
+    classified: str
+    confidence: float
+    seconds: float
+    success: bool
+    message: str = ''
+
+    @property
+    def correct(self) -> bool:
+        return self.success and self.performed == self.classified
+
+
+def format_calls(calls: Sequence[DemoCall]) -> str:
+    """performed vs. classified, confidence and time per call, then totals."""
+    lines = [f'{"#":>3}  {"performed":<10} {"classified":<12} {"confidence":>10} {"time":>9}']
+    for number, call in enumerate(calls, start=1):
+        classified = call.classified if call.success else f'FAILED: {call.message}'
+        mark = '' if call.correct or not call.success else '  <- wrong'
+        lines.append(f'{number:>3}  {call.performed:<10} {classified:<12} '
+                     f'{100 * call.confidence:>9.0f}% {1000 * call.seconds:>7.1f} ms{mark}')
+    if calls:
+        right = sum(call.correct for call in calls)
+        times = [call.seconds for call in calls if call.success]
+        middle = f'{1000 * median(times):.1f} ms' if times else '-'
+        lines.append(f'{right} of {len(calls)} classified as performed; median time per call {middle}')
+    return '\n'.join(lines)
+
+
+def new_lines(previous: int, current: int) -> List[int]:
+    """Indices of the dataset lines that appeared since the last look."""
+    return list(range(previous, current)) if current > previous else []

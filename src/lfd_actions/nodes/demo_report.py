@@ -1,0 +1,120 @@
+"""demo_report: the client side of `make demo`.
+
+Waits for /classify_action and /confirm_action, then follows the dataset
+file the scripted demonstrator appends to: each new demonstration is sent to
+/classify_action (its wall time per call measured) and the table of what was
+performed against what was classified is printed. Finally one correction is
+confirmed through /confirm_action (the last demonstration is taught a new
+label), the dataset file is shown to have grown by one line, and the same
+demonstration is classified again to show it now has the new label. Writes
+``ok`` or the reason it failed to ``~status_file`` and exits.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+import rospy
+
+from lfd_actions.dataset import read_dataset
+from lfd_actions.demo_report import DemoCall, format_calls
+from lfd_actions.msg import Demonstration as DemonstrationMsg  # noqa: F401  (registers the type)
+from lfd_actions.nodes.conversions import demonstration_to_msg
+from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.recording import count_lines
+from lfd_actions.srv import ClassifyAction, ClassifyActionRequest, ConfirmAction, ConfirmActionRequest
+
+PARAMETERS = [
+    Parameter('performed', '', '', 'dataset file the demonstrator appends to (required)'),
+    Parameter('dataset', '', '', 'the classifier\'s dataset file, to show it grow (required)'),
+    Parameter('expected', 8, '', 'demonstrations to wait for', minimum=1),
+    Parameter('timeout', 300.0, 's', 'give up when no new demonstration came for this long',
+              minimum=1.0),
+    Parameter('correction_label', 'nudge', '', 'new label the last demonstration is taught'),
+    Parameter('status_file', '', '', 'where to write "ok" or the reason for failing'),
+]
+
+
+class DemoReport:
+    """Sends each performed demonstration to the service and reports."""
+
+    def __init__(self, params):
+        self.params = params
+        for name in ('performed', 'dataset'):
+            if not params[name]:
+                raise ValueError(f'parameter ~{name} must name a dataset file')
+        rospy.wait_for_service('classify_action', timeout=params['timeout'])
+        rospy.wait_for_service('confirm_action', timeout=params['timeout'])
+        self.classify = rospy.ServiceProxy('classify_action', ClassifyAction)
+        self.confirm = rospy.ServiceProxy('confirm_action', ConfirmAction)
+
+    def call(self, demo, k=0):
+        started = time.monotonic()
+        answer = self.classify(ClassifyActionRequest(demonstration=demonstration_to_msg(demo), k=k))
+        return answer, time.monotonic() - started
+
+    def run(self) -> str:
+        calls, ids, demos = [], [], []
+        seen, last_news = 0, time.monotonic()
+        print(f'Waiting for {self.params["expected"]} scripted demonstrations...', flush=True)
+        while len(calls) < self.params['expected'] and not rospy.is_shutdown():
+            if time.monotonic() - last_news > self.params['timeout']:
+                return f'only {len(calls)} demonstrations arrived within the timeout'
+            lines = count_lines(self.params['performed'])
+            if lines > seen:
+                for demo in read_dataset(self.params['performed'], strict=True).demonstrations[seen:lines]:
+                    answer, seconds = self.call(demo)
+                    calls.append(DemoCall(demo.label, answer.label, answer.confidence, seconds,
+                                          answer.success, answer.message))
+                    ids.append(answer.id)
+                    demos.append(demo)
+                    print(f'  {demo.label:<8} -> {answer.label if answer.success else answer.message}'
+                          f' ({1000 * seconds:.0f} ms)', flush=True)
+                seen, last_news = lines, time.monotonic()
+            time.sleep(0.2)
+        print()
+        print(format_calls(calls))
+        if not all(call.success for call in calls):
+            return 'some classification calls failed'
+        return self.teach(demos[-1], ids[-1])
+
+    def teach(self, demo, classification_id) -> str:
+        label = self.params['correction_label']
+        before = count_lines(self.params['dataset'])
+        answer = self.confirm(ConfirmActionRequest(label=label, id=classification_id))
+        after = count_lines(self.params['dataset'])
+        print()
+        print(f'Correction: a person says the last demonstration (performed as {demo.label}, '
+              f'classified as {answer.guess or "?"}) is a "{label}".')
+        if not answer.success:
+            return f'the correction was refused: {answer.message}'
+        print(f'Dataset {self.params["dataset"]}: {before} -> {after} lines '
+              f'({answer.dataset_size} stored demonstrations)')
+        if after != before + 1:
+            return f'the dataset file did not grow by one line ({before} -> {after})'
+        again, seconds = self.call(demo, k=1)
+        print(f'Classified again with k = 1: {again.label}, nearest neighbour at distance '
+              f'{again.neighbour_distances[0]:.4f} ({1000 * seconds:.1f} ms)')
+        if again.label != label:
+            return f'the taught label "{label}" is not the nearest neighbour'
+        return 'ok'
+
+
+def main() -> int:
+    rospy.init_node('demo_report')
+    status_file = ''
+    try:
+        params = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
+        status_file = params['status_file']
+        rospy.loginfo('demo_report parameters:\n' + describe(PARAMETERS, params))
+        status = DemoReport(params).run()
+    except (ValueError, rospy.ROSException, rospy.ServiceException, OSError) as error:
+        status = f'{type(error).__name__}: {error}'
+    if status != 'ok':
+        print(f'make demo FAILED: {status}', file=sys.stderr)
+    if status_file:
+        with open(status_file, 'w') as handle:
+            handle.write(status + '\n')
+    rospy.signal_shutdown('done')
+    return 0 if status == 'ok' else 1

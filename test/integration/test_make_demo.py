@@ -1,0 +1,20 @@
+"""The main job end to end: tools/run_demo.sh, as make demo runs it (one of each primitive)."""
+import os
+import subprocess
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..'))
+
+
+def test_demo_classifies_each_primitive_and_learns_a_correction(ros_workspace):
+    result = subprocess.run([os.path.join(ROOT, 'tools', 'run_demo.sh')], capture_output=True,
+                            text=True, timeout=600, env=dict(os.environ, DEMO_COUNT='1'))
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    out = result.stdout
+    for primitive in ('lift', 'push', 'sweep', 'grasp'):
+        assert f'  {primitive:<10}' in out
+    assert 'of 4 classified as performed' in out
+    assert '40 -> 41 lines' in out
+    assert 'Classified again with k = 1: nudge' in out
+    assert 'everything stopped' in out
+    leftovers = subprocess.run(['pgrep', '-f', 'demo.launch'], capture_output=True, text=True)
+    assert leftovers.stdout.strip() == ''
