@@ -119,6 +119,7 @@ class LoadedDatasets:
 
     demonstrations: List[Demonstration] = field(default_factory=list)
     problems: List[DatasetError] = field(default_factory=list)
+    warnings: List[DatasetError] = field(default_factory=list)
     unlabelled: int = 0
     per_file: List[Tuple[str, int]] = field(default_factory=list)
     missing_dataset: bool = False
@@ -164,6 +165,7 @@ def load_datasets(dataset: Optional[str], more: Sequence[str] = (),
         loaded.unlabelled += len(part) - len(labelled)
         loaded.demonstrations.extend(labelled)
         loaded.problems.extend(part.problems)
+        loaded.warnings.extend(part.warnings)
         loaded.per_file.append((path, len(labelled)))
     return loaded
 

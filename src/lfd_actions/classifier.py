@@ -74,8 +74,15 @@ def vote(neighbours: Sequence[Neighbour]) -> Classification:
 
 
 def content_key(demo: Demonstration) -> str:
-    """A hash of the samples: equal for exact copies of a demonstration."""
-    return hashlib.sha1(np.ascontiguousarray(demo.samples).tobytes()).hexdigest()
+    """A hash of the recording's time stamps and joint positions.
+
+    Equal for copies of one recording, even when other columns of a copy
+    differ: ``extra_set.csv`` repeats five grasps of ``test_set_1.csv`` with
+    their tool pose shifted by one column. Leave-one-out holds copies out
+    together, so a recording never votes for itself.
+    """
+    identity = np.ascontiguousarray(np.column_stack([demo.times, demo.joint_positions]))
+    return hashlib.sha1(identity.tobytes()).hexdigest()
 
 
 class PreparedDemonstration:

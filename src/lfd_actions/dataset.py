@@ -136,12 +136,19 @@ class Demonstration:
                              f'{self.source}[{start}:{stop}]')
 
 
+# Tool orientations are unit quaternions; a line whose quaternions are far
+# from it has its columns shifted or corrupted (it still parses).
+QUATERNION_NORM_TOLERANCE = 0.05
+
+
 @dataclass
 class Dataset:
-    """The demonstrations of one or more files, and the lines that were skipped."""
+    """The demonstrations of one or more files, the lines that were skipped,
+    and the lines that were kept but look wrong (``warnings``)."""
 
     demonstrations: List[Demonstration] = field(default_factory=list)
     problems: List[DatasetError] = field(default_factory=list)
+    warnings: List[DatasetError] = field(default_factory=list)
 
     def __len__(self) -> int:
         return len(self.demonstrations)
@@ -152,6 +159,7 @@ class Dataset:
     def extend(self, other: 'Dataset') -> None:
         self.demonstrations.extend(other.demonstrations)
         self.problems.extend(other.problems)
+        self.warnings.extend(other.warnings)
 
     def label_counts(self) -> dict:
         counts: dict = {}
@@ -216,7 +224,11 @@ def read_dataset(path: str, strict: bool = False) -> Dataset:
         with open(path, 'r', encoding='utf-8', newline='') as handle:
             for line_number, text in enumerate(handle, start=1):
                 try:
-                    dataset.demonstrations.append(parse_line(text, path, line_number))
+                    demo = parse_line(text, path, line_number)
+                    dataset.demonstrations.append(demo)
+                    doubt = _doubt(demo)
+                    if doubt:
+                        dataset.warnings.append(DatasetError(doubt, path, line_number))
                 except DatasetError as error:
                     if strict:
                         raise
@@ -230,6 +242,15 @@ def read_dataset(path: str, strict: bool = False) -> Dataset:
     except UnicodeDecodeError as error:
         raise DatasetError(f'not a text file ({error.reason})', path) from None
     return dataset
+
+
+def _doubt(demo: Demonstration) -> str:
+    """Why a parsed demonstration looks corrupted, or ''."""
+    norms = np.linalg.norm(demo.tool_orientations, axis=1)
+    if norms.size and np.max(np.abs(norms - 1.0)) > QUATERNION_NORM_TOLERANCE:
+        return (f'tool orientations are not unit quaternions (norms {norms.min():.2f} to '
+                f'{norms.max():.2f}): the columns may be shifted; kept, but its tool pose is suspect')
+    return ''
 
 
 def read_datasets(paths: Iterable[str], strict: bool = False) -> Dataset:

@@ -73,6 +73,8 @@ def load(paths: Sequence[str], strict: bool, what: str) -> Dataset:
             raise UsageError(f'{what} {error}') from None
         for problem in part.problems:
             print(f'warning: skipped {problem}', file=sys.stderr)
+        for doubt in part.warnings:
+            print(f'warning: {doubt}', file=sys.stderr)
         dataset.extend(part)
     return dataset
 

@@ -215,3 +215,13 @@ def test_dataset_counts_labels():
     dataset = Dataset([random_demonstration(rng, 2, 'lift'), random_demonstration(rng, 2, 'lift'),
                        random_demonstration(rng, 2, 'push')])
     assert dataset.label_counts() == {'lift': 2, 'push': 1}
+
+
+def test_shifted_tool_columns_are_warned_about_but_kept(tmp_path):
+    shifted = SAMPLE[:25] + ['0'] + SAMPLE[25:31]  # a 0 before x, w lost
+    path = tmp_path / 'shifted.csv'
+    path.write_text(line_of(SAMPLE, 'lift') + '\n' + line_of(shifted, 'grasp') + '\n')
+    dataset = read_dataset(str(path))
+    assert [d.label for d in dataset] == ['lift', 'grasp']
+    assert len(dataset.warnings) == 1 and dataset.warnings[0].line == 2
+    assert 'not unit quaternions' in str(dataset.warnings[0])

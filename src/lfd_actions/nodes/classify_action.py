@@ -69,6 +69,8 @@ class ClassifyActionNode:
         loaded = load_datasets(path or default, values['more_datasets'])
         for problem in loaded.problems:
             rospy.logwarn(f'classify_action: skipped {problem}')
+        for doubt in loaded.warnings:
+            rospy.logwarn(f'classify_action: {doubt}')
         if loaded.missing_dataset and not values['supervised']:
             raise DatasetError('no such file (and with ~supervised: false nothing would create '
                                'it)', path)
