@@ -334,6 +334,7 @@ def warm_up() -> float:
     samples[:, 1] = np.linspace(0.0, 0.5, 6)
     other = samples.copy()
     other[:, 26] = np.linspace(0.0, 0.2, 6)
+    other[:, 4] = np.linspace(0.0, 0.3, 6)  # another recording: its joints differ too
     demos = [Demonstration(samples, 'a'), Demonstration(other, 'b')]
     for band in (None, 0.5):
         for searching in SEARCHES:
