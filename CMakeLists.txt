@@ -12,8 +12,15 @@ find_package(catkin REQUIRED COMPONENTS
 catkin_python_setup()
 
 add_message_files(FILES
+  ClassificationResult.msg
+  ClassifiedSegment.msg
   Demonstration.msg
   DemonstrationSample.msg
+)
+
+add_service_files(FILES
+  ClassifyAction.srv
+  ConfirmAction.srv
 )
 
 generate_messages(DEPENDENCIES geometry_msgs sensor_msgs std_msgs)
@@ -26,10 +33,20 @@ catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime sensor_msgs std_msgs
 #catkin_lint: ignore uninstalled_script[script~test/.*]
 catkin_install_python(PROGRAMS
   scripts/classify_action
+  scripts/demo_report
+  scripts/demonstrate
+  scripts/export_bag
+  scripts/joy_node
+  scripts/mico_sim
+  scripts/xbox_teleop
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 
-install(DIRECTORY data
+install(PROGRAMS scripts/capture_all.sh
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
+)
+
+install(DIRECTORY config data launch urdf
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
 )
 

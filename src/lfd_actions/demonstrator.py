@@ -1,0 +1,526 @@
+"""Scripted demonstrations of the four primitives, as a person with the joystick makes them.
+
+No ROS here: ``perform`` drives any ``Driver`` (the ROS node's, or a
+simulation stepped in-process by the tests) through the arm's Cartesian
+velocity input and its fingers action, at the joystick's command rate.
+
+What the primitives look like was read off the real recordings
+(``../shared/data/real``), not invented:
+
+* **lift**: the closed hand rises 0.16-0.40 m at 0.075-0.12 m/s, keeping
+  its orientation (real: 0.17-0.42 m, 0.08-0.12 m/s);
+* **push**: the hand moves 0.15-0.30 m along where it points, level and a
+  little down, at 0.08-0.14 m/s (real: 0.2-0.3 m along the hand, 1-4 cm
+  lower at the end);
+* **sweep**: the hand swings sideways across the workspace on an arc about
+  the base, 1.4-2.8 rad at 0.2-0.33 rad/s, turning with the arc and drifting
+  a little inwards. The real sweeps are such arcs (their orientation turns
+  about the vertical by as much as their azimuth, mostly joint 1 moving),
+  not straight lines;
+* **grasp**: the hand opens (about 1.2 s at the real fingers' speed), waits,
+  dips 0-2 cm, and closes again; the arm barely moves.
+
+Each starts after a rest of 0.35-0.8 s and the recording ends just after
+the motion, like the real ones. Speeds ease in and out over 0.15-0.35 s and
+carry a slow random wobble (5-10% of the speed, as a thumb on a stick does).
+Everything is drawn from one ``numpy.random.Generator``: a seed gives the
+same plans. Start poses are drawn near the real ones: the home pose turned
+about the base (on the right, or on the left for a quarter of the lifts,
+pushes and grasps and half the sweeps, as in the lab), 0.28-0.5 m out and
+0.2-0.6 m high.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import kinematics as kin
+
+PRIMITIVES = ('lift', 'push', 'sweep', 'grasp')
+SHOULDER = np.array([0.0, 0.0, kin.D1])
+REACH = 0.62  # m from the shoulder: the hand stays inside it (the arm spans 0.69 m)
+HOME_POSITION, _HOME_QUATERNION = kin.forward_kinematics(kin.HOME_JOINTS)
+HOME_ROTATION = kin.quaternion_to_matrix(_HOME_QUATERNION)
+HOME_AZIMUTH = math.atan2(HOME_POSITION[1], HOME_POSITION[0])
+
+
+def rot_z(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def envelope(t: float, duration: float, ramp: float) -> float:
+    """0 to 1 and back: raised-cosine ease-in and ease-out of ``ramp`` seconds."""
+    if t <= 0.0 or t >= duration:
+        return 0.0
+    ramp = min(ramp, duration / 2)
+    edge = min(t, duration - t)
+    return 1.0 if edge >= ramp else 0.5 - 0.5 * math.cos(math.pi * edge / ramp)
+
+
+def wobble(rng: np.random.Generator, duration: float, rate: float, scale: float,
+           correlation: float = 0.4) -> np.ndarray:
+    """A slow random velocity error (n, 3), standard deviation ``scale``: an Ornstein-Uhlenbeck walk."""
+    count = max(1, int(math.ceil(duration * rate)) + 1)
+    keep = math.exp(-1.0 / (rate * correlation))
+    noise = rng.normal(0.0, scale * math.sqrt(1 - keep ** 2), (count, 3))
+    values = np.empty((count, 3))
+    values[0] = rng.normal(0.0, scale, 3)
+    for k in range(1, count):
+        values[k] = keep * values[k - 1] + noise[k]
+    return values
+
+
+# --- phases -------------------------------------------------------------------------
+
+@dataclass
+class Rest:
+    """Hands off the joystick: nothing is sent."""
+
+    duration: float
+
+
+@dataclass
+class Move:
+    """A straight move at ``velocity`` (m/s), eased in and out, with a wobble."""
+
+    duration: float
+    velocity: np.ndarray
+    ramp: float
+    jitter: np.ndarray  # (n, 3) m/s at the command rate
+
+    def twist(self, t: float, rate: float, position: np.ndarray) -> np.ndarray:
+        scale = envelope(t, self.duration, self.ramp)
+        wobble_now = self.jitter[min(int(t * rate), len(self.jitter) - 1)]
+        return np.concatenate([(self.velocity + wobble_now) * scale, np.zeros(3)])
+
+
+@dataclass
+class Arc:
+    """A swing about the base's vertical axis at ``omega`` (rad/s), hand turning with it."""
+
+    duration: float
+    omega: float
+    radial_speed: float  # m/s, + outwards
+    ramp: float
+    jitter: np.ndarray
+
+    def twist(self, t: float, rate: float, position: np.ndarray) -> np.ndarray:
+        scale = envelope(t, self.duration, self.ramp)
+        horizontal = np.array([position[0], position[1], 0.0])
+        radius = max(np.linalg.norm(horizontal), 1e-6)
+        tangential = self.omega * np.array([-position[1], position[0], 0.0])
+        radial = self.radial_speed * horizontal / radius
+        wobble_now = self.jitter[min(int(t * rate), len(self.jitter) - 1)]
+        linear = (tangential + radial + wobble_now) * scale
+        return np.concatenate([linear, [0.0, 0.0, self.omega * scale]])
+
+
+@dataclass
+class Fingers:
+    """Open or close the hand through the fingers action, and wait for it."""
+
+    goal: str  # 'open' or 'closed'
+    duration: Optional[float] = None
+
+
+@dataclass
+class PrimitivePlan:
+    label: str
+    phases: List[object]
+    parameters: Dict[str, float] = field(default_factory=dict)
+
+    @property
+    def moving_duration(self) -> float:
+        return sum(p.duration for p in self.phases if isinstance(p, (Move, Arc)))
+
+
+# --- planning -----------------------------------------------------------------------
+
+def _room_along(position: np.ndarray, direction: np.ndarray, reach: float = REACH) -> float:
+    """How far the hand can go from ``position`` along unit ``direction`` inside the reach sphere."""
+    offset = position - SHOULDER
+    b = float(offset @ direction)
+    c = float(offset @ offset) - reach ** 2
+    disc = b * b - c
+    return max(0.0, -b + math.sqrt(disc)) if disc > 0 else 0.0
+
+
+def approach_axis(rotation: np.ndarray) -> np.ndarray:
+    """Where the hand points: the tool frame's z axis (from the wrist through the fingers)."""
+    return rotation[:, 2]
+
+
+def plan_primitive(label: str, rng: np.random.Generator, position: np.ndarray, rotation: np.ndarray,
+                   rate: float, lead_rest: Tuple[float, float] = (0.35, 0.8),
+                   ceiling: Optional[float] = None) -> PrimitivePlan:
+    """A randomised plan of ``label`` starting from the hand at ``position``/``rotation``.
+
+    ``ceiling`` (m) caps the height a lift ends at (``CHAIN_CEILING`` when
+    more primitives follow it in a chain).
+
+    It takes exactly one number from ``rng`` (the seed of its own generator),
+    so the plans that follow do not depend on how this one turned out.
+    """
+    if label not in PRIMITIVES:
+        raise ValueError(f'primitive must be one of {", ".join(PRIMITIVES)}, got {label!r}')
+    rng = np.random.default_rng(int(rng.integers(2 ** 63)))
+    position = np.asarray(position, dtype=np.float64)
+    phases: List[object] = [Rest(float(rng.uniform(*lead_rest)))]
+    ramp = float(rng.uniform(0.15, 0.35))
+    tail = Rest(float(rng.uniform(0.0, 0.15)))
+    if label == 'lift':
+        speed = float(rng.uniform(0.075, 0.12))
+        room = _room_along(position, np.array([0.0, 0.0, 1.0])) - 0.02
+        if ceiling is not None:
+            room = min(room, ceiling - position[2])
+        distance = float(np.clip(rng.uniform(0.16, 0.40), 0.05, max(room, 0.05)))
+        sideways = rng.normal(0.0, 0.03, 2) * speed
+        velocity = np.array([sideways[0], sideways[1], speed])
+        duration = distance / speed + ramp
+        phases.append(Move(duration, velocity, ramp, wobble(rng, duration, rate, 0.06 * speed)))
+        parameters = {'distance': distance, 'speed': speed}
+    elif label == 'push':
+        speed = float(rng.uniform(0.08, 0.14))
+        pointing = approach_axis(rotation).copy()
+        pointing[2] = 0.0
+        if np.linalg.norm(pointing) < 0.3:  # hand pointing up or down: push outwards instead
+            pointing = np.array([position[0], position[1], 0.0])
+        heading = math.atan2(pointing[1], pointing[0]) + float(rng.normal(0.0, 0.25))
+        direction = np.array([math.cos(heading), math.sin(heading), 0.0])
+        room = _room_along(position, direction) - 0.02
+        distance = float(np.clip(rng.uniform(0.15, 0.30), 0.05, max(room, 0.05)))
+        drop = float(rng.uniform(0.0, 0.035))
+        duration = distance / speed + ramp
+        velocity = direction * speed + np.array([0.0, 0.0, -drop / duration])
+        phases.append(Move(duration, velocity, ramp, wobble(rng, duration, rate, 0.07 * speed)))
+        parameters = {'distance': distance, 'speed': speed, 'heading': heading, 'drop': drop}
+    elif label == 'sweep':
+        azimuth = math.atan2(position[1], position[0])
+        # Towards the other side: from the right (azimuth below the middle) anticlockwise.
+        sign = 1.0 if azimuth < 0.3 else -1.0
+        angle = float(rng.uniform(1.4, 2.8))
+        omega = sign * float(rng.uniform(0.2, 0.33))
+        duration = angle / abs(omega) + ramp
+        radius = float(np.hypot(position[0], position[1]))
+        inwards = float(np.clip(rng.uniform(-0.02, 0.15), -0.02, max(radius - 0.25, 0.0)))
+        phases.append(Arc(duration, omega, -inwards / duration, ramp,
+                          wobble(rng, duration, rate, 0.05 * abs(omega) * radius)))
+        parameters = {'angle': angle, 'omega': omega, 'inwards': inwards}
+    else:
+        hold = float(rng.uniform(0.1, 0.6))
+        dip = float(rng.uniform(0.0, 0.02))
+        phases.append(Fingers('open'))
+        if dip > 0.002:
+            dip_speed = 0.02
+            dip_ramp = 0.1
+            duration = dip / dip_speed + dip_ramp
+            phases.append(Move(duration, np.array([0.0, 0.0, -dip_speed]), dip_ramp,
+                               wobble(rng, duration, rate, 0.1 * dip_speed)))
+        phases.append(Rest(hold))
+        phases.append(Fingers('closed'))
+        parameters = {'hold': hold, 'dip': dip}
+    phases.append(tail)
+    return PrimitivePlan(label, phases, parameters)
+
+
+# The real starts: a quarter of lifts, pushes and grasps on the left, half
+# the sweeps (which go across the workspace, so their direction follows).
+LEFT_SHARE = {'lift': 0.25, 'push': 0.25, 'sweep': 0.5, 'grasp': 0.25}
+
+
+def start_sides(plan: Sequence[Sequence[str]], rng: np.random.Generator) -> List[bool]:
+    """Whether each demonstration of ``plan`` starts on the left.
+
+    Per primitive, the share of left starts is ``LEFT_SHARE`` (rounded) and
+    their order is shuffled, so a few dozen demonstrations cover both sides
+    as the real ones do, whatever the seed. Takes one number from ``rng``.
+    """
+    rng = np.random.default_rng(int(rng.integers(2 ** 63)))
+    sides: Dict[str, List[bool]] = {}
+    for label in sorted({labels[0] for labels in plan}):
+        count = sum(1 for labels in plan if labels[0] == label)
+        lefts = int(round(LEFT_SHARE.get(label, 0.25) * count))
+        quota = [True] * lefts + [False] * (count - lefts)
+        rng.shuffle(quota)
+        sides[label] = quota
+    return [sides[labels[0]].pop() for labels in plan]
+
+
+RADIUS_RANGE = {'lift': (0.28, 0.42), 'push': (0.28, 0.38), 'sweep': (0.32, 0.5), 'grasp': (0.28, 0.5)}
+HEIGHT_RANGE = {'lift': (0.2, 0.45), 'push': (0.2, 0.55), 'sweep': (0.2, 0.6), 'grasp': (0.2, 0.6)}
+# In a chain, a lift ends no higher than this, so that what follows it
+# (a push outwards above all) still has room inside the reach.
+CHAIN_CEILING = 0.55
+
+
+def plan_start(labels, rng: np.random.Generator, left: Optional[bool] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """A start pose (position, rotation) near the real recordings' for a primitive or a chain.
+
+    ``labels`` is one primitive or the chain's list; a chain starts where
+    each of its primitives could (the ranges' overlap). ``left`` picks the
+    side; None draws it with the first primitive's ``LEFT_SHARE``. Takes
+    one number from ``rng``, like ``plan_primitive``.
+    """
+    labels = [labels] if isinstance(labels, str) else list(labels)
+    rng = np.random.default_rng(int(rng.integers(2 ** 63)))
+    draw = rng.uniform()
+    if left is None:
+        left = draw < LEFT_SHARE.get(labels[0], 0.25)
+    turn = float(rng.uniform(1.3, 2.1) if left else rng.uniform(-0.6, 0.5))
+    radius_range = (max(RADIUS_RANGE.get(label, (0.28, 0.45))[0] for label in labels),
+                    min(RADIUS_RANGE.get(label, (0.28, 0.45))[1] for label in labels))
+    height_range = (max(HEIGHT_RANGE.get(label, (0.2, 0.6))[0] for label in labels),
+                    min(HEIGHT_RANGE.get(label, (0.2, 0.6))[1] for label in labels))
+    radius = float(rng.uniform(*radius_range))
+    height = float(rng.uniform(*height_range))
+    azimuth = HOME_AZIMUTH + turn
+    position = np.array([radius * math.cos(azimuth), radius * math.sin(azimuth), height])
+    tilt = rng.normal(0.0, 0.04, 3)
+    rotation = _exp(tilt) @ rot_z(turn) @ HOME_ROTATION
+    return position, rotation
+
+
+def _exp(vector: np.ndarray) -> np.ndarray:
+    angle = float(np.linalg.norm(vector))
+    if angle < 1e-12:
+        return np.eye(3)
+    axis = vector / angle
+    skew = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(angle) * skew + (1 - math.cos(angle)) * skew @ skew
+
+
+def approach_twist(position: np.ndarray, rotation: np.ndarray, target_position: np.ndarray,
+                   target_rotation: np.ndarray) -> Tuple[np.ndarray, bool]:
+    """A twist bringing the hand to the target pose, and whether it is there.
+
+    Far round the base, it first swings about the vertical axis (joint 1's
+    motion, which keeps the arm's shape); close, it closes in on position and
+    orientation together.
+    """
+    azimuth = math.atan2(position[1], position[0])
+    target_azimuth = math.atan2(target_position[1], target_position[0])
+    turn = (target_azimuth - azimuth + math.pi) % (2 * math.pi) - math.pi
+    if abs(turn) > 0.08:
+        omega = float(np.clip(2.0 * turn, -0.5, 0.5))
+        return np.array([-omega * position[1], omega * position[0], 0.0, 0.0, 0.0, omega]), False
+    error = target_position - position
+    rotation_error = kin.rotation_vector(target_rotation @ rotation.T)
+    done = np.linalg.norm(error) < 0.004 and np.linalg.norm(rotation_error) < 0.03
+    linear = 3.0 * error
+    if np.linalg.norm(linear) > 0.12:
+        linear *= 0.12 / np.linalg.norm(linear)
+    angular = 3.0 * rotation_error
+    if np.linalg.norm(angular) > 0.5:
+        angular *= 0.5 / np.linalg.norm(angular)
+    return np.concatenate([linear, angular]), bool(done)
+
+
+# --- performing ---------------------------------------------------------------------
+
+class Driver:
+    """What ``perform`` needs of the arm; the ROS node and the tests each provide one."""
+
+    rate: float  # Hz, how often velocity commands are sent
+
+    def now(self) -> float:
+        raise NotImplementedError
+
+    def pose(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Tool position and rotation matrix, as the driver last reported."""
+        raise NotImplementedError
+
+    def send_twist(self, twist: np.ndarray) -> None:
+        raise NotImplementedError
+
+    def wait_until(self, time: float) -> None:
+        raise NotImplementedError
+
+    def fingers(self, goal: str) -> bool:
+        """Open or close the hand; block until done. False if it failed."""
+        raise NotImplementedError
+
+    def home(self) -> bool:
+        """Send the arm home (the driver's service); block until there."""
+        raise NotImplementedError
+
+    def joints(self) -> Optional[np.ndarray]:
+        """The six arm joint angles (2016 convention) last reported, if known."""
+        return None
+
+    def ok(self) -> bool:
+        return True
+
+
+def perform(plan: PrimitivePlan, driver: Driver, on_start: Optional[Callable[[float], None]] = None) -> float:
+    """Carry out ``plan`` through ``driver``: ticks at its rate for moves, waits for the fingers.
+
+    Returns the worst lateness of a velocity command (s of the driver's
+    clock): when it nears the driver's 0.25 s timeout, the arm stopped
+    mid-move because this process fell behind a simulation running faster
+    than real time, and the demonstration is not what was planned.
+    """
+    if on_start is not None:
+        on_start(driver.now())
+    period = 1.0 / driver.rate
+    worst = 0.0
+    for phase in plan.phases:
+        if not driver.ok():
+            return worst
+        if isinstance(phase, Fingers):
+            driver.fingers(phase.goal)
+            continue
+        start = driver.now()
+        if isinstance(phase, Rest):
+            driver.wait_until(start + phase.duration)
+            continue
+        tick = 0
+        while driver.ok():
+            t = tick * period
+            if t >= phase.duration:
+                break
+            worst = max(worst, driver.now() - (start + t))
+            position, _ = driver.pose()
+            driver.send_twist(phase.twist(t, driver.rate, position))
+            tick += 1
+            driver.wait_until(start + tick * period)
+    return worst
+
+
+def approach(driver: Driver, target_position: np.ndarray, target_rotation: np.ndarray,
+             timeout: float = 30.0) -> bool:
+    """Drive the hand to a start pose (not part of any demonstration); True when there."""
+    period = 1.0 / driver.rate
+    start = driver.now()
+    tick = 0
+    while driver.ok() and driver.now() - start < timeout:
+        position, rotation = driver.pose()
+        twist, done = approach_twist(position, rotation, target_position, target_rotation)
+        if done:
+            # Let go as a joystick node does, with one zero command (else the
+            # driver keeps the last one for 0.25 s), and let the arm settle.
+            driver.send_twist(np.zeros(6))
+            driver.wait_until(driver.now() + 0.3)
+            return True
+        driver.send_twist(twist)
+        tick += 1
+        driver.wait_until(start + tick * period)
+    driver.send_twist(np.zeros(6))
+    driver.wait_until(driver.now() + 0.3)
+    return False
+
+
+def get_ready(driver: Driver, target_position: np.ndarray, target_rotation: np.ndarray,
+              timeout: float = 20.0) -> bool:
+    """Home if need be, close the hand and drive to the start pose, as the lab did.
+
+    Homing keeps the arm in the shape people used: it happens when the arm's
+    shape (joints 2 to 6; joint 1 only turns it about the base) has strayed
+    from home's by more than ``SHAPE_TOLERANCE``, as earlier moves leave it,
+    or when the start pose could not be reached. True when it was reached;
+    otherwise the arm stays where it got to, which is a start pose too.
+    """
+    joints = driver.joints()
+    if joints is None or _strayed(joints):
+        driver.home()
+    driver.fingers('closed')
+    if approach(driver, target_position, target_rotation, timeout):
+        return True
+    driver.home()
+    driver.fingers('closed')
+    return approach(driver, target_position, target_rotation, timeout)
+
+
+SHAPE_TOLERANCE = 0.8  # rad
+
+
+def _strayed(joints: np.ndarray) -> bool:
+    shape = kin.wrap_near(np.asarray(joints[1:6]), kin.HOME_JOINTS[1:6]) - kin.HOME_JOINTS[1:6]
+    return bool(np.max(np.abs(shape)) > SHAPE_TOLERANCE)
+
+
+ATTEMPTS = 5
+# A command this late (s) means the arm may have paused (the driver stops
+# 0.25 s after the last one); samples this many periods apart mean some
+# were lost. Either way the demonstration is made again.
+LATE_LIMIT = 0.15
+GAP_LIMIT_PERIODS = 4
+
+
+@dataclass
+class Recording:
+    """One finished demonstration and how it was made."""
+
+    demonstration: object  # lfd_actions.dataset.Demonstration
+    plans: List[PrimitivePlan]
+    segments: List[Dict]
+    problem: str = ''
+    attempts: int = 1
+
+
+def make_demonstrations(driver: Driver, recorder, plan: Sequence[Sequence[str]], seed: int,
+                        pauses: bool = True, status_rate: float = 40.0,
+                        log: Callable[[str], None] = print):
+    """Perform and record every demonstration of ``plan`` (see ``schedule``); yields ``Recording``s.
+
+    ``recorder`` is a ``recording.DemonstrationRecorder`` that something else
+    (the node's subscribers, a test's driver) feeds with the arm's samples.
+    Start poses, sides and primitive plans all come from ``seed``. A
+    demonstration whose commands went out late or whose samples have a gap
+    is made again with the same plan, up to ``ATTEMPTS`` times (then kept,
+    with its problem said).
+    """
+    rng = np.random.default_rng(seed)
+    sides = start_sides(plan, rng)
+    for number, (labels, left) in enumerate(zip(plan, sides), start=1):
+        target = plan_start(labels, rng, left)
+        seeds = [int(rng.integers(2 ** 63)) for _ in labels]
+        for attempt in range(1, ATTEMPTS + 1):
+            if not driver.ok():
+                return
+            recording = _record(driver, recorder, labels, target, seeds, pauses, status_rate, log)
+            recording.attempts = attempt
+            if not recording.problem:
+                break
+            log(f'demonstration {number} ({"|".join(labels)}), attempt {attempt}: {recording.problem}; '
+                + ('doing it again' if attempt < ATTEMPTS else 'keeping it anyway')
+                + ' (a lower real_time_factor avoids this)')
+        yield recording
+
+
+def _record(driver, recorder, labels, target, seeds, pauses, status_rate, log) -> Recording:
+    if not get_ready(driver, *target):
+        log('start pose out of reach; starting where the arm got to')
+    recorder.start()
+    plans, late = [], 0.0
+    for index, (label, seed) in enumerate(zip(labels, seeds)):
+        lead = (0.35, 0.8) if index == 0 else ((0.5, 1.5) if pauses else (0.0, 0.1))
+        position, rotation = driver.pose()
+        ceiling = CHAIN_CEILING if index + 1 < len(labels) else None
+        plan = plan_primitive(label, np.random.default_rng(seed), position, rotation, driver.rate, lead, ceiling)
+        plans.append(plan)
+        late = max(late, perform(plan, driver, on_start=lambda t, label=label: recorder.mark(label, t)))
+    driver.wait_until(driver.now() + 2.0 / status_rate)  # the last samples in flight
+    demo = recorder.finish('|'.join(labels), source='demonstrator')
+    gap = float(np.max(np.diff(demo.times)))
+    problem = ''
+    if late > LATE_LIMIT:
+        problem = f'a velocity command went out {late:.2f} s late'
+    elif gap > GAP_LIMIT_PERIODS / status_rate:
+        problem = f'the recording has a {gap:.2f} s gap'
+    return Recording(demo, plans, recorder.boundaries(demo), problem)
+
+
+def schedule(primitives: Sequence[str], count: int, chain: bool) -> List[List[str]]:
+    """The demonstrations to make: ``count`` of each primitive, interleaved, or ``count`` chains."""
+    for label in primitives:
+        if label not in PRIMITIVES:
+            raise ValueError(f'primitive must be one of {", ".join(PRIMITIVES)}, got {label!r}')
+    if not primitives:
+        raise ValueError('no primitives given')
+    if chain:
+        return [list(primitives) for _ in range(count)]
+    return [[label] for _ in range(count) for label in primitives]
