@@ -506,15 +506,18 @@ def _label_costs(classifier, demo: Demonstration, nodes: List[int], options: Seg
     more than ``stretch`` times longer or shorter than the part is not
     compared with it.
     """
-    labels = classifier.labels_
+    # One view of the store throughout: a primitive added meanwhile (the
+    # service learns online) must not shift the arrays against each other.
+    stored = list(classifier.stored_)
+    labels = sorted({p.demo.label for p in stored})
     label_index = {label: i for i, label in enumerate(labels)}
-    stored_labels = np.array([label_index[p.demo.label] for p in classifier.stored_])
-    stored_lengths = np.array([len(p) for p in classifier.stored_], dtype=np.float64)
+    stored_labels = np.array([label_index[p.demo.label] for p in stored])
+    stored_lengths = np.array([len(p) for p in stored], dtype=np.float64)
     times = demo.times
     fast = classifier.method == 'dtw' and classifier.band is None
     stride = options.search_stride
     if fast:
-        stacked, lengths = stack_features([p.features[::stride] for p in classifier.stored_])
+        stacked, lengths = stack_features([p.features[::stride] for p in stored])
         weights = classifier.weights.as_array()
     table: Dict[Tuple[int, int], np.ndarray] = {}
     for a in range(len(nodes) - 1):
@@ -540,7 +543,7 @@ def _label_costs(classifier, demo: Demonstration, nodes: List[int], options: Seg
             else:
                 part = classifier.prepare(demo.sliced(start, nodes[b]))
                 column = np.array([classifier.distance(part, s) if ok else np.inf
-                                   for s, ok in zip(classifier.stored_, comparable)])
+                                   for s, ok in zip(stored, comparable)])
             costs = np.where(comparable, column * (n + stored_lengths), np.inf)
             per_label = np.full(len(labels), np.inf)
             np.minimum.at(per_label, stored_labels, costs)
