@@ -3,13 +3,19 @@
 
 Sections (each printed as a table and written to ``--output`` as JSON):
 
-* ``sim``: chained recordings with known parts. ``--chains FILE`` (labels
-  ``a|b|c``, true boundaries in ``FILE.boundaries`` or ``--boundaries``) is
-  scored with a classifier trained on ``--train FILE ...``: that is how the
-  simulator's chained demonstrations are to be measured. Until they exist,
-  synthetic stand-ins are built from ``lfd_actions.synthetic`` primitives
-  (trained on the embedded default dataset's generator, seed 2016; chained
-  from other seeds), written to a dataset file and read back the same way.
+* ``sim``: chained demonstrations of the simulator's scripted demonstrator
+  (``lfd_actions.demonstrator`` driving ``MicoSimulation`` in-process, no
+  ROS), 2 to 5 primitives in random order, with and without pauses, seeded;
+  truth from the demonstrator's own segment marks, written to a dataset and
+  its ``.boundaries.jsonl`` sidecar and read back as any such file is; the
+  classifier holds the embedded default dataset (40 simulated primitives).
+  ``--chains FILE --train FILE ...`` scores a file of chained recordings
+  instead (labels ``a|b|c``, truth in ``FILE.boundaries`` or
+  ``FILE.boundaries.jsonl``), e.g. one ``demonstrate.launch chain:=true``
+  wrote.
+* ``synthetic`` (not run by default): the same on chains of
+  ``lfd_actions.synthetic`` primitives, the stand-in used before the
+  simulator existed.
 * ``real``: chains of real demonstrations (``lfd_actions.chaining``), 2 to 5
   primitives, without pauses (each primitive's own rest trimmed, a 0.2 s
   transition between them) and with pauses (as recorded, plus 1 to 2 s of
@@ -50,6 +56,7 @@ from lfd_actions.group_evaluation import (BoundaryScore, edit_distance, line_num
 from lfd_actions.segmentation import SegmentationOptions, segment_and_classify  # noqa: E402
 from lfd_actions.synthetic import PRIMITIVES, make_dataset, make_demonstration  # noqa: E402
 
+DEFAULT_DATASET = os.path.join(ROOT, 'data', 'default_demonstrations.csv')
 REAL = os.path.normpath(os.environ.get('LFD_REAL_DATA', os.path.join(ROOT, '..', 'shared', 'data', 'real')))
 FOLDS = {
     'A': (['test_set_3'], ['test_set_1', 'test_set_2', 'demo_set', 'extra_set']),
@@ -149,6 +156,54 @@ def sim_section(arguments, options) -> Dict[str, dict]:
             report('sim (' + os.path.basename(arguments.chains) + ')', f'{n} primitives',
                    rows[f'{n} primitives'])
         return {'input': arguments.chains, 'rows': rows}
+    classifier = KNeighborsDTW().fit([d for d in read_dataset(DEFAULT_DATASET) if d.label])
+    rows = {}
+    with tempfile.TemporaryDirectory() as folder:
+        for mode, pauses in (('no pause', False), ('pause', True)):
+            for n in arguments.lengths:
+                path = os.path.join(folder, f'sim_{n}_{mode.replace(" ", "_")}.csv')
+                parts = simulate_chains(path, n, count_for(arguments, n), pauses, 5150 + 10 * n + pauses)
+                recordings = read_chain_file(path, None)
+                name = f'{mode}, {n} primitives'
+                rows[name] = score(classifier, recordings, options, parts)
+                report('sim (simulator)', name, rows[name])
+    return {'input': 'the scripted demonstrator on the simulator, in-process', 'rows': rows}
+
+
+def simulate_chains(path: str, primitives: int, count: int, pauses: bool, seed: int):
+    """Record ``count`` chains on the simulator into ``path`` and its boundaries sidecar.
+
+    Returns each chain's true parts (sample ranges) for the oracle.
+    """
+    sys.path.insert(0, os.path.join(ROOT, 'test', 'unit'))
+    from sim_driver import SimDriver  # the tests' in-process driver of the simulation
+    from lfd_actions.demonstrator import make_demonstrations
+    from lfd_actions.recording import append_boundaries, boundaries_path
+    from lfd_actions.simulation import MicoSimulation, connect, disconnect
+
+    rng = np.random.default_rng(seed)
+    plan = []
+    for _ in range(count):
+        sequence: List[str] = []
+        for _ in range(primitives):
+            choices = [label for label in PRIMITIVES if not sequence or label != sequence[-1]]
+            sequence.append(choices[int(rng.integers(len(choices)))])
+        plan.append(sequence)
+    client = connect()
+    try:
+        driver = SimDriver(MicoSimulation(client, os.path.join(ROOT, 'urdf', 'mico.urdf')))
+        recordings = list(make_demonstrations(driver, driver.recorder, plan, seed, pauses=pauses,
+                                              log=lambda message: None))
+    finally:
+        disconnect(client)
+    write_dataset(path, [r.demonstration for r in recordings])
+    for number, recording in enumerate(recordings, start=1):
+        append_boundaries(boundaries_path(path), {'line': number, 'label': recording.demonstration.label,
+                                                  'segments': recording.segments})
+    return [[(s['start'], s['stop']) for s in r.segments] for r in recordings]
+
+
+def synthetic_section(arguments, options) -> Dict[str, dict]:
     train = make_dataset(per_label=10, seed=2016)
     classifier = KNeighborsDTW().fit(train)
     rng = np.random.default_rng(4242)
@@ -162,9 +217,9 @@ def sim_section(arguments, options) -> Dict[str, dict]:
                 write_dataset(path, [c.demo for c in chains])
                 write_boundaries(sidecar_path(path), [c.boundaries for c in chains])
                 recordings = read_chain_file(path, None)
-                parts = [c.parts for c in chains]
-                rows[f'{mode}, {n} primitives'] = score(classifier, recordings, options, parts)
-                report('sim (synthetic stand-ins)', f'{mode}, {n} primitives', rows[f'{mode}, {n} primitives'])
+                name = f'{mode}, {n} primitives'
+                rows[name] = score(classifier, recordings, options, [c.parts for c in chains])
+                report('synthetic stand-ins', name, rows[name])
     return {'input': 'synthetic stand-ins (lfd_actions.synthetic), not the simulator', 'rows': rows}
 
 
@@ -253,7 +308,8 @@ def main(argv=None) -> int:
     parser.add_argument('--train', action='append', default=[], help='stored primitives for --chains')
     parser.add_argument('--folds', default='AB', help='folds of the real chains (default AB)')
     parser.add_argument('--sections', default='sim,real,variants,timing,group',
-                        help='which sections to run (default all)')
+                        help='which sections to run (default sim,real,variants,timing,group; '
+                             'synthetic too on request)')
     parser.add_argument('--set', action='append', default=[], metavar='NAME=VALUE',
                         help='a segmentation option, e.g. --set max_stretch=1.5')
     arguments = parser.parse_args(argv)
@@ -274,6 +330,8 @@ def main(argv=None) -> int:
     results = {'options': dataclasses.asdict(options), 'date': time.strftime('%Y-%m-%d')}
     if 'sim' in sections:
         results['sim'] = sim_section(arguments, options)
+    if 'synthetic' in sections:
+        results['synthetic'] = synthetic_section(arguments, options)
     if 'real' in sections:
         results['real'] = real_section(arguments, options)
     if 'variants' in sections:
