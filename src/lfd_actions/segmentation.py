@@ -425,7 +425,8 @@ def _thin(found: List[int], signal: np.ndarray, spacing: int) -> List[int]:
 
 
 def segment_and_classify(classifier, demo: Demonstration,
-                         options: SegmentationOptions = SegmentationOptions()) -> Segmentation:
+                         options: SegmentationOptions = SegmentationOptions(),
+                         k: Optional[int] = None) -> Segmentation:
     """Partition ``demo`` into primitives and classify each.
 
     Parameters
@@ -437,6 +438,8 @@ def segment_and_classify(classifier, demo: Demonstration,
         One recording of several primitives in a row.
     options : SegmentationOptions
         Thresholds and limits.
+    k : int, optional
+        Neighbours that vote on each part (default: the classifier's k).
 
     Returns
     -------
@@ -466,7 +469,7 @@ def segment_and_classify(classifier, demo: Demonstration,
         parts = list(zip(cuts[:-1], cuts[1:]))
     else:
         parts = _best_partition(classifier, demo, motion, first, last, options)
-    segments = [_classified(classifier, demo, a, b) for a, b in parts]
+    segments = [_classified(classifier, demo, a, b, k) for a, b in parts]
     return Segmentation(segments, '', motion)
 
 
@@ -481,9 +484,10 @@ def _active_range(motion: Motion, options: SegmentationOptions) -> Tuple[int, in
     return first, finish
 
 
-def _classified(classifier, demo: Demonstration, start: int, end: int) -> Segment:
+def _classified(classifier, demo: Demonstration, start: int, end: int,
+                k: Optional[int] = None) -> Segment:
     part = demo.sliced(start, end)
-    result = classifier.classify(classifier.prepare(part))
+    result = classifier.classify(classifier.prepare(part), k)
     nearest = min(n.distance for n in result.neighbours)
     times = demo.times
     return Segment(int(start), int(end), float(times[start]), float(times[end - 1]),

@@ -364,3 +364,12 @@ def test_every_input_gets_a_result(classifier, length, method):
     assert len(result) > 0 or result.note
     for segment in result:
         assert segment.end - segment.start >= 2
+
+
+def test_the_vote_takes_k_neighbours_when_asked(classifier):
+    rng = np.random.default_rng(18)
+    made = chain([primitive(label, rng) for label in ('push', 'grasp')], pauses=[1.0])
+    assert all(s.confidence == 1.0 for s in segment_and_classify(classifier, made.demo, k=1))
+    # every stored primitive voting: six of each label, so no part is unanimous
+    everyone = segment_and_classify(classifier, made.demo, k=len(classifier))
+    assert everyone.segments and all(s.confidence < 1.0 for s in everyone)
