@@ -45,6 +45,8 @@ def run_group(arguments: argparse.Namespace, classifier) -> int:
         raise UsageError('-g needs -t TEST: the group recordings to segment')
     if arguments.cross_validate:
         raise UsageError('-g segments the -t files; --cross-validate does not apply')
+    if arguments.supervised:
+        raise UsageError('give either -g or -s, not both')
     if arguments.boundaries and len(arguments.test) > 1:
         raise UsageError('--boundaries goes with a single -t file (or put TEST.boundaries '
                          'beside each)')

@@ -106,6 +106,7 @@ def test_plot_writes_one_png_per_recording(files, capsys, tmp_path):
      'single -t file'),
     (['-d', '{train}', '-t', '{groups}', '-g', '--max-segments', '0'], 'max_segments must be'),
     (['-d', '{train}', '-t', 'MISSING', '-g'], 'test file MISSING: no such file'),
+    (['-d', '{train}', '-t', '{groups}', '-g', '-s'], 'either -g or -s'),
     (['-d', '{train}', '-t', '{groups}', '-g', '--plot', '{train}'], 'cannot make the plot directory'),
 ])
 def test_bad_input_is_one_line_on_stderr(files, capsys, argv, message):
