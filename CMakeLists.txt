@@ -21,6 +21,7 @@ add_message_files(FILES
 add_service_files(FILES
   ClassifyAction.srv
   ConfirmAction.srv
+  SaveDemonstration.srv
 )
 
 generate_messages(DEPENDENCIES geometry_msgs sensor_msgs std_msgs)
@@ -37,6 +38,7 @@ catkin_install_python(PROGRAMS
   scripts/export_bag
   scripts/joy_node
   scripts/mico_sim
+  scripts/record_demonstration
   scripts/xbox_teleop
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )

@@ -102,6 +102,11 @@ class DemonstrationRecorder:
             self.segments = []
             self.recording = True
 
+    def stop(self) -> None:
+        """Stop recording and keep the buffered samples (``finish`` then labels them)."""
+        with self._lock:
+            self.recording = False
+
     def mark(self, label: str, start_time: float) -> None:
         """Note that primitive ``label`` begins at ``start_time`` (for the boundaries sidecar)."""
         with self._lock:

@@ -1,0 +1,219 @@
+"""record_demonstration: labelled demonstrations from the arm driver's topics.
+
+Pairs ``joint_states`` (sensor_msgs/JointState) with the driver's tool pose
+(``<prefix>/out/tool_position``, or ``out/tool_pose`` for kinova,
+geometry_msgs/PoseStamped) by approximate time (message_filters) into
+``lfd_actions.recording.DemonstrationRecorder``; the rest of the logic is
+``lfd_actions.recording_session``. Serves ``~start``, ``~stop``
+(std_srvs/Trigger) and ``~save`` (lfd_actions/SaveDemonstration: appends to
+``~dataset``, and with ``~save_bags`` or the request's ``bag`` writes a bag of
+the paired messages); publishes each finished demonstration on
+``demonstrations`` (lfd_actions/Demonstration, latched) for the classifier.
+Optional: a terminal prompt (``~keyboard``, when stdin is a terminal) and a
+pad button (``~button``, on ``joy``) that starts and stops recording.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import threading
+import time
+
+import message_filters
+import rosbag
+import rospkg
+import rospy
+from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import JointState, Joy
+from std_srvs.srv import Trigger, TriggerResponse
+
+from lfd_actions import driver_profiles
+from lfd_actions.msg import Demonstration as DemonstrationMsg
+from lfd_actions.nodes.conversions import TOOL_FRAME, demonstration_to_msg
+from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.recording import DemonstrationRecorder
+from lfd_actions.recording_session import (ButtonToggle, RecordingSession, bag_file_name,
+                                           check_joint_names, default_bag_directory,
+                                           keyboard_command, keyboard_prompt)
+from lfd_actions.srv import SaveDemonstration, SaveDemonstrationResponse
+
+PARAMETERS = [
+    Parameter('driver', 'jaco', '', 'driver generation: its tool pose topic and joint state '
+              'convention (kinova\'s raw angles are converted to the 2016 ones)',
+              choices=('jaco', 'kinova')),
+    Parameter('prefix', '', '', 'the driver\'s namespace (relative, so remappable); "" = '
+              '`mico_arm_driver` (jaco) or `m1n6s200_driver` (kinova)'),
+    Parameter('dataset', '', '', 'dataset file saved demonstrations are appended to (created if '
+              'missing); "": `$ROS_HOME/lfd_actions/demonstrations.csv`'),
+    Parameter('min_samples', 20, '', 'a recording with fewer samples is refused (20: 0.5 s at '
+              '40 Hz)', minimum=2),
+    Parameter('max_samples', 100000, '', 'a recording takes no more samples than this (a guard '
+              'against one left running; 41 min at 40 Hz)', minimum=2),
+    Parameter('slop', 0.01, 's', 'joint states and tool pose pair when this close in time',
+              minimum=0.0),
+    Parameter('save_bags', False, '', 'also save each demonstration as a bag of its paired '
+              'messages'),
+    Parameter('bag_directory', '', '', 'where those bags go; "": `DATASET_bags/` beside the '
+              'dataset (`.csv` dropped)'),
+    Parameter('keyboard', True, '', 'prompt on the terminal when stdin is one: Enter starts, q '
+              'stops, then the label'),
+    Parameter('button', -1, '', 'Joy button whose press starts and stops recording (free on the '
+              'lab layout: 0 A, 1 B, 2 X, 3 Y); -1: none', minimum=-1),
+    Parameter('button_debounce', 0.3, 's', 'a press this soon after the last one is ignored',
+              minimum=0.0),
+]
+
+
+class RecordDemonstration:
+    """Topics, services, prompt and button around a RecordingSession."""
+
+    def __init__(self, params: dict):
+        self.params = params
+        profile = driver_profiles.profile(params['driver'])
+        prefix = params['prefix'] or profile.node_name
+        dataset = params['dataset'] or os.path.join(rospkg.get_ros_home(), 'lfd_actions',
+                                                    'demonstrations.csv')
+        self.dataset = os.path.abspath(os.path.expanduser(dataset))
+        self.bag_directory = (os.path.abspath(os.path.expanduser(params['bag_directory']))
+                              if params['bag_directory'] else default_bag_directory(self.dataset))
+        self.convention = profile.generation
+        self.session = RecordingSession(
+            DemonstrationRecorder(self.convention, params['max_samples']), self.dataset,
+            params['min_samples'], source='record_demonstration')
+        self.frame_id = TOOL_FRAME
+        self._checked_names, self._names_problem = None, ''
+        self.publisher = rospy.Publisher('demonstrations', DemonstrationMsg, queue_size=2,
+                                         latch=True)
+        joints = message_filters.Subscriber('joint_states', JointState, queue_size=50)
+        poses = message_filters.Subscriber(f'{prefix}/{profile.tool_pose_topic}', PoseStamped,
+                                           queue_size=50)
+        self.topics = (joints.name, poses.name)
+        joints.registerCallback(self.on_joints)
+        poses.registerCallback(self.on_pose)
+        self.sync = message_filters.ApproximateTimeSynchronizer([joints, poses], 50, params['slop'])
+        self.sync.registerCallback(self.on_pair)
+        self.button = ButtonToggle(params['button'], params['button_debounce'])
+        if params['button'] >= 0:
+            rospy.Subscriber('joy', Joy, self.on_joy, queue_size=10)
+        rospy.Service('~start', Trigger, lambda _: self._trigger(self.session.start))
+        rospy.Service('~stop', Trigger, lambda _: self._trigger(self.session.stop))
+        rospy.Service('~save', SaveDemonstration, self.on_save)
+        # roslaunch hands its nodes its own stdin: a terminal only when run in one.
+        self.keyboard = params['keyboard'] and sys.stdin is not None and sys.stdin.isatty()
+        rospy.on_shutdown(self._on_shutdown)
+        rospy.loginfo(f'record_demonstration: pairing {self.topics[0]} with {self.topics[1]}; '
+                      f'saving to {self.dataset}' + ('; keyboard prompt on' if self.keyboard else ''))
+
+    # -- topics -------------------------------------------------------------
+    def on_joints(self, message: JointState) -> None:
+        self.session.on_joint_state()
+        names = tuple(message.name)
+        if names != self._checked_names:
+            self._checked_names = names
+            self._names_problem = check_joint_names(names, self.convention)
+        if self._names_problem:
+            rospy.logwarn_throttle(10, f'record_demonstration: {self._names_problem}')
+
+    def on_pose(self, message: PoseStamped) -> None:
+        self.session.on_tool_pose()
+        self.frame_id = message.header.frame_id or TOOL_FRAME
+
+    def on_pair(self, joints: JointState, pose: PoseStamped) -> None:
+        p, q = pose.pose.position, pose.pose.orientation
+        try:
+            self.session.add(joints.header.stamp.to_sec(), joints.name, joints.position,
+                             joints.velocity, joints.effort, (p.x, p.y, p.z),
+                             (q.x, q.y, q.z, q.w), payload=(joints, pose))
+        except ValueError as error:
+            rospy.logwarn_throttle(5, f'record_demonstration: sample dropped: {error}')
+
+    def on_joy(self, message: Joy) -> None:
+        if self.button.update(message.buttons, time.monotonic()):
+            self._done(self.session.toggle(), 'button')
+        elif self.button.problem:
+            rospy.logwarn_throttle(30, f'record_demonstration: {self.button.problem}')
+
+    # -- requests -------------------------------------------------------------
+    def _done(self, answer, source: str):
+        """Log an answer, publish what it finished, re-prompt; return it."""
+        if answer.finished is not None:
+            self.publisher.publish(demonstration_to_msg(answer.finished, self.frame_id))
+        log = rospy.loginfo if answer.success else rospy.logwarn
+        log(f'record_demonstration ({source}): {answer.message}')
+        if self.keyboard:
+            print('\n' + keyboard_prompt(self.session.recording, self.session.pending), end='',
+                  flush=True)
+        return answer
+
+    def _trigger(self, request):
+        try:
+            answer = self._done(request(), 'service')
+            return TriggerResponse(answer.success, answer.message)
+        except Exception as error:  # a node never dies on a request: answer and log it
+            rospy.logerr(f'record_demonstration: internal error: {error!r}')
+            return TriggerResponse(False, f'internal error: {error!r}')
+
+    def on_save(self, request):
+        try:
+            extra = self._write_bag if (request.bag or self.params['save_bags']) else None
+            answer = self._done(self.session.save(request.label, extra), 'service')
+            return SaveDemonstrationResponse(answer.success, answer.message, answer.samples,
+                                             answer.duration, answer.path, answer.extra_path)
+        except Exception as error:
+            rospy.logerr(f'record_demonstration: internal error: {error!r}')
+            return SaveDemonstrationResponse(success=False, message=f'internal error: {error!r}')
+
+    def _write_bag(self, demo, payloads) -> str:
+        """The paired messages as a bag, at their stamps; named .active until closed."""
+        os.makedirs(self.bag_directory, exist_ok=True)
+        path = bag_file_name(self.bag_directory, demo.label)
+        try:
+            with rosbag.Bag(path + '.active', 'w') as bag:
+                for joints, pose in payloads:
+                    bag.write(self.topics[0], joints, joints.header.stamp)
+                    bag.write(self.topics[1], pose, pose.header.stamp)
+        except (rosbag.ROSBagException, ValueError) as error:
+            raise OSError(f'cannot write {path}: {error}') from error
+        os.replace(path + '.active', path)
+        return path
+
+    def run(self) -> None:
+        if self.keyboard:
+            threading.Thread(target=self._keyboard, daemon=True).start()
+        rospy.spin()
+
+    def _keyboard(self) -> None:
+        print(keyboard_prompt(False, False), end='', flush=True)
+        while not rospy.is_shutdown():
+            line = sys.stdin.readline()
+            if not line:
+                rospy.loginfo('record_demonstration: end of input, keyboard prompt off')
+                self.keyboard = False
+                return
+            command, argument = keyboard_command(line, self.session.recording, self.session.pending)
+            if command == 'save':
+                extra = self._write_bag if self.params['save_bags'] else None
+                self._done(self.session.save(argument, extra), 'keyboard')
+            elif command:
+                self._done(getattr(self.session, command)(), 'keyboard')
+            else:
+                print(argument + '\n' + keyboard_prompt(self.session.recording,
+                                                        self.session.pending), end='', flush=True)
+
+    def _on_shutdown(self) -> None:
+        if self.session.recording or self.session.pending:
+            rospy.logwarn(f'record_demonstration: shutting down with an unsaved demonstration '
+                          f'({len(self.session.recorder)} samples): not saved')
+
+
+def main() -> int:
+    rospy.init_node('record_demonstration')
+    try:
+        params = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
+        node = RecordDemonstration(params)
+    except ValueError as error:
+        rospy.logfatal(f'record_demonstration: {error}')
+        return 1
+    rospy.loginfo('record_demonstration:\n' + describe(PARAMETERS, params))
+    node.run()
+    return 0
