@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import fcntl
 import os
+import re
 import tempfile
 from dataclasses import dataclass, field
 from typing import Iterable, List, Optional, Sequence
@@ -336,7 +337,16 @@ class _locked:
 
 
 def _replace_atomically(path: str, content: bytes) -> None:
+    """Write ``content`` beside ``path``, flush it to disk, rename it over ``path``.
+
+    Called with the directory locked, so any temporary file of ours still
+    there was left by a writer killed mid-way: it is removed first.
+    """
     directory = os.path.dirname(os.path.abspath(path))
+    leftover = re.compile(r'^\.' + re.escape(os.path.basename(path)) + r'\.[A-Za-z0-9_]{8}$')
+    for name in os.listdir(directory):
+        if leftover.match(name):
+            os.unlink(os.path.join(directory, name))
     descriptor, temporary = tempfile.mkstemp(prefix='.' + os.path.basename(path) + '.', dir=directory)
     try:
         with os.fdopen(descriptor, 'wb') as handle:

@@ -141,6 +141,16 @@ def test_append_keeps_existing_lines_and_adds_a_whole_one(tmp_path):
     assert os.listdir(tmp_path) == ['grow.csv']  # no temporary or lock files left
 
 
+def test_a_killed_writers_temporary_file_is_cleaned_up_by_the_next_write(tmp_path):
+    path = tmp_path / 'data.csv'
+    path.write_text(line_of(SAMPLE, 'lift') + '\n')
+    (tmp_path / '.data.csv.k3j_9xQa').write_text('half a line')   # as mkstemp names them
+    (tmp_path / '.other.csv.k3j_9xQa').write_text('not ours')
+    append_demonstration(str(path), random_demonstration(np.random.default_rng(4), n=2))
+    assert sorted(os.listdir(tmp_path)) == ['.other.csv.k3j_9xQa', 'data.csv']
+    assert len(read_dataset(str(path), strict=True)) == 2
+
+
 def test_append_creates_a_missing_file(tmp_path):
     path = tmp_path / 'sub' / 'new.csv'
     append_demonstration(str(path), random_demonstration(np.random.default_rng(2), n=2))
