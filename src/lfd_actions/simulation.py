@@ -320,6 +320,12 @@ class MicoSimulation:
                     f'velocity command of {linear_speed:.3g} m/s, {angular_speed:.3g} rad/s is beyond '
                     f'anything the arm could do (refusing above {REJECT_LINEAR_SPEED:g} m/s, '
                     f'{REJECT_ANGULAR_SPEED:g} rad/s)')
+            if linear_speed == 0.0 and angular_speed == 0.0:
+                # A stop: brake and stay where the arm comes to rest. Holding
+                # the commanded pose instead would pull the tool back by its
+                # braking distance (up to 2.5 mm at 0.2 m/s).
+                self._inbox.twist = None
+                return
             if linear_speed > self.max_linear_speed:
                 twist[:3] *= self.max_linear_speed / linear_speed
             if angular_speed > self.max_angular_speed:

@@ -92,6 +92,21 @@ def test_a_zero_twist_stops_at_once(client):
     assert abs(sim.state.tool_position[1] - y) < 0.001
 
 
+def test_a_zero_twist_at_full_speed_brakes_forward_and_stays(client):
+    # The teleop's full stick (0.6 m/s, capped at 0.2 m/s) then the zero of a release: the
+    # arm brakes along its line and stays where it came to rest, never pulled back.
+    sim = make(client)
+    drive(sim, (0.6, 0.0, 0.0), 1.5)
+    assert sim.state.joint_velocities[:6].any()
+    sim.command_twist((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    xs = []
+    for _ in range(int(round(0.6 / sim.time_step))):
+        xs.append(sim.step().tool_position[0])
+    xs = np.array(xs)
+    assert np.all(np.diff(xs) > -1e-5)              # no step backwards
+    assert xs[-1] - xs[int(round(0.1 / sim.time_step))] < 0.0005  # at rest after 0.1 s of braking
+
+
 @pytest.mark.parametrize('linear, angular, reason', [
     ((math.nan, 0.0, 0.0), (0.0, 0.0, 0.0), 'NaN'),
     ((0.0, 0.0, 0.0), (0.0, math.inf, 0.0), 'NaN or infinity'),
