@@ -106,7 +106,10 @@ class XboxTeleop:
         self.arm_pub = rospy.Publisher(self.config.velocity_topic, self.velocity_type, queue_size=1)
         self.base_pub = rospy.Publisher(BASE_TOPIC, Twist, queue_size=1)
         self.mode_pub = rospy.Publisher('~mode', String, queue_size=1, latch=True)
-        self.fingers = actionlib.SimpleActionClient(self.config.fingers_action, action_type)
+        # Send and forget: the plain ActionClient, as SimpleActionClient's goal tracking races
+        # with a fast server and logs spurious errors (ros/actionlib#206).
+        self.fingers = actionlib.ActionClient(self.config.fingers_action, action_type)
+        self.finger_handle = None
         self.finger_goal = None
         self.finger_wakeup = threading.Condition()
         self.home_thread = None
@@ -193,7 +196,8 @@ class XboxTeleop:
                              'not sent (the teleop keeps running)', name, goal)
                 continue
             # Non-blocking; the driver's action server preempts the previous goal.
-            self.fingers.send_goal(self.goal_type(fingers=self.finger_type(goal, goal, 0.0)))
+            self.finger_handle = self.fingers.send_goal(
+                self.goal_type(fingers=self.finger_type(goal, goal, 0.0)))
 
     def _start_home(self) -> None:
         if self.home_thread is not None and self.home_thread.is_alive():
