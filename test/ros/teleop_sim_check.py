@@ -14,8 +14,10 @@ not change the figures; each check prints what it measured.
 
 Times are taken from the Joy messages this node publishes: "release" is the
 first all-centred Joy, "Joy loss" the last Joy with the stick held.
-"Still" means that, from 0.3 s after that moment, the tool stays within
-``STILL_TRAVEL`` of where it was for the next 0.5 s.
+"Still" means that, from 0.3 s after a release, the tool stays within
+``STILL_TRAVEL`` of where it was for the next 0.5 s; after a Joy loss the
+teleop's zero must come within 0.3 s and the arm be still by 0.4 s (see
+``STILL_AFTER_JOY_LOSS`` for why not 0.3 s).
 """
 import importlib
 import threading
@@ -48,7 +50,7 @@ HOME_JOINT_TOLERANCE = 0.01  # rad
 # The wired layout (config/xbox360.config.yaml): 8 axes, 11 buttons.
 AXES = 8
 BUTTONS = 11
-LEFT_UP, DPAD_Y = 1, 7
+LEFT_LEFT, LEFT_UP, RIGHT_UP, DPAD_Y = 0, 1, 4, 7
 TRIGGERS = (2, 5)
 RB, BACK, START, GUIDE = 5, 6, 7, 8
 
@@ -142,8 +144,7 @@ class TeleopSimTest(unittest.TestCase):
         assert cls.poses.last() is not None, f'no tool pose from {node}'
 
     def setUp(self):
-        name = self.id().split('.')[-1]
-        check = name.split('_', 2)[2].split('__')[0] if name.count('_') >= 2 else name
+        check = self.id().split('.')[-1].split('_', 2)[2]     # test_<n>_<check>
         if check not in self.checks:
             self.skipTest(f'{check!r} is not in this file\'s ~checks')
 
@@ -171,10 +172,10 @@ class TeleopSimTest(unittest.TestCase):
     # --- the arm -------------------------------------------------------------
 
     def reset_arm(self):
-        """The simulator's ~reset (home pose, fingers as at start), then quiet for the teleop."""
+        """The simulator's ~reset (home pose, fingers as at start), the pad at rest meanwhile."""
         self.hold(NEUTRAL, 0.3)
         self.reset_service()
-        rospy.sleep(0.6)
+        self.hold(NEUTRAL, 0.6)
 
     def position(self, at=None):
         """The tool position of the first pose stamped at or after ``at`` (default the latest)."""
@@ -237,7 +238,8 @@ class TeleopSimTest(unittest.TestCase):
         moved = self.position(release) - self.position(start)
         self.report(f'push: 1.5 s of stick up moved the tool by {np.round(moved * 1000, 1)} mm')
         self.assertGreater(moved[0], 0.05, f'the tool moved {moved} m, expected > 5 cm along +x')
-        self.assertLess(np.linalg.norm(moved[1:]), 0.05 * moved[0], f'the tool moved {moved} m: not along x')
+        self.assertLess(np.linalg.norm(moved[1:]), 0.05 * moved[0],
+                        f'the tool moved {moved} m: not along x')
         travel, stop = self.stillness(release)
         zero = self.first_zero_command(release)
         self.report(f'release: zero command {zero:.3f} s after it, tool below {STILL_SPEED * 1000:g} mm/s '
@@ -246,7 +248,7 @@ class TeleopSimTest(unittest.TestCase):
                                               'after the release')
 
     def test_2_joy_loss(self):
-        """The Joy publisher dies with the stick held: zero within 0.3 s of its last message, then the arm stops."""
+        """The Joy publisher dies with the stick held: zero within 0.3 s of the last Joy, then a stop."""
         self.reset_arm()
         _, last = self.hold(STICK_UP, 1.5)
         speed = self.speed_at(last)
@@ -273,8 +275,9 @@ class TeleopSimTest(unittest.TestCase):
         span = profile.finger_closed - profile.finger_open
         before = self.position()
         since = rospy.get_time()
-        for name, direction, goal in (('up', 1.0, profile.finger_open), ('down', -1.0, profile.finger_closed),
-                                      ('up', 1.0, profile.finger_open)):
+        presses = (('up', 1.0, profile.finger_open), ('down', -1.0, profile.finger_closed),
+                   ('up', 1.0, profile.finger_open))   # the simulated hand starts closed
+        for name, direction, goal in presses:
             pressed = self.send(pad({DPAD_Y: direction}))
             self.hold(pad({DPAD_Y: direction}), 0.2)
             deadline = pressed + 5.0
@@ -319,7 +322,7 @@ class TeleopSimTest(unittest.TestCase):
         home_since = None
         while rospy.get_time() < start + timeout:
             _, now = self.hold(state, 0.1)
-            if max(self.home_error()[0], 0.0) < HOME_JOINT_TOLERANCE:
+            if self.home_error()[0] < HOME_JOINT_TOLERANCE:
                 home_since = home_since or now
                 if now - home_since >= 0.25:
                     return home_since - start
@@ -328,7 +331,7 @@ class TeleopSimTest(unittest.TestCase):
         return None
 
     def test_4_home(self):
-        """Guide homes the arm: joints and tool reach the home pose; once per press, however long it is held."""
+        """Guide homes the arm (joints and tool reach the home pose), once per press however long held."""
         self.reset_arm()
         since = rospy.get_time()
         guide = pad(buttons=[GUIDE])
@@ -339,13 +342,13 @@ class TeleopSimTest(unittest.TestCase):
             self.assertGreater(tool, 0.03, f'press {press}: the stick did not take the arm away from home')
             took = self.hold_until_home(guide, 15.0)
             joints, tool = self.home_error()
-            self.report(f'Guide press {press}: home after {took} s; joints within {joints:.4f} rad, '
-                        f'tool within {tool * 1000:.1f} mm of the home pose')
-            self.assertIsNotNone(took, f'press {press}: the arm did not reach home (joints off by {joints:.3f} rad)')
+            self.report(f'Guide press {press}: home after {took or float("nan"):.2f} s; joints within '
+                        f'{joints:.4f} rad, tool within {tool * 1000:.1f} mm of the home pose')
+            self.assertIsNotNone(took, f'press {press}: the arm did not reach home '
+                                       f'(joints off by {joints:.3f} rad)')
             self.assertLess(tool, 0.005, f'press {press}: the tool is {tool * 1000:.1f} mm from home')
             # Guide still held: the stick takes the arm away again, and no second home brings it back.
-            axes, buttons = STICK_UP
-            self.hold((axes, guide[1]), 0.8)
+            self.hold((STICK_UP[0], guide[1]), 0.8)
             self.hold(guide, 1.5)
             joints, tool = self.home_error()
             self.assertGreater(tool, 0.02, f'press {press}: holding Guide homed the arm again')
@@ -362,8 +365,9 @@ class TeleopSimTest(unittest.TestCase):
         since = rospy.get_time()
         self.hold(pad(buttons=[BACK, START]), 1.0 + 0.5)
         self.hold(NEUTRAL, 0.2)
-        self.assertEqual(self.mode_now(), expected, f'Back+Start held 1.5 s: ~mode')
-        self.assertTrue(self.teleop_logs(f'{expected} mode', since), f'no log line announcing {expected} mode')
+        self.assertEqual(self.mode_now(), expected, 'Back+Start held 1.5 s: ~mode')
+        self.assertTrue(self.teleop_logs(f'{expected} mode', since),
+                        f'no log line announcing {expected} mode')
 
     def test_5_base(self):
         """Base mode: the sticks no longer move the arm; cmd_vel gets the twist while RB is held."""
@@ -371,28 +375,31 @@ class TeleopSimTest(unittest.TestCase):
         self.assertEqual(self.mode_now(), 'arm')
         self.switch_mode('base')
         before = self.position()
-        start, _ = self.hold(STICK_UP, 1.0)                       # no deadman
-        self.assertFalse([v for _, v in self.base.between(start) if np.any(v)],
+        # Left stick up and half left (base forward and turn), right stick up (arm roll).
+        sticks = pad({LEFT_UP: 1.0, LEFT_LEFT: 0.5, RIGHT_UP: 1.0})
+        entered, _ = self.hold(sticks, 1.0)                       # no deadman
+        self.assertFalse([v for _, v in self.base.between(entered) if np.any(v)],
                          'cmd_vel moved without the deadman')
-        deadman = (STICK_UP[0], pad(buttons=[RB])[1])
-        start, _ = self.hold(deadman, 1.5)
-        release, _ = self.hold(STICK_UP, 0.6)                     # deadman let go, stick still up
-        # the ramp (1.5 m/s^2) is over by 0.3 s; the tick that sees RB let go may come late
+        start, _ = self.hold((sticks[0], pad(buttons=[RB])[1]), 1.5)
+        release, _ = self.hold(sticks, 0.6)                       # deadman let go, sticks still held
+        # The ramp (1.5 m/s^2) is over by 0.3 s; the tick that sees RB let go may come late.
         settled = [v for t, v in self.base.between(start + 0.75, release - 0.05)]
         self.assertTrue(settled, 'nothing on cmd_vel while RB was held')
+        # 0.4 m/s forward; the turn is 0.4 rad/s times 0.5 past the 0.2 deadzone, rescaled.
+        wanted = [0.4, 0, 0, 0, 0, 0.4 * (0.5 - 0.2) / (1 - 0.2)]
         for values in settled:
-            np.testing.assert_allclose(values, [0.4, 0, 0, 0, 0, 0], atol=1e-4,
-                                       err_msg='cmd_vel while RB held with the stick up')
+            np.testing.assert_allclose(values, wanted, atol=1e-4, err_msg='cmd_vel while RB was held')
         # The tick that saw RB let go sends one zero; nothing follows it.
         after = self.base.between(release - 0.1)
         zeros = [i for i, (_, v) in enumerate(after) if not np.any(v)]
         self.assertTrue(zeros, 'no zero on cmd_vel when RB was let go')
         self.assertEqual(after[zeros[0] + 1:], [], 'cmd_vel still published after the zero')
         moved = np.linalg.norm(self.position() - before)
-        arm = [v for _, v in self.commands.between(start) if np.any(v)]
-        self.report(f'base mode: {len(settled)} cmd_vel messages of 0.4 m/s while RB held; '
-                    f'the tool moved {moved * 1000:.2f} mm, {len(arm)} non-zero arm commands')
-        self.assertLess(moved, STILL_TRAVEL, f'the stick moved the arm by {moved * 1000:.1f} mm in base mode')
+        arm = [v for _, v in self.commands.between(entered) if np.any(v)]
+        self.report(f'base mode: {len(settled)} cmd_vel messages of {np.round(wanted, 3)} while RB was '
+                    f'held; the tool moved {moved * 1000:.2f} mm, {len(arm)} non-zero arm commands')
+        self.assertLess(moved, STILL_TRAVEL,
+                        f'the sticks moved the arm by {moved * 1000:.1f} mm in base mode')
         self.assertFalse(arm, 'non-zero arm commands in base mode')
         self.switch_mode('arm')
         start, _ = self.hold(STICK_UP, 1.0)
