@@ -6,7 +6,7 @@ simulated time, /clock) and ``teleop.launch`` without a joystick driver;
 this node plays the pad. Private parameters:
 
 ``driver``  ``jaco`` or ``kinova``: which simulated driver to watch.
-``checks``  which of the checks below to run (the others are skipped).
+``checks``  which of the checks below to run, in that order (default: all).
 
 Everything is measured in the simulation's seconds, on the stamps of what
 the simulator publishes, so a loaded machine slows the run down but does
@@ -117,7 +117,6 @@ class TeleopSimTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.profile = driver_profiles.profile(rospy.get_param('~driver', 'jaco'))
-        cls.checks = rospy.get_param('~checks', ['push', 'joy_loss', 'fingers', 'home', 'base'])
         node = '/' + cls.profile.node_name
         cls.driver = node
         package = 'jaco_msgs' if cls.profile.generation == 'jaco' else 'kinova_msgs'
@@ -142,11 +141,6 @@ class TeleopSimTest(unittest.TestCase):
             rospy.sleep(0.05)
         assert cls.joy.get_num_connections() > 0, f'{TELEOP} never subscribed to /joy'
         assert cls.poses.last() is not None, f'no tool pose from {node}'
-
-    def setUp(self):
-        check = self.id().split('.')[-1].split('_', 2)[2]     # test_<n>_<check>
-        if check not in self.checks:
-            self.skipTest(f'{check!r} is not in this file\'s ~checks')
 
     # --- the pad -------------------------------------------------------------
 
@@ -408,6 +402,17 @@ class TeleopSimTest(unittest.TestCase):
         self.assertGreater(moved[0], 0.03, f'back in arm mode, the stick moved the tool by {moved} m')
 
 
+def selected_checks():
+    """The checks named in ~checks (``test_<n>_<check>``), in order; all of them by default."""
+    names = unittest.TestLoader().getTestCaseNames(TeleopSimTest)
+    by_check = {name.split('_', 2)[2]: name for name in names}
+    wanted = rospy.get_param('~checks', list(by_check))
+    unknown = [check for check in wanted if check not in by_check]
+    if unknown:
+        raise ValueError(f'~checks names {unknown}; the checks are {list(by_check)}')
+    return unittest.TestSuite(TeleopSimTest(by_check[check]) for check in wanted)
+
+
 if __name__ == '__main__':
     rospy.init_node('teleop_sim_check')
-    rostest.rosrun('lfd_actions', 'teleop_sim_check', TeleopSimTest)
+    rostest.rosrun('lfd_actions', 'teleop_sim_check', '__main__.selected_checks')
