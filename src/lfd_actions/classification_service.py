@@ -27,29 +27,15 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .segmentation import Segment, SegmentationOptions, segment_and_classify
 from .classifier import KNeighborsDTW, Neighbour
 from .dataset import (GROUP_SEPARATOR, JOINT_NAMES, DatasetError, Demonstration,
                       append_demonstration, read_dataset, validate_label)
 
-SEGMENTATION_UNAVAILABLE = ('segmentation (segment: true) is not available yet: it comes with '
-                            'the segmentation work; call with segment: false to classify the '
-                            'whole demonstration')
 UNSUPERVISED = ('unsupervised mode (~supervised: false): nothing is ever added to the dataset')
 READ_ONLY = ('no dataset file to learn into: the embedded default dataset is never written; '
              'start the node with ~dataset:=PATH (a copy, or a new file) to learn')
 HISTORY = 100  # classifications kept for ConfirmAction (by id)
-
-
-@dataclass(frozen=True)
-class Segment:
-    """One primitive inside a longer recording: samples [start_index, end_index)."""
-
-    start_index: int
-    end_index: int
-    start_time: float
-    end_time: float
-    label: str
-    confidence: float
 
 
 @dataclass(frozen=True)
@@ -67,7 +53,7 @@ class Answer:
     dataset_size: int = 0
     samples: int = 0
     duration: float = 0.0
-    segments: Tuple[Segment, ...] = ()
+    segments: Tuple[Segment, ...] = ()  # lfd_actions.segmentation.Segment, with segment: true
 
 
 @dataclass(frozen=True)
@@ -196,14 +182,18 @@ class ClassificationService:
         How many recent classifications can still be confirmed by id.
     append : callable
         ``append(path, demo)``, crash-safe (``dataset.append_demonstration``).
+    segmentation : SegmentationOptions
+        How ``segment: true`` requests are partitioned.
     """
 
     def __init__(self, classifier: KNeighborsDTW, demonstrations: Sequence[Demonstration] = (),
                  dataset_path: Optional[str] = None, supervised: bool = True,
                  history: int = HISTORY,
                  append: Callable[[str, Demonstration], None] = append_demonstration,
-                 clock: Callable[[], float] = time.monotonic):
+                 clock: Callable[[], float] = time.monotonic,
+                 segmentation: SegmentationOptions = SegmentationOptions()):
         self._model = Model.of(classifier, demonstrations)
+        self.segmentation = segmentation
         self.dataset_path = dataset_path
         self.supervised = supervised
         self.history = history
@@ -243,8 +233,6 @@ class ClassificationService:
         started = self._clock()
         model = self._model  # one read: this call uses this dataset throughout
         classifier = model.classifier
-        if segment:
-            return self.refusal(SEGMENTATION_UNAVAILABLE, model)
         if demo is None:
             latest = self._latest
             if latest is None:
@@ -271,6 +259,8 @@ class ClassificationService:
             return Answer(False, 'the dataset is empty: nothing to compare with' + hint,
                           id=record_id, k=k, method=classifier.method, samples=len(demo))
         k = min(k, model.size)  # a small dataset (just started, say) votes with all it has
+        if segment:
+            return self._segmented(model, demo, k, started)
         try:
             result = classifier.classify(prepared, k)
         except ValueError as error:
@@ -279,6 +269,23 @@ class ClassificationService:
         return Answer(True, '', record_id, result.label, float(result.confidence),
                       tuple(result.neighbours), k, classifier.method, model.size, len(demo),
                       self._clock() - started)
+
+    def _segmented(self, model: Model, demo: Demonstration, k: int, started: float) -> Answer:
+        """A recording of several primitives: its parts, each classified.
+
+        ``label`` is the sequence (``a|b|c``) and ``confidence`` the smallest
+        vote share of its parts; a group recording cannot be confirmed (id 0),
+        since it is not one primitive to learn from.
+        """
+        classifier = model.classifier
+        try:
+            parts = segment_and_classify(classifier, demo, self.segmentation, k)
+        except ValueError as error:
+            return self.refusal(f'cannot segment this demonstration: {error}', model)
+        segments = tuple(parts)
+        return Answer(True, parts.note, 0, '|'.join(s.label for s in segments),
+                      min((s.confidence for s in segments), default=0.0), (), k,
+                      classifier.method, model.size, len(demo), self._clock() - started, segments)
 
     def warm_up(self, sample: Optional[Demonstration] = None) -> float:
         """Classify once so compiled kernels are loaded; returns the seconds it took.

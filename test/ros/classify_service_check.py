@@ -78,7 +78,6 @@ class ClassifyServiceTest(unittest.TestCase):
         cases = [
             (request(Demonstration(nan, '')), 'NaN'),
             (request(Demonstration(demo.samples[:1], '')), 'at least 2 are needed'),
-            (request(demo, segment=True), 'segmentation'),
         ]
         six = request(demo)
         six.demonstration.joint_names = six.demonstration.joint_names[:6]
@@ -99,6 +98,20 @@ class ClassifyServiceTest(unittest.TestCase):
             self.assertIn(reason, response.message)
         self.assertEqual(os.path.exists(self.scratch) and open(self.scratch).read(), before)
         self.assert_answer_is(self.classify(request(demo)), demo)
+
+    def test_segment_true_answers_the_parts_of_a_chained_recording(self):
+        from lfd_actions.chaining import chain
+        from lfd_actions.segmentation import segment_and_classify
+        recording = chain([self.stored[0], self.stored[1], self.stored[3]]).demo
+        expected = segment_and_classify(self.reference, recording)
+        response = self.classify(request(recording, segment=True))
+        self.assertTrue(response.success, response.message)
+        self.assertEqual([s.label for s in response.segments], [s.label for s in expected])
+        self.assertEqual([(s.start_index, s.end_index) for s in response.segments],
+                         [(s.start, s.end) for s in expected])
+        self.assertEqual(response.label, '|'.join(s.label for s in expected))
+        self.assertEqual(response.id, 0)
+        self.assertGreaterEqual(len(response.segments), 2)
 
     def test_confirm_grows_the_dataset_file_and_changes_the_next_answer(self):
         demo = make_demonstration('push', np.random.default_rng(2))

@@ -79,9 +79,25 @@ def test_too_few_samples_are_refused(training, queries, n):
     assert not answer.success and 'at least 2 are needed' in answer.message
 
 
-def test_segmentation_is_not_available_yet(training, queries):
-    answer = service(training).classify(queries[0], segment=True)
-    assert not answer.success and 'segmentation' in answer.message and 'not available' in answer.message
+def test_segment_splits_a_chain_and_classifies_each_part(training):
+    from lfd_actions.chaining import chain
+    rng = np.random.default_rng(11)
+    parts = [make_demonstration(label, rng) for label in ('grasp', 'lift', 'sweep')]
+    recording = chain(parts).demo
+    answer = service(training).classify(recording, segment=True)
+    assert answer.success and answer.id == 0  # a group recording is not confirmable
+    assert [s.label for s in answer.segments] == ['grasp', 'lift', 'sweep']
+    assert answer.label == 'grasp|lift|sweep'
+    assert answer.confidence == min(s.confidence for s in answer.segments)
+    starts = [s.start for s in answer.segments]
+    assert starts == sorted(starts) and answer.segments[-1].end <= len(recording)
+
+
+def test_segment_of_a_still_recording_gives_no_parts_and_says_why(training, queries):
+    still = Demonstration(np.repeat(queries[0].samples[:1], 80, axis=0), '', 'still')
+    still.samples[:, 0] = 1000.0 + np.arange(80) / 40.0
+    answer = service(training).classify(still, segment=True)
+    assert answer.success and answer.segments == () and answer.message
 
 
 def test_k_above_the_dataset_size_votes_with_every_demonstration(training, queries):

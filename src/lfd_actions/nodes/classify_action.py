@@ -37,6 +37,7 @@ from lfd_actions.msg import ClassificationResult, ClassifiedSegment
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import demonstration_from_msg
 from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.segmentation import SEGMENTATION_PARAMETERS, SegmentationOptions
 from lfd_actions.srv import (ClassifyAction, ClassifyActionResponse, ConfirmAction,
                              ConfirmActionResponse)
 
@@ -56,6 +57,9 @@ PARAMETERS = [
               'motion relative to the start'),
     Parameter('classify_on_arrival', False, '', 'also classify every demonstration arriving on '
               '`demonstrations` (in a worker thread) and publish it on ~result'),
+    Parameter('segmentation', {}, '', 'overrides of the segmentation parameters for `segment: '
+              'true` requests (a dict; names, defaults and units in "Segmenting group '
+              'recordings")'),
 ]
 
 
@@ -84,7 +88,8 @@ class ClassifyActionNode:
             features=FeatureOptions(relative_to_start=not values['absolute']))
         classifier.fit(loaded.demonstrations)
         self.core = ClassificationService(classifier, loaded.demonstrations, dataset_path=path,
-                                          supervised=values['supervised'])
+                                          supervised=values['supervised'],
+                                          segmentation=segmentation_options(values['segmentation']))
         seconds = self.core.warm_up(loaded.demonstrations[0] if loaded.demonstrations else None)
         rospy.loginfo(f'classify_action: warmed up in {seconds:.2f} s')
 
@@ -172,6 +177,17 @@ class ClassifyActionNode:
         self.results.publish(result)
 
 
+def segmentation_options(overrides: dict) -> SegmentationOptions:
+    """SegmentationOptions from the ~segmentation dict; ValueError naming a bad entry."""
+    known = {p.name for p in SEGMENTATION_PARAMETERS}
+    unknown = sorted(set(overrides) - known)
+    if unknown:
+        raise ValueError(f'parameter ~segmentation: unknown entries {", ".join(unknown)} '
+                         f'(known: {", ".join(sorted(known))})')
+    values = resolve(SEGMENTATION_PARAMETERS, lambda name, default: overrides.get(name, default))
+    return SegmentationOptions.from_parameters(values)
+
+
 def _fill(target, answer):
     """The fields a ClassifyAction response and a ClassificationResult share."""
     target.success, target.message, target.id = answer.success, answer.message, answer.id
@@ -180,7 +196,7 @@ def _fill(target, answer):
     target.neighbour_distances = [n.distance for n in answer.neighbours]
     target.neighbour_sources = [n.source for n in answer.neighbours]
     target.k, target.method, target.dataset_size = answer.k, answer.method, answer.dataset_size
-    target.segments = [ClassifiedSegment(s.start_index, s.end_index, genpy.Time.from_sec(s.start_time),
+    target.segments = [ClassifiedSegment(s.start, s.end, genpy.Time.from_sec(s.start_time),
                                          genpy.Time.from_sec(s.end_time), s.label, s.confidence)
                        for s in answer.segments]
     return target
