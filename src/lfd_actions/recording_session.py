@@ -15,15 +15,18 @@ States: idle, recording, stopped with a demonstration waiting for its label
 """
 from __future__ import annotations
 
+import math
 import os
 import threading
 import time
-from collections import Counter
+from collections import Counter, deque
 from dataclasses import dataclass, field
-from typing import Any, Callable, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Deque, List, Optional, Sequence, Tuple
 
 from .dataset import JOINT_NAMES, Demonstration, append_demonstration, validate_label
 from .recording import DemonstrationRecorder, joint_order
+
+_RECENT = 64  # message stamps kept per topic: more than a synchroniser queue holds
 
 
 @dataclass
@@ -36,14 +39,18 @@ class Statistics:
     samples: int = 0  # pairs kept as samples
     stale: int = 0  # pairs not newer than the sample before (repeated stamps): dropped
     refused: Counter = field(default_factory=Counter)  # reason -> pairs refused for it
+    # Messages stamped after the last pair when recording stopped: their partners were
+    # still on the way (the end of the recording), not lost in the middle of it.
+    trailing_joint_states: int = 0
+    trailing_tool_poses: int = 0
 
     @property
     def unpaired_joint_states(self) -> int:
-        return max(self.joint_states - self.pairs, 0)
+        return max(self.joint_states - self.pairs - self.trailing_joint_states, 0)
 
     @property
     def unpaired_tool_poses(self) -> int:
-        return max(self.tool_poses - self.pairs, 0)
+        return max(self.tool_poses - self.pairs - self.trailing_tool_poses, 0)
 
     @property
     def dropped(self) -> int:
@@ -63,7 +70,12 @@ class Statistics:
             notes.append(f'{self.stale} pairs not newer than the sample before')
         for reason, count in sorted(self.refused.items()):
             notes.append(f'{count} refused ({reason})')
-        return text + ('; dropped: ' + '; '.join(notes) if notes else '; none dropped')
+        text += '; dropped: ' + '; '.join(notes) if notes else '; none dropped'
+        if self.trailing_joint_states or self.trailing_tool_poses:
+            text += (f' ({self.trailing_joint_states} joint states and '
+                     f'{self.trailing_tool_poses} tool poses came after the last pair, '
+                     'their partners still on the way at the stop)')
+        return text
 
 
 @dataclass
@@ -111,6 +123,18 @@ class RecordingSession:
         self._payloads: List[Any] = []
         self._pending: Optional[Demonstration] = None
         self._last = 'nothing recorded yet'  # why there is nothing to save, when there is not
+        self._reset_stamps()
+
+    def _reset_stamps(self) -> None:
+        # The stamps of the latest messages: enough to count those after the last pair.
+        self._recent_joint_stamps: Deque[float] = deque(maxlen=_RECENT)
+        self._recent_pose_stamps: Deque[float] = deque(maxlen=_RECENT)
+        self._last_pair_stamps: Tuple[float, float] = (-math.inf, -math.inf)
+
+    def _count_trailing(self) -> None:
+        joint_stamp, pose_stamp = self._last_pair_stamps
+        self.stats.trailing_joint_states = sum(t > joint_stamp for t in self._recent_joint_stamps)
+        self.stats.trailing_tool_poses = sum(t > pose_stamp for t in self._recent_pose_stamps)
 
     @property
     def recording(self) -> bool:
@@ -122,22 +146,31 @@ class RecordingSession:
         return self._pending is not None
 
     # -- what arrives -----------------------------------------------------
-    def on_joint_state(self) -> None:
-        """Count a joint state message (called for each, paired or not)."""
+    def on_joint_state(self, stamp: Optional[float] = None) -> None:
+        """Count a joint state message (called for each, paired or not; ``stamp`` in s)."""
         if self.recorder.recording:
             with self._lock:
                 self.stats.joint_states += 1
+                if stamp is not None:
+                    self._recent_joint_stamps.append(stamp)
 
-    def on_tool_pose(self) -> None:
-        """Count a tool pose message (called for each, paired or not)."""
+    def on_tool_pose(self, stamp: Optional[float] = None) -> None:
+        """Count a tool pose message (called for each, paired or not; ``stamp`` in s)."""
         if self.recorder.recording:
             with self._lock:
                 self.stats.tool_poses += 1
+                if stamp is not None:
+                    self._recent_pose_stamps.append(stamp)
 
     def add(self, stamp: float, names: Sequence[str], positions: Sequence[float],
             velocities: Sequence[float], efforts: Sequence[float], tool_position: Sequence[float],
-            tool_orientation: Sequence[float], payload: Any = None) -> bool:
+            tool_orientation: Sequence[float], payload: Any = None,
+            pose_stamp: Optional[float] = None) -> bool:
         """One paired sample; True if kept. ``payload`` (the messages) is kept beside it.
+
+        ``stamp`` is the joint state's, ``pose_stamp`` the tool pose's (default
+        ``stamp``); with the stamps given to ``on_joint_state`` and
+        ``on_tool_pose`` they tell the messages at the stop from lost ones.
 
         Raises ValueError, as ``DemonstrationRecorder.add`` does, for a pair
         that cannot be a sample; it is counted as refused.
@@ -146,6 +179,7 @@ class RecordingSession:
             if not self.recorder.recording:
                 return False
             self.stats.pairs += 1
+            self._last_pair_stamps = (stamp, stamp if pose_stamp is None else pose_stamp)
             try:
                 kept = self.recorder.add(stamp, names, positions, velocities, efforts,
                                          tool_position, tool_orientation)
@@ -171,6 +205,7 @@ class RecordingSession:
             self._pending = None
             self._payloads = []
             self.stats = Statistics()
+            self._reset_stamps()
             self.recorder.start()
             return Answer(True, 'recording' + note)
 
@@ -182,6 +217,7 @@ class RecordingSession:
                               + ('; the last demonstration waits for a label (save)' if self._pending
                                  is not None else ''))
             self.recorder.stop()
+            self._count_trailing()
             count = len(self.recorder)
             summary = self.stats.summary()
             if count < self.min_samples:

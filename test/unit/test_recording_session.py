@@ -283,3 +283,22 @@ def test_bag_names_are_new_and_readable(tmp_path):
     second = bag_file_name(str(tmp_path), 'grasp|lift', when=0.0)
     assert second != first and second.endswith('_2.bag')
     assert default_bag_directory('/data/lab.csv') == '/data/lab_bags'
+
+
+def test_messages_after_the_last_pair_at_the_stop_are_not_called_dropped(session):
+    session.start()
+    for k in range(6):
+        stamp = 10.0 + 0.025 * k
+        session.on_joint_state(stamp)
+        session.on_tool_pose(stamp)
+        session.add(stamp, JOINT_NAMES, np.full(8, 0.01 * k), np.zeros(8), np.zeros(8), *POSE)
+    session.on_joint_state(9.0)  # older than the last pair, never paired: lost
+    session.on_joint_state(10.2)  # its tool pose was still on the way at the stop
+    message = session.stop().message
+    assert session.stats.trailing_joint_states == 1 and session.stats.trailing_tool_poses == 0
+    assert session.stats.unpaired_joint_states == 1
+    assert 'unpaired: 1 joint states, 0 tool poses' in message
+    assert '1 joint states and 0 tool poses came after the last pair' in message
+    session.start()  # a new recording starts its count afresh
+    feed(session, 6)
+    assert 'none dropped' in session.stop().message and session.stats.trailing_joint_states == 0

@@ -106,7 +106,7 @@ class RecordDemonstration:
 
     # -- topics -------------------------------------------------------------
     def on_joints(self, message: JointState) -> None:
-        self.session.on_joint_state()
+        self.session.on_joint_state(message.header.stamp.to_sec())
         names = tuple(message.name)
         if names != self._checked_names:
             self._checked_names = names
@@ -115,7 +115,7 @@ class RecordDemonstration:
             rospy.logwarn_throttle(10, f'record_demonstration: {self._names_problem}')
 
     def on_pose(self, message: PoseStamped) -> None:
-        self.session.on_tool_pose()
+        self.session.on_tool_pose(message.header.stamp.to_sec())
         self.frame_id = message.header.frame_id or TOOL_FRAME
 
     def on_pair(self, joints: JointState, pose: PoseStamped) -> None:
@@ -123,7 +123,8 @@ class RecordDemonstration:
         try:
             self.session.add(joints.header.stamp.to_sec(), joints.name, joints.position,
                              joints.velocity, joints.effort, (p.x, p.y, p.z),
-                             (q.x, q.y, q.z, q.w), payload=(joints, pose))
+                             (q.x, q.y, q.z, q.w), payload=(joints, pose),
+                             pose_stamp=pose.header.stamp.to_sec())
         except ValueError as error:
             rospy.logwarn_throttle(5, f'record_demonstration: sample dropped: {error}')
 
