@@ -48,7 +48,7 @@ from .features import N_FEATURES
 SLACK = 1e-9
 
 # Samples of a stored series per block of the coarse bound.
-BLOCK = 16
+BLOCK = 32
 
 # The first cutoff tried, as a multiple of the coarse bound, and its growth
 # after each miss.
