@@ -16,7 +16,7 @@ BUILD_INPUTS := package.xml CMakeLists.txt setup.py $(wildcard msg/* srv/* actio
 
 setup: $(STAMPS)/venv
 
-build: $(STAMPS)/build
+build: $(STAMPS)/build $(STAMPS)/kernels
 
 $(STAMPS)/apt: apt-packages.txt tools/install_apt.sh
 	@mkdir -p $(STAMPS)
@@ -33,6 +33,12 @@ $(STAMPS)/venv: requirements.txt requirements-dev.txt $(STAMPS)/apt
 $(STAMPS)/build: $(STAMPS)/venv tools/build_workspace.sh $(BUILD_INPUTS)
 	@echo "Building the catkin workspace in .ws (log: .ws/build.log)"
 	@tools/build_workspace.sh
+	@touch $@
+
+# The compiled kernels go into numba's disk cache now, not at the first
+# classification (see tools/warm_kernels.py).
+$(STAMPS)/kernels: $(STAMPS)/build tools/warm_kernels.py $(wildcard src/lfd_actions/*.py)
+	@source $(ROOT)/.ws/devel/setup.bash && $(PYTHON) tools/warm_kernels.py
 	@touch $@
 
 test: build
