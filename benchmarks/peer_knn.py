@@ -11,7 +11,8 @@ Each library classifies with k = 3 under plain DTW (squared Euclidean
 per-sample cost, no window), on two scalings of the same 23 channels:
 ``features`` (as they are: radians, rad/s, metres, quaternion) and
 ``standardised`` (each channel minus the training set's mean, over its
-standard deviation). Times are of ``predict`` on every test series, the best
+standard deviation); aeon also with ``n_jobs=2`` (both cores, as our
+``--jobs 2``). Times are of ``predict`` on every test series, the best
 of ``--repeats``, after one untimed call that compiles their kernels.
 """
 from __future__ import annotations
@@ -55,10 +56,10 @@ def timed(predict, repeats):
     return best, predicted
 
 
-def run_aeon(train, y_train, test, repeats):
+def run_aeon(train, y_train, test, repeats, jobs=1):
     from aeon.classification.distance_based import KNeighborsTimeSeriesClassifier
     # aeon takes unequal-length collections as a list of (channels, time) arrays.
-    model = KNeighborsTimeSeriesClassifier(n_neighbors=K, distance='dtw')
+    model = KNeighborsTimeSeriesClassifier(n_neighbors=K, distance='dtw', n_jobs=jobs)
     model.fit([x.T.copy() for x in train], y_train)
     queries = [x.T.copy() for x in test]
     return timed(lambda: model.predict(queries), repeats)
@@ -92,6 +93,12 @@ def main(argv=None) -> int:
             seconds, predicted = runners[library]([scale(x) for x in train], y_train,
                                                   [scale(x) for x in test], arguments.repeats)
             results[library]['scalings'][name] = {
+                'seconds': seconds,
+                'accuracy': float(np.mean(np.asarray(predicted) == y_test)),
+            }
+        if library == 'aeon':  # beside our --jobs 2: both cores
+            seconds, predicted = run_aeon(train, y_train, test, arguments.repeats, jobs=2)
+            results[library]['scalings']['features, 2 jobs'] = {
                 'seconds': seconds,
                 'accuracy': float(np.mean(np.asarray(predicted) == y_test)),
             }
