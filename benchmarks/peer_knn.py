@@ -56,6 +56,10 @@ def timed(predict, repeats):
     return best, predicted
 
 
+def figures(seconds, predicted, truth):
+    return {'seconds': seconds, 'accuracy': float(np.mean(np.asarray(predicted) == truth))}
+
+
 def run_aeon(train, y_train, test, repeats, jobs=1):
     from aeon.classification.distance_based import KNeighborsTimeSeriesClassifier
     # aeon takes unequal-length collections as a list of (channels, time) arrays.
@@ -92,16 +96,10 @@ def main(argv=None) -> int:
         for name, scale in scalings(train).items():
             seconds, predicted = runners[library]([scale(x) for x in train], y_train,
                                                   [scale(x) for x in test], arguments.repeats)
-            results[library]['scalings'][name] = {
-                'seconds': seconds,
-                'accuracy': float(np.mean(np.asarray(predicted) == y_test)),
-            }
+            results[library]['scalings'][name] = figures(seconds, predicted, y_test)
         if library == 'aeon':  # beside our --jobs 2: both cores
             seconds, predicted = run_aeon(train, y_train, test, arguments.repeats, jobs=2)
-            results[library]['scalings']['features, 2 jobs'] = {
-                'seconds': seconds,
-                'accuracy': float(np.mean(np.asarray(predicted) == y_test)),
-            }
+            results[library]['scalings']['features, 2 jobs'] = figures(seconds, predicted, y_test)
     results['python'] = sys.version.split()[0]
     results['numba'] = __import__('numba').__version__
     results['cpu_count'] = os.cpu_count()
