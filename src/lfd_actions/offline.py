@@ -42,8 +42,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help='leave-one-out over the datasets (exact copies held out too)')
     parser.add_argument('-k', type=int, default=3, help='neighbours that vote (default 3)')
     parser.add_argument('-j', '--jobs', type=int, default=1, metavar='N',
-                        help='classify N test demonstrations at a time, one per core '
-                             '(default 1; the results are the same)')
+                        help='classify (with -g: segment) N test demonstrations at a time, '
+                             'one per core (default 1; the results are the same)')
     parser.add_argument('--method', choices=METHODS, default='dtw',
                         help='dtw (default) or the study\'s temporal-bins baseline')
     parser.add_argument('--band', type=float, default=None, metavar='F',

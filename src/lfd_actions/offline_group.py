@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+from concurrent.futures import ThreadPoolExecutor
 from typing import Dict, List, Optional
 
 from .evaluation import Progress
@@ -78,9 +79,11 @@ def run_group(arguments: argparse.Namespace, classifier) -> int:
 
     evaluation = GroupEvaluation()
     progress = Progress(len(recordings))
+    segmentations = _segment_all(classifier, [demo for demo, _ in recordings], options,
+                                 arguments.jobs)
     for index, (demo, boundaries) in enumerate(recordings):
         try:
-            segmentation = segment_and_classify(classifier, demo, options)
+            segmentation = next(segmentations)
         except ValueError as error:
             raise UsageError(f'test file: {error}') from None
         outcome = GroupOutcome(demo, segmentation, demo.labels, boundaries)
@@ -101,6 +104,19 @@ def run_group(arguments: argparse.Namespace, classifier) -> int:
     else:
         print(format_group_report(evaluation))
     return 0
+
+
+def _segment_all(classifier, demos, options, jobs: int):
+    """Segmentations of ``demos`` in order, ``jobs`` recordings at a time (same results).
+
+    The compiled kernels release the GIL, so threads use several cores.
+    """
+    if jobs <= 1 or len(demos) < 2:
+        for demo in demos:
+            yield segment_and_classify(classifier, demo, options)
+        return
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        yield from pool.map(lambda demo: segment_and_classify(classifier, demo, options), demos)
 
 
 def _boundaries_for(path: str, explicit: Optional[str], error_type) -> Optional[Dict[int, List]]:

@@ -28,7 +28,7 @@ import numpy as np
 from ._numba import njit
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True, nogil=True, inline='always')
 def _sample_cost(a, i, b, j, weights):
     """The per-sample distance of distance.py between rows a[i] and b[j]."""
     joints = 0.0
@@ -56,7 +56,7 @@ def _sample_cost(a, i, b, j, weights):
             + weights[4] * 2.0 * math.acos(dot))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def open_end_costs(stored, recording, weights, length):
     """DTW cost of all of ``stored`` against ``recording[0:e]`` for e = 1..length.
 
@@ -91,7 +91,7 @@ def open_end_costs(stored, recording, weights, length):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def open_end_costs_slope(stored, recording, weights, length):
     """As ``open_end_costs``, with the path's slope kept between 1/2 and 2.
 
@@ -145,7 +145,7 @@ def open_end_costs_slope(stored, recording, weights, length):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def open_end_distances(stored_features, stored_lengths, recording, weights, length, max_ratio,
                        slope=False):
     """Normalised distances (n_stored, length) of every stored primitive to every prefix.

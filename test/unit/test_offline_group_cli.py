@@ -116,3 +116,14 @@ def test_bad_input_is_one_line_on_stderr(files, capsys, argv, message):
     assert out == ''
     assert err.count('\n') == 1 and err.startswith('classify_action: ')
     assert message in err
+
+
+def test_jobs_segment_several_recordings_at_a_time_with_the_same_results(files, capsys):
+    outputs = []
+    for jobs in ('1', '2'):
+        status, out, _ = run(capsys, '-d', files['train'], '-t', files['groups'], '-t',
+                             files['unlabelled'], '-g', '--json', '--jobs', jobs)
+        assert status == 0
+        outputs.append(json.loads(out))
+    assert outputs[0] == outputs[1]
+    assert len(outputs[0]['recordings']) == 5
