@@ -27,7 +27,10 @@ Everything is drawn from one ``numpy.random.Generator``: a seed gives the
 same plans. Start poses are drawn near the real ones: the home pose turned
 about the base (on the right, or on the left for a quarter of the lifts,
 pushes and grasps and half the sweeps, as in the lab), 0.28-0.5 m out and
-0.2-0.6 m high.
+0.2-0.6 m high. In a chain each primitive starts where the one before left
+the hand; a chain in which the reach would cut a lift or a push to under
+0.1 m (every real one travels 0.13 m or more) is drawn again, as a person
+leaves room for what comes next (``draw_chain``).
 """
 from __future__ import annotations
 
@@ -255,6 +258,10 @@ HEIGHT_RANGE = {'lift': (0.2, 0.45), 'push': (0.2, 0.55), 'sweep': (0.2, 0.6), '
 # In a chain, a lift ends no higher than this, so that what follows it
 # (a push outwards above all) still has room inside the reach.
 CHAIN_CEILING = 0.55
+# The least travel of a lift and of a push, as ``plan_primitive`` draws them;
+# a chain that the reach would cut shorter is drawn again (``draw_chain``).
+MIN_TRAVEL = {'lift': 0.10, 'push': 0.10}
+CHAIN_DRAWS = 200
 
 
 def plan_start(labels, rng: np.random.Generator, left: Optional[bool] = None) -> Tuple[np.ndarray, np.ndarray]:
@@ -476,8 +483,7 @@ def make_demonstrations(driver: Driver, recorder, plan: Sequence[Sequence[str]],
     rng = np.random.default_rng(seed)
     sides = start_sides(plan, rng)
     for number, (labels, left) in enumerate(zip(plan, sides), start=1):
-        target = plan_start(labels, rng, left)
-        seeds = [int(rng.integers(2 ** 63)) for _ in labels]
+        target, seeds = draw_chain(labels, rng, left, pauses, driver.rate)
         for attempt in range(1, ATTEMPTS + 1):
             if not driver.ok():
                 return
@@ -491,16 +497,71 @@ def make_demonstrations(driver: Driver, recorder, plan: Sequence[Sequence[str]],
         yield recording
 
 
+def _lead_and_ceiling(index: int, count: int, pauses: bool):
+    """The rest before primitive ``index`` of ``count`` in a recording, and its lift ceiling."""
+    lead = (0.35, 0.8) if index == 0 else ((0.5, 1.5) if pauses else (0.0, 0.1))
+    return lead, (CHAIN_CEILING if index + 1 < count else None)
+
+
+def planned_end(plan: PrimitivePlan, position: np.ndarray,
+                rotation: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Where ``plan`` leaves the hand, near enough to plan what follows (no wobble, no lag)."""
+    values = plan.parameters
+    position = np.array(position, dtype=np.float64)
+    if plan.label == 'lift':
+        return position + np.array([0.0, 0.0, values['distance']]), rotation
+    if plan.label == 'push':
+        heading, distance = values['heading'], values['distance']
+        return position + np.array([distance * math.cos(heading), distance * math.sin(heading),
+                                    -values['drop']]), rotation
+    if plan.label == 'sweep':
+        turn = math.copysign(values['angle'], values['omega'])
+        azimuth = math.atan2(position[1], position[0]) + turn
+        radius = float(np.hypot(position[0], position[1])) - values['inwards']
+        return (np.array([radius * math.cos(azimuth), radius * math.sin(azimuth), position[2]]),
+                rot_z(turn) @ rotation)
+    return position - np.array([0.0, 0.0, values['dip']]), rotation
+
+
+def chain_has_room(labels: Sequence[str], target: Tuple[np.ndarray, np.ndarray],
+                   seeds: Sequence[int], pauses: bool, rate: float) -> bool:
+    """Whether every lift and push of the chain gets its full travel (none cut short by the reach)."""
+    position, rotation = target
+    for index, (label, seed) in enumerate(zip(labels, seeds)):
+        plan = plan_primitive(label, np.random.default_rng(seed), position, rotation, rate,
+                              *_lead_and_ceiling(index, len(labels), pauses))
+        if plan.parameters.get('distance', math.inf) < MIN_TRAVEL.get(label, 0.0):
+            return False
+        position, rotation = planned_end(plan, position, rotation)
+    return True
+
+
+def draw_chain(labels: Sequence[str], rng: np.random.Generator, left: Optional[bool], pauses: bool,
+               rate: float) -> Tuple[Tuple[np.ndarray, np.ndarray], List[int]]:
+    """A start pose and the primitives' seeds for one demonstration.
+
+    A person demonstrating a chain leaves room for what comes next: a chain
+    in which the reach would cut a lift or a push short of its least travel
+    (``MIN_TRAVEL``) is drawn again, up to ``CHAIN_DRAWS`` times (then the
+    last draw is kept). A single primitive takes the first draw.
+    """
+    for _ in range(CHAIN_DRAWS):
+        target = plan_start(labels, rng, left)
+        seeds = [int(rng.integers(2 ** 63)) for _ in labels]
+        if len(labels) == 1 or chain_has_room(labels, target, seeds, pauses, rate):
+            break
+    return target, seeds
+
+
 def _record(driver, recorder, labels, target, seeds, pauses, status_rate, log) -> Recording:
     if not get_ready(driver, *target):
         log('start pose out of reach; starting where the arm got to')
     recorder.start()
     plans, late = [], 0.0
     for index, (label, seed) in enumerate(zip(labels, seeds)):
-        lead = (0.35, 0.8) if index == 0 else ((0.5, 1.5) if pauses else (0.0, 0.1))
         position, rotation = driver.pose()
-        ceiling = CHAIN_CEILING if index + 1 < len(labels) else None
-        plan = plan_primitive(label, np.random.default_rng(seed), position, rotation, driver.rate, lead, ceiling)
+        plan = plan_primitive(label, np.random.default_rng(seed), position, rotation, driver.rate,
+                              *_lead_and_ceiling(index, len(labels), pauses))
         plans.append(plan)
         late = max(late, perform(plan, driver, on_start=lambda t, label=label: recorder.mark(label, t)))
     driver.wait_until(driver.now() + 2.0 / status_rate)  # the last samples in flight

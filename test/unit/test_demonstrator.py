@@ -92,6 +92,40 @@ def test_a_chain_starts_where_each_of_its_primitives_could():
         assert 0.32 <= radius <= 0.38 and 0.2 <= position[2] <= 0.45
 
 
+def test_planned_end_follows_each_primitive():
+    start = np.array([0.3, -0.1, 0.3])
+    rng = np.random.default_rng(5)
+    lift = demo.plan_primitive('lift', rng, start, demo.HOME_ROTATION, 40.0)
+    end, rotation = demo.planned_end(lift, start, demo.HOME_ROTATION)
+    assert end == pytest.approx(start + [0.0, 0.0, lift.parameters['distance']])
+    assert rotation is demo.HOME_ROTATION
+    sweep = demo.plan_primitive('sweep', rng, start, demo.HOME_ROTATION, 40.0)
+    end, rotation = demo.planned_end(sweep, start, demo.HOME_ROTATION)
+    turned = math.atan2(end[1], end[0]) - math.atan2(start[1], start[0])
+    assert turned == pytest.approx(math.copysign(sweep.parameters['angle'], sweep.parameters['omega']))
+    assert math.hypot(end[0], end[1]) == pytest.approx(math.hypot(start[0], start[1])
+                                                       - sweep.parameters['inwards'])
+    assert rotation == pytest.approx(demo.rot_z(turned) @ demo.HOME_ROTATION)
+
+
+def test_a_chain_without_room_for_its_lift_is_drawn_again():
+    high = (np.array([0.3, -0.1, 0.52]), demo.HOME_ROTATION)  # 3 cm under the chain's ceiling
+    assert not demo.chain_has_room(['lift', 'push'], high, [1, 2], True, 40.0)
+    low = (np.array([0.3, -0.1, 0.25]), demo.HOME_ROTATION)
+    assert demo.chain_has_room(['lift', 'push'], low, [1, 2], True, 40.0)
+    rng = np.random.default_rng(11)
+    for labels in (['push', 'lift', 'push'], ['lift', 'push', 'lift'], ['sweep', 'push', 'lift']):
+        target, seeds = demo.draw_chain(labels, rng, None, False, 40.0)
+        assert demo.chain_has_room(labels, target, seeds, False, 40.0)
+
+
+def test_a_single_primitive_takes_the_first_draw():
+    drawn = demo.draw_chain(['lift'], np.random.default_rng(4), True, True, 40.0)
+    rng = np.random.default_rng(4)
+    assert np.array_equal(drawn[0][0], demo.plan_start(['lift'], rng, True)[0])
+    assert drawn[1] == [int(rng.integers(2 ** 63))]
+
+
 def test_a_lift_in_a_chain_stays_under_the_ceiling():
     start = np.array([0.3, -0.1, 0.45])
     lift = demo.plan_primitive('lift', np.random.default_rng(0), start, demo.HOME_ROTATION, 40.0,
