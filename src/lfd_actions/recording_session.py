@@ -123,13 +123,15 @@ class RecordingSession:
         self._payloads: List[Any] = []
         self._pending: Optional[Demonstration] = None
         self._last = 'nothing recorded yet'  # why there is nothing to save, when there is not
-        self._reset_stamps()
-
-    def _reset_stamps(self) -> None:
         # The stamps of the latest messages: enough to count those after the last pair.
         self._recent_joint_stamps: Deque[float] = deque(maxlen=_RECENT)
         self._recent_pose_stamps: Deque[float] = deque(maxlen=_RECENT)
         self._last_pair_stamps: Tuple[float, float] = (-math.inf, -math.inf)
+
+    def _reset_stamps(self) -> None:
+        self._recent_joint_stamps.clear()
+        self._recent_pose_stamps.clear()
+        self._last_pair_stamps = (-math.inf, -math.inf)
 
     def _count_trailing(self) -> None:
         joint_stamp, pose_stamp = self._last_pair_stamps
@@ -148,19 +150,18 @@ class RecordingSession:
     # -- what arrives -----------------------------------------------------
     def on_joint_state(self, stamp: Optional[float] = None) -> None:
         """Count a joint state message (called for each, paired or not; ``stamp`` in s)."""
-        if self.recorder.recording:
-            with self._lock:
-                self.stats.joint_states += 1
-                if stamp is not None:
-                    self._recent_joint_stamps.append(stamp)
+        self._arrived('joint_states', self._recent_joint_stamps, stamp)
 
     def on_tool_pose(self, stamp: Optional[float] = None) -> None:
         """Count a tool pose message (called for each, paired or not; ``stamp`` in s)."""
+        self._arrived('tool_poses', self._recent_pose_stamps, stamp)
+
+    def _arrived(self, counter: str, stamps: Deque[float], stamp: Optional[float]) -> None:
         if self.recorder.recording:
             with self._lock:
-                self.stats.tool_poses += 1
+                setattr(self.stats, counter, getattr(self.stats, counter) + 1)
                 if stamp is not None:
-                    self._recent_pose_stamps.append(stamp)
+                    stamps.append(stamp)
 
     def add(self, stamp: float, names: Sequence[str], positions: Sequence[float],
             velocities: Sequence[float], efforts: Sequence[float], tool_position: Sequence[float],

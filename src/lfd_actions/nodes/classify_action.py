@@ -36,6 +36,7 @@ from lfd_actions.features import FeatureOptions
 from lfd_actions.msg import ClassificationResult, ClassifiedSegment
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import demonstration_from_msg
+from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe, resolve
 from lfd_actions.segmentation import SEGMENTATION_PARAMETERS, SegmentationOptions
 from lfd_actions.srv import (ClassifyAction, ClassifyActionResponse, ConfirmAction,
@@ -205,7 +206,7 @@ def _fill(target, answer):
 def run_node() -> int:
     rospy.init_node('classify_action')
     try:
-        values = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
+        values = private_parameters(PARAMETERS)
         rospy.loginfo('classify_action parameters:\n' + describe(PARAMETERS, values))
         ClassifyActionNode(values)
     except (DatasetError, ValueError) as error:

@@ -21,7 +21,8 @@ from lfd_actions.dataset import read_dataset
 from lfd_actions.demo_report import DemoCall, format_calls
 from lfd_actions.msg import Demonstration as DemonstrationMsg  # noqa: F401  (registers the type)
 from lfd_actions.nodes.conversions import demonstration_to_msg
-from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.nodes.node_parameters import private_parameters
+from lfd_actions.parameters import Parameter, describe
 from lfd_actions.recording import count_lines
 from lfd_actions.srv import ClassifyAction, ClassifyActionRequest, ConfirmAction, ConfirmActionRequest
 
@@ -105,7 +106,7 @@ def main() -> int:
     rospy.init_node('demo_report')
     status_file = ''
     try:
-        params = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
+        params = private_parameters(PARAMETERS)
         status_file = params['status_file']
         rospy.loginfo('demo_report parameters:\n' + describe(PARAMETERS, params))
         status = DemoReport(params).run()

@@ -25,7 +25,8 @@ from sensor_msgs.msg import JointState
 
 from lfd_actions import demonstrator, driver_profiles, kinematics, recording
 from lfd_actions.dataset import append_demonstration, write_dataset
-from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.nodes.node_parameters import private_parameters
+from lfd_actions.parameters import Parameter, describe
 from lfd_actions.recording import DemonstrationRecorder, append_boundaries, boundaries_path, count_lines
 
 PARAMETERS = [
@@ -228,7 +229,7 @@ class Demonstrate:
 def main() -> int:
     rospy.init_node('demonstrator')
     try:
-        params = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
+        params = private_parameters(PARAMETERS)
         node = Demonstrate(params)
     except ValueError as error:
         rospy.logfatal(f'demonstrate: {error}')

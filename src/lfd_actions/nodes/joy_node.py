@@ -13,7 +13,8 @@ import rospy
 from sensor_msgs.msg import Joy
 
 from lfd_actions.joystick import JoystickReader
-from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.nodes.node_parameters import private_parameters
+from lfd_actions.parameters import Parameter, describe
 
 PARAMETERS = [
     Parameter('dev', '/dev/input/js0', '', 'the joystick device (Linux joystick API)'),
@@ -37,7 +38,7 @@ class JoyNode:
     """Reads the device in a thread and publishes every reading on ``joy``."""
 
     def __init__(self):
-        values = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
+        values = private_parameters(PARAMETERS)
         rospy.loginfo('joy_node parameters:\n%s', describe(PARAMETERS, values))
         self.publisher = rospy.Publisher('joy', Joy, queue_size=10)
         self.reader = JoystickReader(

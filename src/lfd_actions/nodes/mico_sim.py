@@ -30,7 +30,8 @@ from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 
 from lfd_actions import driver_profiles, kinematics
 from lfd_actions.driver_profiles import FingerGoal
-from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.nodes.node_parameters import private_parameters
+from lfd_actions.parameters import Parameter, describe
 from lfd_actions.simulation import CommandRejected, MicoSimulation, Scene, connect, disconnect
 
 PARAMETERS = [
@@ -248,7 +249,7 @@ class MicoSimNode:
 def main() -> None:
     rospy.init_node('mico_arm_driver')
     try:
-        params = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
+        params = private_parameters(PARAMETERS)
         node = MicoSimNode(params)
     except (ValueError, TypeError, rospkg.ResourceNotFound) as error:
         rospy.logfatal(f'mico_sim: {error}')

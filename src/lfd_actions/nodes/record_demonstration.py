@@ -30,7 +30,8 @@ from std_srvs.srv import Trigger, TriggerResponse
 from lfd_actions import driver_profiles
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import TOOL_FRAME, demonstration_to_msg
-from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.nodes.node_parameters import private_parameters
+from lfd_actions.parameters import Parameter, describe
 from lfd_actions.recording import DemonstrationRecorder
 from lfd_actions.recording_session import (ButtonToggle, RecordingSession, bag_file_name,
                                            check_joint_names, default_bag_directory,
@@ -210,7 +211,7 @@ class RecordDemonstration:
 def main() -> int:
     rospy.init_node('record_demonstration')
     try:
-        params = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
+        params = private_parameters(PARAMETERS)
         node = RecordDemonstration(params)
     except ValueError as error:
         rospy.logfatal(f'record_demonstration: {error}')

@@ -22,7 +22,8 @@ from sensor_msgs.msg import Joy
 from std_msgs.msg import String
 
 from lfd_actions.joy_layout import layout_from_dict, load_layout
-from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.nodes.node_parameters import private_parameters
+from lfd_actions.parameters import Parameter, describe
 from lfd_actions.teleop import BASE_TOPIC, TeleopCore, configure
 
 PARAMETERS = [
@@ -93,7 +94,7 @@ class XboxTeleop:
     """Wires lfd_actions.teleop.TeleopCore to topics, the fingers action and home service."""
 
     def __init__(self):
-        values = resolve(PARAMETERS, lambda name, default: rospy.get_param('~' + name, default))
+        values = private_parameters(PARAMETERS)
         self.config = configure(values)
         layout = _load_layout(values)
         (FingerPosition, self.velocity_type, action_type, self.goal_type,
