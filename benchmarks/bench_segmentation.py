@@ -77,6 +77,7 @@ VARIANTS = {
     'joint, max_stretch 1.5': {'max_stretch': 1.5},
     'joint, max_stretch 3': {'max_stretch': 3.0},
     'joint, repeats allowed across pauses': {'allow_repeats': True},
+    'joint, part_cost per_sample': {'part_cost': 'per_sample'},
 }
 
 
@@ -193,7 +194,7 @@ def simulate_chains(path: str, primitives: int, count: int, pauses: bool, seed: 
     try:
         driver = SimDriver(MicoSimulation(client, os.path.join(ROOT, 'urdf', 'mico.urdf')))
         recordings = list(make_demonstrations(driver, driver.recorder, plan, seed, pauses=pauses,
-                                              log=lambda message: None))
+                                              log=lambda message: print("   ", message, flush=True)))
     finally:
         disconnect(client)
     write_dataset(path, [r.demonstration for r in recordings])

@@ -41,6 +41,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import kinematics as kin
+from .dataset import TOOL_POSITION
 
 PRIMITIVES = ('lift', 'push', 'sweep', 'grasp')
 SHOULDER = np.array([0.0, 0.0, kin.D1])
@@ -489,12 +490,41 @@ def make_demonstrations(driver: Driver, recorder, plan: Sequence[Sequence[str]],
                 return
             recording = _record(driver, recorder, labels, target, seeds, pauses, status_rate, log)
             recording.attempts = attempt
-            if not recording.problem:
+            cut = cut_short(recording) if len(labels) > 1 else ''
+            if not recording.problem and not cut:
                 break
-            log(f'demonstration {number} ({"|".join(labels)}), attempt {attempt}: {recording.problem}; '
-                + ('doing it again' if attempt < ATTEMPTS else 'keeping it anyway')
-                + ' (a lower real_time_factor avoids this)')
+            again = 'doing it again' if attempt < ATTEMPTS else 'keeping it anyway'
+            if recording.problem:
+                log(f'demonstration {number} ({"|".join(labels)}), attempt {attempt}: '
+                    f'{recording.problem}; {again} (a lower real_time_factor avoids this)')
+            else:
+                recording.problem = cut
+                log(f'demonstration {number} ({"|".join(labels)}), attempt {attempt}: {cut}; '
+                    + (again + ' from another start' if attempt < ATTEMPTS else again))
+                if attempt < ATTEMPTS:
+                    target, seeds = draw_chain(labels, rng, left, pauses, driver.rate)
         yield recording
+
+
+def cut_short(recording: Recording) -> str:
+    """Which lift or push of a chain the arm did not carry through, or ''.
+
+    ``draw_chain`` plans with a sphere for the reach and with the planned,
+    not the actual, ends of the parts before, so near the edge of the
+    workspace the arm can still stop short (measured: a lift of 3 cm where
+    10 were planned). A person would start such a chain again elsewhere.
+    """
+    samples = np.asarray(recording.demonstration.samples, dtype=np.float64)
+    for segment in recording.segments:
+        least = MIN_TRAVEL.get(segment['label'])
+        if least is None or segment['stop'] <= segment['start']:
+            continue
+        positions = samples[segment['start']:segment['stop'], TOOL_POSITION]
+        travel = float(np.linalg.norm(positions[-1] - positions[0]))
+        if travel < least:
+            return (f'its {segment["label"]} travelled {travel:.3f} m, less than the {least} m '
+                    'planned at least (the reach stopped it)')
+    return ''
 
 
 def _lead_and_ceiling(index: int, count: int, pauses: bool):

@@ -20,7 +20,9 @@ Two stages:
    costs the raw DTW cost (the classifier's normalised distance times the
    two lengths) to the nearest stored primitive of some label, with the
    part featurised from its own first sample; summed, that is the cost of
-   laying stored primitives end to end along the recording. Parts are at
+   laying stored primitives end to end along the recording (``part_cost``
+   ``per_sample`` counts each stored primitive as long as the part instead:
+   then a part costs nothing for being one). Parts are at
    least ``min_segment`` long, at most ``max_segments`` many, compared only
    with stored primitives at most ``max_stretch`` times longer or shorter,
    and never share a label with their neighbour unless ``allow_repeats``
@@ -50,6 +52,10 @@ from .open_dtw import open_end_distances, stack_features
 from .parameters import Parameter
 
 METHODS = ('joint', 'motion')
+PART_COSTS = ('raw', 'per_sample')
+
+
+_CHOICES = {'method': METHODS, 'part_cost': PART_COSTS}
 
 
 @dataclass(frozen=True)
@@ -77,6 +83,7 @@ class SegmentationOptions:
     slope_constraint: bool = False
     segment_penalty: float = 0.0
     allow_repeats: bool = False
+    part_cost: str = 'raw'
     method: str = 'joint'
 
     def __post_init__(self):
@@ -86,9 +93,9 @@ class SegmentationOptions:
                 if not isinstance(value, bool):
                     raise ValueError(f'{item.name} must be true or false, got {value!r}')
                 continue
-            if item.name == 'method':
-                if value not in METHODS:
-                    raise ValueError(f'method must be one of {METHODS}, got {value!r}')
+            if item.name in _CHOICES:
+                if value not in _CHOICES[item.name]:
+                    raise ValueError(f'{item.name} must be one of {_CHOICES[item.name]}, got {value!r}')
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
                     or not math.isfinite(value) or value < 0:
@@ -145,12 +152,14 @@ _MEANINGS = {
     'slope_constraint': ('', 'the search keeps warping paths\' slopes within 1/2 and 2 (Sakoe-Chiba P=1)'),
     'segment_penalty': ('m', 'added to a partition\'s cost for each part (0: none)'),
     'allow_repeats': ('', 'let neighbouring parts have the same label when a pause separates them'),
+    'part_cost': ('', 'raw: a part costs its DTW cost to the stored primitive (both lengths); '
+                      'per_sample: as if the stored one were as long as the part (no cost per part)'),
     'method': ('', 'joint: search partitions scored by the classifier; motion: cut at pauses'),
 }
 SEGMENTATION_PARAMETERS = [
     Parameter(name, getattr(_DEFAULTS, name), unit, meaning,
-              choices=METHODS if name == 'method' else (),
-              minimum=None if name in ('method', 'allow_repeats', 'slope_constraint')
+              choices=_CHOICES.get(name, ()),
+              minimum=None if name in ('method', 'part_cost', 'allow_repeats', 'slope_constraint')
               else (1 if name in ('max_segments', 'search_stride') else 0.0))
     for name, (unit, meaning) in _MEANINGS.items()
 ]
@@ -508,7 +517,10 @@ def _label_costs(classifier, demo: Demonstration, nodes: List[int], options: Seg
     the two lengths): summed over parts, it is the cost of explaining the
     whole recording by stored primitives laid end to end. A stored primitive
     more than ``stretch`` times longer or shorter than the part is not
-    compared with it.
+    compared with it. With ``part_cost`` ``per_sample`` the stored primitive
+    counts as long as the part (the distance times twice the part's length):
+    the total is then the recording's mean distance per sample, and a part
+    costs nothing for being a part.
     """
     # One view of the store throughout: a primitive added meanwhile (the
     # service learns online) must not shift the arrays against each other.
@@ -520,6 +532,7 @@ def _label_costs(classifier, demo: Demonstration, nodes: List[int], options: Seg
     times = demo.times
     fast = classifier.method == 'dtw' and classifier.band is None
     stride = options.search_stride
+    raw = options.part_cost == 'raw'
     if fast:
         stacked, lengths = stack_features([p.features[::stride] for p in stored])
         weights = classifier.weights.as_array()
@@ -548,7 +561,7 @@ def _label_costs(classifier, demo: Demonstration, nodes: List[int], options: Seg
                 part = classifier.prepare(demo.sliced(start, nodes[b]))
                 column = np.array([classifier.distance(part, s) if ok else np.inf
                                    for s, ok in zip(stored, comparable)])
-            costs = np.where(comparable, column * (n + stored_lengths), np.inf)
+            costs = np.where(comparable, column * (n + (stored_lengths if raw else n)), np.inf)
             per_label = np.full(len(labels), np.inf)
             np.minimum.at(per_label, stored_labels, costs)
             table[(a, b)] = per_label

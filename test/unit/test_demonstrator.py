@@ -237,3 +237,38 @@ def test_a_demonstration_that_fell_behind_is_made_again():
         disconnect(client)
     assert recordings[0].attempts == 2 and not recordings[0].problem
     assert 'late' in messages[0] and 'doing it again' in messages[0]
+
+
+def _recording(label_travels, samples_per_part=10):
+    """A Recording whose parts move the tool straight up by the given distances."""
+    from lfd_actions.dataset import Demonstration
+    rows, segments, height = [], [], 0.3
+    for label, travel in label_travels:
+        start = len(rows)
+        for i in range(samples_per_part):
+            row = np.zeros(32)
+            row[0] = 0.025 * len(rows)
+            row[25:28] = [0.3, 0.0, height + travel * i / (samples_per_part - 1)]
+            row[31] = 1.0
+            rows.append(row)
+        height += travel
+        segments.append({'label': label, 'start': start, 'stop': len(rows)})
+    demonstration = Demonstration(np.array(rows), '|'.join(label for label, _ in label_travels))
+    return demo.Recording(demonstration, [], segments)
+
+
+def test_cut_short_names_the_lift_or_push_the_reach_stopped():
+    assert demo.cut_short(_recording([('grasp', 0.0), ('lift', 0.2), ('push', 0.12)])) == ''
+    message = demo.cut_short(_recording([('push', 0.2), ('lift', 0.03)]))
+    assert 'lift travelled 0.030 m' in message and '0.1 m' in message
+
+
+def test_a_chain_cut_short_is_made_again_from_another_start(driver, monkeypatch):
+    monkeypatch.setattr(demo, 'MIN_TRAVEL', {'lift': 5.0})  # no lift goes 5 m: every attempt is cut
+    monkeypatch.setattr(demo, 'ATTEMPTS', 2)
+    messages = []
+    recordings = list(demo.make_demonstrations(driver, driver.recorder, [['grasp', 'lift']], seed=2,
+                                               log=messages.append))
+    cut = [m for m in messages if 'travelled' in m]
+    assert len(cut) == 2 and 'from another start' in cut[0] and 'keeping it anyway' in cut[1]
+    assert recordings[0].attempts == 2 and 'lift travelled' in recordings[0].problem

@@ -13,7 +13,8 @@ from lfd_actions.open_dtw import (open_end_costs, open_end_costs_slope, open_end
                                   stack_features)
 from lfd_actions.parameters import resolve
 from lfd_actions.segmentation import (SEGMENTATION_PARAMETERS, Segmentation, SegmentationOptions,
-                                      analyse_motion, hysteresis, runs, segment_and_classify,
+                                      _label_costs, analyse_motion, hysteresis, runs,
+                                      segment_and_classify,
                                       window_speed)
 from lfd_actions.synthetic import FINGERS_CLOSED, FINGERS_OPEN, JOINTS_PER_METRE, make_demonstration
 
@@ -218,6 +219,22 @@ def test_open_end_distances_are_the_classifiers_for_a_part_featurised_from_its_s
         assert distances[:, end - start - 1] == pytest.approx(expected, rel=1e-9)
 
 
+@pytest.mark.parametrize('part_cost', ['raw', 'per_sample'])
+def test_a_part_costs_its_distance_times_the_lengths_its_part_cost_names(classifier, part_cost):
+    rng = np.random.default_rng(9)
+    demo = chain([primitive(label, rng) for label in ('lift', 'push')]).demo
+    nodes = [0, len(demo) // 2, len(demo)]
+    options = SegmentationOptions(part_cost=part_cost, search_stride=1)
+    labels, table = _label_costs(classifier, demo, nodes, options, np.inf)
+    for a, b in ((0, 1), (0, 2), (1, 2)):
+        part = classifier.prepare(demo.sliced(nodes[a], nodes[b]))
+        n = nodes[b] - nodes[a]
+        for label, cost in zip(labels, table[(a, b)]):
+            expected = min(classifier.distance(part, s) * (n + (len(s) if part_cost == 'raw' else n))
+                           for s in classifier.stored_ if s.demo.label == label)
+            assert cost == pytest.approx(expected, rel=1e-9)
+
+
 # ---------------------------------------------------------------------------
 # Segment and classify
 
@@ -311,6 +328,7 @@ def test_empty_classifier_and_bad_values_are_refused(classifier):
     ('max_segments', 0, 'max_segments must be'),
     ('max_stretch', 0.5, 'max_stretch must be'),
     ('method', 'magic', 'method must be'),
+    ('part_cost', 'mean', 'part_cost must be'),
     ('speed_window', 0.0, 'speed_window must be'),
 ])
 def test_options_are_checked(field, value, message):
