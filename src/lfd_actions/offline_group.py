@@ -20,7 +20,7 @@ from .evaluation import Progress
 from .group_evaluation import (GroupEvaluation, GroupOutcome, format_group_report, line_number,
                                plot_name, plot_segmentation, read_boundaries, find_sidecar)
 from .dataset import DatasetError
-from .segmentation import METHODS, SegmentationOptions, segment_and_classify
+from .segmentation import METHODS, PART_COSTS, SegmentationOptions, segment_and_classify
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -36,6 +36,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument('--segment-method', choices=METHODS, default=SegmentationOptions().method,
                        help='joint: partitions scored by the classifier (default); '
                             'motion: cut at pauses')
+    group.add_argument('--part-cost', choices=PART_COSTS, default=SegmentationOptions().part_cost,
+                       help='raw: a part costs its DTW cost to a stored primitive (default); '
+                            'per_sample: the distance per sample, nothing per part')
 
 
 def run_group(arguments: argparse.Namespace, classifier) -> int:
@@ -54,7 +57,8 @@ def run_group(arguments: argparse.Namespace, classifier) -> int:
     try:
         options = SegmentationOptions(max_segments=arguments.max_segments,
                                       min_segment=arguments.min_segment,
-                                      method=arguments.segment_method)
+                                      method=arguments.segment_method,
+                                      part_cost=arguments.part_cost)
     except ValueError as error:
         raise UsageError(str(error)) from None
 
@@ -99,7 +103,7 @@ def run_group(arguments: argparse.Namespace, classifier) -> int:
     if arguments.json:
         result = evaluation.as_json()
         result.update({'k': classifier.k, 'method': classifier.method,
-                       'segment_method': options.method})
+                       'segment_method': options.method, 'part_cost': options.part_cost})
         print(json.dumps(result, sort_keys=True))
     else:
         print(format_group_report(evaluation))

@@ -79,6 +79,15 @@ def test_json_scores_sequences_and_boundaries(files, capsys):
                                 'distance'}
 
 
+@pytest.mark.parametrize('part_cost', ['raw', 'per_sample'])
+def test_part_cost_is_passed_to_the_search(files, capsys, part_cost):
+    status, out, _ = run(capsys, '-d', files['train'], '-t', files['groups'], '-g', '--json',
+                         '--part-cost', part_cost)
+    assert status == 0
+    result = json.loads(out)
+    assert result['part_cost'] == part_cost and result['total'] == 2
+
+
 def test_without_known_boundaries_there_is_no_boundary_score(files, capsys, tmp_path):
     copy = tmp_path / 'copy.csv'
     copy.write_text(open(files['groups']).read())
