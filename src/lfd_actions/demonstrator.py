@@ -593,7 +593,10 @@ def _record(driver, recorder, labels, target, seeds, pauses, status_rate, log) -
         plan = plan_primitive(label, np.random.default_rng(seed), position, rotation, driver.rate,
                               *_lead_and_ceiling(index, len(labels), pauses))
         plans.append(plan)
-        late = max(late, perform(plan, driver, on_start=lambda t, label=label: recorder.mark(label, t)))
+        # The first primitive owns the recording from its first sample: pairs
+        # still in flight when it started (stamped just before) are its rest.
+        late = max(late, perform(plan, driver, on_start=lambda t, label=label, index=index:
+                                 recorder.mark(label, t if index else -math.inf)))
     driver.wait_until(driver.now() + 2.0 / status_rate)  # the last samples in flight
     demo = recorder.finish('|'.join(labels), source='demonstrator')
     gap = float(np.max(np.diff(demo.times)))

@@ -22,18 +22,29 @@ from lfd_actions import driver_profiles, kinematics
 
 
 class Recorder:
-    """Keeps every message of a topic, and the (simulated) time each arrived."""
+    """Keeps every message of a topic, and the (simulated) time it was made.
+
+    That is the message's own stamp when it has one (``clock`` or
+    ``header.stamp``), else the time it arrived: a busy machine delays
+    deliveries, not stamps, so rates are counted by stamp.
+    """
 
     def __init__(self, topic, kind):
         self.lock = threading.Lock()
         self.messages = []
         self.arrivals = []
-        self.subscriber = rospy.Subscriber(topic, kind, self.on_message, queue_size=100)
+        self.subscriber = rospy.Subscriber(topic, kind, self.on_message, queue_size=1000)
 
     def on_message(self, message):
+        if hasattr(message, 'clock'):
+            made = message.clock.to_sec()
+        elif hasattr(message, 'header'):
+            made = message.header.stamp.to_sec()
+        else:
+            made = rospy.get_time()
         with self.lock:
             self.messages.append(message)
-            self.arrivals.append(rospy.get_time())
+            self.arrivals.append(made)
 
     def rate(self, start, end):
         with self.lock:
@@ -129,6 +140,7 @@ class MicoSimTest(unittest.TestCase):
         start = rospy.get_time()
         rospy.sleep(3.0)
         end = rospy.get_time()
+        rospy.sleep(0.5)  # messages stamped before ``end`` still on their way
         for topic, (recorder, expected) in recorders.items():
             rate = recorder.rate(start, end)
             self.assertAlmostEqual(rate, expected, delta=0.05 * expected, msg=f'{topic} at {rate:.1f} Hz')
