@@ -29,7 +29,7 @@ about the base (on the right, or on the left for a quarter of the lifts,
 pushes and grasps and half the sweeps, as in the lab), 0.28-0.5 m out and
 0.2-0.6 m high. In a chain each primitive starts where the one before left
 the hand; a chain in which the reach would cut a lift or a push to under
-0.1 m (every real one travels 0.13 m or more) is drawn again, as a person
+0.1 m (real lifts travel 0.165 m or more, pushes 0.186 m) is drawn again, as a person
 leaves room for what comes next (``draw_chain``).
 """
 from __future__ import annotations
