@@ -8,7 +8,7 @@ Sections (each printed as a table and written to ``--output`` as JSON):
   ROS), 2 to 5 primitives in random order, with and without pauses, seeded;
   truth from the demonstrator's own segment marks, written to a dataset and
   its ``.boundaries.jsonl`` sidecar and read back as any such file is; the
-  classifier holds the embedded default dataset (40 simulated primitives).
+  classifier holds the embedded default dataset (80 simulated primitives).
   ``--chains FILE --train FILE ...`` scores a file of chained recordings
   instead (labels ``a|b|c``, truth in ``FILE.boundaries`` or
   ``FILE.boundaries.jsonl``), e.g. one ``demonstrate.launch chain:=true``

@@ -13,7 +13,9 @@ def test_demo_classifies_each_primitive_and_learns_a_correction(ros_workspace):
     for primitive in ('lift', 'push', 'sweep', 'grasp'):
         assert f'  {primitive:<10}' in out
     assert 'of 4 classified as performed' in out
-    assert '40 -> 41 lines' in out
+    with open(os.path.join(ROOT, 'data', 'default_demonstrations.csv'), 'rb') as handle:
+        stored = sum(1 for _ in handle)
+    assert f'{stored} -> {stored + 1} lines' in out
     assert 'Classified again with k = 1: nudge' in out
     assert 'everything stopped' in out
     leftovers = subprocess.run(['pgrep', '-f', 'demo.launch'], capture_output=True, text=True)

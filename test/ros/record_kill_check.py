@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """rostest: SIGKILL to the recorder in the middle of a save leaves a dataset that parses.
 
-Each round starts a recorder on a copy of the default dataset (40
-demonstrations, 4.5 MB, so that a save takes a while), records a few
+Each round starts a recorder on a copy of the default dataset (80
+demonstrations, 8.9 MB, so that a save takes a while), records a few
 seconds of the simulated arm, calls ``~save`` and kills the recorder with
 SIGKILL a little later (0 to 200 ms). The file must then read strictly, hold
-the 40 old lines byte for byte and at most the one new demonstration, and a
+the old lines byte for byte and at most the one new demonstration, and a
 new recorder must still save to it.
 """
 import glob
