@@ -194,7 +194,7 @@ def simulate_chains(path: str, primitives: int, count: int, pauses: bool, seed: 
     try:
         driver = SimDriver(MicoSimulation(client, os.path.join(ROOT, 'urdf', 'mico.urdf')))
         recordings = list(make_demonstrations(driver, driver.recorder, plan, seed, pauses=pauses,
-                                              log=lambda message: print("   ", message, flush=True)))
+                                              log=lambda message: print('   ', message, flush=True)))
     finally:
         disconnect(client)
     write_dataset(path, [r.demonstration for r in recordings])

@@ -259,8 +259,10 @@ HEIGHT_RANGE = {'lift': (0.2, 0.45), 'push': (0.2, 0.55), 'sweep': (0.2, 0.6), '
 # In a chain, a lift ends no higher than this, so that what follows it
 # (a push outwards above all) still has room inside the reach.
 CHAIN_CEILING = 0.55
-# The least travel of a lift and of a push, as ``plan_primitive`` draws them;
-# a chain that the reach would cut shorter is drawn again (``draw_chain``).
+# The least travel of a lift and of a push in a chain: a chain that the reach
+# would cut shorter is drawn again (``draw_chain``) and one that still stopped
+# short is made again (``cut_short``). Below what ``plan_primitive`` draws at
+# least (0.16 / 0.15 m): long chains would not fit the workspace otherwise.
 MIN_TRAVEL = {'lift': 0.10, 'push': 0.10}
 CHAIN_DRAWS = 200
 
@@ -593,10 +595,7 @@ def _record(driver, recorder, labels, target, seeds, pauses, status_rate, log) -
         plan = plan_primitive(label, np.random.default_rng(seed), position, rotation, driver.rate,
                               *_lead_and_ceiling(index, len(labels), pauses))
         plans.append(plan)
-        # The first primitive owns the recording from its first sample: pairs
-        # still in flight when it started (stamped just before) are its rest.
-        late = max(late, perform(plan, driver, on_start=lambda t, label=label, index=index:
-                                 recorder.mark(label, t if index else -math.inf)))
+        late = max(late, perform(plan, driver, on_start=lambda t, label=label: recorder.mark(label, t)))
     driver.wait_until(driver.now() + 2.0 / status_rate)  # the last samples in flight
     demo = recorder.finish('|'.join(labels), source='demonstrator')
     gap = float(np.max(np.diff(demo.times)))

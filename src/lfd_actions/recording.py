@@ -173,11 +173,18 @@ class DemonstrationRecorder:
             return Demonstration(np.array(self._rows), label, source)
 
     def boundaries(self, demo: Demonstration) -> List[Dict]:
-        """The marked segments as sample ranges of ``demo``: label, start, stop (exclusive), times."""
+        """The marked segments as sample ranges of ``demo``: label, start, stop (exclusive), times.
+
+        The segments cover the whole recording: the last runs to its end, and
+        the first from its first sample (samples stamped before the first
+        mark, still in flight when recording began, are that part's rest).
+        """
         times = demo.times
         with self._lock:
             segments = list(self.segments)
         starts = [int(np.searchsorted(times, mark.start_time, side='left')) for mark in segments]
+        if starts:
+            starts[0] = 0
         result = []
         for index, (mark, start) in enumerate(zip(segments, starts)):
             stop = starts[index + 1] if index + 1 < len(starts) else len(times)

@@ -56,6 +56,7 @@ PART_COSTS = ('raw', 'per_sample')
 
 
 _CHOICES = {'method': METHODS, 'part_cost': PART_COSTS}
+_FLAGS = ('allow_repeats', 'slope_constraint')
 
 
 @dataclass(frozen=True)
@@ -89,7 +90,7 @@ class SegmentationOptions:
     def __post_init__(self):
         for item in fields(self):
             value = getattr(self, item.name)
-            if item.name in ('allow_repeats', 'slope_constraint'):
+            if item.name in _FLAGS:
                 if not isinstance(value, bool):
                     raise ValueError(f'{item.name} must be true or false, got {value!r}')
                 continue
@@ -159,7 +160,7 @@ _MEANINGS = {
 SEGMENTATION_PARAMETERS = [
     Parameter(name, getattr(_DEFAULTS, name), unit, meaning,
               choices=_CHOICES.get(name, ()),
-              minimum=None if name in ('method', 'part_cost', 'allow_repeats', 'slope_constraint')
+              minimum=None if name in _CHOICES or name in _FLAGS
               else (1 if name in ('max_segments', 'search_stride') else 0.0))
     for name, (unit, meaning) in _MEANINGS.items()
 ]

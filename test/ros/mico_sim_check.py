@@ -32,7 +32,7 @@ class Recorder:
     def __init__(self, topic, kind):
         self.lock = threading.Lock()
         self.messages = []
-        self.arrivals = []
+        self.stamps = []
         self.subscriber = rospy.Subscriber(topic, kind, self.on_message, queue_size=1000)
 
     def on_message(self, message):
@@ -44,11 +44,11 @@ class Recorder:
             made = rospy.get_time()
         with self.lock:
             self.messages.append(message)
-            self.arrivals.append(made)
+            self.stamps.append(made)
 
     def rate(self, start, end):
         with self.lock:
-            count = sum(1 for t in self.arrivals if start <= t < end)
+            count = sum(1 for t in self.stamps if start <= t < end)
         return count / (end - start)
 
     def since(self, stamp):

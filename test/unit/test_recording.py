@@ -115,6 +115,19 @@ def test_boundaries_of_marked_segments():
     assert segments[1]['start_time'] == pytest.approx(1.5) and segments[1]['stop_time'] == pytest.approx(1.9)
 
 
+def test_the_first_segment_starts_at_the_first_sample():
+    recorder = DemonstrationRecorder()
+    recorder.start()
+    for k in range(10):
+        recorder.add(1.0 + k * 0.1, JOINT_NAMES, np.zeros(8), np.zeros(8), np.zeros(8), *POSE)
+        if k == 2:  # the first mark comes after samples stamped before it (in flight at the start)
+            recorder.mark('grasp', 1.25)
+    recorder.mark('lift', 1.65)
+    segments = recorder.boundaries(recorder.finish('grasp|lift'))
+    assert [(s['label'], s['start'], s['stop']) for s in segments] == [('grasp', 0, 7), ('lift', 7, 10)]
+    assert segments[0]['start_time'] == pytest.approx(1.0)
+
+
 def test_boundaries_sidecar_is_json_lines(tmp_path):
     dataset = str(tmp_path / 'chains.csv')
     sidecar = boundaries_path(dataset)
