@@ -22,6 +22,7 @@ add_service_files(FILES
   ClassifyAction.srv
   ConfirmAction.srv
   SaveDemonstration.srv
+  StampedHome.srv
 )
 
 generate_messages(DEPENDENCIES geometry_msgs sensor_msgs std_msgs)
@@ -34,6 +35,7 @@ catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime sensor_msgs std_msgs
 #catkin_lint: ignore uninstalled_script[script~test/.*]
 catkin_install_python(PROGRAMS
   scripts/classify_action
+  scripts/command_guard
   scripts/demo_report
   scripts/demonstrate
   scripts/export_bag

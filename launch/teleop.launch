@@ -13,6 +13,9 @@
   <arg name="joy_package" default="lfd_actions"
        doc="whose joy_node reads the pad: lfd_actions (ours, always there) or joy (the ROS joy package, where installed)"/>
   <arg name="joy_dev" default="/dev/input/js0" doc="the joystick device"/>
+  <arg name="remote" default="false"
+       doc="the operator's computer is not the robot's: send through command_guard there (command_guard.launch)"/>
+  <arg name="guard" default="command_guard" doc="the command_guard node's name (with remote:=true)"/>
 
   <node if="$(arg start_joy)" pkg="$(arg joy_package)" type="joy_node" name="joy_node">
     <param name="dev" value="$(arg joy_dev)"/>
@@ -27,5 +30,6 @@
     <param name="prefix" value="$(arg prefix)"/>
     <param name="rate" value="$(arg rate)"/>
     <param name="scale" value="$(arg scale)"/>
+    <param if="$(arg remote)" name="guard" value="$(arg guard)"/>
   </node>
 </launch>

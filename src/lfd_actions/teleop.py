@@ -38,6 +38,10 @@ VELOCITY_TOPIC = 'in/cartesian_velocity'
 HOME_SERVICE = 'in/home_arm'
 FINGER_POSITION_TOPIC = 'out/finger_position'
 BASE_TOPIC = 'cmd_vel'
+# What command_guard offers under its node name (the robot side of a remote operator).
+GUARD_VELOCITY_TOPIC = 'cartesian_velocity'
+GUARD_FINGERS_ACTION = 'finger_positions'
+GUARD_HOME_SERVICE = 'home_arm'
 
 
 @dataclass(frozen=True)
@@ -107,13 +111,17 @@ class Configuration:
     home_service: str
     finger_position_topic: str
     warnings: Tuple[str, ...] = ()
+    guarded: bool = False
 
 
 def configure(values: Dict[str, object]) -> Configuration:
     """The configuration from a node's parameter values (``lfd_actions.parameters.resolve``).
 
     ``prefix`` '' means the driver's own node name, ``rate`` 0 its rate, and
-    negative ``finger_open``/``finger_closed`` its finger constants.
+    negative ``finger_open``/``finger_closed`` its finger constants. A
+    ``guard`` (the name of a command_guard node) takes the commands, finger
+    goals and home requests instead of the driver; the finger position is
+    still read from the driver.
     """
     driver = DRIVERS[values['driver']]
     prefix = str(values['prefix']) or driver.prefix
@@ -134,12 +142,17 @@ def configure(values: Dict[str, object]) -> Configuration:
             'max_linear_acceleration', 'max_angular_acceleration', 'joy_timeout', 'mode_hold',
             'base_speed', 'base_turn', 'finger_step', 'finger_step_interval')})
     prefix = prefix.rstrip('/')
-    return Configuration(settings=settings, driver=driver,
-                         velocity_topic=f'{prefix}/{VELOCITY_TOPIC}',
-                         fingers_action=f'{prefix}/{driver.fingers_action}',
-                         home_service=f'{prefix}/{HOME_SERVICE}',
+    guard = str(values.get('guard', '')).rstrip('/')
+    if guard:
+        targets = (f'{guard}/{GUARD_VELOCITY_TOPIC}', f'{guard}/{GUARD_FINGERS_ACTION}',
+                   f'{guard}/{GUARD_HOME_SERVICE}')
+    else:
+        targets = (f'{prefix}/{VELOCITY_TOPIC}', f'{prefix}/{driver.fingers_action}',
+                   f'{prefix}/{HOME_SERVICE}')
+    return Configuration(settings=settings, driver=driver, velocity_topic=targets[0],
+                         fingers_action=targets[1], home_service=targets[2],
                          finger_position_topic=f'{prefix}/{FINGER_POSITION_TOPIC}',
-                         warnings=tuple(warnings))
+                         warnings=tuple(warnings), guarded=bool(guard))
 
 
 def apply_deadzone(value: float, deadzone: float) -> float:

@@ -5,8 +5,12 @@ publishes ``<prefix>/in/cartesian_velocity`` at ``~rate`` (``jaco``:
 geometry_msgs/TwistStamped, ``kinova``: kinova_msgs/PoseVelocity),
 ``cmd_vel`` (geometry_msgs/Twist) in base mode and ``~mode``
 (std_msgs/String, latched); sends goals to the driver's fingers action and
-calls its ``<prefix>/in/home_arm`` service, both off the command loop. The
-logic lives in ``lfd_actions.teleop``; parameters are in PARAMETERS (README).
+calls its ``<prefix>/in/home_arm`` service, both off the command loop. With
+``~guard`` (a remote operator) all three go to that ``command_guard`` node on
+the robot's computer instead: stamped TwistStamped commands on
+``<guard>/cartesian_velocity``, finger goals to ``<guard>/finger_positions``,
+home through ``<guard>/home_arm`` (lfd_actions/StampedHome). The logic lives
+in ``lfd_actions.teleop``; parameters are in PARAMETERS (README).
 """
 from __future__ import annotations
 
@@ -22,8 +26,10 @@ from sensor_msgs.msg import Joy
 from std_msgs.msg import String
 
 from lfd_actions.joy_layout import layout_from_dict, load_layout
+from lfd_actions.nodes.driver_messages import driver_types, velocity_message
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
+from lfd_actions.srv import StampedHome
 from lfd_actions.teleop import BASE_TOPIC, TeleopCore, configure
 
 PARAMETERS = [
@@ -67,18 +73,10 @@ PARAMETERS = [
               '`teleop.launch`); [] = `config/xbox360.config.yaml`'),
     Parameter('trigger_axes', [2, 5], '', 'axes that rest at +1 but read 0 until first touched '
               '(with `~mapping`)'),
+    Parameter('guard', '', '', 'a `command_guard` node on the robot\'s computer to send through '
+              '(stamped commands, finger goals, home requests: a remote operator); "" = straight '
+              'to the driver'),
 ]
-
-
-def _driver_types(driver: str):
-    if driver == 'kinova':
-        from kinova_msgs.msg import (FingerPosition, PoseVelocity, SetFingersPositionAction,
-                                     SetFingersPositionGoal)
-        from kinova_msgs.srv import HomeArm
-        return FingerPosition, PoseVelocity, SetFingersPositionAction, SetFingersPositionGoal, HomeArm
-    from jaco_msgs.msg import FingerPosition, SetFingersPositionAction, SetFingersPositionGoal
-    from jaco_msgs.srv import HomeArm
-    return FingerPosition, TwistStamped, SetFingersPositionAction, SetFingersPositionGoal, HomeArm
 
 
 def _load_layout(values):
@@ -97,9 +95,13 @@ class XboxTeleop:
         values = private_parameters(PARAMETERS)
         self.config = configure(values)
         layout = _load_layout(values)
-        (FingerPosition, self.velocity_type, action_type, self.goal_type,
-         self.home_type) = _driver_types(self.config.driver.name)
-        self.finger_type = FingerPosition
+        types = driver_types(self.config.driver.name)
+        self.finger_type, self.goal_type = types.finger_position, types.fingers_goal
+        # Through a guard: always stamped (kinova's PoseVelocity has no header), and a home
+        # request that carries its time.
+        self.velocity_type = TwistStamped if self.config.guarded else types.velocity
+        self.home_type = StampedHome if self.config.guarded else types.home
+        action_type = types.fingers_action
         self.service_timeout = values['service_timeout']
         self.core = TeleopCore(layout, self.config.settings)
         self.lock = threading.Lock()
@@ -124,7 +126,7 @@ class XboxTeleop:
             rospy.logwarn('xbox_teleop: %s', warning)
         self.mode_pub.publish(String(self.core.mode))
         threading.Thread(target=self._finger_worker, name='fingers', daemon=True).start()
-        rospy.Subscriber(self.config.finger_position_topic, FingerPosition, self.on_finger_position,
+        rospy.Subscriber(self.config.finger_position_topic, self.finger_type, self.on_finger_position,
                          queue_size=1)
         rospy.Subscriber('joy', Joy, self.on_joy, queue_size=10)
         self.timer = rospy.Timer(rospy.Duration(1.0 / self.config.settings.rate), self.on_tick)
@@ -164,25 +166,15 @@ class XboxTeleop:
                 self.finger_goal = commands.fingers
                 self.finger_wakeup.notify()
         if commands.home:
-            self._start_home()
+            self._start_home(rospy.Time.now())
 
     def _publish(self, commands) -> None:
         if commands.arm is not None:
-            self.arm_pub.publish(self._arm_message(commands.arm))
+            self.arm_pub.publish(velocity_message(self.velocity_type, commands.arm))
         if commands.base is not None:
             twist = Twist()
             twist.linear.x, twist.angular.z = commands.base
             self.base_pub.publish(twist)
-
-    def _arm_message(self, velocity):
-        if self.velocity_type is TwistStamped:
-            message = TwistStamped()
-            message.header.stamp = rospy.Time.now()
-            message.header.frame_id = 'mico_link_base'
-            (message.twist.linear.x, message.twist.linear.y, message.twist.linear.z,
-             message.twist.angular.x, message.twist.angular.y, message.twist.angular.z) = velocity
-            return message
-        return self.velocity_type(*velocity)
 
     def _finger_worker(self) -> None:
         name = rospy.resolve_name(self.config.fingers_action)
@@ -200,20 +192,28 @@ class XboxTeleop:
             self.finger_handle = self.fingers.send_goal(
                 self.goal_type(fingers=self.finger_type(goal, goal, 0.0)))
 
-    def _start_home(self) -> None:
+    def _start_home(self, requested) -> None:
         if self.home_thread is not None and self.home_thread.is_alive():
             rospy.logwarn('xbox_teleop: homing is already in progress')
             return
-        self.home_thread = threading.Thread(target=self._home, name='home', daemon=True)
+        self.home_thread = threading.Thread(target=self._home, args=(requested,), name='home',
+                                            daemon=True)
         self.home_thread.start()
 
-    def _home(self) -> None:
+    def _home(self, requested) -> None:
         name = rospy.resolve_name(self.config.home_service)
         rospy.loginfo('xbox_teleop: Guide: homing the arm through %s', name)
         try:
             rospy.wait_for_service(name, timeout=self.service_timeout or None)
-            response = rospy.ServiceProxy(name, self.home_type)()
-            rospy.loginfo('xbox_teleop: home: %s', response.homearm_result or 'done')
+            proxy = rospy.ServiceProxy(name, self.home_type)
+            if self.config.guarded:
+                # Stamped with the press, not the call: a call held up by a dropped
+                # link must look as old as it is.
+                response = proxy(requested)
+                report = rospy.loginfo if response.success else rospy.logerr
+                report('xbox_teleop: home: %s', response.message)
+            else:
+                rospy.loginfo('xbox_teleop: home: %s', proxy().homearm_result or 'done')
         except rospy.ROSInterruptException:
             pass
         except (rospy.ROSException, rospy.ServiceException) as error:

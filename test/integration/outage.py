@@ -1,0 +1,165 @@
+"""The lab's network outage, played on two hosts (``two_hosts.TwoHosts``).
+
+The robot side runs the master, ``mico_sim`` and (unless told not to)
+``command_guard``; the operator side runs ``xbox_teleop`` and a pad
+(``hosts/pad_player.py``). The sequence is the one of the safety issue: the
+left stick held for about 7 s, the operator's link cut at 5 s, the stick
+released during the outage (then D-pad up and Guide pressed, which ask for
+the fingers to open and the arm to go home), the link back 3.5 s after the
+cut, at first as a weak wireless link does (``slow_kbit``), so that what
+TCP kept trickles in. Then, with nobody touching the pad, the tool is
+watched; then a fresh stick push and a fresh D-pad up.
+
+``run_outage`` returns what was measured; ``hosts/tool_probe.py`` reports
+from the robot's side with the machine's clock, which both sides share.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import threading
+import time
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from two_hosts import OPERATOR, ROBOT, TwoHosts
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+NODE = {'jaco': 'mico_arm_driver', 'kinova': 'm1n6s200_driver'}
+STICK_AXIS, STICK = 0, 0.35       # left stick left (+y), a third deflected: about 0.1 m/s
+DPAD_Y, GUIDE = 7, 8
+HOLD, CUT_AFTER, OUTAGE, WATCH = 7.0, 5.0, 3.5, 3.0   # s
+MOVED = 0.003                     # m: the fresh push has moved the tool beyond "still"
+
+
+class Probe:
+    """Lines of tool_probe.py, kept by kind: pose, command, fingers."""
+
+    def __init__(self, process: subprocess.Popen):
+        self.lock = threading.Lock()
+        self.rows: Dict[str, List[List[float]]] = {'pose': [], 'command': [], 'fingers': []}
+        threading.Thread(target=self._read, args=(process,), daemon=True).start()
+
+    def _read(self, process) -> None:
+        for line in process.stdout:
+            words = line.split()
+            if len(words) == 5 and words[0] in self.rows:
+                with self.lock:
+                    self.rows[words[0]].append([float(w) for w in words[1:]])
+
+    def array(self, kind: str) -> np.ndarray:
+        with self.lock:
+            return np.array(self.rows[kind]).reshape(-1, 4)
+
+
+class Pad:
+    """The operator's pad on the operator's side."""
+
+    def __init__(self, hosts: TwoHosts):
+        self.process = hosts.start(OPERATOR, sys.executable, os.path.join(HERE, 'hosts', 'pad_player.py'),
+                                   stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        line = self.process.stdout.readline().strip()
+        if line != 'ready':
+            raise RuntimeError(f'pad_player did not start (said {line!r})')
+
+    def say(self, command: str) -> float:
+        self.process.stdin.write(command + '\n')
+        self.process.stdin.flush()
+        if self.process.stdout.readline().strip() != 'ok':
+            raise RuntimeError(f'pad_player did not take {command!r} (exit status '
+                               f'{self.process.poll()})')
+        return time.time()
+
+    def press(self, what: str, index: int, value: float = 1.0, seconds: float = 0.2) -> float:
+        pressed = self.say(f'{what} {index} {value}')
+        time.sleep(seconds)
+        self.say(f'{what} {index} 0')
+        return pressed
+
+
+def _wait_for(predicate, timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise RuntimeError(f'timed out after {timeout:g} s waiting for {what}')
+        time.sleep(0.05)
+
+
+def _travel(poses: np.ndarray, start: float, end: float) -> float:
+    """Largest distance (m) of the tool from where it was at ``start``, over [start, end]."""
+    window = poses[(poses[:, 0] >= start) & (poses[:, 0] <= end)]
+    if len(window) < 2:
+        raise RuntimeError(f'too few tool poses between {start:.2f} and {end:.2f}')
+    return float(np.max(np.linalg.norm(window[:, 1:] - window[0, 1:], axis=1)))
+
+
+def _at(rows: np.ndarray, when: float) -> np.ndarray:
+    index = min(int(np.searchsorted(rows[:, 0], when)), len(rows) - 1)
+    return rows[index, 1:]
+
+
+def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
+               guard_args: Sequence[str] = (), slow_kbit: Optional[float] = 48.0,
+               logs: Optional[str] = None) -> Dict[str, float]:
+    """Play the outage; figures in metres, seconds and finger counts."""
+    def log(name):
+        return open(os.path.join(logs, name), 'w') if logs else subprocess.DEVNULL
+
+    hosts.start_master()
+    node = NODE[driver]
+    hosts.start(ROBOT, 'rosrun', 'lfd_actions', 'mico_sim', f'__name:={node}', f'_driver:={driver}',
+                stdout=log('mico_sim.log'), stderr=subprocess.STDOUT)
+    teleop_args = [f'_driver:={driver}']
+    if guard:
+        hosts.start(ROBOT, 'rosrun', 'lfd_actions', 'command_guard', f'_driver:={driver}',
+                    *guard_args, stdout=log('command_guard.log'), stderr=subprocess.STDOUT)
+        teleop_args.append('_guard:=command_guard')
+    probe = Probe(hosts.start(ROBOT, sys.executable, os.path.join(HERE, 'hosts', 'tool_probe.py'),
+                              driver, stdout=subprocess.PIPE, text=True))
+    hosts.start(OPERATOR, 'rosrun', 'lfd_actions', 'xbox_teleop', *teleop_args,
+                stdout=log('xbox_teleop.log'), stderr=subprocess.STDOUT)
+    pad = Pad(hosts)
+    _wait_for(lambda: len(probe.array('pose')) > 40 and len(probe.array('fingers')) > 0, 60.0,
+              'tool poses and finger positions from the simulator')
+    time.sleep(1.0)   # the teleop's fingers action client and home lookup settle
+    pushed = pad.say(f'axis {STICK_AXIS} {STICK}')
+    time.sleep(CUT_AFTER)
+    cut = time.time()
+    hosts.cut()
+    time.sleep(HOLD - CUT_AFTER)
+    pad.say('neutral')
+    time.sleep(0.2)
+    pad.press('axis', DPAD_Y)          # open the fingers fully
+    time.sleep(0.2)
+    pad.press('button', GUIDE)         # home
+    time.sleep(max(0.0, cut + OUTAGE - time.time()))
+    restored = time.time()
+    hosts.restore(kbit_per_s=slow_kbit)
+    time.sleep(WATCH)
+    hosts.unshape()
+    time.sleep(0.5)
+    quiet_end = time.time()
+    fresh = pad.say(f'axis {STICK_AXIS} {STICK}')
+    time.sleep(1.0)
+    pad.say('neutral')
+    time.sleep(0.3)
+    pad.press('axis', DPAD_Y)
+    time.sleep(2.5)
+    pad.say('quit')
+
+    poses, commands, fingers = (probe.array(kind) for kind in ('pose', 'command', 'fingers'))
+    after = poses[poses[:, 0] >= fresh]
+    moved = np.linalg.norm(after[:, 1:] - after[0, 1:], axis=1) >= MOVED
+    late = commands[(commands[:, 0] >= restored) & (commands[:, 0] < quiet_end)]
+    return {
+        'travel_before_cut': float(np.linalg.norm(_at(poses, cut) - _at(poses, pushed))),
+        'travel_after_restore': _travel(poses, restored, quiet_end),
+        'late_moving_commands': int(np.sum(np.any(late[:, 1:] != 0.0, axis=1))),
+        'fingers_at_cut': float(_at(fingers, cut)[0]),
+        'fingers_before_fresh': float(_at(fingers, fresh)[0]),
+        'fingers_at_end': float(fingers[-1, 1]),
+        'fresh_delay': float(after[np.argmax(moved), 0] - fresh) if moved.any() else float('inf'),
+        'fresh_travel': _travel(poses, fresh, fresh + 1.0),
+    }
