@@ -37,7 +37,7 @@ $(STAMPS)/build: $(STAMPS)/venv tools/build_workspace.sh $(BUILD_INPUTS)
 
 # The compiled kernels go into numba's disk cache now, not at the first
 # classification (see tools/warm_kernels.py).
-$(STAMPS)/kernels: $(STAMPS)/build tools/warm_kernels.py $(wildcard src/lfd_actions/*.py)
+$(STAMPS)/kernels: $(STAMPS)/build tools/warm_kernels.py $(shell find src/lfd_actions -name '*.py')
 	@source $(ROOT)/.ws/devel/setup.bash && $(PYTHON) tools/warm_kernels.py
 	@touch $@
 

@@ -46,7 +46,7 @@ ROOT = os.path.abspath(os.path.join(HERE, '..'))
 if not os.environ.get('LFD_ACTIONS_ROOT'):
     sys.path.insert(0, os.path.join(ROOT, 'src'))
 
-from lfd_actions.classifier import KNeighborsDTW, warm_up  # noqa: E402
+from lfd_actions.classify.classifier import KNeighborsDTW, warm_up  # noqa: E402
 from lfd_actions.dataset import Demonstration, read_dataset  # noqa: E402
 
 REAL_DATA = os.environ.get('LFD_REAL_DATA', os.path.join(ROOT, '..', 'shared', 'data', 'real'))

@@ -4,7 +4,7 @@
 Sections (each printed as a table and written to ``--output`` as JSON):
 
 * ``sim``: chained demonstrations of the simulator's scripted demonstrator
-  (``lfd_actions.demonstrator`` driving ``MicoSimulation`` in-process, no
+  (``lfd_actions.arm.demonstrator`` driving ``MicoSimulation`` in-process, no
   ROS), 2 to 5 primitives in random order, with and without pauses, seeded;
   truth from the demonstrator's own segment marks, written to a dataset and
   its ``.boundaries.jsonl`` sidecar and read back as any such file is; the
@@ -14,9 +14,9 @@ Sections (each printed as a table and written to ``--output`` as JSON):
   ``FILE.boundaries.jsonl``), e.g. one ``demonstrate.launch chain:=true``
   wrote.
 * ``synthetic`` (not run by default): the same on chains of
-  ``lfd_actions.synthetic`` primitives, the stand-in used before the
+  ``lfd_actions.classify.synthetic`` primitives, the stand-in used before the
   simulator existed.
-* ``real``: chains of real demonstrations (``lfd_actions.chaining``), 2 to 5
+* ``real``: chains of real demonstrations (``lfd_actions.segment.chaining``), 2 to 5
   primitives, without pauses (each primitive's own rest trimmed, a 0.2 s
   transition between them) and with pauses (as recorded, plus 1 to 2 s of
   rest), classifier trained on other files than the ones chained: fold A
@@ -47,14 +47,14 @@ import numpy as np
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 sys.path.insert(0, os.path.join(ROOT, 'src'))
 
-from lfd_actions.chaining import random_chains  # noqa: E402
-from lfd_actions.classifier import KNeighborsDTW  # noqa: E402
+from lfd_actions.segment.chaining import random_chains  # noqa: E402
+from lfd_actions.classify.classifier import KNeighborsDTW  # noqa: E402
 from lfd_actions.dataset import Demonstration, read_dataset, write_dataset  # noqa: E402
-from lfd_actions.group_evaluation import (BoundaryScore, edit_distance, line_number,  # noqa: E402
+from lfd_actions.segment.group_evaluation import (BoundaryScore, edit_distance, line_number,  # noqa: E402
                                           find_sidecar, read_boundaries, sidecar_path,
                                           write_boundaries)
-from lfd_actions.segmentation import SegmentationOptions, segment_and_classify  # noqa: E402
-from lfd_actions.synthetic import PRIMITIVES, make_dataset, make_demonstration  # noqa: E402
+from lfd_actions.segment.segmentation import SegmentationOptions, segment_and_classify  # noqa: E402
+from lfd_actions.classify.synthetic import PRIMITIVES, make_dataset, make_demonstration  # noqa: E402
 
 DEFAULT_DATASET = os.path.join(ROOT, 'data', 'default_demonstrations.csv')
 REAL = os.path.normpath(os.environ.get('LFD_REAL_DATA', os.path.join(ROOT, '..', 'shared', 'data', 'real')))
@@ -178,9 +178,9 @@ def simulate_chains(path: str, primitives: int, count: int, pauses: bool, seed: 
     """
     sys.path.insert(0, os.path.join(ROOT, 'test', 'unit'))
     from sim_driver import SimDriver  # the tests' in-process driver of the simulation
-    from lfd_actions.demonstrator import make_demonstrations
-    from lfd_actions.recording import append_boundaries, boundaries_path
-    from lfd_actions.simulation import MicoSimulation, connect, disconnect
+    from lfd_actions.arm.demonstrator import make_demonstrations
+    from lfd_actions.record.recording import append_boundaries, boundaries_path
+    from lfd_actions.arm.simulation import MicoSimulation, connect, disconnect
 
     rng = np.random.default_rng(seed)
     plan = []
@@ -221,7 +221,7 @@ def synthetic_section(arguments, options) -> Dict[str, dict]:
                 name = f'{mode}, {n} primitives'
                 rows[name] = score(classifier, recordings, options, [c.parts for c in chains])
                 report('synthetic stand-ins', name, rows[name])
-    return {'input': 'synthetic stand-ins (lfd_actions.synthetic), not the simulator', 'rows': rows}
+    return {'input': 'synthetic stand-ins (lfd_actions.classify.synthetic), not the simulator', 'rows': rows}
 
 
 def count_for(arguments, primitives: int) -> int:

@@ -18,7 +18,7 @@ from matplotlib.patches import Circle, FancyBboxPatch  # noqa: E402
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 sys.path.insert(0, os.path.join(ROOT, 'src'))
-from lfd_actions.joy_layout import load_layout  # noqa: E402
+from lfd_actions.teleop.joy_layout import load_layout  # noqa: E402
 
 # Where each control sits on the drawing, and where its label goes.
 CONTROLS = {

@@ -7,16 +7,18 @@ directory (``NUMBA_CACHE_DIR``), use ``~/.cache/lfd_actions/numba/<digest>``.
 
 The digest is of the sources of the package's compiled modules: numba checks
 a cached function against its own file only, so after an upgrade a kernel in
-search.py would otherwise keep calling an old copy of one in dtw.py that it
-was compiled with.
+classify/search.py would otherwise keep calling an old copy of one in
+classify/dtw.py that it was compiled with.
 """
 from __future__ import annotations
 
 import hashlib
 import os
 
-# The modules holding compiled kernels.
-COMPILED_MODULES = ('dtw.py', 'bounds.py', 'search.py', '_numba.py')
+# The modules holding kernels compiled into another module's kernels (one calls
+# the other), paths from here; open_dtw's kernels call only their own.
+# test/unit/test_layout.py checks that the list is complete and that each exists.
+COMPILED_MODULES = ('classify/dtw.py', 'classify/bounds.py', 'classify/search.py', '_numba.py')
 
 
 def sources_digest() -> str:
@@ -25,7 +27,7 @@ def sources_digest() -> str:
     here = os.path.dirname(os.path.abspath(__file__))
     for name in COMPILED_MODULES:
         try:
-            with open(os.path.join(here, name), 'rb') as source:
+            with open(os.path.join(here, *name.split('/')), 'rb') as source:
                 digest.update(source.read())
         except OSError:
             digest.update(name.encode())

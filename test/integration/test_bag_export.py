@@ -4,7 +4,7 @@ import struct
 import numpy as np
 import pytest
 
-from lfd_actions.bag_export import (
+from lfd_actions.record.bag_export import (
     TopicCsvWriter, cloud_to_array, flatten_message, image_to_array, points_to_pcd, topic_file_name)
 
 

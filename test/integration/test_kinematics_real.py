@@ -2,7 +2,7 @@
 
 Each real sample holds the joint positions the 2016 driver published and the
 tool pose it reported. Three independent models must reproduce the pose:
-the DH chain of ``lfd_actions.kinematics``, ``urdf/mico.urdf`` in PyBullet,
+the DH chain of ``lfd_actions.arm.kinematics``, ``urdf/mico.urdf`` in PyBullet,
 and the same URDF composed from urdf_parser_py's parse. Target: 2 mm and
 0.01 rad median, 1 cm and 0.05 rad at worst.
 
@@ -17,9 +17,9 @@ import os
 import numpy as np
 import pytest
 
-from lfd_actions import kinematics as kin
+from lfd_actions.arm import kinematics as kin
 from lfd_actions.dataset import read_dataset
-from lfd_actions.features import stale_first_sample
+from lfd_actions.classify.features import stale_first_sample
 
 FILES = ('test_set_1.csv', 'test_set_2.csv', 'test_set_3.csv', 'demo_set.csv', 'actions_group_test.csv')
 EVERY = 4  # every fourth sample: about 5000 poses

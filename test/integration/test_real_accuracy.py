@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from lfd_actions import offline
+from lfd_actions.cli import offline
 
 LABELLED = ['test_set_1.csv', 'test_set_2.csv', 'test_set_3.csv', 'demo_set.csv', 'extra_set.csv']
 

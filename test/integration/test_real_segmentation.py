@@ -9,12 +9,12 @@ import os
 
 import numpy as np
 
-from lfd_actions import offline
-from lfd_actions.chaining import random_chains
-from lfd_actions.classifier import KNeighborsDTW
+from lfd_actions.cli import offline
+from lfd_actions.segment.chaining import random_chains
+from lfd_actions.classify.classifier import KNeighborsDTW
 from lfd_actions.dataset import read_dataset
-from lfd_actions.group_evaluation import BoundaryScore
-from lfd_actions.segmentation import segment_and_classify
+from lfd_actions.segment.group_evaluation import BoundaryScore
+from lfd_actions.segment.segmentation import segment_and_classify
 
 LABELLED = ['test_set_1.csv', 'test_set_2.csv', 'test_set_3.csv', 'demo_set.csv', 'extra_set.csv']
 

@@ -19,14 +19,14 @@ import numpy as np
 import rospy
 import rostest
 
-from lfd_actions import offline
-from lfd_actions.classifier import KNeighborsDTW
+from lfd_actions.cli import offline
+from lfd_actions.classify.classifier import KNeighborsDTW
 from lfd_actions.dataset import Demonstration, read_dataset, write_dataset
 from lfd_actions.msg import ClassificationResult
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import demonstration_to_msg
 from lfd_actions.srv import ClassifyAction, ClassifyActionRequest, ConfirmAction
-from lfd_actions.synthetic import make_dataset, make_demonstration
+from lfd_actions.classify.synthetic import make_dataset, make_demonstration
 
 SERVICES = ('/classify_action', '/confirm_action', '/unsupervised/classify_action',
             '/unsupervised/confirm_action', '/empty/classify_action', '/empty/confirm_action')
@@ -100,8 +100,8 @@ class ClassifyServiceTest(unittest.TestCase):
         self.assert_answer_is(self.classify(request(demo)), demo)
 
     def test_segment_true_answers_the_parts_of_a_chained_recording(self):
-        from lfd_actions.chaining import chain
-        from lfd_actions.segmentation import segment_and_classify
+        from lfd_actions.segment.chaining import chain
+        from lfd_actions.segment.segmentation import segment_and_classify
         recording = chain([self.stored[0], self.stored[1], self.stored[3]]).demo
         expected = segment_and_classify(self.reference, recording)
         response = self.classify(request(recording, segment=True))

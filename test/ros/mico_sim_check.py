@@ -18,7 +18,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from lfd_actions import driver_profiles, kinematics
+from lfd_actions.arm import driver_profiles, kinematics
 
 
 class Recorder:

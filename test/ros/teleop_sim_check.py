@@ -32,7 +32,7 @@ from sensor_msgs.msg import Joy, JointState
 from std_msgs.msg import String
 from std_srvs.srv import Empty
 
-from lfd_actions import driver_profiles, kinematics
+from lfd_actions.arm import driver_profiles, kinematics
 
 TELEOP = '/xbox_teleop'
 JOY_RATE = 20.0          # Hz, joy_node's autorepeat in teleop.launch

@@ -1,10 +1,10 @@
 """A demonstrator Driver that steps a MicoSimulation in-process (tests only, no ROS)."""
 import numpy as np
 
-from lfd_actions import kinematics as kin
-from lfd_actions.demonstrator import Driver
-from lfd_actions.driver_profiles import JACO
-from lfd_actions.recording import DemonstrationRecorder
+from lfd_actions.arm import kinematics as kin
+from lfd_actions.arm.demonstrator import Driver
+from lfd_actions.arm.driver_profiles import JACO
+from lfd_actions.record.recording import DemonstrationRecorder
 
 
 class SimDriver(Driver):

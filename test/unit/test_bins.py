@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from lfd_actions.bins import bins_distance, temporal_bins
+from lfd_actions.classify.bins import bins_distance, temporal_bins
 
 
 def test_bins_average_equal_spans_of_time():

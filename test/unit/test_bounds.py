@@ -4,10 +4,10 @@ import math
 import numpy as np
 import pytest
 
-from lfd_actions.bounds import (
+from lfd_actions.classify.bounds import (
     coarse_bound, envelope, lower_bounds, series_block_envelopes, series_envelope)
-from lfd_actions.distance import DistanceWeights, cost_matrix
-from lfd_actions.dtw import band_limits, band_radius, columns_of, dtw_columns, dtw_reference
+from lfd_actions.classify.distance import DistanceWeights, cost_matrix
+from lfd_actions.classify.dtw import band_limits, band_radius, columns_of, dtw_columns, dtw_reference
 
 TOLERANCE = 1e-9
 

@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 
 from helpers import random_demonstration
-from lfd_actions.classification_service import (HISTORY, ClassificationService, check_joint_names,
+from lfd_actions.service.classification_service import (HISTORY, ClassificationService, check_joint_names,
                                                 load_datasets)
-from lfd_actions.classifier import KNeighborsDTW
+from lfd_actions.classify.classifier import KNeighborsDTW
 from lfd_actions.dataset import JOINT_NAMES, Demonstration, read_dataset, write_dataset
-from lfd_actions.synthetic import make_dataset, make_demonstration
+from lfd_actions.classify.synthetic import make_dataset, make_demonstration
 
 
 @pytest.fixture(scope='module')
@@ -80,7 +80,7 @@ def test_too_few_samples_are_refused(training, queries, n):
 
 
 def test_segment_splits_a_chain_and_classifies_each_part(training):
-    from lfd_actions.chaining import chain
+    from lfd_actions.segment.chaining import chain
     rng = np.random.default_rng(11)
     parts = [make_demonstration(label, rng) for label in ('grasp', 'lift', 'sweep')]
     recording = chain(parts).demo

@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 
 from helpers import random_demonstration
-from lfd_actions.classifier import KNeighborsDTW, Neighbour, vote
+from lfd_actions.classify.classifier import KNeighborsDTW, Neighbour, vote
 from lfd_actions.dataset import Demonstration
-from lfd_actions.synthetic import make_demonstration
+from lfd_actions.classify.synthetic import make_demonstration
 
 
 def neighbours(*labels):

@@ -1,5 +1,5 @@
 """The make demo table."""
-from lfd_actions.demo_report import DemoCall, format_calls, new_lines
+from lfd_actions.service.demo_report import DemoCall, format_calls, new_lines
 
 
 def test_table_marks_wrong_and_failed_calls_and_sums_up():

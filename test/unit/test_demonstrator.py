@@ -5,9 +5,9 @@ import os
 import numpy as np
 import pytest
 
-from lfd_actions import demonstrator as demo
-from lfd_actions import kinematics as kin
-from lfd_actions.simulation import MicoSimulation, connect, disconnect
+from lfd_actions.arm import demonstrator as demo
+from lfd_actions.arm import kinematics as kin
+from lfd_actions.arm.simulation import MicoSimulation, connect, disconnect
 
 from sim_driver import SimDriver
 

@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from lfd_actions.distance import (
+from lfd_actions.classify.distance import (
     DistanceWeights, cost_matrix, rotation_angle, sample_distance, wrapped_angle_difference)
-from lfd_actions.features import ORIENTATION
+from lfd_actions.classify.features import ORIENTATION
 
 
 def row(rng):

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from lfd_actions import driver_profiles, kinematics as kin
+from lfd_actions.arm import driver_profiles, kinematics as kin
 
 
 def test_profiles_by_name():

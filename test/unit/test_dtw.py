@@ -4,8 +4,8 @@ import functools
 import numpy as np
 import pytest
 
-from lfd_actions.distance import DistanceWeights, cost_matrix
-from lfd_actions.dtw import band_limits, band_radius, dtw_distance, dtw_reference
+from lfd_actions.classify.distance import DistanceWeights, cost_matrix
+from lfd_actions.classify.dtw import band_limits, band_radius, dtw_distance, dtw_reference
 
 
 def features(rng, n):

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from helpers import random_demonstration
-from lfd_actions.features import (
+from lfd_actions.classify.features import (
     ARM_ANGLES, FINGER_ANGLES, ORIENTATION, POSITION, VELOCITIES, FeatureOptions,
     demonstration_features, features_from_samples, quaternion_multiply, stale_first_sample)
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from lfd_actions.dataset import DatasetError
-from lfd_actions.group_evaluation import (BoundaryScore, edit_distance, find_sidecar,
+from lfd_actions.segment.group_evaluation import (BoundaryScore, edit_distance, find_sidecar,
                                           format_boundaries, match_boundaries, parse_boundaries,
                                           read_boundaries, write_boundaries)
 

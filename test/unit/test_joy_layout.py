@@ -4,7 +4,7 @@ import re
 import pytest
 import yaml
 
-from lfd_actions.joy_layout import (ACTION_TARGETS, ARM_TARGETS, Entry, layout_from_dict,
+from lfd_actions.teleop.joy_layout import (ACTION_TARGETS, ARM_TARGETS, Entry, layout_from_dict,
                                     load_layout)
 from pads import WIRED, WIRELESS
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from lfd_actions import kinematics as kin
+from lfd_actions.arm import kinematics as kin
 
 RNG = np.random.default_rng(4)
 

@@ -3,9 +3,9 @@ import json
 
 import pytest
 
-from lfd_actions import offline
+from lfd_actions.cli import offline
 from lfd_actions.dataset import write_dataset
-from lfd_actions.synthetic import make_dataset
+from lfd_actions.classify.synthetic import make_dataset
 
 
 @pytest.fixture(scope='module')

@@ -5,11 +5,11 @@ import re
 import numpy as np
 import pytest
 
-from lfd_actions import offline
-from lfd_actions.chaining import chain
+from lfd_actions.cli import offline
+from lfd_actions.segment.chaining import chain
 from lfd_actions.dataset import Demonstration, write_dataset
-from lfd_actions.group_evaluation import sidecar_path, write_boundaries
-from lfd_actions.synthetic import make_demonstration
+from lfd_actions.segment.group_evaluation import sidecar_path, write_boundaries
+from lfd_actions.classify.synthetic import make_demonstration
 
 LABELS = ('lift', 'push', 'sweep', 'grasp')
 

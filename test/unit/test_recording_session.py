@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from lfd_actions.dataset import JOINT_NAMES, read_dataset
-from lfd_actions.recording import DemonstrationRecorder
-from lfd_actions.recording_session import (ButtonToggle, RecordingSession, Statistics,
+from lfd_actions.record.recording import DemonstrationRecorder
+from lfd_actions.record.recording_session import (ButtonToggle, RecordingSession, Statistics,
                                            bag_file_name, check_joint_names, default_bag_directory,
                                            keyboard_command, keyboard_prompt)
 

@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 
 from helpers import random_demonstration
-from lfd_actions.classifier import KNeighborsDTW, content_key, warm_up
+from lfd_actions.classify.classifier import KNeighborsDTW, content_key, warm_up
 from lfd_actions.dataset import Demonstration
-from lfd_actions.distance import DistanceWeights, cost_matrix
-from lfd_actions.dtw import (
+from lfd_actions.classify.distance import DistanceWeights, cost_matrix
+from lfd_actions.classify.dtw import (
     acos_unit, band_radius, band_radius_kernel, cell_cost, columns_of, load_row, row_costs)
-from lfd_actions.evaluation import evaluate
-from lfd_actions.search import DemonstrationStore
-from lfd_actions.synthetic import make_demonstration
+from lfd_actions.classify.evaluation import evaluate
+from lfd_actions.classify.search import DemonstrationStore
+from lfd_actions.classify.synthetic import make_demonstration
 
 LABELS = ('lift', 'push', 'sweep', 'grasp')
 
@@ -228,7 +228,7 @@ def test_compiled_band_radius_is_the_same():
 
 
 def test_offline_jobs_give_the_same_report(tmp_path, capsys):
-    from lfd_actions import offline
+    from lfd_actions.cli import offline
     from lfd_actions.dataset import write_dataset
     demos = demonstrations(4, 16)
     train, test = str(tmp_path / 'train.csv'), str(tmp_path / 'test.csv')

@@ -3,20 +3,20 @@ joint segment-and-label search, its limits, no-motion input, determinism."""
 import numpy as np
 import pytest
 
-from lfd_actions.classifier import KNeighborsDTW
+from lfd_actions.classify.classifier import KNeighborsDTW
 from lfd_actions.dataset import Demonstration
-from lfd_actions.chaining import chain, trim_rest
-from lfd_actions.distance import DistanceWeights, cost_matrix
-from lfd_actions.dtw import dtw_reference
-from lfd_actions.features import FeatureOptions, features_from_samples
-from lfd_actions.open_dtw import (open_end_costs, open_end_costs_slope, open_end_distances,
+from lfd_actions.segment.chaining import chain, trim_rest
+from lfd_actions.classify.distance import DistanceWeights, cost_matrix
+from lfd_actions.classify.dtw import dtw_reference
+from lfd_actions.classify.features import FeatureOptions, features_from_samples
+from lfd_actions.segment.open_dtw import (open_end_costs, open_end_costs_slope, open_end_distances,
                                   stack_features)
 from lfd_actions.parameters import resolve
-from lfd_actions.segmentation import (SEGMENTATION_PARAMETERS, Segmentation, SegmentationOptions,
+from lfd_actions.segment.segmentation import (SEGMENTATION_PARAMETERS, Segmentation, SegmentationOptions,
                                       _label_costs, analyse_motion, hysteresis, runs,
                                       segment_and_classify,
                                       window_speed)
-from lfd_actions.synthetic import FINGERS_CLOSED, FINGERS_OPEN, JOINTS_PER_METRE, make_demonstration
+from lfd_actions.classify.synthetic import FINGERS_CLOSED, FINGERS_OPEN, JOINTS_PER_METRE, make_demonstration
 
 RATE = 40.0
 START_TOOL = np.array([0.3, -0.2, 0.4])

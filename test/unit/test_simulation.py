@@ -9,8 +9,8 @@ import os
 import numpy as np
 import pytest
 
-from lfd_actions import kinematics as kin
-from lfd_actions.simulation import CommandRejected, MicoSimulation, Scene, connect, disconnect
+from lfd_actions.arm import kinematics as kin
+from lfd_actions.arm.simulation import CommandRejected, MicoSimulation, Scene, connect, disconnect
 
 URDF = os.path.join(os.path.dirname(__file__), '..', '..', 'urdf', 'mico.urdf')
 

@@ -4,11 +4,11 @@ import json
 
 import pytest
 
-from lfd_actions import offline
-from lfd_actions.classifier import KNeighborsDTW
+from lfd_actions.cli import offline
+from lfd_actions.classify.classifier import KNeighborsDTW
 from lfd_actions.dataset import Demonstration, read_dataset, write_dataset
-from lfd_actions.supervision import Supervisor, check_true_label
-from lfd_actions.synthetic import make_dataset
+from lfd_actions.cli.supervision import Supervisor, check_true_label
+from lfd_actions.classify.synthetic import make_dataset
 
 
 @pytest.fixture()
@@ -104,7 +104,7 @@ def test_offline_cli_supervised_reports_a_failed_append(files, capsys, monkeypat
     def broken(path, demo):
         raise OSError(13, 'Permission denied')
 
-    monkeypatch.setattr('lfd_actions.supervision.append_demonstration', broken)
+    monkeypatch.setattr('lfd_actions.cli.supervision.append_demonstration', broken)
     status = offline.main(['-d', files['train'], '-t', files['test'], '-s'])
     _, err = capsys.readouterr()
     assert status == offline.EXIT_FAILURE

@@ -4,8 +4,8 @@ import random
 
 import pytest
 
-from lfd_actions.joy_layout import layout_from_dict, load_layout
-from lfd_actions.teleop import (ARM_ZERO, AccelerationLimiter, ModeSwitch, OutputGate,
+from lfd_actions.teleop.joy_layout import layout_from_dict, load_layout
+from lfd_actions.teleop.core import (ARM_ZERO, AccelerationLimiter, ModeSwitch, OutputGate,
                                 TeleopCore, TeleopSettings, apply_deadzone, clamp_norm, configure,
                                 limit_growth)
 from pads import WIRED, WIRELESS, wired, wireless

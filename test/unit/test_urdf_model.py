@@ -4,8 +4,8 @@ import os
 import numpy as np
 import pytest
 
-from lfd_actions import kinematics as kin
-from lfd_actions import urdf_model
+from lfd_actions.arm import kinematics as kin
+from lfd_actions.arm import urdf_model
 
 URDF_DIR = os.path.join(os.path.dirname(__file__), '..', '..', 'urdf')
 
@@ -15,7 +15,7 @@ def test_committed_urdf_is_generated(generation):
     with open(os.path.join(URDF_DIR, urdf_model.URDF_FILES[generation]), encoding='utf-8') as handle:
         committed = handle.read()
     assert committed == urdf_model.generate_urdf(generation), \
-        'regenerate with: python -m lfd_actions.urdf_model --output-dir urdf'
+        'regenerate with: python -m lfd_actions.arm.urdf_model --output-dir urdf'
 
 
 def test_jaco_urdf_chain_is_the_dh_chain(urdf_forward_kinematics):

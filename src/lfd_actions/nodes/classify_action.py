@@ -1,9 +1,9 @@
 """classify_action: the live ClassifyAction service, or the offline evaluator.
 
 With ``-t TEST`` or ``--cross-validate`` it scores a classifier offline
-(``lfd_actions.offline``); with ``--via-service -t TEST`` it scores the running
+(``lfd_actions.cli.offline``); with ``--via-service -t TEST`` it scores the running
 service (``classify_via_service``); with no arguments it runs the node, whose
-logic is ``lfd_actions.classification_service``:
+logic is ``lfd_actions.service.classification_service``:
 
 * subscribes ``demonstrations`` (lfd_actions/Demonstration): finished
   demonstrations; an empty request classifies the most recent one;
@@ -27,18 +27,18 @@ import genpy
 import rospkg
 import rospy
 
-from lfd_actions import offline
-from lfd_actions.classification_service import (ClassificationService, ConfirmAnswer,
+from lfd_actions.cli import offline
+from lfd_actions.service.classification_service import (ClassificationService, ConfirmAnswer,
                                                 check_joint_names, load_datasets)
-from lfd_actions.classifier import METHODS, KNeighborsDTW
+from lfd_actions.classify.classifier import METHODS, KNeighborsDTW
 from lfd_actions.dataset import DatasetError
-from lfd_actions.features import FeatureOptions
+from lfd_actions.classify.features import FeatureOptions
 from lfd_actions.msg import ClassificationResult, ClassifiedSegment
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import demonstration_from_msg
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe, resolve
-from lfd_actions.segmentation import SEGMENTATION_PARAMETERS, SegmentationOptions
+from lfd_actions.segment.segmentation import SEGMENTATION_PARAMETERS, SegmentationOptions
 from lfd_actions.srv import (ClassifyAction, ClassifyActionResponse, ConfirmAction,
                              ConfirmActionResponse)
 

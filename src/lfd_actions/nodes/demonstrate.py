@@ -1,11 +1,11 @@
 """demonstrate: scripted demonstrations through the arm driver's interface, recorded to a dataset.
 
 Drives the arm (the simulator, or a real arm if you dare) as a person with
-the joystick would (``lfd_actions.demonstrator``): the driver's Cartesian
+the joystick would (``lfd_actions.arm.demonstrator``): the driver's Cartesian
 velocity topic at the joystick's rate, its fingers action and home service.
 It records what the driver publishes, ``joint_states`` paired with the tool
 pose by approximate time (message_filters), through
-``lfd_actions.recording``, and appends each demonstration to ``~output``.
+``lfd_actions.record.recording``, and appends each demonstration to ``~output``.
 Chained demonstrations (``~chain``) are labelled ``a|b|c`` and their true
 boundaries go to ``OUTPUT.boundaries.jsonl``. Run it on simulated time with
 ``launch/demonstrate.launch``; it exits when done.
@@ -23,11 +23,12 @@ import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from sensor_msgs.msg import JointState
 
-from lfd_actions import demonstrator, driver_profiles, kinematics, recording
+from lfd_actions.arm import demonstrator, driver_profiles, kinematics
+from lfd_actions.record import recording
 from lfd_actions.dataset import append_demonstration, write_dataset
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
-from lfd_actions.recording import DemonstrationRecorder, append_boundaries, boundaries_path, count_lines
+from lfd_actions.record.recording import DemonstrationRecorder, append_boundaries, boundaries_path, count_lines
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=('jaco', 'kinova')),

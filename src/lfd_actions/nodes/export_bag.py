@@ -15,7 +15,7 @@ from typing import Dict, List, Optional
 
 import rosbag
 
-from lfd_actions.bag_export import (
+from lfd_actions.record.bag_export import (
     TopicCsvWriter, cloud_to_array, image_to_array, points_to_pcd, topic_file_name)
 
 

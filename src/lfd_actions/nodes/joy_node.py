@@ -1,7 +1,7 @@
 """joy_node: the Linux joystick device as sensor_msgs/Joy, for machines without ROS ``joy``.
 
 Publishes ``joy`` (sensor_msgs/Joy) with the joy driver's axes and buttons
-convention (``lfd_actions.joystick``). While the device is missing or
+convention (``lfd_actions.teleop.joystick``). While the device is missing or
 unplugged it says so once and retries every ``~retry_interval``; nothing is
 published meanwhile, so the teleop's ``~joy_timeout`` stops the arm.
 """
@@ -12,7 +12,7 @@ import threading
 import rospy
 from sensor_msgs.msg import Joy
 
-from lfd_actions.joystick import JoystickReader
+from lfd_actions.teleop.joystick import JoystickReader
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 

@@ -1,6 +1,6 @@
 """mico_sim: a simulated MICO that offers its driver's interface (node ``mico_arm_driver``).
 
-``~driver`` picks the generation (``lfd_actions.driver_profiles``): ``jaco``
+``~driver`` picks the generation (``lfd_actions.arm.driver_profiles``): ``jaco``
 (the 2016 lab driver, default) or ``kinova`` (kinova-ros noetic; run the node
 as ``m1n6s200_driver``). Topics, the fingers action and the home service are
 the driver's, under the node's private namespace; like the driver, the joint
@@ -28,11 +28,11 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 
-from lfd_actions import driver_profiles, kinematics
-from lfd_actions.driver_profiles import FingerGoal
+from lfd_actions.arm import driver_profiles, kinematics
+from lfd_actions.arm.driver_profiles import FingerGoal
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
-from lfd_actions.simulation import CommandRejected, MicoSimulation, Scene, connect, disconnect
+from lfd_actions.arm.simulation import CommandRejected, MicoSimulation, Scene, connect, disconnect
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation whose interface to offer', choices=('jaco', 'kinova')),

@@ -3,8 +3,8 @@
 Pairs ``joint_states`` (sensor_msgs/JointState) with the driver's tool pose
 (``<prefix>/out/tool_position``, or ``out/tool_pose`` for kinova,
 geometry_msgs/PoseStamped) by approximate time (message_filters) into
-``lfd_actions.recording.DemonstrationRecorder``; the rest of the logic is
-``lfd_actions.recording_session``. Serves ``~start``, ``~stop``
+``lfd_actions.record.recording.DemonstrationRecorder``; the rest of the logic is
+``lfd_actions.record.recording_session``. Serves ``~start``, ``~stop``
 (std_srvs/Trigger) and ``~save`` (lfd_actions/SaveDemonstration: appends to
 ``~dataset``, and with ``~save_bags`` or the request's ``bag`` writes a bag of
 the paired messages); publishes each finished demonstration on
@@ -27,13 +27,13 @@ from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState, Joy
 from std_srvs.srv import Trigger, TriggerResponse
 
-from lfd_actions import driver_profiles
+from lfd_actions.arm import driver_profiles
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import TOOL_FRAME, demonstration_to_msg
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
-from lfd_actions.recording import DemonstrationRecorder
-from lfd_actions.recording_session import (ButtonToggle, RecordingSession, bag_file_name,
+from lfd_actions.record.recording import DemonstrationRecorder
+from lfd_actions.record.recording_session import (ButtonToggle, RecordingSession, bag_file_name,
                                            check_joint_names, default_bag_directory,
                                            keyboard_command, keyboard_prompt)
 from lfd_actions.srv import SaveDemonstration, SaveDemonstrationResponse

@@ -28,7 +28,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from .dataset import DatasetError, Demonstration
+from ..dataset import DatasetError, Demonstration
 from .segmentation import Segmentation
 
 TOLERANCE = 0.5  # s

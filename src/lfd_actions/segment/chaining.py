@@ -29,8 +29,8 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .dataset import Demonstration, GROUP_SEPARATOR
-from .features import (FeatureOptions, clean_samples, normalise_quaternions,
+from ..dataset import Demonstration, GROUP_SEPARATOR
+from ..classify.features import (FeatureOptions, clean_samples, normalise_quaternions,
                        quaternion_conjugate, quaternion_multiply)
 
 TRANSITION = 0.2  # s

@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from ._numba import njit
+from .._numba import njit
 
 
 @njit(cache=True, nogil=True, inline='always')

@@ -27,9 +27,9 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .segmentation import Segment, SegmentationOptions, segment_and_classify
-from .classifier import KNeighborsDTW, Neighbour
-from .dataset import (GROUP_SEPARATOR, JOINT_NAMES, DatasetError, Demonstration,
+from ..segment.segmentation import Segment, SegmentationOptions, segment_and_classify
+from ..classify.classifier import KNeighborsDTW, Neighbour
+from ..dataset import (GROUP_SEPARATOR, JOINT_NAMES, DatasetError, Demonstration,
                       append_demonstration, read_dataset, validate_label)
 
 UNSUPERVISED = ('unsupervised mode (~supervised: false): nothing is ever added to the dataset')
@@ -53,7 +53,7 @@ class Answer:
     dataset_size: int = 0
     samples: int = 0
     duration: float = 0.0
-    segments: Tuple[Segment, ...] = ()  # lfd_actions.segmentation.Segment, with segment: true
+    segments: Tuple[Segment, ...] = ()  # lfd_actions.segment.segmentation.Segment, with segment: true
 
 
 @dataclass(frozen=True)
@@ -296,7 +296,7 @@ class ClassificationService:
         started = self._clock()
         classifier = self._model.classifier
         if sample is None or self._model.size == 0:
-            from .synthetic import make_demonstration
+            from ..classify.synthetic import make_demonstration
             rng = np.random.default_rng(0)
             scratch = KNeighborsDTW(k=1, method=classifier.method, band=classifier.band,
                                     weights=classifier.weights, features=classifier.features,

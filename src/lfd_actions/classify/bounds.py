@@ -52,7 +52,7 @@ import math
 
 import numpy as np
 
-from ._numba import njit
+from .._numba import njit
 from .distance import DistanceWeights
 from .dtw import TWO_PI, band_limits, band_radius, cell_cost, columns_of, load_row, weight_tuple
 from .features import N_FEATURES

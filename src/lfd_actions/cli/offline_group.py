@@ -16,11 +16,11 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 from typing import Dict, List, Optional
 
-from .evaluation import Progress
-from .group_evaluation import (GroupEvaluation, GroupOutcome, format_group_report, line_number,
+from ..classify.evaluation import Progress
+from ..segment.group_evaluation import (GroupEvaluation, GroupOutcome, format_group_report, line_number,
                                plot_name, plot_segmentation, read_boundaries, find_sidecar)
-from .dataset import DatasetError
-from .segmentation import METHODS, PART_COSTS, SegmentationOptions, segment_and_classify
+from ..dataset import DatasetError
+from ..segment.segmentation import METHODS, PART_COSTS, SegmentationOptions, segment_and_classify
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

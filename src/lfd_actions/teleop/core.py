@@ -26,7 +26,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence, Set, Tuple
 
-from lfd_actions.joy_layout import (ARM_TARGETS, MOTION_TARGETS, PRESS_THRESHOLD, TRIGGER_REST,
+from .joy_layout import (ARM_TARGETS, MOTION_TARGETS, PRESS_THRESHOLD, TRIGGER_REST,
                                     Entry, Layout)
 
 Vector = Tuple[float, ...]

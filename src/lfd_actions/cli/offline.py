@@ -10,10 +10,10 @@ import json
 import sys
 from typing import List, Optional, Sequence
 
-from .classifier import METHODS, KNeighborsDTW
-from .dataset import Dataset, DatasetError, Demonstration, read_dataset
-from .features import FeatureOptions
-from .evaluation import (Evaluation, Progress, evaluate, format_neighbours, format_report,
+from ..classify.classifier import METHODS, KNeighborsDTW
+from ..dataset import Dataset, DatasetError, Demonstration, read_dataset
+from ..classify.features import FeatureOptions
+from ..classify.evaluation import (Evaluation, Progress, evaluate, format_neighbours, format_report,
                          plot_confusion)
 from .supervision import Supervisor
 from . import offline_group

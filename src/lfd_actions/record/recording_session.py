@@ -23,7 +23,7 @@ from collections import Counter, deque
 from dataclasses import dataclass, field
 from typing import Any, Callable, Deque, List, Optional, Sequence, Tuple
 
-from .dataset import JOINT_NAMES, Demonstration, append_demonstration, validate_label
+from ..dataset import JOINT_NAMES, Demonstration, append_demonstration, validate_label
 from .recording import DemonstrationRecorder, joint_order
 
 _RECENT = 64  # message stamps kept per topic: more than a synchroniser queue holds

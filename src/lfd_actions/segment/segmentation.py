@@ -45,11 +45,11 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .classifier import MINIMUM_SAMPLES
-from .dataset import Demonstration, check_finite
-from .features import FeatureOptions, clean_samples, features_from_samples
+from ..classify.classifier import MINIMUM_SAMPLES
+from ..dataset import Demonstration, check_finite
+from ..classify.features import FeatureOptions, clean_samples, features_from_samples
 from .open_dtw import open_end_distances, stack_features
-from .parameters import Parameter
+from ..parameters import Parameter
 
 METHODS = ('joint', 'motion')
 PART_COSTS = ('raw', 'per_sample')

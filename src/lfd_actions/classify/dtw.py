@@ -42,7 +42,7 @@ import math
 
 import numpy as np
 
-from ._numba import njit
+from .._numba import njit
 from .distance import DistanceWeights, cost_matrix
 
 INFINITY = np.inf

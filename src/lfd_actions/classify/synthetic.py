@@ -1,7 +1,7 @@
 """A synthetic generator of the four primitives, for the unit tests.
 
 It made the embedded default dataset until the simulator's scripted
-demonstrator (``lfd_actions.demonstrator``) replaced it. The tool moves
+demonstrator (``lfd_actions.arm.demonstrator``) replaced it. The tool moves
 along a minimum-jerk profile (as a person easing a joystick in and out does), between rests, at 40 Hz; the joints follow the
 tool through a fixed linear map (not real kinematics), so joint angles and
 velocities look plausible but are not those of a MICO.
@@ -12,7 +12,7 @@ velocities look plausible but are not those of a MICO.
 * grasp: the fingers open and close again; the arm stays still.
 
 Write such a dataset with
-``python -m lfd_actions.synthetic --seed 2016 --per-label 10 -o synthetic.csv``.
+``python -m lfd_actions.classify.synthetic --seed 2016 --per-label 10 -o synthetic.csv``.
 """
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from typing import List, Optional
 
 import numpy as np
 
-from .dataset import Demonstration, write_dataset
+from ..dataset import Demonstration, write_dataset
 from .features import quaternion_multiply
 
 PRIMITIVES = ('lift', 'push', 'sweep', 'grasp')

@@ -41,7 +41,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import kinematics as kin
-from .dataset import TOOL_POSITION
+from ..dataset import TOOL_POSITION
 
 PRIMITIVES = ('lift', 'push', 'sweep', 'grasp')
 SHOULDER = np.array([0.0, 0.0, kin.D1])

@@ -14,9 +14,9 @@ import sys
 from dataclasses import dataclass, field
 from typing import Callable, List, Optional, Sequence, TextIO
 
-from .classifier import KNeighborsDTW
-from .dataset import GROUP_SEPARATOR, Demonstration, append_demonstration, validate_label
-from .evaluation import Evaluation, Outcome
+from ..classify.classifier import KNeighborsDTW
+from ..dataset import GROUP_SEPARATOR, Demonstration, append_demonstration, validate_label
+from ..classify.evaluation import Evaluation, Outcome
 
 YES = ('y', 'yes')
 NO = ('n', 'no')

@@ -28,8 +28,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import kinematics as kin
-from .dataset import JOINT_NAMES, N_JOINTS, Demonstration, validate_label
+from ..arm import kinematics as kin
+from ..dataset import JOINT_NAMES, N_JOINTS, Demonstration, validate_label
 
 JOINT_SUFFIXES = tuple(name[len('mico_'):] for name in JOINT_NAMES)  # joint_1 .. joint_finger_2
 CONVENTIONS = ('jaco', 'kinova')

@@ -40,7 +40,7 @@ from typing import Dict, Iterable, List, NamedTuple, Sequence
 
 import numpy as np
 
-from ._numba import njit
+from .._numba import njit
 from .bounds import block_envelopes, coarse_bound, envelope, envelope_bound
 from .dtw import band_radius_kernel, columns_of, dtw_columns
 from .features import N_FEATURES

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dataset import Demonstration, N_JOINTS
+from ..dataset import Demonstration, N_JOINTS
 
 N_ARM_JOINTS = 6
 N_FINGERS = N_JOINTS - N_ARM_JOINTS

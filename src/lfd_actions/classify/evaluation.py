@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional, Sequence
 
 from .classifier import Classification, KNeighborsDTW
-from .dataset import Demonstration
+from ..dataset import Demonstration
 
 
 @dataclass
