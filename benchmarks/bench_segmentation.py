@@ -53,7 +53,8 @@ from lfd_actions.dataset import Demonstration, read_dataset, write_dataset  # no
 from lfd_actions.segment.group_evaluation import (BoundaryScore, edit_distance, line_number,  # noqa: E402
                                           find_sidecar, read_boundaries, sidecar_path,
                                           write_boundaries)
-from lfd_actions.segment.segmentation import SegmentationOptions, segment_and_classify  # noqa: E402
+from lfd_actions.segment.options import SegmentationOptions  # noqa: E402
+from lfd_actions.segment.segmentation import segment_and_classify  # noqa: E402
 from lfd_actions.classify.synthetic import PRIMITIVES, make_dataset, make_demonstration  # noqa: E402
 
 DEFAULT_DATASET = os.path.join(ROOT, 'data', 'default_demonstrations.csv')

@@ -12,10 +12,9 @@ from lfd_actions.classify.features import FeatureOptions, features_from_samples
 from lfd_actions.segment.open_dtw import (open_end_costs, open_end_costs_slope, open_end_distances,
                                   stack_features)
 from lfd_actions.parameters import resolve
-from lfd_actions.segment.segmentation import (SEGMENTATION_PARAMETERS, Segmentation, SegmentationOptions,
-                                      _label_costs, analyse_motion, hysteresis, runs,
-                                      segment_and_classify,
-                                      window_speed)
+from lfd_actions.segment.motion import analyse_motion, hysteresis, runs, window_speed
+from lfd_actions.segment.options import SEGMENTATION_PARAMETERS, SegmentationOptions
+from lfd_actions.segment.segmentation import Segmentation, _label_costs, segment_and_classify
 from lfd_actions.classify.synthetic import FINGERS_CLOSED, FINGERS_OPEN, JOINTS_PER_METRE, make_demonstration
 
 RATE = 40.0

@@ -20,7 +20,8 @@ from ..classify.evaluation import Progress
 from ..segment.group_evaluation import (GroupEvaluation, GroupOutcome, format_group_report, line_number,
                                plot_name, plot_segmentation, read_boundaries, find_sidecar)
 from ..dataset import DatasetError
-from ..segment.segmentation import METHODS, PART_COSTS, SegmentationOptions, segment_and_classify
+from ..segment.options import METHODS, PART_COSTS, SegmentationOptions
+from ..segment.segmentation import segment_and_classify
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

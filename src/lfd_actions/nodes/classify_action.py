@@ -38,7 +38,7 @@ from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import demonstration_from_msg
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe, resolve
-from lfd_actions.segment.segmentation import SEGMENTATION_PARAMETERS, SegmentationOptions
+from lfd_actions.segment.options import SEGMENTATION_PARAMETERS, SegmentationOptions
 from lfd_actions.srv import (ClassifyAction, ClassifyActionResponse, ConfirmAction,
                              ConfirmActionResponse)
 

@@ -29,9 +29,11 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..dataset import Demonstration, GROUP_SEPARATOR
 from ..classify.features import (FeatureOptions, clean_samples, normalise_quaternions,
-                       quaternion_conjugate, quaternion_multiply)
+                                 quaternion_conjugate, quaternion_multiply)
+from ..dataset import Demonstration, GROUP_SEPARATOR
+from .motion import analyse_motion
+from .options import SegmentationOptions
 
 TRANSITION = 0.2  # s
 
@@ -63,11 +65,9 @@ def _median_interval(times: np.ndarray) -> float:
 def trim_rest(demo: Demonstration, keep: float = 0.0, options=None) -> Demonstration:
     """``demo`` without its leading and trailing rest (keeping ``keep`` seconds of each).
 
-    Rest is what ``segmentation.analyse_motion`` calls still; a recording that
+    Rest is what ``motion.analyse_motion`` calls still; a recording that
     never moves is returned unchanged.
     """
-    from .segmentation import SegmentationOptions, analyse_motion
-
     motion = analyse_motion(demo, options or SegmentationOptions())
     moving = np.flatnonzero(motion.moving)
     if moving.size == 0:

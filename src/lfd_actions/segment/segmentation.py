@@ -2,18 +2,9 @@
 
 Two stages:
 
-1. **Candidate boundaries from the motion itself.** Tool speed, arm joint
-   speed and finger speed are differences across ``speed_window`` (which
-   averages out sensor noise). A sample is *moving* once any speed rises
-   above its ``*_start`` threshold, and stays so until all fall below their
-   ``*_stop`` thresholds (hysteresis: noise around one threshold does not
-   flicker). Pauses shorter than ``min_pause`` and motions shorter than
-   ``min_motion`` do not count. Candidates are both edges of every pause
-   (and ``lead_in`` before the next motion), every start and end of a finger
-   motion (gripper changes), every marked dip of the tool or joint speed
-   (people ease off the stick between primitives even when they never
-   stop), and every sharp turn of the tool's travel direction (change points
-   of the direction: lift, push and sweep go different ways).
+1. **Candidate boundaries from the motion itself** (``motion``): both
+   edges of every pause, gripper changes, marked dips of the tool or joint
+   speed and sharp turns of the tool's travel direction.
 
 2. **Segment and label jointly.** Dynamic programming over the candidates
    picks the partition that the stored primitives explain best. A part
@@ -39,131 +30,17 @@ measurements behind the defaults.
 """
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass, field, fields, replace
-from typing import Dict, List, Optional, Sequence, Tuple
+from dataclasses import asdict, dataclass, replace
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
 from ..classify.classifier import MINIMUM_SAMPLES
+from ..classify.features import features_from_samples
 from ..dataset import Demonstration, check_finite
-from ..classify.features import FeatureOptions, clean_samples, features_from_samples
+from .motion import Motion, analyse_motion
 from .open_dtw import open_end_distances, stack_features
-from ..parameters import Parameter
-
-METHODS = ('joint', 'motion')
-PART_COSTS = ('raw', 'per_sample')
-
-
-_CHOICES = {'method': METHODS, 'part_cost': PART_COSTS}
-_FLAGS = ('allow_repeats', 'slope_constraint')
-
-
-@dataclass(frozen=True)
-class SegmentationOptions:
-    """How a recording is partitioned (SI units; see SEGMENTATION_PARAMETERS)."""
-
-    tool_speed_start: float = 0.02     # m/s
-    tool_speed_stop: float = 0.01      # m/s
-    joint_speed_start: float = 0.1     # rad/s, norm over the 6 arm joints
-    joint_speed_stop: float = 0.05     # rad/s
-    finger_speed_start: float = 0.1    # rad/s, fastest finger
-    finger_speed_stop: float = 0.05    # rad/s
-    speed_window: float = 0.15         # s
-    min_pause: float = 0.3             # s
-    min_motion: float = 0.2            # s
-    lead_in: float = 0.5               # s
-    dip_ratio: float = 0.5
-    turn_angle: float = 0.7854         # rad (45 degrees)
-    proposal_window: float = 0.5       # s
-    min_segment: float = 1.0           # s
-    max_segment: float = 30.0          # s
-    max_segments: int = 8
-    max_stretch: float = 2.0
-    search_stride: int = 2
-    slope_constraint: bool = False
-    segment_penalty: float = 0.0
-    allow_repeats: bool = False
-    part_cost: str = 'raw'
-    method: str = 'joint'
-
-    def __post_init__(self):
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if item.name in _FLAGS:
-                if not isinstance(value, bool):
-                    raise ValueError(f'{item.name} must be true or false, got {value!r}')
-                continue
-            if item.name in _CHOICES:
-                if value not in _CHOICES[item.name]:
-                    raise ValueError(f'{item.name} must be one of {_CHOICES[item.name]}, got {value!r}')
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or value < 0:
-                raise ValueError(f'{item.name} must be a finite number >= 0, got {value!r}')
-        for name in ('tool_speed', 'joint_speed', 'finger_speed'):
-            start, stop = getattr(self, name + '_start'), getattr(self, name + '_stop')
-            if stop > start or start <= 0:
-                raise ValueError(f'{name}_start must be > 0 and >= {name}_stop, '
-                                 f'got {start!r} and {stop!r}')
-        if not isinstance(self.search_stride, int) or self.search_stride < 1:
-            raise ValueError(f'search_stride must be an integer >= 1, got {self.search_stride!r}')
-        if not isinstance(self.max_segments, int) or self.max_segments < 1:
-            raise ValueError(f'max_segments must be an integer >= 1, got {self.max_segments!r}')
-        if self.max_stretch < 1:
-            raise ValueError(f'max_stretch must be >= 1, got {self.max_stretch!r}')
-        if self.speed_window <= 0:
-            raise ValueError(f'speed_window must be > 0, got {self.speed_window!r}')
-        if self.max_segment < self.min_segment:
-            raise ValueError(f'max_segment ({self.max_segment!r}) must be >= min_segment '
-                             f'({self.min_segment!r})')
-
-    @classmethod
-    def from_parameters(cls, values: Dict[str, object]) -> 'SegmentationOptions':
-        """Options from resolved parameters (names as in SEGMENTATION_PARAMETERS)."""
-        names = {item.name for item in fields(cls)}
-        return cls(**{name: value for name, value in values.items() if name in names})
-
-
-_DEFAULTS = SegmentationOptions()
-_MEANINGS = {
-    'tool_speed_start': ('m/s', 'tool speed above which the arm starts moving'),
-    'tool_speed_stop': ('m/s', 'tool speed below which it may be still again (hysteresis)'),
-    'joint_speed_start': ('rad/s', 'arm joint speed (norm over 6 joints) above which the arm moves'),
-    'joint_speed_stop': ('rad/s', 'arm joint speed below which it may be still again'),
-    'finger_speed_start': ('rad/s', 'finger speed above which the hand moves'),
-    'finger_speed_stop': ('rad/s', 'finger speed below which the hand may be still again'),
-    'speed_window': ('s', 'speeds are differences across this window (averages out noise)'),
-    'min_pause': ('s', 'shorter still spans are not pauses'),
-    'min_motion': ('s', 'shorter motions are noise'),
-    'lead_in': ('s', 'rest kept before a motion, as the stored primitives have'),
-    'dip_ratio': ('', 'a speed minimum below this fraction of the peaks on both sides is a '
-                      'candidate (0: no dips)'),
-    'turn_angle': ('rad', 'a turn of the tool\'s travel direction by more than this is a '
-                          'candidate (pi or more: no turns)'),
-    'proposal_window': ('s', 'a dip is measured against the peaks, a turn between the travels, '
-                              'within this before and after a sample'),
-    'min_segment': ('s', 'shortest part'),
-    'max_segment': ('s', 'longest part'),
-    'max_segments': ('', 'most parts in one recording'),
-    'max_stretch': ('', 'a part is compared only with stored primitives at most this many times '
-                        'longer or shorter'),
-    'search_stride': ('', 'the search compares every n-th sample (1: all); the parts it chooses '
-                          'are classified on all their samples'),
-    'slope_constraint': ('', 'the search keeps warping paths\' slopes within 1/2 and 2 (Sakoe-Chiba P=1)'),
-    'segment_penalty': ('m', 'added to a partition\'s cost for each part (0: none)'),
-    'allow_repeats': ('', 'let neighbouring parts have the same label when a pause separates them'),
-    'part_cost': ('', 'raw: a part costs its DTW cost to the stored primitive (both lengths); '
-                      'per_sample: as if the stored one were as long as the part (no cost per part)'),
-    'method': ('', 'joint: search partitions scored by the classifier; motion: cut at pauses'),
-}
-SEGMENTATION_PARAMETERS = [
-    Parameter(name, getattr(_DEFAULTS, name), unit, meaning,
-              choices=_CHOICES.get(name, ()),
-              minimum=None if name in _CHOICES or name in _FLAGS
-              else (1 if name in ('max_segments', 'search_stride') else 0.0))
-    for name, (unit, meaning) in _MEANINGS.items()
-]
+from .options import SegmentationOptions
 
 
 @dataclass(frozen=True)
@@ -185,21 +62,6 @@ class Segment:
 
     def as_json(self) -> dict:
         return asdict(self)
-
-
-@dataclass
-class Motion:
-    """What the motion analysis saw, in the recording's sample indices."""
-
-    times: np.ndarray            # every sample's time (s)
-    tool_speed: np.ndarray       # m/s
-    joint_speed: np.ndarray      # rad/s
-    finger_speed: np.ndarray     # rad/s
-    moving: np.ndarray           # bool, after hysteresis and minimum durations
-    first: int                   # first sample used (a stale first sample is skipped)
-    pauses: List[Tuple[int, int]] = field(default_factory=list)   # still spans [a, b) between motions
-    candidates: List[int] = field(default_factory=list)            # proposed boundaries
-    pause_candidates: List[int] = field(default_factory=list)      # those lying in a pause
 
 
 @dataclass
@@ -230,208 +92,6 @@ class Segmentation:
     def boundaries(self) -> List[Tuple[float, float]]:
         """Between each two parts: (last time of the one, first time of the next)."""
         return [(a.end_time, b.start_time) for a, b in zip(self.segments[:-1], self.segments[1:])]
-
-
-# ---------------------------------------------------------------------------
-# Stage 1: motion and boundary proposals
-
-
-def window_speed(values: np.ndarray, times: np.ndarray, half: int) -> np.ndarray:
-    """Rate of change |v[i+h] - v[i-h]| / (t[i+h] - t[i-h]) (rows of values; ends clamped).
-
-    ``values`` is (n,) or (n, d); a 2-D row change is measured by its norm.
-    """
-    n = times.shape[0]
-    if n < 2:
-        return np.zeros(n)
-    index = np.arange(n)
-    ahead = np.minimum(index + half, n - 1)
-    behind = np.maximum(index - half, 0)
-    change = values[ahead] - values[behind]
-    if change.ndim == 2:
-        change = np.linalg.norm(change, axis=1)
-    else:
-        change = np.abs(change)
-    elapsed = times[ahead] - times[behind]
-    with np.errstate(divide='ignore', invalid='ignore'):
-        speed = np.where(elapsed > 0, change / np.where(elapsed > 0, elapsed, 1.0), 0.0)
-    return speed
-
-
-def hysteresis(high: np.ndarray, low: np.ndarray) -> np.ndarray:
-    """Moving from where ``high`` holds until neither ``high`` nor ``low`` holds.
-
-    ``high``: some speed above its start threshold; ``low``: some speed
-    above its stop threshold.
-    """
-    moving = np.zeros(high.shape[0], dtype=bool)
-    state = False
-    for i in range(high.shape[0]):
-        if state:
-            state = bool(low[i])
-        else:
-            state = bool(high[i])
-        moving[i] = state
-    return moving
-
-
-def runs(mask: np.ndarray) -> List[Tuple[int, int, bool]]:
-    """Maximal runs [a, b) of equal values: (a, b, value)."""
-    n = mask.shape[0]
-    if n == 0:
-        return []
-    edges = np.flatnonzero(mask[1:] != mask[:-1]) + 1
-    starts = np.concatenate([[0], edges])
-    stops = np.concatenate([edges, [n]])
-    return [(int(a), int(b), bool(mask[a])) for a, b in zip(starts, stops)]
-
-
-def _drop_short(mask: np.ndarray, times: np.ndarray, value: bool, shortest: float,
-                keep_ends: bool) -> np.ndarray:
-    """Flip runs of ``value`` lasting less than ``shortest`` seconds.
-
-    With ``keep_ends`` a run touching either end of the recording is kept
-    (a short rest before the first motion is still a rest).
-    """
-    mask = mask.copy()
-    n = mask.shape[0]
-    for a, b, v in runs(mask):
-        if v != value:
-            continue
-        if keep_ends and (a == 0 or b == n):
-            continue
-        duration = times[b - 1] - times[a] if b - a > 1 else 0.0
-        if b < n:
-            duration = times[b] - times[a]
-        if duration < shortest:
-            mask[a:b] = not value
-    return mask
-
-
-def _median_interval(times: np.ndarray) -> float:
-    if times.shape[0] < 2:
-        return 0.025
-    gaps = np.diff(times)
-    gaps = gaps[gaps > 0]
-    return float(np.median(gaps)) if gaps.size else 0.025
-
-
-def analyse_motion(demo: Demonstration, options: SegmentationOptions = SegmentationOptions(),
-                   features: FeatureOptions = FeatureOptions()) -> Motion:
-    """Speeds, moving/still spans and candidate boundaries of a recording."""
-    samples = np.asarray(demo.samples, dtype=np.float64)
-    first = samples.shape[0] - clean_samples(samples, features).shape[0]
-    used = samples[first:]
-    times = used[:, 0]
-    n = used.shape[0]
-    interval = _median_interval(times)
-    half = max(1, int(round(options.speed_window / (2.0 * interval))))
-    joint_positions = used[:, 1:25:3]
-    arm = np.unwrap(joint_positions[:, :6], axis=0) if n else joint_positions[:, :6]
-    tool_speed = window_speed(used[:, 25:28], times, half)
-    joint_speed = window_speed(arm, times, half)
-    finger_speed = np.maximum(window_speed(joint_positions[:, 6], times, half),
-                              window_speed(joint_positions[:, 7], times, half)) if n else np.zeros(0)
-    high = ((tool_speed > options.tool_speed_start) | (joint_speed > options.joint_speed_start)
-            | (finger_speed > options.finger_speed_start))
-    low = ((tool_speed > options.tool_speed_stop) | (joint_speed > options.joint_speed_stop)
-           | (finger_speed > options.finger_speed_stop))
-    moving = hysteresis(high, low)
-    # A window difference widens a motion by the window and narrows a pause
-    # by as much: compare true durations.
-    widening = 2 * half * interval
-    moving = _drop_short(moving, times, True, options.min_motion + widening, keep_ends=False)
-    moving = _drop_short(moving, times, False, max(0.0, options.min_pause - widening),
-                         keep_ends=True)
-
-    pad = np.zeros(first)
-    motion = Motion(times=samples[:, 0].copy(),
-                    tool_speed=np.concatenate([pad, tool_speed]),
-                    joint_speed=np.concatenate([pad, joint_speed]),
-                    finger_speed=np.concatenate([pad, finger_speed]),
-                    moving=np.concatenate([np.zeros(first, dtype=bool), moving]),
-                    first=first)
-    if not moving.any():
-        return motion
-
-    lead = int(round(options.lead_in / interval))
-    candidates = set()
-    pause_candidates = set()
-    for a, b, value in runs(moving):
-        if value or a == 0 or b == n:
-            continue
-        motion.pauses.append((a + first, b + first))
-        for c in (a, b, max(a, b - lead)):
-            pause_candidates.add(c)
-    candidates |= pause_candidates
-
-    # Gripper state changes: where the fingers start or stop moving.
-    fingers = hysteresis(finger_speed > options.finger_speed_start,
-                         finger_speed > options.finger_speed_stop)
-    fingers = _drop_short(fingers, times, True, options.min_motion + widening, keep_ends=False)
-    for a, b, value in runs(fingers):
-        if value:
-            candidates.update(c for c in (a, b) if 0 < c < n)
-
-    window = max(1, int(round(options.proposal_window / interval)))
-    for signal in (tool_speed, joint_speed):
-        candidates.update(_dips(signal, moving, window, options.dip_ratio))
-    candidates.update(_turns(used[:, 25:28], moving, window, options.turn_angle))
-
-    motion.candidates = sorted(c + first for c in candidates if 0 < c < n)
-    motion.pause_candidates = sorted(c + first for c in pause_candidates if 0 < c < n)
-    return motion
-
-
-def _dips(signal: np.ndarray, moving: np.ndarray, window: int, ratio: float) -> List[int]:
-    """Local minima of a speed, while moving, well below the peaks on both sides."""
-    n = signal.shape[0]
-    found = []
-    for i in range(1, n - 1):
-        if not moving[i] or signal[i] > signal[i - 1] or signal[i] > signal[i + 1]:
-            continue
-        left = signal[max(0, i - window):i].max()
-        right = signal[i + 1:min(n, i + 1 + window)].max()
-        if signal[i] < ratio * min(left, right):
-            found.append(i)
-    return _thin(found, signal, window // 2)
-
-
-def _turns(positions: np.ndarray, moving: np.ndarray, window: int, angle: float) -> List[int]:
-    """Samples where the tool's direction of travel turns by more than ``angle``.
-
-    The travel over the ``window`` samples before is compared with the travel
-    over the ``window`` after; only travels of at least 1 cm count, so a
-    still or jittering tool has no direction.
-    """
-    n = positions.shape[0]
-    scores = np.zeros(n)
-    for i in range(window, n - window):
-        if not moving[i]:
-            continue
-        before = positions[i] - positions[i - window]
-        after = positions[i + window] - positions[i]
-        nb, na = np.linalg.norm(before), np.linalg.norm(after)
-        if nb < 0.01 or na < 0.01:
-            continue
-        cosine = float(np.clip(before @ after / (nb * na), -1.0, 1.0))
-        scores[i] = math.acos(cosine)
-    found = [i for i in range(1, n - 1)
-             if scores[i] > angle and scores[i] >= scores[i - 1] and scores[i] >= scores[i + 1]]
-    return _thin(found, -scores, window // 2)
-
-
-def _thin(found: List[int], signal: np.ndarray, spacing: int) -> List[int]:
-    """Keep the lowest of candidates closer than ``spacing`` samples (deterministic)."""
-    kept: List[int] = []
-    for i in sorted(found, key=lambda k: (signal[k], k)):
-        if all(abs(i - j) > spacing for j in kept):
-            kept.append(i)
-    return sorted(kept)
-
-
-# ---------------------------------------------------------------------------
-# Stage 2: the partition the classifier explains best
 
 
 def segment_and_classify(classifier, demo: Demonstration,

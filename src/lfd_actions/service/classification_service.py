@@ -27,7 +27,8 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..segment.segmentation import Segment, SegmentationOptions, segment_and_classify
+from ..segment.options import SegmentationOptions
+from ..segment.segmentation import Segment, segment_and_classify
 from ..classify.classifier import KNeighborsDTW, Neighbour
 from ..dataset import (GROUP_SEPARATOR, JOINT_NAMES, DatasetError, Demonstration,
                       append_demonstration, read_dataset, validate_label)
