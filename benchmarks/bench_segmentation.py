@@ -181,7 +181,8 @@ def simulate_chains(path: str, primitives: int, count: int, pauses: bool, seed: 
     from sim_driver import SimDriver  # the tests' in-process driver of the simulation
     from lfd_actions.arm.demonstrator import make_demonstrations
     from lfd_actions.record.recording import append_boundaries, boundaries_path
-    from lfd_actions.arm.simulation import MicoSimulation, connect, disconnect
+    from lfd_actions.arm.scene import connect, disconnect
+    from lfd_actions.arm.simulation import MicoSimulation
 
     rng = np.random.default_rng(seed)
     plan = []

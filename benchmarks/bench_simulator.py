@@ -48,7 +48,8 @@ def cpu_seconds(pid: int) -> float:
 
 def bench_core(seconds: float) -> dict:
     import numpy as np
-    from lfd_actions.arm.simulation import MicoSimulation, connect, disconnect
+    from lfd_actions.arm.scene import connect, disconnect
+    from lfd_actions.arm.simulation import MicoSimulation
     client = connect()
     sim = MicoSimulation(client, os.path.join(ROOT, 'urdf', 'mico.urdf'))
     rng = np.random.default_rng(0)

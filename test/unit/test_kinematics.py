@@ -90,6 +90,17 @@ def test_rotation_vector_inverts_rotation_angle():
         np.testing.assert_allclose(kin.rotation_vector(rotation), angle * axis, atol=1e-6)
 
 
+def test_rotation_matrix_is_the_inverse_of_rotation_vector():
+    assert np.array_equal(kin.rotation_matrix(np.zeros(3)), np.eye(3))
+    for angle in (1e-4, 0.3, 2.0, math.pi - 1e-3):
+        axis = RNG.normal(size=3)
+        vector = angle * axis / np.linalg.norm(axis)
+        rotation = kin.rotation_matrix(vector)
+        np.testing.assert_allclose(rotation @ rotation.T, np.eye(3), atol=1e-12)
+        assert np.linalg.det(rotation) == pytest.approx(1.0)
+        np.testing.assert_allclose(kin.rotation_vector(rotation), vector, atol=1e-6)
+
+
 def test_damped_least_squares_is_exact_away_from_singularities():
     jac = kin.jacobian(kin.HOME_JOINTS)
     twist = np.array([0.1, -0.05, 0.02, 0.0, 0.1, 0.0])

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from lfd_actions.arm import kinematics as kin
-from lfd_actions.arm.simulation import CommandRejected, MicoSimulation, Scene, connect, disconnect
+from lfd_actions.arm.scene import Scene, connect, disconnect
+from lfd_actions.arm.simulation import CommandRejected, MicoSimulation
 
 URDF = os.path.join(os.path.dirname(__file__), '..', '..', 'urdf', 'mico.urdf')
 

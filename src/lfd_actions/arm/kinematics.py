@@ -25,6 +25,7 @@ share it.
 """
 from __future__ import annotations
 
+import math
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -271,6 +272,16 @@ def rotation_vector(rotation: np.ndarray) -> np.ndarray:
             [rotation[k, i] + rotation[i, k] for i in range(3) if i != k])
         return angle * axis / np.linalg.norm(axis)
     return angle / (2.0 * np.sin(angle)) * skew
+
+
+def rotation_matrix(rotation_vector: np.ndarray) -> np.ndarray:
+    """The 3x3 rotation matrix of an axis-angle vector (the exp map, Rodrigues' formula)."""
+    angle = float(np.linalg.norm(rotation_vector))
+    if angle < 1e-12:
+        return np.eye(3)
+    axis = rotation_vector / angle
+    skew = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(angle) * skew + (1 - math.cos(angle)) * skew @ skew
 
 
 def wrap_near(angles: np.ndarray, reference: np.ndarray) -> np.ndarray:

@@ -1,9 +1,8 @@
 """A PyBullet simulation of the MICO arm as its driver drives it (no ROS here).
 
 The arm (``urdf/mico.urdf``, joint angles in the 2016 driver's convention)
-stands at the origin of the world, which is the driver's ``mico_link_base``
-frame, beside a table with a few blocks and a bowl. The controller does
-what the Kinova firmware does with a Cartesian velocity command:
+stands in the world ``scene`` builds. The controller does what the Kinova
+firmware does with a Cartesian velocity command:
 
 * the last twist received is applied until ``command_timeout`` (0.25 s)
   passes without a new one, then the arm stops and holds;
@@ -22,9 +21,6 @@ joint at once, at ``home_speed``, arriving together. The physics is stepped
 explicitly (``step``), so a run is deterministic: the same seed, scene and
 commands give the same trajectory. Commands may come from other threads
 (ROS callbacks); PyBullet itself is only touched by the thread that steps.
-
-The physics client is created once by the caller (``connect``) and passed
-in, never held globally, so tests can run several simulations side by side.
 """
 from __future__ import annotations
 
@@ -36,10 +32,7 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import kinematics as kin
-
-ARM_JOINTS = tuple(f'mico_joint_{i}' for i in range(1, 7))
-FINGER_JOINTS = ('mico_joint_finger_1', 'mico_joint_finger_2')
-TOOL_LINK = 'mico_end_effector'
+from .scene import Scene, build_world
 
 # Commands faster than this (the lab joystick tops out near 1 m/s) are
 # nonsense (a unit mix-up, a corrupted message): refused, not clamped.
@@ -59,55 +52,8 @@ FINGER_FORCE = 2.0  # N m, what a finger motor may push with
 SETPOINT_GAIN = 10.0  # 1/s, joint velocity per radian behind the set-point
 
 
-def connect(gui: bool = False) -> int:
-    """A new PyBullet physics client: headless (DIRECT) unless ``gui``."""
-    import pybullet
-    return pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
-
-
-def disconnect(client: int) -> None:
-    import pybullet
-    if pybullet.isConnected(physicsClientId=client):
-        pybullet.disconnect(physicsClientId=client)
-
-
 class CommandRejected(ValueError):
     """A velocity or finger command that the simulated arm refuses, with the reason."""
-
-
-@dataclass(frozen=True)
-class Scene:
-    """The world around the arm; positions in ``mico_link_base`` (m).
-
-    blocks: (x, y) of each cube standing on the table; bowl: (x, y) of the
-    bowl, or empty for none. ``object_jitter`` moves each object by a random
-    offset (standard deviation, m) drawn from the simulation's seed.
-    """
-
-    table: bool = True
-    table_height: float = 0.0
-    table_centre: Tuple[float, float] = (0.55, 0.0)
-    table_size: Tuple[float, float] = (0.7, 1.4)
-    blocks: Tuple[Tuple[float, float], ...] = ((0.45, -0.2), (0.45, 0.2))
-    block_size: float = 0.05
-    bowl: Tuple[float, ...] = (0.55, 0.0)
-    object_jitter: float = 0.0
-
-    def __post_init__(self):
-        for index, block in enumerate(self.blocks):
-            if not _is_point(block):
-                raise ValueError(f'block {index} must be [x, y] in metres, got {block!r}')
-        if not (_is_point(self.bowl) or (isinstance(self.bowl, (list, tuple)) and len(self.bowl) == 0)):
-            raise ValueError(f'bowl must be [x, y] in metres or [] for none, got {self.bowl!r}')
-        if not (0.005 <= self.block_size <= 0.3):
-            raise ValueError(f'block_size must be 0.005 to 0.3 m, got {self.block_size!r}')
-
-
-def _is_point(value) -> bool:
-    try:
-        return len(value) == 2 and all(math.isfinite(float(v)) for v in value)
-    except (TypeError, ValueError):
-        return False
 
 
 @dataclass(frozen=True)
@@ -205,79 +151,11 @@ class MicoSimulation:
     # --- the world -------------------------------------------------------------
 
     def _build_world(self) -> None:
-        pb, client = self._pb, self.client
-        pb.resetSimulation(physicsClientId=client)
-        pb.setGravity(0, 0, -9.81, physicsClientId=client)
-        pb.setPhysicsEngineParameter(fixedTimeStep=self.time_step, numSolverIterations=30,
-                                     deterministicOverlappingPairs=1, physicsClientId=client)
-        rng = np.random.default_rng(self.seed)
-        self.robot = pb.loadURDF(self.urdf_path, [0, 0, 0], useFixedBase=True,
-                                 flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client)
-        indices = {pb.getJointInfo(self.robot, i, physicsClientId=client)[1].decode(): i
-                   for i in range(pb.getNumJoints(self.robot, physicsClientId=client))}
-        links = {pb.getJointInfo(self.robot, i, physicsClientId=client)[12].decode(): i
-                 for i in range(pb.getNumJoints(self.robot, physicsClientId=client))}
-        missing = [n for n in ARM_JOINTS + FINGER_JOINTS if n not in indices]
-        if missing or TOOL_LINK not in links:
-            raise ValueError(f'{self.urdf_path} lacks {", ".join(missing or [TOOL_LINK])}')
-        self.arm_indices = [indices[n] for n in ARM_JOINTS]
-        self.finger_indices = [indices[n] for n in FINGER_JOINTS]
-        self.tool_link = links[TOOL_LINK]
-        for index in self.arm_indices + self.finger_indices:
-            pb.changeDynamics(self.robot, index, linearDamping=0, angularDamping=0, jointDamping=0.05,
-                              physicsClientId=client)
-        self.objects = {}
-        scene = self.scene
-        top = scene.table_height
-        if scene.table:
-            half = [scene.table_size[0] / 2, scene.table_size[1] / 2, 0.02]
-            shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=client)
-            visual = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=[0.6, 0.45, 0.3, 1],
-                                          physicsClientId=client)
-            self.objects['table'] = pb.createMultiBody(
-                0, shape, visual, [scene.table_centre[0], scene.table_centre[1], top - 0.02],
-                physicsClientId=client)
-        for number, (x, y) in enumerate(scene.blocks):
-            dx, dy = rng.normal(0.0, scene.object_jitter, 2) if scene.object_jitter > 0 else (0.0, 0.0)
-            half = [scene.block_size / 2] * 3
-            shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=client)
-            visual = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=[0.8, 0.2, 0.2, 1],
-                                          physicsClientId=client)
-            body = pb.createMultiBody(0.1, shape, visual, [x + dx, y + dy, top + scene.block_size / 2],
-                                      physicsClientId=client)
-            pb.changeDynamics(body, -1, lateralFriction=0.8, physicsClientId=client)
-            self.objects[f'block_{number + 1}'] = body
-        if scene.bowl:
-            dx, dy = rng.normal(0.0, scene.object_jitter, 2) if scene.object_jitter > 0 else (0.0, 0.0)
-            self.objects['bowl'] = self._make_bowl(scene.bowl[0] + dx, scene.bowl[1] + dy, top)
-        self._noise = np.random.default_rng(rng.integers(2 ** 32))
-
-    def _make_bowl(self, x: float, y: float, top: float, radius: float = 0.08, height: float = 0.05,
-                   walls: int = 12) -> int:
-        """A bowl: a disc and a ring of thin slabs, one rigid body."""
-        pb, client = self._pb, self.client
-        kinds = [pb.GEOM_CYLINDER]
-        sizes = {'radii': [radius], 'lengths': [0.006], 'halfExtents': [[0, 0, 0]]}
-        positions = [[0, 0, 0.003]]
-        orientations = [[0, 0, 0, 1]]
-        chord = 2 * radius * math.sin(math.pi / walls) + 0.004
-        for k in range(walls):
-            angle = 2 * math.pi * k / walls
-            kinds.append(pb.GEOM_BOX)
-            sizes['radii'].append(0)
-            sizes['lengths'].append(0)
-            sizes['halfExtents'].append([0.003, chord / 2, height / 2])
-            positions.append([radius * math.cos(angle), radius * math.sin(angle), height / 2])
-            orientations.append(pb.getQuaternionFromEuler([0, 0, angle]))
-        shape = pb.createCollisionShapeArray(kinds, radii=sizes['radii'], halfExtents=sizes['halfExtents'],
-                                             lengths=sizes['lengths'], collisionFramePositions=positions,
-                                             collisionFrameOrientations=orientations, physicsClientId=client)
-        visual = pb.createVisualShapeArray(kinds, radii=sizes['radii'], halfExtents=sizes['halfExtents'],
-                                           lengths=sizes['lengths'], visualFramePositions=positions,
-                                           visualFrameOrientations=orientations, physicsClientId=client)
-        body = pb.createMultiBody(0.3, shape, visual, [x, y, top], physicsClientId=client)
-        pb.changeDynamics(body, -1, lateralFriction=0.8, physicsClientId=client)
-        return body
+        world = build_world(self._pb, self.client, self.urdf_path, self.scene, self.seed,
+                            self.time_step)
+        self.robot, self.objects, self._noise = world.robot, world.objects, world.noise
+        self.arm_indices, self.finger_indices = world.arm_indices, world.finger_indices
+        self.tool_link = world.tool_link
 
     def _reset_state(self) -> None:
         pb, client = self._pb, self.client
@@ -453,14 +331,15 @@ class MicoSimulation:
         turn = np.linalg.norm(orientation_error)
         if turn > MAX_ORIENTATION_LAG:
             orientation_error *= MAX_ORIENTATION_LAG / turn
-            ref_orientation = _exp_rotation(orientation_error) @ orientation
+            ref_orientation = kin.rotation_matrix(orientation_error) @ orientation
         wanted = twist + np.concatenate([POSITION_GAIN * position_error, ORIENTATION_GAIN * orientation_error])
         rates, scale = kin.resolve_twist(self.state.joint_positions[:6], wanted, dt)
         self.last_twist_scale = scale
         # The reference advances by what the arm can actually do, so that a
         # slowed-down arm is not chased by a reference running away from it.
         achieved = twist * scale
-        self._reference = (ref_position + achieved[:3] * dt, _exp_rotation(achieved[3:] * dt) @ ref_orientation)
+        self._reference = (ref_position + achieved[:3] * dt,
+                           kin.rotation_matrix(achieved[3:] * dt) @ ref_orientation)
         return rates
 
     def _apply_motors(self) -> None:
@@ -513,13 +392,3 @@ class MicoSimulation:
         link = self._pb.getLinkState(self.robot, self.tool_link, computeForwardKinematics=True,
                                      physicsClientId=self.client)
         return np.array(link[4]), np.array(link[5])
-
-
-def _exp_rotation(rotation_vector: np.ndarray) -> np.ndarray:
-    """The rotation matrix of an axis-angle vector (Rodrigues)."""
-    angle = float(np.linalg.norm(rotation_vector))
-    if angle < 1e-12:
-        return np.eye(3)
-    axis = rotation_vector / angle
-    skew = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + math.sin(angle) * skew + (1 - math.cos(angle)) * skew @ skew

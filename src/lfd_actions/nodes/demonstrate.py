@@ -23,12 +23,12 @@ import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from sensor_msgs.msg import JointState
 
-from lfd_actions.arm import demonstrator, driver_profiles, kinematics
-from lfd_actions.record import recording
+from lfd_actions.arm import demonstrator, driver_profiles, kinematics, plans
 from lfd_actions.dataset import append_demonstration, write_dataset
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
-from lfd_actions.record.recording import DemonstrationRecorder, append_boundaries, boundaries_path, count_lines
+from lfd_actions.record.recording import (DemonstrationRecorder, append_boundaries, boundaries_path,
+                                          count_lines, joint_order)
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=('jaco', 'kinova')),
@@ -112,7 +112,7 @@ class RosDriver(demonstrator.Driver):
 
     def on_joints(self, message: JointState) -> None:
         try:
-            order = recording.joint_order(message.name)
+            order = joint_order(message.name)
         except ValueError:
             return
         arm = np.array([message.position[i] for i in order[:6]])
@@ -179,7 +179,7 @@ class Demonstrate:
         self.params = params
         self.profile = driver_profiles.profile(params['driver'])
         self.labels = [p.strip() for p in params['primitives'].split(',') if p.strip()]
-        self.plan = demonstrator.schedule(self.labels, params['count'], params['chain'])
+        self.plan = plans.schedule(self.labels, params['count'], params['chain'])
         if not params['output']:
             raise ValueError('parameter ~output must name the dataset file to write')
         self.output = os.path.abspath(params['output'])
