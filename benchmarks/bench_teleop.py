@@ -158,7 +158,8 @@ def measure_driver(rospy, driver, seconds, trials, rng):
 def core_tick_cost():
     sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'src'))
     from lfd_actions.teleop.joy_layout import load_layout
-    from lfd_actions.teleop.core import TeleopCore, TeleopSettings
+    from lfd_actions.teleop.config import TeleopSettings
+    from lfd_actions.teleop.core import TeleopCore
     config = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'config',
                           'xbox360.config.yaml')
     core = TeleopCore(load_layout(config), TeleopSettings())

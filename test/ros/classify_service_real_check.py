@@ -14,7 +14,7 @@ import numpy as np
 import rospy
 import rostest
 
-from lfd_actions.cli import offline
+from lfd_actions.cli.common import load
 from lfd_actions.classify.classifier import KNeighborsDTW
 from lfd_actions.dataset import Demonstration
 from lfd_actions.classify.evaluation import evaluate
@@ -35,8 +35,8 @@ class RealDataServiceTest(unittest.TestCase):
             rospy.logwarn(f'classify_service_real: skipped: {reason}')
             raise unittest.SkipTest(reason)
         rospy.wait_for_service('/classify_action', timeout=90)
-        training = [d for d in offline.load(files, False, 'dataset') if d.label]
-        cls.tests = [d for d in offline.load([test_file], False, 'test file') if d.label]
+        training = [d for d in load(files, False, 'dataset') if d.label]
+        cls.tests = [d for d in load([test_file], False, 'test file') if d.label]
         # The node answers (in its own process) while this one computes what the
         # offline CLI computes with its defaults (k = 3, DTW, relative features).
         cls.responses = []

@@ -4,6 +4,7 @@ import json
 import pytest
 
 from lfd_actions.cli import offline
+from lfd_actions.cli.common import EXIT_FAILURE, EXIT_USAGE
 from lfd_actions.dataset import write_dataset
 from lfd_actions.classify.synthetic import make_dataset
 
@@ -94,7 +95,7 @@ def test_plot_writes_a_png(files, capsys):
 def test_bad_input_is_one_line_on_stderr(files, capsys, argv, message):
     argv = [a.format(**files) for a in argv]
     status, out, err = run(capsys, *argv)
-    assert status == offline.EXIT_FAILURE
+    assert status == EXIT_FAILURE
     assert out == ''
     assert err.count('\n') == 1 and err.startswith('classify_action: ')
     assert message in err
@@ -108,10 +109,10 @@ def test_malformed_lines_are_warned_about_and_strict_refuses(files, capsys, tmp_
     assert status == 0
     assert f'{broken}:9:' in err and 'warning: skipped' in err
     status, _, err = run(capsys, '-d', str(broken), '-t', files['test'], '--strict')
-    assert status == offline.EXIT_FAILURE and f'{broken}:9:' in err
+    assert status == EXIT_FAILURE and f'{broken}:9:' in err
 
 
 def test_unknown_option_is_a_usage_error(capsys):
     with pytest.raises(SystemExit) as caught:
         offline.main(['--no-such-option'])
-    assert caught.value.code == offline.EXIT_USAGE
+    assert caught.value.code == EXIT_USAGE

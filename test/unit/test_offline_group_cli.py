@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from lfd_actions.cli import offline
+from lfd_actions.cli.common import EXIT_FAILURE
 from lfd_actions.segment.chaining import chain
 from lfd_actions.dataset import Demonstration, write_dataset
 from lfd_actions.segment.group_evaluation import sidecar_path, write_boundaries
@@ -121,7 +122,7 @@ def test_plot_writes_one_png_per_recording(files, capsys, tmp_path):
 def test_bad_input_is_one_line_on_stderr(files, capsys, argv, message):
     argv = [a.format(**files) for a in argv]
     status, out, err = run(capsys, *argv)
-    assert status == offline.EXIT_FAILURE
+    assert status == EXIT_FAILURE
     assert out == ''
     assert err.count('\n') == 1 and err.startswith('classify_action: ')
     assert message in err

@@ -12,7 +12,7 @@ from lfd_actions.classify.distance import DistanceWeights, cost_matrix
 from lfd_actions.classify.dtw import (
     acos_unit, band_radius, band_radius_kernel, cell_cost, columns_of, load_row, row_costs)
 from lfd_actions.classify.evaluation import evaluate
-from lfd_actions.classify.search import DemonstrationStore
+from lfd_actions.classify.store import DemonstrationStore
 from lfd_actions.classify.synthetic import make_demonstration
 
 LABELS = ('lift', 'push', 'sweep', 'grasp')

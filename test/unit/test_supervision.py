@@ -5,6 +5,7 @@ import json
 import pytest
 
 from lfd_actions.cli import offline
+from lfd_actions.cli.common import EXIT_FAILURE
 from lfd_actions.classify.classifier import KNeighborsDTW
 from lfd_actions.dataset import Demonstration, read_dataset, write_dataset
 from lfd_actions.cli.supervision import Supervisor, check_true_label
@@ -107,7 +108,7 @@ def test_offline_cli_supervised_reports_a_failed_append(files, capsys, monkeypat
     monkeypatch.setattr('lfd_actions.cli.supervision.append_demonstration', broken)
     status = offline.main(['-d', files['train'], '-t', files['test'], '-s'])
     _, err = capsys.readouterr()
-    assert status == offline.EXIT_FAILURE
+    assert status == EXIT_FAILURE
     last = err.splitlines()[-1]
     assert last.startswith('classify_action: cannot append to') and 'Permission denied' in last
     assert 'Traceback' not in err

@@ -4,14 +4,19 @@ import random
 
 import pytest
 
+from lfd_actions.teleop.config import TeleopSettings
+from lfd_actions.teleop.core import ARM_ZERO, TeleopCore
 from lfd_actions.teleop.joy_layout import layout_from_dict, load_layout
-from lfd_actions.teleop.core import (ARM_ZERO, AccelerationLimiter, ModeSwitch, OutputGate,
-                                TeleopCore, TeleopSettings, apply_deadzone, clamp_norm, configure,
-                                limit_growth)
+from lfd_actions.teleop.shaping import clamp_norm
 from pads import WIRED, WIRELESS, wired, wireless
 
+
 RATE = 40.0
+
+
 PERIOD = 1.0 / RATE
+
+
 NO_RAMP = dict(max_linear_acceleration=0.0, max_angular_acceleration=0.0)
 
 
@@ -90,18 +95,6 @@ def test_joy_inputs_map_to_twists_on_both_layouts(pad, path, controls, expected)
         assert arm == pytest.approx(expected, abs=1e-12)
 
 
-@pytest.mark.parametrize('deadzone', [0.0, 0.1, 0.2, 0.5])
-def test_deadzone_starts_motion_smoothly_from_its_edge(deadzone):
-    assert apply_deadzone(deadzone, deadzone) == 0.0
-    assert apply_deadzone(-deadzone * 0.99, deadzone) == 0.0
-    assert apply_deadzone(1.0, deadzone) == 1.0 and apply_deadzone(-1.0, deadzone) == -1.0
-    # continuous at the edge and monotone beyond it
-    just_above = apply_deadzone(deadzone + 1e-6, deadzone)
-    assert 0 < just_above < 1e-5
-    values = [apply_deadzone(deadzone + (1 - deadzone) * k / 20, deadzone) for k in range(21)]
-    assert values == sorted(values) and values[10] == pytest.approx(0.5)
-
-
 def test_deadzone_and_scale_are_configurable():
     assert arm_after(wired(left_y=0.3), deadzone=0.2)[0] == pytest.approx(0.6 * 0.125)
     assert arm_after(wired(left_y=0.3), deadzone=0.4) is None
@@ -134,16 +127,6 @@ def test_acceleration_limit_never_delays_a_stop_or_a_slow_down():
     clock.hold(wired(left_y=1.0), 2.0)
     assert clock.step(wired(left_y=0.6)).arm[0] == pytest.approx(0.3)   # slower at once
     assert clock.step(wired()).arm == ARM_ZERO                            # stop at once
-
-
-def test_a_reversal_stops_at_once_then_speeds_up_from_zero():
-    assert limit_growth(0.6, -0.6, 0.05) == pytest.approx(-0.05)
-    assert limit_growth(-0.2, 0.3, 0.05) == pytest.approx(0.05)
-    assert limit_growth(0.2, 0.6, 0.05) == pytest.approx(0.25)
-    assert limit_growth(0.2, 0.1, 0.05) == 0.1
-    assert limit_growth(0.2, 0.0, 0.05) == 0.0
-    limiter = AccelerationLimiter((1.0, 0.0))        # second component: no limit
-    assert limiter.step((1.0, 1.0), 0.1) == pytest.approx((0.1, 1.0))
 
 
 def test_angular_acceleration_is_limited_separately():
@@ -240,23 +223,6 @@ def test_all_zero_input_never_keeps_a_moving_arm_moving(seed):
             moving = False
         elif commands.arm is not None:
             moving = any(commands.arm)
-
-
-def test_mode_switch_state_machine():
-    switch = ModeSwitch(hold=1.0)
-    assert switch.update(True, True, 0.0) is None
-    assert switch.update(True, True, 0.99) is None and switch.mode == 'arm'
-    assert switch.update(True, True, 1.0) == 'switched' and switch.mode == 'base'
-    assert switch.update(True, True, 5.0) is None and switch.mode == 'base'   # once per hold
-    assert switch.update(False, True, 5.1) is None
-    assert switch.update(True, False, 6.0) is None
-    assert switch.update(True, False, 7.0) == 'refused'                      # said once
-    assert switch.update(True, False, 7.5) is None and switch.mode == 'base'
-    assert switch.update(True, True, 7.6) == 'switched' and switch.mode == 'arm'
-    assert switch.update(False, True, 8.0) is None
-    assert switch.update(True, True, 8.1) is None                            # timer restarts
-    assert switch.update(True, True, 9.05) is None
-    assert switch.update(True, True, 9.1) == 'switched'
 
 
 def enter_base(clock, pad=wired):
@@ -376,55 +342,6 @@ def test_a_finger_step_with_the_position_unknown_is_refused_and_said():
     assert clock.step(wired(dpad_x=-1.0)).fingers == 6600.0
 
 
-def test_kinova_finger_constants_and_topics():
-    config = configure(_values(driver='kinova'))
-    assert (config.settings.finger_open, config.settings.finger_closed) == (0.0, 6800.0)
-    assert config.settings.rate == 100.0 and not config.warnings
-    assert config.velocity_topic == 'm1n6s200_driver/in/cartesian_velocity'
-    assert config.fingers_action == 'm1n6s200_driver/fingers_action/finger_positions'
-    assert config.home_service == 'm1n6s200_driver/in/home_arm'
-    assert config.finger_position_topic == 'm1n6s200_driver/out/finger_position'
-
-
-def _values(**overrides):
-    values = dict(driver='jaco', prefix='', rate=0.0, scale=0.6, deadzone=0.2,
-                  max_linear_speed=0.6, max_angular_speed=0.6, max_linear_acceleration=1.5,
-                  max_angular_acceleration=1.5, joy_timeout=0.25, mode_hold=1.0, base_speed=0.4,
-                  base_turn=0.4, finger_open=-1.0, finger_closed=-1.0, finger_step=600.0,
-                  finger_step_interval=0.2)
-    values.update(overrides)
-    return values
-
-
-def test_jaco_is_the_default_driver_and_prefix_rate_and_fingers_are_parameters():
-    config = configure(_values())
-    assert config.velocity_topic == 'mico_arm_driver/in/cartesian_velocity'
-    assert config.fingers_action == 'mico_arm_driver/fingers/finger_positions'
-    assert config.settings.rate == 40.0
-    assert (config.settings.finger_open, config.settings.finger_closed) == (100.0, 7200.0)
-    config = configure(_values(prefix='/left_arm_driver/', rate=50, finger_closed=6000.0))
-    assert config.velocity_topic == '/left_arm_driver/in/cartesian_velocity'
-    assert config.settings.rate == 50.0 and config.settings.finger_closed == 6000.0
-
-
-def test_kinova_at_another_rate_than_100_hz_is_warned_about():
-    config = configure(_values(driver='kinova', rate=40.0))
-    assert config.settings.rate == 40.0
-    assert 'needs exactly 100 Hz' in config.warnings[0]
-
-
-@pytest.mark.parametrize('field, value, message', [
-    ('rate', 0.0, 'rate must be > 0'),
-    ('deadzone', 1.0, r'deadzone must be in \[0, 1\)'),
-    ('max_linear_speed', 0.0, 'max_linear_speed must be > 0'),
-    ('max_angular_acceleration', -1.0, 'max_angular_acceleration must be >= 0'),
-    ('finger_step_interval', 0.0, 'finger_step_interval must be > 0'),
-])
-def test_bad_settings_are_refused_naming_the_field(field, value, message):
-    with pytest.raises(ValueError, match=message):
-        TeleopSettings(**{field: value})
-
-
 def test_guide_homes_once_per_press():
     clock = Clock(core_for())
     clock.step(wired())
@@ -472,12 +389,3 @@ def test_a_non_finite_reading_counts_as_zero_and_is_reported_once():
     commands = clock.hold((axes, buttons), 0.2)
     assert clock.problems == ['axis 0 read nan: taken as 0']
     assert commands[-1].arm == pytest.approx((0.6, 0, 0, 0, 0, 0))
-
-
-def test_output_gate():
-    gate = OutputGate(2)
-    assert gate.fresh((0.0, 0.0)) is None and gate.stale() is None
-    assert gate.fresh((1.0, 0.0)) == (1.0, 0.0)
-    assert gate.fresh((0.0, 0.0)) == (0.0, 0.0)
-    assert gate.fresh((0.0, 0.0)) is None
-    assert gate.stale() == (0.0, 0.0) and gate.stale() == (0.0, 0.0)

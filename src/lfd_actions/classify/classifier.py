@@ -31,7 +31,8 @@ from ..dataset import Demonstration, check_finite
 from .distance import DistanceWeights
 from .dtw import band_radius, dtw_kernel
 from .features import FeatureOptions, clean_samples, features_from_samples
-from .search import DemonstrationStore, StoredView, search as search_snapshot
+from .search import search as search_snapshot
+from .store import DemonstrationStore, StoredView
 
 METHODS = ('dtw', 'bins')
 SEARCHES = ('pruned', 'brute')

@@ -8,23 +8,16 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import List, Optional, Sequence
+from typing import List, Optional
 
 from ..classify.classifier import METHODS, KNeighborsDTW
-from ..dataset import Dataset, DatasetError, Demonstration, read_dataset
-from ..classify.features import FeatureOptions
 from ..classify.evaluation import (Evaluation, Progress, evaluate, format_neighbours, format_report,
-                         plot_confusion)
-from .supervision import Supervisor
+                                  plot_confusion)
+from ..classify.features import FeatureOptions
+from ..dataset import Demonstration
 from . import offline_group
-
-EXIT_USAGE = 2
-EXIT_FAILURE = 1
-
-
-class UsageError(Exception):
-    """A problem with the command line or its input files: one line, exit 1."""
-
+from .common import EXIT_FAILURE, UsageError, load
+from .supervision import Supervisor
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
@@ -66,22 +59,6 @@ def build_parser() -> argparse.ArgumentParser:
                              'segment it, classify each part, score label sequences')
     offline_group.add_arguments(parser)
     return parser
-
-
-def load(paths: Sequence[str], strict: bool, what: str) -> Dataset:
-    """Read files, reporting skipped lines on stderr; raise UsageError on failure."""
-    dataset = Dataset()
-    for path in paths:
-        try:
-            part = read_dataset(path, strict=strict)
-        except DatasetError as error:
-            raise UsageError(f'{what} {error}') from None
-        for problem in part.problems:
-            print(f'warning: skipped {problem}', file=sys.stderr)
-        for doubt in part.warnings:
-            print(f'warning: {doubt}', file=sys.stderr)
-        dataset.extend(part)
-    return dataset
 
 
 def run(arguments: argparse.Namespace) -> int:

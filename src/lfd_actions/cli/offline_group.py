@@ -17,11 +17,12 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Dict, List, Optional
 
 from ..classify.evaluation import Progress
-from ..segment.group_evaluation import (GroupEvaluation, GroupOutcome, format_group_report, line_number,
-                               plot_name, plot_segmentation, read_boundaries, find_sidecar)
 from ..dataset import DatasetError
+from ..segment.group_evaluation import (GroupEvaluation, GroupOutcome, find_sidecar, format_group_report,
+                                        line_number, plot_name, plot_segmentation, read_boundaries)
 from ..segment.options import METHODS, PART_COSTS, SegmentationOptions
 from ..segment.segmentation import segment_and_classify
+from .common import UsageError, load
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -43,9 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run_group(arguments: argparse.Namespace, classifier) -> int:
-    """Segment, print, score and plot; raises offline.UsageError on bad input."""
-    from .offline import UsageError, load
-
+    """Segment, print, score and plot; raises UsageError on bad input."""
     if not arguments.test:
         raise UsageError('-g needs -t TEST: the group recordings to segment')
     if arguments.cross_validate:

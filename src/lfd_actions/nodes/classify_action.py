@@ -28,6 +28,7 @@ import rospkg
 import rospy
 
 from lfd_actions.cli import offline
+from lfd_actions.cli.common import EXIT_FAILURE
 from lfd_actions.service.classification_service import (ClassificationService, ConfirmAnswer,
                                                 check_joint_names, load_datasets)
 from lfd_actions.classify.classifier import METHODS, KNeighborsDTW
@@ -211,7 +212,7 @@ def run_node() -> int:
         ClassifyActionNode(values)
     except (DatasetError, ValueError) as error:
         rospy.logfatal(f'classify_action: {error}')
-        return offline.EXIT_FAILURE
+        return EXIT_FAILURE
     rospy.spin()
     return 0
 
@@ -234,5 +235,5 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f'classify_action: {" ".join(argv)}: options are for the offline evaluator '
               '(with -t TEST or --cross-validate); the node takes parameters such as '
               '_dataset:=PATH (see -h and the README)', file=sys.stderr)
-        return offline.EXIT_FAILURE
+        return EXIT_FAILURE
     return run_node()

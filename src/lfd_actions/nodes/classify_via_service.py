@@ -15,14 +15,12 @@ from typing import List, Optional
 import rospy
 
 from lfd_actions.cli import offline
+from lfd_actions.cli.common import EXIT_FAILURE, UsageError
 from lfd_actions.classify.classifier import Classification, Neighbour
 from lfd_actions.dataset import Demonstration
 from lfd_actions.classify.evaluation import Progress, evaluate_with, format_neighbours
 from lfd_actions.nodes.conversions import demonstration_to_msg
 from lfd_actions.srv import ClassifyAction, ClassifyActionRequest
-
-UsageError = offline.UsageError
-
 
 def build_parser() -> argparse.ArgumentParser:
     parser = offline.build_parser()
@@ -103,7 +101,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         return run(arguments)
     except UsageError as error:
         print(f'classify_action: {error}', file=sys.stderr)
-        return offline.EXIT_FAILURE
+        return EXIT_FAILURE
     except KeyboardInterrupt:
         print('classify_action: interrupted', file=sys.stderr)
         return 130

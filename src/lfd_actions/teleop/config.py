@@ -1,0 +1,117 @@
+"""The teleop's configuration: which driver it commands, where, and with what gains and limits.
+
+``configure`` turns the ``xbox_teleop`` node's parameter values into a
+``Configuration``: the driver generation's topics, fingers action and home
+service under its prefix, and the ``TeleopSettings`` that ``core`` uses.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Dict, Tuple
+
+VELOCITY_TOPIC = 'in/cartesian_velocity'
+HOME_SERVICE = 'in/home_arm'
+FINGER_POSITION_TOPIC = 'out/finger_position'
+BASE_TOPIC = 'cmd_vel'
+
+
+@dataclass(frozen=True)
+class DriverSpec:
+    """What one generation of the arm driver wants (see docs: mico_interfaces)."""
+
+    name: str
+    prefix: str
+    rate: float
+    fingers_action: str
+    finger_open: float
+    finger_closed: float
+
+
+DRIVERS: Dict[str, DriverSpec] = {
+    # The 2016 lab driver resends the last command every 10 ms and stops 0.25 s
+    # after the last one; the lab's joystick published at 40 Hz.
+    'jaco': DriverSpec('jaco', 'mico_arm_driver', 40.0, 'fingers/finger_positions', 100.0, 7200.0),
+    # kinova-ros queues commands for its 10 ms control loop: anything faster
+    # than 100 Hz fills its buffer and the arm keeps moving after you stop.
+    'kinova': DriverSpec('kinova', 'm1n6s200_driver', 100.0, 'fingers_action/finger_positions',
+                         0.0, 6800.0),
+}
+
+
+@dataclass(frozen=True)
+class TeleopSettings:
+    """Gains and limits of the teleop (SI units; fingers in the driver's raw counts)."""
+
+    rate: float = 40.0
+    scale: float = 0.6
+    deadzone: float = 0.2
+    max_linear_speed: float = 0.6
+    max_angular_speed: float = 0.6
+    max_linear_acceleration: float = 1.5
+    max_angular_acceleration: float = 1.5
+    joy_timeout: float = 0.25
+    mode_hold: float = 1.0
+    base_speed: float = 0.4
+    base_turn: float = 0.4
+    finger_open: float = 100.0
+    finger_closed: float = 7200.0
+    finger_step: float = 600.0
+    finger_step_interval: float = 0.2
+
+    def __post_init__(self):
+        for name in ('rate', 'joy_timeout', 'finger_step_interval', 'max_linear_speed',
+                     'max_angular_speed'):
+            if not getattr(self, name) > 0:
+                raise ValueError(f'{name} must be > 0, got {getattr(self, name)!r}')
+        for name in ('scale', 'max_linear_acceleration', 'max_angular_acceleration', 'mode_hold',
+                     'base_speed', 'base_turn', 'finger_step'):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f'{name} must be >= 0, got {getattr(self, name)!r}')
+        if not 0 <= self.deadzone < 1:
+            raise ValueError(f'deadzone must be in [0, 1), got {self.deadzone!r}')
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """Everything the node needs, resolved from its parameters."""
+
+    settings: TeleopSettings
+    driver: DriverSpec
+    velocity_topic: str
+    fingers_action: str
+    home_service: str
+    finger_position_topic: str
+    warnings: Tuple[str, ...] = ()
+
+
+def configure(values: Dict[str, object]) -> Configuration:
+    """The configuration from a node's parameter values (``lfd_actions.parameters.resolve``).
+
+    ``prefix`` '' means the driver's own node name, ``rate`` 0 its rate, and
+    negative ``finger_open``/``finger_closed`` its finger constants.
+    """
+    driver = DRIVERS[values['driver']]
+    prefix = str(values['prefix']) or driver.prefix
+    rate = float(values['rate']) or driver.rate
+    warnings = []
+    if driver.name == 'kinova' and rate != driver.rate:
+        warnings.append(f'~rate is {rate:g} Hz, but the kinova driver needs exactly '
+                        f'{driver.rate:g} Hz: faster fills its command buffer (the arm keeps '
+                        'moving after you stop), slower makes it stutter')
+    finger_open = float(values['finger_open'])
+    finger_closed = float(values['finger_closed'])
+    settings = TeleopSettings(
+        rate=rate,
+        finger_open=driver.finger_open if finger_open < 0 else finger_open,
+        finger_closed=driver.finger_closed if finger_closed < 0 else finger_closed,
+        **{name: float(values[name]) for name in (
+            'scale', 'deadzone', 'max_linear_speed', 'max_angular_speed',
+            'max_linear_acceleration', 'max_angular_acceleration', 'joy_timeout', 'mode_hold',
+            'base_speed', 'base_turn', 'finger_step', 'finger_step_interval')})
+    prefix = prefix.rstrip('/')
+    return Configuration(settings=settings, driver=driver,
+                         velocity_topic=f'{prefix}/{VELOCITY_TOPIC}',
+                         fingers_action=f'{prefix}/{driver.fingers_action}',
+                         home_service=f'{prefix}/{HOME_SERVICE}',
+                         finger_position_topic=f'{prefix}/{FINGER_POSITION_TOPIC}',
+                         warnings=tuple(warnings))
