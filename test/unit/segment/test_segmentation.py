@@ -352,7 +352,7 @@ def test_readme_documents_the_parameters_with_the_codes_defaults():
     import os
     import re
     from lfd_actions.parameters import readme_table
-    readme = os.path.join(os.path.dirname(__file__), '..', '..', 'README.md')
+    readme = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'README.md')
     with open(readme) as handle:
         found = re.search(r'<!-- segmentation-parameters -->\n((?:\|.*\n)+)', handle.read())
     assert found, 'README lacks the "<!-- segmentation-parameters -->" table'

@@ -7,7 +7,7 @@ import pytest
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm import urdf_model
 
-URDF_DIR = os.path.join(os.path.dirname(__file__), '..', '..', 'urdf')
+URDF_DIR = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'urdf')
 
 
 @pytest.mark.parametrize('generation', urdf_model.GENERATIONS)

@@ -13,7 +13,7 @@ from lfd_actions.arm.simulation import MicoSimulation
 
 from sim_driver import SimDriver
 
-URDF = os.path.join(os.path.dirname(__file__), '..', '..', 'urdf', 'mico.urdf')
+URDF = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'urdf', 'mico.urdf')
 
 
 def test_approach_swings_about_the_base_first():

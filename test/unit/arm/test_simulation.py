@@ -13,7 +13,7 @@ from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm.scene import Scene, connect, disconnect
 from lfd_actions.arm.simulation import CommandRejected, MicoSimulation
 
-URDF = os.path.join(os.path.dirname(__file__), '..', '..', 'urdf', 'mico.urdf')
+URDF = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'urdf', 'mico.urdf')
 
 
 @pytest.fixture
