@@ -47,15 +47,15 @@ import numpy as np
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 sys.path.insert(0, os.path.join(ROOT, 'src'))
 
-from lfd_actions.segment.chaining import random_chains  # noqa: E402
 from lfd_actions.classify.classifier import KNeighborsDTW  # noqa: E402
+from lfd_actions.classify.synthetic import PRIMITIVES, make_dataset, make_demonstration  # noqa: E402
 from lfd_actions.dataset import Demonstration, read_dataset, write_dataset  # noqa: E402
+from lfd_actions.segment.chaining import random_chains  # noqa: E402
 from lfd_actions.segment.group_evaluation import (BoundaryScore, edit_distance, line_number,  # noqa: E402
-                                          find_sidecar, read_boundaries, sidecar_path,
-                                          write_boundaries)
+                                                  find_sidecar, read_boundaries, sidecar_path,
+                                                  write_boundaries)
 from lfd_actions.segment.options import SegmentationOptions  # noqa: E402
 from lfd_actions.segment.segmentation import segment_and_classify  # noqa: E402
-from lfd_actions.classify.synthetic import PRIMITIVES, make_dataset, make_demonstration  # noqa: E402
 
 DEFAULT_DATASET = os.path.join(ROOT, 'data', 'default_demonstrations.csv')
 REAL = os.path.normpath(os.environ.get('LFD_REAL_DATA', os.path.join(ROOT, '..', 'shared', 'data', 'real')))

@@ -26,10 +26,10 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'src'))
 
 from lfd_actions.classify.classifier import Neighbour, content_key, vote  # noqa: E402
-from lfd_actions.dataset import read_dataset  # noqa: E402
 from lfd_actions.classify.distance import DistanceWeights  # noqa: E402
 from lfd_actions.classify.dtw import dtw_kernel  # noqa: E402
 from lfd_actions.classify.features import FeatureOptions, demonstration_features  # noqa: E402
+from lfd_actions.dataset import read_dataset  # noqa: E402
 
 FILES = ['test_set_1.csv', 'test_set_2.csv', 'test_set_3.csv', 'demo_set.csv', 'extra_set.csv']
 

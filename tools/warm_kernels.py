@@ -8,10 +8,10 @@ import time
 
 import numpy as np
 
-from lfd_actions.segment.chaining import chain
 from lfd_actions.classify.classifier import KNeighborsDTW, warm_up
-from lfd_actions.segment.segmentation import segment_and_classify
 from lfd_actions.classify.synthetic import make_dataset, make_demonstration
+from lfd_actions.segment.chaining import chain
+from lfd_actions.segment.segmentation import segment_and_classify
 
 
 def main() -> None:

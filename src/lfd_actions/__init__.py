@@ -1,6 +1,8 @@
 """lfd_actions: learning primitive actions of a Kinova MICO arm from demonstration.
 
-The computing modules (dataset, features, distance, dtw, classifier, ...)
-import no ROS; the adapters in ``lfd_actions.nodes`` do.
+The data model (``dataset``, ``parameters``) sits here; each concern has a
+subpackage (``classify``, ``segment``, ``arm``, ``teleop``, ``record``,
+``service``, ``cli``), none of which imports ROS; the adapters in
+``lfd_actions.nodes`` do. docs/design.md says what may import what.
 """
 __version__ = '0.1.0'

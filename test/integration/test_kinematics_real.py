@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 from lfd_actions.arm import kinematics as kin
-from lfd_actions.dataset import read_dataset
 from lfd_actions.classify.features import stale_first_sample
+from lfd_actions.dataset import read_dataset
 
 FILES = ('test_set_1.csv', 'test_set_2.csv', 'test_set_3.csv', 'demo_set.csv', 'actions_group_test.csv')
 EVERY = 4  # every fourth sample: about 5000 poses

@@ -4,9 +4,9 @@ import os
 import pytest
 
 from lfd_actions.classify.classifier import KNeighborsDTW
-from lfd_actions.dataset import read_dataset
 from lfd_actions.classify.evaluation import evaluate
 from lfd_actions.classify.features import FeatureOptions
+from lfd_actions.dataset import read_dataset
 
 LABELLED = ['test_set_1.csv', 'test_set_2.csv', 'test_set_3.csv', 'demo_set.csv', 'extra_set.csv']
 

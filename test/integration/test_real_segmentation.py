@@ -9,10 +9,10 @@ import os
 
 import numpy as np
 
-from lfd_actions.cli import offline
-from lfd_actions.segment.chaining import random_chains
 from lfd_actions.classify.classifier import KNeighborsDTW
+from lfd_actions.cli import offline
 from lfd_actions.dataset import read_dataset
+from lfd_actions.segment.chaining import random_chains
 from lfd_actions.segment.group_evaluation import BoundaryScore
 from lfd_actions.segment.segmentation import segment_and_classify
 

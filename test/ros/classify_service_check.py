@@ -19,14 +19,14 @@ import numpy as np
 import rospy
 import rostest
 
-from lfd_actions.cli import offline
 from lfd_actions.classify.classifier import KNeighborsDTW
+from lfd_actions.classify.synthetic import make_dataset, make_demonstration
+from lfd_actions.cli import offline
 from lfd_actions.dataset import Demonstration, read_dataset, write_dataset
 from lfd_actions.msg import ClassificationResult
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import demonstration_to_msg
 from lfd_actions.srv import ClassifyAction, ClassifyActionRequest, ConfirmAction
-from lfd_actions.classify.synthetic import make_dataset, make_demonstration
 
 SERVICES = ('/classify_action', '/confirm_action', '/unsupervised/classify_action',
             '/unsupervised/confirm_action', '/empty/classify_action', '/empty/confirm_action')

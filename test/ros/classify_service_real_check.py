@@ -14,10 +14,10 @@ import numpy as np
 import rospy
 import rostest
 
-from lfd_actions.cli.common import load
 from lfd_actions.classify.classifier import KNeighborsDTW
-from lfd_actions.dataset import Demonstration
 from lfd_actions.classify.evaluation import evaluate
+from lfd_actions.cli.common import load
+from lfd_actions.dataset import Demonstration
 from lfd_actions.nodes.conversions import demonstration_to_msg
 from lfd_actions.srv import ClassifyAction, ClassifyActionRequest
 

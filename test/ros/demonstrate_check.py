@@ -18,8 +18,8 @@ import rospy
 import rostest
 
 from lfd_actions.arm import kinematics
-from lfd_actions.dataset import read_dataset
 from lfd_actions.classify.features import stale_first_sample
+from lfd_actions.dataset import read_dataset
 from lfd_actions.record.recording import boundaries_path
 
 FINGERS_CLOSED = 7200 * 0.7 / 5000

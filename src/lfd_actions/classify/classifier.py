@@ -26,8 +26,8 @@ from typing import List, Optional, Sequence
 
 import numpy as np
 
-from .bins import DEFAULT_BINS, bins_distance, temporal_bins
 from ..dataset import Demonstration, check_finite
+from .bins import DEFAULT_BINS, bins_distance, temporal_bins
 from .distance import DistanceWeights
 from .dtw import band_radius, dtw_kernel
 from .features import FeatureOptions, clean_samples, features_from_samples

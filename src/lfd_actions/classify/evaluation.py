@@ -5,8 +5,8 @@ import sys
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional, Sequence
 
-from .classifier import Classification, KNeighborsDTW
 from ..dataset import Demonstration
+from .classifier import Classification, KNeighborsDTW
 
 
 @dataclass

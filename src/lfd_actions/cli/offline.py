@@ -12,7 +12,7 @@ from typing import List, Optional
 
 from ..classify.classifier import METHODS, KNeighborsDTW
 from ..classify.evaluation import (Evaluation, Progress, evaluate, format_neighbours, format_report,
-                                  plot_confusion)
+                                   plot_confusion)
 from ..classify.features import FeatureOptions
 from ..dataset import Demonstration
 from . import offline_group

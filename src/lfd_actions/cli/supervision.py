@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 from typing import Callable, List, Optional, Sequence, TextIO
 
 from ..classify.classifier import KNeighborsDTW
-from ..dataset import GROUP_SEPARATOR, Demonstration, append_demonstration, validate_label
 from ..classify.evaluation import Evaluation, Outcome
+from ..dataset import GROUP_SEPARATOR, Demonstration, append_demonstration, validate_label
 
 YES = ('y', 'yes')
 NO = ('n', 'no')

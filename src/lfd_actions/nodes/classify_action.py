@@ -27,19 +27,19 @@ import genpy
 import rospkg
 import rospy
 
+from lfd_actions.classify.classifier import METHODS, KNeighborsDTW
+from lfd_actions.classify.features import FeatureOptions
 from lfd_actions.cli import offline
 from lfd_actions.cli.common import EXIT_FAILURE
-from lfd_actions.service.classification_service import (ClassificationService, ConfirmAnswer,
-                                                check_joint_names, load_datasets)
-from lfd_actions.classify.classifier import METHODS, KNeighborsDTW
 from lfd_actions.dataset import DatasetError
-from lfd_actions.classify.features import FeatureOptions
 from lfd_actions.msg import ClassificationResult, ClassifiedSegment
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import demonstration_from_msg
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe, resolve
 from lfd_actions.segment.options import SEGMENTATION_PARAMETERS, SegmentationOptions
+from lfd_actions.service.classification_service import (ClassificationService, ConfirmAnswer,
+                                                        check_joint_names, load_datasets)
 from lfd_actions.srv import (ClassifyAction, ClassifyActionResponse, ConfirmAction,
                              ConfirmActionResponse)
 

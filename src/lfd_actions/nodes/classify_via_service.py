@@ -14,11 +14,11 @@ from typing import List, Optional
 
 import rospy
 
+from lfd_actions.classify.classifier import Classification, Neighbour
+from lfd_actions.classify.evaluation import Progress, evaluate_with, format_neighbours
 from lfd_actions.cli import offline
 from lfd_actions.cli.common import EXIT_FAILURE, UsageError
-from lfd_actions.classify.classifier import Classification, Neighbour
 from lfd_actions.dataset import Demonstration
-from lfd_actions.classify.evaluation import Progress, evaluate_with, format_neighbours
 from lfd_actions.nodes.conversions import demonstration_to_msg
 from lfd_actions.srv import ClassifyAction, ClassifyActionRequest
 

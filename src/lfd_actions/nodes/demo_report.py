@@ -18,12 +18,12 @@ import time
 import rospy
 
 from lfd_actions.dataset import read_dataset
-from lfd_actions.service.demo_report import DemoCall, format_calls
 from lfd_actions.msg import Demonstration as DemonstrationMsg  # noqa: F401  (registers the type)
 from lfd_actions.nodes.conversions import demonstration_to_msg
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.record.recording import count_lines
+from lfd_actions.service.demo_report import DemoCall, format_calls
 from lfd_actions.srv import ClassifyAction, ClassifyActionRequest, ConfirmAction, ConfirmActionRequest
 
 PARAMETERS = [

@@ -12,9 +12,9 @@ import threading
 import rospy
 from sensor_msgs.msg import Joy
 
-from lfd_actions.teleop.joystick import JoystickReader
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
+from lfd_actions.teleop.joystick import JoystickReader
 
 PARAMETERS = [
     Parameter('dev', '/dev/input/js0', '', 'the joystick device (Linux joystick API)'),

@@ -30,10 +30,10 @@ from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 
 from lfd_actions.arm import driver_profiles, kinematics
 from lfd_actions.arm.driver_profiles import FingerGoal
-from lfd_actions.nodes.node_parameters import private_parameters
-from lfd_actions.parameters import Parameter, describe
 from lfd_actions.arm.scene import Scene, connect, disconnect
 from lfd_actions.arm.simulation import CommandRejected, MicoSimulation
+from lfd_actions.nodes.node_parameters import private_parameters
+from lfd_actions.parameters import Parameter, describe
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation whose interface to offer', choices=('jaco', 'kinova')),

@@ -34,8 +34,8 @@ from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.record.recording import DemonstrationRecorder
 from lfd_actions.record.recording_session import (ButtonToggle, RecordingSession, bag_file_name,
-                                           check_joint_names, default_bag_directory,
-                                           keyboard_command, keyboard_prompt)
+                                                  check_joint_names, default_bag_directory,
+                                                  keyboard_command, keyboard_prompt)
 from lfd_actions.srv import SaveDemonstration, SaveDemonstrationResponse
 
 PARAMETERS = [

@@ -21,10 +21,10 @@ from geometry_msgs.msg import Twist, TwistStamped
 from sensor_msgs.msg import Joy
 from std_msgs.msg import String
 
-from lfd_actions.teleop.joy_layout import layout_from_dict, load_layout
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.teleop import BASE_TOPIC, TeleopCore, configure
+from lfd_actions.teleop.joy_layout import layout_from_dict, load_layout
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation: `jaco` (2016 lab driver, TwistStamped) '

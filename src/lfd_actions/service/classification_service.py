@@ -27,11 +27,11 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..segment.options import SegmentationOptions
-from ..segment.segmentation import Segment, segment_and_classify
 from ..classify.classifier import KNeighborsDTW, Neighbour
 from ..dataset import (GROUP_SEPARATOR, JOINT_NAMES, DatasetError, Demonstration,
-                      append_demonstration, read_dataset, validate_label)
+                       append_demonstration, read_dataset, validate_label)
+from ..segment.options import SegmentationOptions
+from ..segment.segmentation import Segment, segment_and_classify
 
 UNSUPERVISED = ('unsupervised mode (~supervised: false): nothing is ever added to the dataset')
 READ_ONLY = ('no dataset file to learn into: the embedded default dataset is never written; '

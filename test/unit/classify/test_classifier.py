@@ -4,8 +4,8 @@ import pytest
 
 from helpers import random_demonstration
 from lfd_actions.classify.classifier import KNeighborsDTW, Neighbour, vote
-from lfd_actions.dataset import Demonstration
 from lfd_actions.classify.synthetic import make_demonstration
+from lfd_actions.dataset import Demonstration
 
 
 def neighbours(*labels):

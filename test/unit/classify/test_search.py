@@ -7,13 +7,13 @@ import pytest
 
 from helpers import random_demonstration
 from lfd_actions.classify.classifier import KNeighborsDTW, content_key, warm_up
-from lfd_actions.dataset import Demonstration
 from lfd_actions.classify.distance import DistanceWeights, cost_matrix
 from lfd_actions.classify.dtw import (
     acos_unit, band_radius, band_radius_kernel, cell_cost, columns_of, load_row, row_costs)
 from lfd_actions.classify.evaluation import evaluate
 from lfd_actions.classify.store import DemonstrationStore
 from lfd_actions.classify.synthetic import make_demonstration
+from lfd_actions.dataset import Demonstration
 
 LABELS = ('lift', 'push', 'sweep', 'grasp')
 

@@ -3,10 +3,10 @@ import json
 
 import pytest
 
+from lfd_actions.classify.synthetic import make_dataset
 from lfd_actions.cli import offline
 from lfd_actions.cli.common import EXIT_FAILURE, EXIT_USAGE
 from lfd_actions.dataset import write_dataset
-from lfd_actions.classify.synthetic import make_dataset
 
 
 @pytest.fixture(scope='module')

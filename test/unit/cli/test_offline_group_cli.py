@@ -5,12 +5,12 @@ import re
 import numpy as np
 import pytest
 
+from lfd_actions.classify.synthetic import make_demonstration
 from lfd_actions.cli import offline
 from lfd_actions.cli.common import EXIT_FAILURE
-from lfd_actions.segment.chaining import chain
 from lfd_actions.dataset import Demonstration, write_dataset
+from lfd_actions.segment.chaining import chain
 from lfd_actions.segment.group_evaluation import sidecar_path, write_boundaries
-from lfd_actions.classify.synthetic import make_demonstration
 
 LABELS = ('lift', 'push', 'sweep', 'grasp')
 

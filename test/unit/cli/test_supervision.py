@@ -4,12 +4,12 @@ import json
 
 import pytest
 
+from lfd_actions.classify.classifier import KNeighborsDTW
+from lfd_actions.classify.synthetic import make_dataset
 from lfd_actions.cli import offline
 from lfd_actions.cli.common import EXIT_FAILURE
-from lfd_actions.classify.classifier import KNeighborsDTW
-from lfd_actions.dataset import Demonstration, read_dataset, write_dataset
 from lfd_actions.cli.supervision import Supervisor, check_true_label
-from lfd_actions.classify.synthetic import make_dataset
+from lfd_actions.dataset import Demonstration, read_dataset, write_dataset
 
 
 @pytest.fixture()

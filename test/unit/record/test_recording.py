@@ -8,7 +8,7 @@ import pytest
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.dataset import JOINT_NAMES
 from lfd_actions.record.recording import (KINOVA_TO_JACO_FINGER, DemonstrationRecorder, append_boundaries,
-                                   boundaries_path, count_lines, joint_order)
+                                          boundaries_path, count_lines, joint_order)
 
 KINOVA_NAMES = [f'm1n6s200_joint_{i}' for i in range(1, 7)] + [
     'm1n6s200_joint_finger_1', 'm1n6s200_joint_finger_2', 'm1n6s200_joint_finger_tip_1',

@@ -8,8 +8,8 @@ import pytest
 from lfd_actions.dataset import JOINT_NAMES, read_dataset
 from lfd_actions.record.recording import DemonstrationRecorder
 from lfd_actions.record.recording_session import (ButtonToggle, RecordingSession, Statistics,
-                                           bag_file_name, check_joint_names, default_bag_directory,
-                                           keyboard_command, keyboard_prompt)
+                                                  bag_file_name, check_joint_names, default_bag_directory,
+                                                  keyboard_command, keyboard_prompt)
 
 POSE = ((0.2, -0.2, 0.4), (0.0, 0.0, 0.0, 1.0))
 KINOVA_NAMES = [f'm1n6s200_joint_{i}' for i in range(1, 7)] + [

@@ -2,11 +2,11 @@
 import numpy as np
 import pytest
 
-from lfd_actions.segment.chaining import chain, random_chains, trim_rest
-from lfd_actions.dataset import Demonstration
 from lfd_actions.classify.features import features_from_samples
-from lfd_actions.segment.motion import analyse_motion
 from lfd_actions.classify.synthetic import make_demonstration
+from lfd_actions.dataset import Demonstration
+from lfd_actions.segment.chaining import chain, random_chains, trim_rest
+from lfd_actions.segment.motion import analyse_motion
 
 
 @pytest.fixture(scope='module')

@@ -6,8 +6,8 @@ import pytest
 
 from lfd_actions.dataset import DatasetError
 from lfd_actions.segment.group_evaluation import (BoundaryScore, edit_distance, find_sidecar,
-                                          format_boundaries, match_boundaries, parse_boundaries,
-                                          read_boundaries, write_boundaries)
+                                                  format_boundaries, match_boundaries, parse_boundaries,
+                                                  read_boundaries, write_boundaries)
 
 
 @pytest.mark.parametrize('predicted, truth, distance', [

@@ -4,18 +4,18 @@ import numpy as np
 import pytest
 
 from lfd_actions.classify.classifier import KNeighborsDTW
-from lfd_actions.dataset import Demonstration
-from lfd_actions.segment.chaining import chain, trim_rest
 from lfd_actions.classify.distance import DistanceWeights, cost_matrix
 from lfd_actions.classify.dtw import dtw_reference
 from lfd_actions.classify.features import FeatureOptions, features_from_samples
-from lfd_actions.segment.open_dtw import (open_end_costs, open_end_costs_slope, open_end_distances,
-                                  stack_features)
+from lfd_actions.classify.synthetic import FINGERS_CLOSED, FINGERS_OPEN, JOINTS_PER_METRE, make_demonstration
+from lfd_actions.dataset import Demonstration
 from lfd_actions.parameters import resolve
+from lfd_actions.segment.chaining import chain, trim_rest
 from lfd_actions.segment.motion import analyse_motion, hysteresis, runs, window_speed
+from lfd_actions.segment.open_dtw import (open_end_costs, open_end_costs_slope, open_end_distances,
+                                          stack_features)
 from lfd_actions.segment.options import SEGMENTATION_PARAMETERS, SegmentationOptions
 from lfd_actions.segment.segmentation import Segmentation, _label_costs, segment_and_classify
-from lfd_actions.classify.synthetic import FINGERS_CLOSED, FINGERS_OPEN, JOINTS_PER_METRE, make_demonstration
 
 RATE = 40.0
 START_TOOL = np.array([0.3, -0.2, 0.4])

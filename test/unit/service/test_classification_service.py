@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 
 from helpers import random_demonstration
-from lfd_actions.service.classification_service import (HISTORY, ClassificationService, check_joint_names,
-                                                load_datasets)
 from lfd_actions.classify.classifier import KNeighborsDTW
-from lfd_actions.dataset import JOINT_NAMES, Demonstration, read_dataset, write_dataset
 from lfd_actions.classify.synthetic import make_dataset, make_demonstration
+from lfd_actions.dataset import JOINT_NAMES, Demonstration, read_dataset, write_dataset
+from lfd_actions.service.classification_service import (HISTORY, ClassificationService, check_joint_names,
+                                                        load_datasets)
 
 
 @pytest.fixture(scope='module')

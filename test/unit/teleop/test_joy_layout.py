@@ -5,7 +5,7 @@ import pytest
 import yaml
 
 from lfd_actions.teleop.joy_layout import (ACTION_TARGETS, ARM_TARGETS, Entry, layout_from_dict,
-                                    load_layout)
+                                           load_layout)
 from pads import WIRED, WIRELESS
 
 GOOD_ENTRY = {'axis': 1, 'target': 'linear_x', 'scale': 1.0, 'offset': 0.0}

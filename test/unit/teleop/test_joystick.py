@@ -7,8 +7,8 @@ import time
 import pytest
 
 from lfd_actions.teleop.joystick import (JS_EVENT_AXIS, JS_EVENT_BUTTON, JS_EVENT_INIT, EventDecoder,
-                                  JoystickReader, JoystickState, JsEvent, PublishSchedule,
-                                  encode_event, open_device, open_problem, scale_axis)
+                                         JoystickReader, JoystickState, JsEvent, PublishSchedule,
+                                         encode_event, open_device, open_problem, scale_axis)
 
 AXIS, BUTTON, INIT = JS_EVENT_AXIS, JS_EVENT_BUTTON, JS_EVENT_INIT
 FULL = 32767
