@@ -18,7 +18,7 @@ from actionlib_msgs.msg import GoalID, GoalStatus, GoalStatusArray
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, TwistStamped
 
-from lfd_actions import driver_profiles
+from lfd_actions.arm import driver_profiles
 from lfd_actions.srv import StampedHome
 
 GUARD = '/command_guard'

@@ -7,7 +7,7 @@ a zero when it refuses after motion or commands stop. Serves
 ``~finger_positions`` (the driver's SetFingersPosition action) and
 ``~home_arm`` (lfd_actions/StampedHome), passing on only fresh goals and
 requests. Reports on ``diagnostics`` (diagnostic_msgs/DiagnosticArray).
-The rules live in ``lfd_actions.command_guard``.
+The rules live in ``lfd_actions.teleop.guard``.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ from actionlib_msgs.msg import GoalStatus
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import TwistStamped
 
-from lfd_actions.command_guard import CommandGuard, GuardSettings
+from lfd_actions.teleop.guard import CommandGuard, GuardSettings
 from lfd_actions.nodes.driver_messages import driver_types, twist_values, velocity_message
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
@@ -53,7 +53,7 @@ PARAMETERS = [
 
 
 class GuardNode:
-    """Wires lfd_actions.command_guard.CommandGuard between the operator and the driver."""
+    """Wires lfd_actions.teleop.guard.CommandGuard between the operator and the driver."""
 
     def __init__(self):
         values = private_parameters(PARAMETERS)

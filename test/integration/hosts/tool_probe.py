@@ -14,7 +14,7 @@ import time
 import rospy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 
-from lfd_actions import driver_profiles
+from lfd_actions.arm import driver_profiles
 
 
 def main():
