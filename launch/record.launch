@@ -4,7 +4,7 @@
          roslaunch lfd_actions record.launch sim:=true dataset:=/tmp/demos.csv   on a laptop
          roslaunch lfd_actions record.launch capture:=true classifier:=true button:=0
        Then: rosservice call /record_demonstration/start, .../stop, .../save "{label: lift}"
-       (or Enter / q / the label in this terminal, or the button). README: Recording. -->
+       (or Enter / q / the label in this terminal, or the button). See docs/recording.md. -->
   <arg name="sim" default="false" doc="also start the simulated arm (sim.launch)"/>
   <arg name="driver" default="jaco" doc="arm driver generation: jaco (2016 lab driver) or kinova (kinova-ros)"/>
   <arg name="dataset" default="" doc="dataset file demonstrations are appended to; empty: $ROS_HOME/lfd_actions/demonstrations.csv"/>

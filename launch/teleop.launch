@@ -1,6 +1,6 @@
 <launch>
   <!-- The Xbox pad drives the MICO arm: a joystick driver publishes joy,
-       xbox_teleop turns it into the arm driver's commands (README: Teleoperation). -->
+       xbox_teleop turns it into the arm driver's commands (docs/teleop.md). -->
   <arg name="joy_config" default="xbox360"
        doc="controller layout config/JOY_CONFIG.config.yaml: xbox360 (wired) or xbox360_wireless"/>
   <arg name="config_filepath" default="$(find lfd_actions)/config/$(arg joy_config).config.yaml"

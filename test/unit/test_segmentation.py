@@ -349,14 +349,14 @@ def test_trim_rest_keeps_the_motion():
     assert analyse_motion(trimmed).moving[2:-2].all()
 
 
-def test_readme_documents_the_parameters_with_the_codes_defaults():
+def test_docs_document_the_parameters_with_the_codes_defaults():
     import os
     import re
     from lfd_actions.parameters import readme_table
-    readme = os.path.join(os.path.dirname(__file__), '..', '..', 'README.md')
-    with open(readme) as handle:
+    page = os.path.join(os.path.dirname(__file__), '..', '..', 'docs', 'segmentation.md')
+    with open(page) as handle:
         found = re.search(r'<!-- segmentation-parameters -->\n((?:\|.*\n)+)', handle.read())
-    assert found, 'README lacks the "<!-- segmentation-parameters -->" table'
+    assert found, 'docs/segmentation.md lacks the "<!-- segmentation-parameters -->" table'
     assert found.group(1).strip() == readme_table(SEGMENTATION_PARAMETERS)
 
 
