@@ -16,6 +16,8 @@
   <arg name="real_time_factor" default="4.0" doc="simulated seconds per wall second"/>
   <arg name="report" default="false" doc="classify each demonstration and print the table (make demo)"/>
   <arg name="status_file" default="" doc="with report: where the report writes ok or why it failed"/>
+  <arg name="end_with_demonstrator" default="$(eval not report)"
+       doc="end the launch when the demonstrator is done (false when a client outside the launch, as make demo's, still needs the classifier)"/>
 
   <include file="$(find lfd_actions)/launch/sim.launch">
     <arg name="driver" value="$(arg driver)"/>
@@ -32,7 +34,7 @@
   </include>
 
   <node name="demonstrator" pkg="lfd_actions" type="demonstrate" output="log"
-        required="$(eval not report)">
+        required="$(arg end_with_demonstrator)">
     <param name="driver" value="$(arg driver)"/>
     <param name="output" value="$(arg performed)"/>
     <param name="overwrite" value="true"/>

@@ -3,7 +3,9 @@
 # the simulated arm, the ClassifyAction service on a copy of the default
 # dataset, and the scripted demonstrator performing each primitive twice
 # (launch/demo.launch); demo_report classifies each demonstration as it
-# appears, prints the table and teaches one correction. Ends cleanly; exit
+# appears, prints the table and teaches one correction; the launch runs on
+# until the report is done (a demonstrator that ends must not take the
+# classifier with it before the last confirmation). Ends cleanly; exit
 # status 0 only if everything worked. Runs inside ./env.sh.
 set -uo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -18,7 +20,8 @@ echo "($(wc -l < "$work/dataset.csv") demonstrations) and the scripted demonstra
 echo "ROS master on port $port; the launch's log: $work/launch.log (kept if anything fails)"
 echo
 setsid roslaunch -p "$port" lfd_actions demo.launch "dataset:=$work/dataset.csv" \
-  "performed:=$work/performed.csv" "count:=$count" "seed:=${DEMO_SEED:-7}" >"$work/launch.log" 2>&1 &
+  "performed:=$work/performed.csv" "count:=$count" "seed:=${DEMO_SEED:-7}" \
+  end_with_demonstrator:=false >"$work/launch.log" 2>&1 &
 launcher=$!
 stop_launch() {
   kill -INT -- "-$launcher" 2>/dev/null
