@@ -109,8 +109,8 @@ class TwoHosts:
         """Plug the cable back in; ``kbit_per_s`` first limits what ``side`` sends (a weak
         wireless link coming back), until ``unshape``."""
         if kbit_per_s:
-            _ip_tc = ['ip', 'netns', 'exec', self.names[side], 'tc', 'qdisc']
-            subprocess.run(_ip_tc + ['replace', 'dev', self.links[side], 'root', 'tbf', 'rate',
+            tc = ['ip', 'netns', 'exec', self.names[side], 'tc', 'qdisc']
+            subprocess.run(tc + ['replace', 'dev', self.links[side], 'root', 'tbf', 'rate',
                                      f'{kbit_per_s:g}kbit', 'burst', '1600', 'latency', '30s'],
                            check=True, capture_output=True)
         _ip('-n', self.names[side], 'link', 'set', self.links[side], 'up')
