@@ -105,30 +105,24 @@ def band_limits(n, m, radius):
 
 @njit(cache=True, nogil=True, inline='always', error_model='numpy')
 def _asin_half(t):
-    """asin(t) for 0 <= t <= 1/2: its Taylor series, by Horner's rule in t^2."""
+    """asin(t) for 0 <= t <= 1/2: its Taylor series in t^2, by Estrin's scheme.
+
+    (Horner's rule would chain 22 multiply-adds one after another; in
+    pairs, then pairs of pairs, the chain is five deep and the processor
+    overlaps the rest.)
+    """
     u = t * t
-    p = _ASIN[22]
-    p = p * u + _ASIN[21]
-    p = p * u + _ASIN[20]
-    p = p * u + _ASIN[19]
-    p = p * u + _ASIN[18]
-    p = p * u + _ASIN[17]
-    p = p * u + _ASIN[16]
-    p = p * u + _ASIN[15]
-    p = p * u + _ASIN[14]
-    p = p * u + _ASIN[13]
-    p = p * u + _ASIN[12]
-    p = p * u + _ASIN[11]
-    p = p * u + _ASIN[10]
-    p = p * u + _ASIN[9]
-    p = p * u + _ASIN[8]
-    p = p * u + _ASIN[7]
-    p = p * u + _ASIN[6]
-    p = p * u + _ASIN[5]
-    p = p * u + _ASIN[4]
-    p = p * u + _ASIN[3]
-    p = p * u + _ASIN[2]
-    p = p * u + _ASIN[1]
+    u2 = u * u
+    u4 = u2 * u2
+    u8 = u4 * u4
+    u16 = u8 * u8
+    q0 = (_ASIN[1] + _ASIN[2] * u) + (_ASIN[3] + _ASIN[4] * u) * u2
+    q1 = (_ASIN[5] + _ASIN[6] * u) + (_ASIN[7] + _ASIN[8] * u) * u2
+    q2 = (_ASIN[9] + _ASIN[10] * u) + (_ASIN[11] + _ASIN[12] * u) * u2
+    q3 = (_ASIN[13] + _ASIN[14] * u) + (_ASIN[15] + _ASIN[16] * u) * u2
+    q4 = (_ASIN[17] + _ASIN[18] * u) + (_ASIN[19] + _ASIN[20] * u) * u2
+    q5 = _ASIN[21] + _ASIN[22] * u
+    p = ((q0 + q1 * u4) + (q2 + q3 * u4) * u8) + (q4 + q5 * u4) * u16
     return t + t * u * p
 
 
@@ -208,11 +202,16 @@ def cell_cost(x, b, j, w):
 
 @njit(cache=True, nogil=True, error_model='numpy')
 def row_costs(x, b, first, last, w, out):
-    """out[j] = d(x, b_j) for j in first..last (a loop the compiler vectorises)."""
+    """out[j] = d(x, b_j) for j in first..last (a loop the compiler vectorises).
+
+    Indexed by unsigned integers: numba wraps a negative signed index around
+    the array's end, which would turn every load into a gather.
+    """
     wide = 0
     for j in range(first, last + 1):
-        cost, far = _fast_cost(x, b, j, w)
-        out[j] = cost
+        column = np.uint64(j)
+        cost, far = _fast_cost(x, b, column, w)
+        out[column] = cost
         wide += far
     if wide:
         for j in range(first, last + 1):
@@ -243,10 +242,12 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
     lo, hi = band_limits(n, m, radius)
     # A cell survives only if it can still end under the cutoff.
     relaxed = cutoff + BOUND_SLACK * (abs(cutoff) + 1.0)
-    previous = np.empty(m)  # row i-1: its survivors lie in previous_first..previous_last
-    current = np.empty(m)
+    # Rows i-1 and i, column j at index j + 1; index 0 stays infinite (the
+    # cell left of column 0), so that no index is ever negative.
+    previous = np.full(m + 1, np.inf)
+    current = np.full(m + 1, np.inf)
     costs = np.empty(m)
-    previous_first = 0
+    previous_first = 0  # row i-1's survivors lie in previous_first..previous_last
     previous_last = -1
     for i in range(n):
         x = load_row(a, i)
@@ -254,7 +255,6 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
         first = -1
         last = -1
         if i == 0:
-            start = 0
             left = 0.0  # as if a cell left of (0, 0) cost nothing
             tail = 0
         else:
@@ -268,38 +268,8 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
             tail = max(start, reach + 1)
             if start <= reach:
                 row_costs(x, b, start, reach, w, costs)
-                # min(left, up, diagonal) + cost is min(left + cost, min(up,
-                # diagonal) + cost), exactly, as rounding is monotone: the
-                # second part vectorises, leaving a short chain along the row.
-                if start == 0:
-                    current[0] = previous[0] + costs[0]
-                for j in range(max(start, 1), reach + 1):
-                    current[j] = min(previous[j], previous[j - 1]) + costs[j]
-                for j in range(start, reach + 1):
-                    left = min(left + costs[j], current[j])
-                    current[j] = left
-                # Then drop, block by block, what cannot end under the
-                # cutoff. (A dropped cell's value may have reached its right
-                # neighbours meanwhile; that only keeps more of the true
-                # values, and cells on the cheapest path are never dropped.)
-                j = start
-                while j <= reach:
-                    number = j // block
-                    block_stop = min(reach, (number + 1) * block - 1)
-                    limit = relaxed - future[i, number]
-                    for column in range(j, block_stop + 1):
-                        if current[column] > limit:
-                            current[column] = np.inf
-                    j = block_stop + 1
-                for j in range(start, reach + 1):
-                    if current[j] < np.inf:
-                        first = j
-                        break
-                for j in range(reach, start - 1, -1):
-                    if current[j] < np.inf:
-                        last = j
-                        break
-                left = current[reach]
+                first, last, left = _row_from_above(previous, current, costs, start, reach,
+                                                    future[i], block, relaxed)
         # The tail: reached from the left only, a few columns at a time.
         chunk = CHUNK
         j = tail
@@ -318,7 +288,7 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
                 value = left + costs[j]
                 if value + still > relaxed:
                     value = np.inf
-                current[j] = value
+                current[j + 1] = value
                 left = value
                 if value == np.inf:
                     break
@@ -329,17 +299,50 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
         if first < 0:
             return np.inf
         # Make the next row see infinity just outside this row's survivors.
-        if first > 0:
-            current[first - 1] = np.inf
+        current[first] = np.inf
         if last + 1 < m:
-            current[last + 1] = np.inf
+            current[last + 2] = np.inf
         previous_first = first
         previous_last = last
         previous, current = current, previous
     if previous_last != m - 1:
         return np.inf
-    total = previous[m - 1]
+    total = previous[m]
     return total if total <= cutoff else np.inf
+
+
+@njit(cache=True, nogil=True, inline='always', error_model='numpy')
+def _row_from_above(previous, current, costs, start, reach, future, block, relaxed):
+    """Cells start..reach of a row whose row above survives in start-1..reach-1.
+
+    D[j] = cost[j] + min(D[j-1], above[j], above[j-1]), written as
+    min(D[j-1] + cost[j], min(above[j], above[j-1]) + cost[j]): exactly the
+    same, as rounding is monotone, and the second part does not wait on the
+    cell before. A cell whose value plus the bound of what must follow
+    exceeds the cutoff is stored as infinity; the chain along the row goes
+    on with its value, which is a real path's cost (any value computed is,
+    and those on the cheapest path are exact, so the result is too).
+    Returns the first and last surviving columns (-1 if none) and the
+    stored value of the last cell.
+    """
+    first = -1
+    last = -1
+    left = np.inf
+    j = start
+    while j <= reach:
+        number = j // block
+        block_stop = min(reach, (number + 1) * block - 1)
+        limit = relaxed - future[number]
+        for column in range(j, block_stop + 1):
+            here = np.uint64(column + 1)
+            cost = costs[here - np.uint64(1)]
+            left = min(left + cost, min(previous[here], previous[here - np.uint64(1)]) + cost)
+            keep = left <= limit
+            current[here] = left if keep else np.inf
+            last = column if keep else last
+            first = column if keep and first < 0 else first
+        j = block_stop + 1
+    return first, last, current[reach + 1]
 
 
 @njit(cache=True, nogil=True)
