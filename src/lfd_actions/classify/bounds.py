@@ -174,20 +174,25 @@ def series_box_costs(columns, first, last, lower, upper, w, out):
     """out[i] = bound of d(sample i, box) for i in first..last; the box as tuples.
 
     (Feature by feature, in two loops: loops over tuple entries the
-    compiler does not unroll, or too long a body, keep it from vectorising.)
+    compiler does not unroll, or too long a body, keep it from vectorising.
+    Unsigned indices, as in ``dtw.row_costs``: no gathers.)
     """
     for i in range(first, last + 1):
-        out[i] = _box_cost_l1(load_row(columns, i), lower, upper, w)
+        sample = np.uint64(i)
+        out[sample] = _box_cost_l1(load_row(columns, sample), lower, upper, w)
     for i in range(first, last + 1):
-        out[i] += _box_cost_pose(load_row(columns, i), lower, upper, w)
+        sample = np.uint64(i)
+        out[sample] += _box_cost_pose(load_row(columns, sample), lower, upper, w)
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
 def point_box_costs(x, lowers, uppers, first, last, w, out):
     """out[J] = bound of d(x, box J) for J in first..last; boxes as columns (23, blocks)."""
-    for number in range(first, last + 1):
+    for j in range(first, last + 1):
+        number = np.uint64(j)
         out[number] = _box_cost_l1(x, load_row(lowers, number), load_row(uppers, number), w)
-    for number in range(first, last + 1):
+    for j in range(first, last + 1):
+        number = np.uint64(j)
         out[number] += _box_cost_pose(x, load_row(lowers, number), load_row(uppers, number), w)
 
 
