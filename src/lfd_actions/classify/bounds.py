@@ -185,17 +185,6 @@ def series_box_costs(columns, first, last, lower, upper, w, out):
         out[sample] += _box_cost_pose(load_row(columns, sample), lower, upper, w)
 
 
-@njit(cache=True, nogil=True, error_model='numpy')
-def point_box_costs(x, lowers, uppers, first, last, w, out):
-    """out[J] = bound of d(x, box J) for J in first..last; boxes as columns (23, blocks)."""
-    for j in range(first, last + 1):
-        number = np.uint64(j)
-        out[number] = _box_cost_l1(x, load_row(lowers, number), load_row(uppers, number), w)
-    for j in range(first, last + 1):
-        number = np.uint64(j)
-        out[number] += _box_cost_pose(x, load_row(lowers, number), load_row(uppers, number), w)
-
-
 @njit(cache=True, nogil=True)
 def kim_bound(a, b, weights):
     """LB_Kim: the cost of the two corner cells every path passes through."""
@@ -231,16 +220,15 @@ def envelope_bound(a, b, lower, upper, weights, scratch):
 
 
 @njit(cache=True, nogil=True)
-def coarse_bound(a, b, block_lowers, block_uppers, block, weights, radius, future, scratch):
+def coarse_bound(a, b, block_lowers, block_uppers, block, weights, radius, future):
     """Lower bound of DTW(a, b) from the envelopes of blocks of b.
 
     ``block_lowers``/``block_uppers`` (23, blocks) are the envelopes of b's
     blocks of ``block`` samples. Writes ``future[i, J]`` (n rows, a column
     per block) for ``dtw.dtw_columns``: a lower bound of what a warping path
     still costs after its cell (i, j) in block J. Coarse cells outside the
-    band (``radius``, -1 for none) are impassable. ``scratch`` holds at
-    least ``blocks`` values. Returns the bound on the whole cost: the start
-    corner's cost plus what must follow it.
+    band (``radius``, -1 for none) are impassable. Returns the bound on the
+    whole cost: the start corner's cost plus what must follow it.
     """
     n = a.shape[1]
     m = b.shape[1]
@@ -252,21 +240,25 @@ def coarse_bound(a, b, block_lowers, block_uppers, block, weights, radius, futur
         future[0, 0] = 0.0
         return kim_bound(a, b, weights)
     lo, hi = band_limits(n, m, radius)
+    # Every sample of a against each block first: loops over the samples
+    # are long enough to vectorise, those over a row's few blocks are not.
+    costs = np.empty((blocks, n))
+    for number in range(blocks):
+        series_box_costs(a, np.int64(0), n - 1, load_row(block_lowers, number),
+                         load_row(block_uppers, number), w, costs[number])
     below = np.full(blocks + 1, np.inf)  # cheapest coarse path on from row i+1
     here = np.full(blocks + 1, np.inf)   # ... from row i
     for i in range(n - 1, -1, -1):
-        x = load_row(a, i)
         first_block = lo[i] // block
         last_block = hi[i] // block
-        point_box_costs(x, block_lowers, block_uppers, first_block, last_block, w, scratch)
         here[blocks] = np.inf
         for number in range(blocks - 1, -1, -1):
             if i == n - 1 and number == blocks - 1:
                 after = 0.0
-                cost = cell_cost(x, b, m - 1, w)  # the end corner itself
+                cost = cell_cost(load_row(a, i), b, m - 1, w)  # the end corner itself
             else:
                 after = min(below[number], here[number + 1], below[number + 1])
-                cost = scratch[number] if first_block <= number <= last_block else np.inf
+                cost = costs[number, i] if first_block <= number <= last_block else np.inf
             future[i, number] = after
             here[number] = cost + after
         below, here = here, below
@@ -307,5 +299,5 @@ def lower_bounds(features_a: np.ndarray, features_b: np.ndarray,
         'envelope': float(envelope_bound(a, b, *series_envelope(features_b), w, scratch)),
         'reverse_envelope': float(envelope_bound(b, a, *series_envelope(features_a), w, scratch)),
         'coarse': float(coarse_bound(a, b, *series_block_envelopes(features_b, block), block, w,
-                                     radius, future, scratch)),
+                                     radius, future)),
     }

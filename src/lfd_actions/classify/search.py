@@ -121,14 +121,13 @@ def _stored(arena, starts, lengths, c):
 
 
 @njit(cache=True, nogil=True)
-def _coarse(query, stored, block_lowers, block_uppers, first, block, weights, radius,
-            future, scratch):
+def _coarse(query, stored, block_lowers, block_uppers, first, block, weights, radius, future):
     blocks = (stored.shape[1] + block - 1) // block
     return coarse_bound(
         query, stored,
         block_lowers[first:first + N_FEATURES * blocks].reshape((N_FEATURES, blocks)),
         block_uppers[first:first + N_FEATURES * blocks].reshape((N_FEATURES, blocks)),
-        block, weights, radius, future, scratch)
+        block, weights, radius, future)
 
 
 @njit(cache=True, nogil=True)
@@ -200,7 +199,7 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
                 pruned_reverse += 1
                 continue
         lower_bound = _coarse(query, stored, block_lowers, block_uppers, block_starts[c],
-                              block, weights, radius, future, scratch)
+                              block, weights, radius, future)
         if lower_bound / length > threshold:
             pruned_coarse += 1
             continue

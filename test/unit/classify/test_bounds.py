@@ -111,7 +111,7 @@ def test_future_bounds_the_rest_of_every_path(seed):
     lowers, uppers = series_block_envelopes(b, block)
     future = np.empty((n, lowers.shape[1]))
     coarse_bound(columns_of(a), columns_of(b), lowers, uppers, block, weights.as_array(),
-                 band_radius(n, m, band), future, np.empty(max(n, m)))
+                 band_radius(n, m, band), future)
     after = exact_cost_to_go(a, b, weights, band)
     for i in range(n):
         for j in range(m):
@@ -131,8 +131,7 @@ def test_kernel_with_the_coarse_future_is_exact_under_the_cutoff(seed):
     radius = band_radius(n, m, band)
     lowers, uppers = series_block_envelopes(b, block)
     future = np.empty((n, lowers.shape[1]))
-    coarse_bound(columns_a, columns_b, lowers, uppers, block, w, radius, future,
-                 np.empty(max(n, m)))
+    coarse_bound(columns_a, columns_b, lowers, uppers, block, w, radius, future)
     full = dtw_columns(columns_a, columns_b, w, radius, np.inf, np.zeros((n, 1)), m)
     assert full == pytest.approx(dtw_reference(a, b, band=band), rel=1e-9)
     # Exactly the same bits with the future and a cutoff at (or above) the cost...
