@@ -14,8 +14,8 @@ align end to end. The compiled kernel keeps two rows, O(m) memory.
 The kernel works on series stored column by column ("columns": shape
 (23, n), one feature per row), so that the costs of a whole row of cells
 are computed by one loop the compiler vectorises. For that, the arc cosine
-of the orientation term is evaluated by its series (``acos_unit``, within
-2 units in the last place of the C library's) instead of a library call.
+of the orientation term is evaluated by a polynomial (``acos_unit``, within
+a unit in the last place of the C library's) instead of a library call.
 
 Given a ``cutoff`` the kernel returns the exact cost when it is at most
 ``cutoff`` and infinity otherwise, and does only the work that can matter:
@@ -54,9 +54,23 @@ BOUND_SLACK = 1e-9
 
 TWO_PI = 2.0 * math.pi
 
-# asin(t) = sum_n C(2n, n) / (4^n (2n + 1)) t^(2n + 1); for t <= 1/2 the
-# terms fall by 4 each, and 23 of them reach double precision.
-_ASIN = tuple(math.comb(2 * n, n) / (4 ** n * (2 * n + 1)) for n in range(23))
+# asin(t) = t + t u P(u), u = t^2: for t <= 1/2 (u <= 1/4) P's polynomial of
+# 13 terms, interpolated at Chebyshev nodes (tools/asin_coefficients.py
+# derives them), is within a unit in the last place where its Taylor series
+# needs 22 terms.
+_ASIN = (0.16666666666666669,
+         0.07499999999998433,
+         0.04464285714635543,
+         0.030381944138531247,
+         0.02237217294214989,
+         0.017352392720869973,
+         0.013971212973552933,
+         0.011479177415184906,
+         0.01032281435018578,
+         0.005457506718640357,
+         0.017400879442694025,
+         -0.014851887071247207,
+         0.028757851367421566)
 
 # Columns a row of costs is computed in at a time beyond the part of the
 # row that the row above reaches.
@@ -105,25 +119,20 @@ def band_limits(n, m, radius):
 
 @njit(cache=True, nogil=True, inline='always', error_model='numpy')
 def _asin_half(t):
-    """asin(t) for 0 <= t <= 1/2: its Taylor series in t^2, by Estrin's scheme.
+    """asin(t) for 0 <= t <= 1/2: t + t u P(u), P by Estrin's scheme.
 
-    (Horner's rule would chain 22 multiply-adds one after another; in
-    pairs, then pairs of pairs, the chain is five deep and the processor
+    (Horner's rule would chain 12 multiply-adds one after another; in
+    pairs, then pairs of pairs, the chain is four deep and the processor
     overlaps the rest.)
     """
     u = t * t
     u2 = u * u
     u4 = u2 * u2
     u8 = u4 * u4
-    u16 = u8 * u8
-    q0 = (_ASIN[1] + _ASIN[2] * u) + (_ASIN[3] + _ASIN[4] * u) * u2
-    q1 = (_ASIN[5] + _ASIN[6] * u) + (_ASIN[7] + _ASIN[8] * u) * u2
-    q2 = (_ASIN[9] + _ASIN[10] * u) + (_ASIN[11] + _ASIN[12] * u) * u2
-    q3 = (_ASIN[13] + _ASIN[14] * u) + (_ASIN[15] + _ASIN[16] * u) * u2
-    q4 = (_ASIN[17] + _ASIN[18] * u) + (_ASIN[19] + _ASIN[20] * u) * u2
-    q5 = _ASIN[21] + _ASIN[22] * u
-    p = ((q0 + q1 * u4) + (q2 + q3 * u4) * u8) + (q4 + q5 * u4) * u16
-    return t + t * u * p
+    low = ((_ASIN[0] + _ASIN[1] * u) + (_ASIN[2] + _ASIN[3] * u) * u2
+           + ((_ASIN[4] + _ASIN[5] * u) + (_ASIN[6] + _ASIN[7] * u) * u2) * u4)
+    high = (_ASIN[8] + _ASIN[9] * u) + (_ASIN[10] + _ASIN[11] * u) * u2 + _ASIN[12] * u4
+    return t + t * u * (low + high * u8)
 
 
 @njit(cache=True, nogil=True, inline='always', error_model='numpy')

@@ -273,3 +273,15 @@ def test_a_classifier_survives_pickling_and_deep_copies(stored, queries):
         assert twin.kneighbors(queries[0]) == classifier.kneighbors(queries[0])
         twin.add(stored[10])
         assert len(twin) == 11 and len(classifier) == 10
+
+
+def test_the_arc_sine_polynomial_is_the_one_its_tool_derives():
+    import importlib.util
+    import os
+    from lfd_actions.classify import dtw
+    path = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'tools', 'asin_coefficients.py')
+    spec = importlib.util.spec_from_file_location('asin_coefficients', path)
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    # (not to the last bit: the nodes come from the C library's cosine)
+    np.testing.assert_allclose(tool.coefficients(), dtw._ASIN, rtol=1e-9, atol=0)
