@@ -86,14 +86,16 @@ def clean_samples(samples: np.ndarray, options: FeatureOptions = FeatureOptions(
 
 def quaternion_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Hamilton product of (x, y, z, w) quaternions, broadcasting over rows."""
-    ax, ay, az, aw = np.moveaxis(a, -1, 0)
-    bx, by, bz, bw = np.moveaxis(b, -1, 0)
-    return np.stack([
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-        aw * bw - ax * bx - ay * by - az * bz,
-    ], axis=-1)
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    ax, ay, az, aw = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
+    bx, by, bz, bw = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
+    product = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    product[..., 0] = aw * bx + ax * bw + ay * bz - az * by
+    product[..., 1] = aw * by - ax * bz + ay * bw + az * bx
+    product[..., 2] = aw * bz + ax * by - ay * bx + az * bw
+    product[..., 3] = aw * bw - ax * bx - ay * by - az * bz
+    return product
 
 
 def quaternion_conjugate(q: np.ndarray) -> np.ndarray:
@@ -119,7 +121,9 @@ def features_from_samples(samples: np.ndarray, options: FeatureOptions = Feature
     if n == 0:
         return features
     joint_positions = samples[:, 1:1 + 3 * N_JOINTS:3]
-    arm = np.unwrap(joint_positions[:, :N_ARM_JOINTS], axis=0)
+    arm = joint_positions[:, :N_ARM_JOINTS]
+    if n > 1 and not np.max(np.abs(np.diff(arm, axis=0))) < np.pi:
+        arm = np.unwrap(arm, axis=0)  # (else it would change nothing: a quick test first)
     position = samples[:, 25:28]
     orientation = normalise_quaternions(samples[:, 28:32])
     if options.relative_to_start:
