@@ -7,23 +7,29 @@ the lower stored index) but aligns few of them:
 1. For every candidate, the envelope bound of ``bounds.py`` (from the
    candidate's envelope, computed once when it was stored), divided by
    n + m like the distance itself.
-2. Best first: the candidate with the smallest bound known is taken next
-   (a heap). Once k distances are known, a candidate whose bound exceeds
-   the k-th best cannot enter the k nearest, nor can any other: done.
-3. A candidate taken for the first time is checked with the bound from its
+2. An upper bound of the k-th distance: the 8 candidates with the smallest
+   bounds aligned within the narrowest band (a few cells per row), the
+   k-th smallest of those costs. It stands for the k-th best until k
+   distances are known.
+3. Best first: the candidate with the smallest bound known is taken next
+   (a heap). A candidate whose bound exceeds the k-th best (or its upper
+   bound) cannot enter the k nearest, nor can any other: done.
+4. A candidate taken for the first time is checked with the bound from its
    own side (its samples against the query's envelope), then with the
    coarse bound (the query against the envelopes of blocks of the
    candidate, computed when it was stored); if that is no longer the
    smallest bound known, it waits again with it. Otherwise it is aligned by
    the DTW kernel, with the coarse bound telling it what the rest of a path
-   must still cost, and under a cutoff: the k-th best, or, while fewer than
-   k are known, a guess above the coarse bound raised after each miss (a
-   tight cutoff prunes most cells; the cost is exact whenever it comes in
-   under the cutoff).
+   must still cost, and under a cutoff: the k-th best or its upper bound
+   (a tight cutoff prunes most cells; the cost is exact whenever it comes
+   in under the cutoff). With fewer than k candidates, there is no upper
+   bound: the cutoff is then a guess above the coarse bound, raised after
+   each miss.
 
 The order only decides how much work is done: whatever it is, no candidate
-that could be among the k nearest is skipped. Comparisons with the k-th best carry a relative slack of 1e-9, so rounding
-in the bounds can only make the search do more work, never skip a tie.
+that could be among the k nearest is skipped. Comparisons with the k-th
+best carry a relative slack of 1e-9, so rounding in the bounds can only
+make the search do more work, never skip a tie.
 
 The series come from a ``store.Snapshot``.
 """
@@ -42,13 +48,18 @@ from .store import Snapshot
 SLACK = 1e-9
 
 # The first cutoff tried, as a multiple of the coarse bound, and its growth
-# after each miss.
+# after each miss (only while no upper bound of the k-th distance is known).
 FIRST_GUESS = 2.0
 GROWTH = 2.0
 
+# Candidates (those with the smallest envelope bounds) aligned at first
+# within the narrowest band, for an upper bound of the k-th distance.
+UPPER_CANDIDATES = 8
+
 # counters of knn_search, in this order
 COUNTERS = ('candidates', 'pruned_by_bound', 'pruned_by_reverse_bound',
-            'pruned_by_coarse_bound', 'abandoned', 'aligned', 'alignments_tried')
+            'pruned_by_coarse_bound', 'abandoned', 'aligned', 'alignments_tried',
+            'narrow_alignments')
 
 
 @njit(cache=True, nogil=True)
@@ -131,6 +142,44 @@ def _coarse(query, stored, block_lowers, block_uppers, first, block, weights, ra
 
 
 @njit(cache=True, nogil=True)
+def _upper_threshold(query, arena, starts, lengths, weights, band, k, keys, items, size):
+    """An upper bound of the k-th distance (inf if fewer than k candidates),
+    and how many narrow alignments it took.
+
+    The candidates with the smallest envelope bounds (the heap's first) are
+    aligned within the narrowest band that keeps the diagonal connected
+    (inside the classifier's band, if any): a band only removes paths, so
+    each cost is at least the candidate's DTW cost, bit for bit (every cell
+    is the same sums, minimised over fewer of them), and the k-th smallest
+    is at least the k-th distance.
+    """
+    n = query.shape[1]
+    taken = min(size, UPPER_CANDIDATES)
+    if taken < k:
+        return np.inf, 0
+    popped_keys = np.empty(taken)
+    popped_items = np.empty(taken, dtype=np.int64)
+    upper = np.empty(taken)
+    nothing_after = np.zeros((n, 1))
+    for t in range(taken):
+        popped_keys[t] = keys[0]
+        popped_items[t] = items[0]
+        size = _heap_pop(keys, items, size)
+    for t in range(taken):
+        c = popped_items[t]
+        m = lengths[c]
+        radius = band_radius_kernel(n, m, 0.0)
+        wide = band_radius_kernel(n, m, band)
+        if 0 <= wide < radius:
+            radius = wide
+        upper[t] = dtw_columns(query, _stored(arena, starts, lengths, c), weights, radius,
+                               np.inf, nothing_after, max(m, 1)) / (n + m)
+        size = _heap_push(keys, items, size, popped_keys[t], c)
+    upper.sort()
+    return upper[k - 1], taken
+
+
+@njit(cache=True, nogil=True)
 def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, uppers,
                block_lowers, block_uppers, block_starts, block, count, excluded, k,
                weights, band, out_index, out_distance, counters):
@@ -146,6 +195,8 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
     Best first: the candidate with the smallest bound known is taken next.
     Taken for the first time, it gets its coarse bound, and is aligned at
     once if that is still the smallest bound known, else waits again with it.
+    From the start, an upper bound of the k-th distance (``_upper_threshold``)
+    prunes and cuts off as the k-th best will once known.
     """
     n = query.shape[1]
     bounds = np.empty(count)
@@ -174,7 +225,9 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
         if not excluded[c]:
             size = _heap_push(keys, items, size, bounds[c], c)
     found = 0
-    threshold = np.inf
+    upper, narrow = _upper_threshold(query, arena, starts, lengths, weights, band, k, keys,
+                                     items, size)
+    threshold = upper * (1.0 + SLACK) + SLACK * 1e-3
     visited = 0
     pruned_reverse = 0
     pruned_coarse = 0
@@ -210,7 +263,7 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
         # after each miss: a tight cutoff prunes most cells, and the cost
         # is exact whenever it comes in under the cutoff.
         limit = threshold * length
-        guess = lower_bound * FIRST_GUESS if lower_bound > 0.0 and found < k else limit
+        guess = lower_bound * FIRST_GUESS if lower_bound > 0.0 and limit == np.inf else limit
         while True:
             cutoff = min(guess, limit)
             tried += 1
@@ -224,7 +277,7 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
         aligned += 1
         found = _insert(cost / length, c, found, k, out_index, out_distance)
         if found == k:
-            threshold = out_distance[k - 1] * (1.0 + SLACK) + SLACK * 1e-3
+            threshold = min(threshold, out_distance[k - 1] * (1.0 + SLACK) + SLACK * 1e-3)
     counters[0] = candidates
     counters[1] = candidates - visited
     counters[2] = pruned_reverse
@@ -235,6 +288,7 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
     counters[4] = abandoned
     counters[5] = aligned
     counters[6] = tried
+    counters[7] = narrow
     return found
 
 
