@@ -11,7 +11,11 @@ shared machine), printed as tables and written as JSON (``--output``):
    23-channel series (our features, as they are and standardised): accuracy,
    wall time, ratios. Ours is timed end to end (features of each query
    included); the peers' ``predict`` on ready arrays. The peers run in
-   their own venv (.venv-bench, ``make bench`` sets it up).
+   their own venv (.venv-bench, ``make bench`` sets it up). Times are the
+   best of ``--repeats``, by the wall clock and by the CPU time of the
+   process (the peers' own process for theirs; "x pruned" is each against
+   our pruned search by the same clock): on a machine other work shares,
+   CPU time moves far less than the wall clock.
 2. Scale: reference sets of N = 100, 300, 1000, 3000 demonstrations made
    from the real ones (time-warped, resampled to 150..250 samples,
    perturbed; seeded), 50 queries each (copies of other real ones), each N
@@ -65,13 +69,16 @@ def load(names):
 
 
 def best_time(run, repeats):
+    """(wall seconds, CPU seconds of this process, result): the best of ``repeats`` runs."""
     best = float('inf')
+    best_cpu = float('inf')
     result = None
     for _ in range(repeats):
-        started = time.perf_counter()
+        started, started_cpu = time.perf_counter(), time.process_time()
         result = run()
         best = min(best, time.perf_counter() - started)
-    return best, result
+        best_cpu = min(best_cpu, time.process_time() - started_cpu)
+    return best, best_cpu, result
 
 
 # --- 1. the real-data task -------------------------------------------------------
@@ -85,8 +92,8 @@ def real_task(repeats: int, peers: bool) -> dict:
                                   ('pruned, 2 jobs', 'pruned', 2)):
         classifier = KNeighborsDTW(k=3, search=searching).fit(train)
         classifier.predict(tests[:2])  # loads the kernels
-        seconds, predicted = best_time(lambda: classifier.predict(tests, jobs=jobs), repeats)
-        ours[name] = {'seconds': seconds,
+        seconds, cpu, predicted = best_time(lambda: classifier.predict(tests, jobs=jobs), repeats)
+        ours[name] = {'seconds': seconds, 'cpu_seconds': cpu,
                       'accuracy': float(np.mean([p == t for p, t in zip(predicted, truth)])),
                       'labels': predicted}
     same = ours['pruned']['labels'] == ours['brute']['labels'] == ours['pruned, 2 jobs']['labels']
@@ -166,12 +173,14 @@ def scale_worker(n_stored: int, length, queries: int, seed: int, brute_queries: 
     prepared = [classifier.prepare(demo) for demo in tests]
     classifier.kneighbors(prepared[0])
     per_query = []
+    per_query_cpu = []
     counters = {}
     found = []
     for query in prepared:
-        started = time.perf_counter()
+        started, started_cpu = time.perf_counter(), time.thread_time()
         found.append(classifier.kneighbors(query))
         per_query.append(time.perf_counter() - started)
+        per_query_cpu.append(time.thread_time() - started_cpu)
         for key, value in classifier.last_counters_.items():
             counters[key] = counters.get(key, 0) + value
     result = {
@@ -179,6 +188,8 @@ def scale_worker(n_stored: int, length, queries: int, seed: int, brute_queries: 
         'mean_length': float(np.mean([len(p) for p in classifier.stored_])),
         'median_ms': 1e3 * float(np.median(per_query)),
         'p95_ms': 1e3 * float(np.percentile(per_query, 95)),
+        'cpu_median_ms': 1e3 * float(np.median(per_query_cpu)),
+        'cpu_p95_ms': 1e3 * float(np.percentile(per_query_cpu, 95)),
         'pairs': counters['candidates'],
         'pairs_never_aligned': (counters['candidates'] - counters['aligned']
                                 - counters['abandoned']) / counters['candidates'],
@@ -258,17 +269,19 @@ def print_tables(figures: dict) -> None:
     if real:
         print(f"Real task: train {real['train']} (test_set_1 + demo_set), classify {real['test']} "
               f"(test_set_3 + test_set_2), k = 3, best of {real['repeats']}")
-        rows = [(name, entry['accuracy'], entry['seconds']) for name, entry in real['ours'].items()]
+        rows = [(name, entry) for name, entry in real['ours'].items()]
         peers = real.get('peers', {})
         for library in ('aeon', 'tslearn'):
             for scaling, entry in peers.get(library, {}).get('scalings', {}).items():
-                rows.append((f'{library} {peers[library]["version"]} ({scaling})',
-                             entry['accuracy'], entry['seconds']))
-        reference = real['ours']['pruned']['seconds']
-        print(f"{'classifier':<34}{'accuracy':>9}{'seconds':>10}{'ms/query':>10}{'x pruned':>10}")
-        for name, accuracy, seconds in rows:
-            print(f'{name:<34}{100 * accuracy:>8.1f}%{seconds:>10.3f}'
-                  f"{1e3 * seconds / real['test']:>10.2f}{seconds / reference:>10.1f}")
+                rows.append((f'{library} {peers[library]["version"]} ({scaling})', entry))
+        reference = real['ours']['pruned']
+        print(f"{'classifier':<34}{'accuracy':>9}{'seconds':>10}{'ms/query':>10}{'x pruned':>10}"
+              f"{'CPU s':>9}{'x pruned':>10}")
+        for name, entry in rows:
+            print(f"{name:<34}{100 * entry['accuracy']:>8.1f}%{entry['seconds']:>10.3f}"
+                  f"{1e3 * entry['seconds'] / real['test']:>10.2f}"
+                  f"{entry['seconds'] / reference['seconds']:>10.1f}{entry['cpu_seconds']:>9.3f}"
+                  f"{entry['cpu_seconds'] / reference['cpu_seconds']:>10.1f}")
         print(f"pruned search returns the brute force's labels: {real['pruned_equals_brute']}")
         if 'error' in peers:
             print('peers:', peers['error'])
@@ -276,15 +289,16 @@ def print_tables(figures: dict) -> None:
     scaled = figures.get('scale')
     if scaled:
         print('Scale: 50 queries (20 at length 1000) against N warped copies of real demonstrations')
-        print(f"{'N':>6}{'length':>10}{'median ms':>11}{'p95 ms':>9}{'never aligned':>15}"
-              f"{'aligned':>9}{'peak MB':>9}{'brute ms':>10}")
+        print(f"{'N':>6}{'length':>10}{'median ms':>11}{'p95 ms':>9}{'CPU median':>12}"
+              f"{'never aligned':>15}{'aligned':>9}{'peak MB':>9}{'brute ms':>10}")
         for run in scaled['sizes'] + scaled['lengths']:
             if 'error' in run:
                 print(f"{run['n']:>6}{str(run['length']):>10}  failed: {run['error'][-120:]}")
                 continue
             brute = f"{run['brute_median_ms']:.1f}" if 'brute_median_ms' in run else '-'
             print(f"{run['n']:>6}{str(run['length']):>10}{run['median_ms']:>11.2f}"
-                  f"{run['p95_ms']:>9.2f}{100 * run['pairs_never_aligned']:>14.1f}%"
+                  f"{run['p95_ms']:>9.2f}{run['cpu_median_ms']:>12.2f}"
+                  f"{100 * run['pairs_never_aligned']:>14.1f}%"
                   f"{100 * run['pairs_aligned_to_the_end']:>8.1f}%{run['peak_rss_mb']:>9.0f}"
                   f'{brute:>10}')
         print()

@@ -13,7 +13,8 @@ per-sample cost, no window), on two scalings of the same 23 channels:
 ``standardised`` (each channel minus the training set's mean, over its
 standard deviation); aeon also with ``n_jobs=2`` (both cores, as our
 ``--jobs 2``). Times are of ``predict`` on every test series, the best
-of ``--repeats``, after one untimed call that compiles their kernels.
+of ``--repeats``, after one untimed call that compiles their kernels, by the
+wall clock and by this process's CPU time.
 """
 from __future__ import annotations
 
@@ -46,18 +47,22 @@ def scalings(train):
 
 
 def timed(predict, repeats):
+    """((wall seconds, CPU seconds of this process), predictions): the best of ``repeats``."""
     predict()  # compiles
     best = float('inf')
+    best_cpu = float('inf')
     predicted = None
     for _ in range(repeats):
-        started = time.perf_counter()
+        started, started_cpu = time.perf_counter(), time.process_time()
         predicted = predict()
         best = min(best, time.perf_counter() - started)
-    return best, predicted
+        best_cpu = min(best_cpu, time.process_time() - started_cpu)
+    return (best, best_cpu), predicted
 
 
 def figures(seconds, predicted, truth):
-    return {'seconds': seconds, 'accuracy': float(np.mean(np.asarray(predicted) == truth))}
+    return {'seconds': seconds[0], 'cpu_seconds': seconds[1],
+            'accuracy': float(np.mean(np.asarray(predicted) == truth))}
 
 
 def run_aeon(train, y_train, test, repeats, jobs=1):
