@@ -14,8 +14,8 @@ align end to end. The compiled kernel keeps two rows, O(m) memory.
 The kernel works on series stored column by column ("columns": shape
 (23, n), one feature per row), so that the costs of a whole row of cells
 are computed by one loop the compiler vectorises. For that, the arc cosine
-of the orientation term is evaluated by its series (``acos_unit``, within
-2 units in the last place of the C library's) instead of a library call.
+of the orientation term is evaluated by a polynomial (``acos_unit``, within
+a unit in the last place of the C library's) instead of a library call.
 
 Given a ``cutoff`` the kernel returns the exact cost when it is at most
 ``cutoff`` and infinity otherwise, and does only the work that can matter:
@@ -54,9 +54,23 @@ BOUND_SLACK = 1e-9
 
 TWO_PI = 2.0 * math.pi
 
-# asin(t) = sum_n C(2n, n) / (4^n (2n + 1)) t^(2n + 1); for t <= 1/2 the
-# terms fall by 4 each, and 23 of them reach double precision.
-_ASIN = tuple(math.comb(2 * n, n) / (4 ** n * (2 * n + 1)) for n in range(23))
+# asin(t) = t + t u P(u), u = t^2: for t <= 1/2 (u <= 1/4) P's polynomial of
+# 13 terms, interpolated at Chebyshev nodes (tools/asin_coefficients.py
+# derives them), is within a unit in the last place where its Taylor series
+# needs 22 terms.
+_ASIN = (0.16666666666666669,
+         0.07499999999998433,
+         0.04464285714635543,
+         0.030381944138531247,
+         0.02237217294214989,
+         0.017352392720869973,
+         0.013971212973552933,
+         0.011479177415184906,
+         0.01032281435018578,
+         0.005457506718640357,
+         0.017400879442694025,
+         -0.014851887071247207,
+         0.028757851367421566)
 
 # Columns a row of costs is computed in at a time beyond the part of the
 # row that the row above reaches.
@@ -105,31 +119,20 @@ def band_limits(n, m, radius):
 
 @njit(cache=True, nogil=True, inline='always', error_model='numpy')
 def _asin_half(t):
-    """asin(t) for 0 <= t <= 1/2: its Taylor series, by Horner's rule in t^2."""
+    """asin(t) for 0 <= t <= 1/2: t + t u P(u), P by Estrin's scheme.
+
+    (Horner's rule would chain 12 multiply-adds one after another; in
+    pairs, then pairs of pairs, the chain is four deep and the processor
+    overlaps the rest.)
+    """
     u = t * t
-    p = _ASIN[22]
-    p = p * u + _ASIN[21]
-    p = p * u + _ASIN[20]
-    p = p * u + _ASIN[19]
-    p = p * u + _ASIN[18]
-    p = p * u + _ASIN[17]
-    p = p * u + _ASIN[16]
-    p = p * u + _ASIN[15]
-    p = p * u + _ASIN[14]
-    p = p * u + _ASIN[13]
-    p = p * u + _ASIN[12]
-    p = p * u + _ASIN[11]
-    p = p * u + _ASIN[10]
-    p = p * u + _ASIN[9]
-    p = p * u + _ASIN[8]
-    p = p * u + _ASIN[7]
-    p = p * u + _ASIN[6]
-    p = p * u + _ASIN[5]
-    p = p * u + _ASIN[4]
-    p = p * u + _ASIN[3]
-    p = p * u + _ASIN[2]
-    p = p * u + _ASIN[1]
-    return t + t * u * p
+    u2 = u * u
+    u4 = u2 * u2
+    u8 = u4 * u4
+    low = ((_ASIN[0] + _ASIN[1] * u) + (_ASIN[2] + _ASIN[3] * u) * u2
+           + ((_ASIN[4] + _ASIN[5] * u) + (_ASIN[6] + _ASIN[7] * u) * u2) * u4)
+    high = (_ASIN[8] + _ASIN[9] * u) + (_ASIN[10] + _ASIN[11] * u) * u2 + _ASIN[12] * u4
+    return t + t * u * (low + high * u8)
 
 
 @njit(cache=True, nogil=True, inline='always', error_model='numpy')
@@ -208,11 +211,16 @@ def cell_cost(x, b, j, w):
 
 @njit(cache=True, nogil=True, error_model='numpy')
 def row_costs(x, b, first, last, w, out):
-    """out[j] = d(x, b_j) for j in first..last (a loop the compiler vectorises)."""
+    """out[j] = d(x, b_j) for j in first..last (a loop the compiler vectorises).
+
+    Indexed by unsigned integers: numba wraps a negative signed index around
+    the array's end, which would turn every load into a gather.
+    """
     wide = 0
     for j in range(first, last + 1):
-        cost, far = _fast_cost(x, b, j, w)
-        out[j] = cost
+        column = np.uint64(j)
+        cost, far = _fast_cost(x, b, column, w)
+        out[column] = cost
         wide += far
     if wide:
         for j in range(first, last + 1):
@@ -243,10 +251,12 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
     lo, hi = band_limits(n, m, radius)
     # A cell survives only if it can still end under the cutoff.
     relaxed = cutoff + BOUND_SLACK * (abs(cutoff) + 1.0)
-    previous = np.empty(m)  # row i-1: its survivors lie in previous_first..previous_last
-    current = np.empty(m)
+    # Rows i-1 and i, column j at index j + 1; index 0 stays infinite (the
+    # cell left of column 0), so that no index is ever negative.
+    previous = np.full(m + 1, np.inf)
+    current = np.full(m + 1, np.inf)
     costs = np.empty(m)
-    previous_first = 0
+    previous_first = 0  # row i-1's survivors lie in previous_first..previous_last
     previous_last = -1
     for i in range(n):
         x = load_row(a, i)
@@ -254,7 +264,6 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
         first = -1
         last = -1
         if i == 0:
-            start = 0
             left = 0.0  # as if a cell left of (0, 0) cost nothing
             tail = 0
         else:
@@ -268,38 +277,8 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
             tail = max(start, reach + 1)
             if start <= reach:
                 row_costs(x, b, start, reach, w, costs)
-                # min(left, up, diagonal) + cost is min(left + cost, min(up,
-                # diagonal) + cost), exactly, as rounding is monotone: the
-                # second part vectorises, leaving a short chain along the row.
-                if start == 0:
-                    current[0] = previous[0] + costs[0]
-                for j in range(max(start, 1), reach + 1):
-                    current[j] = min(previous[j], previous[j - 1]) + costs[j]
-                for j in range(start, reach + 1):
-                    left = min(left + costs[j], current[j])
-                    current[j] = left
-                # Then drop, block by block, what cannot end under the
-                # cutoff. (A dropped cell's value may have reached its right
-                # neighbours meanwhile; that only keeps more of the true
-                # values, and cells on the cheapest path are never dropped.)
-                j = start
-                while j <= reach:
-                    number = j // block
-                    block_stop = min(reach, (number + 1) * block - 1)
-                    limit = relaxed - future[i, number]
-                    for column in range(j, block_stop + 1):
-                        if current[column] > limit:
-                            current[column] = np.inf
-                    j = block_stop + 1
-                for j in range(start, reach + 1):
-                    if current[j] < np.inf:
-                        first = j
-                        break
-                for j in range(reach, start - 1, -1):
-                    if current[j] < np.inf:
-                        last = j
-                        break
-                left = current[reach]
+                first, last, left = _row_from_above(previous, current, costs, start, reach,
+                                                    future[i], block, relaxed)
         # The tail: reached from the left only, a few columns at a time.
         chunk = CHUNK
         j = tail
@@ -318,7 +297,7 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
                 value = left + costs[j]
                 if value + still > relaxed:
                     value = np.inf
-                current[j] = value
+                current[j + 1] = value
                 left = value
                 if value == np.inf:
                     break
@@ -329,17 +308,50 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
         if first < 0:
             return np.inf
         # Make the next row see infinity just outside this row's survivors.
-        if first > 0:
-            current[first - 1] = np.inf
+        current[first] = np.inf
         if last + 1 < m:
-            current[last + 1] = np.inf
+            current[last + 2] = np.inf
         previous_first = first
         previous_last = last
         previous, current = current, previous
     if previous_last != m - 1:
         return np.inf
-    total = previous[m - 1]
+    total = previous[m]
     return total if total <= cutoff else np.inf
+
+
+@njit(cache=True, nogil=True, inline='always', error_model='numpy')
+def _row_from_above(previous, current, costs, start, reach, future, block, relaxed):
+    """Cells start..reach of a row whose row above survives in start-1..reach-1.
+
+    D[j] = cost[j] + min(D[j-1], above[j], above[j-1]), written as
+    min(D[j-1] + cost[j], min(above[j], above[j-1]) + cost[j]): exactly the
+    same, as rounding is monotone, and the second part does not wait on the
+    cell before. A cell whose value plus the bound of what must follow
+    exceeds the cutoff is stored as infinity; the chain along the row goes
+    on with its value, which is a real path's cost (any value computed is,
+    and those on the cheapest path are exact, so the result is too).
+    Returns the first and last surviving columns (-1 if none) and the
+    stored value of the last cell.
+    """
+    first = -1
+    last = -1
+    left = np.inf
+    j = start
+    while j <= reach:
+        number = j // block
+        block_stop = min(reach, (number + 1) * block - 1)
+        limit = relaxed - future[number]
+        for column in range(j, block_stop + 1):
+            here = np.uint64(column + 1)
+            cost = costs[here - np.uint64(1)]
+            left = min(left + cost, min(previous[here], previous[here - np.uint64(1)]) + cost)
+            keep = left <= limit
+            current[here] = left if keep else np.inf
+            last = column if keep else last
+            first = column if keep and first < 0 else first
+        j = block_stop + 1
+    return first, last, current[reach + 1]
 
 
 @njit(cache=True, nogil=True)
