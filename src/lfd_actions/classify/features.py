@@ -9,11 +9,30 @@ Two quirks of the real recordings are handled here, deliberately:
   along time; the distance compares angles by their wrapped difference
   anyway, so a leftover turn never counts.
 
-A primitive is a motion, not a place: by default positions, joint angles and
-orientation are taken relative to the demonstration's first sample, so the
-same lift started elsewhere in the workspace still looks like a lift.
-Finger angles stay absolute because "hand open" and "hand closed" are states
-that mean something on their own.
+A primitive is a motion, not a place. Two representations fill the same 23
+columns (the per-sample distance and its kernels never change):
+
+* ``travel`` (the default) describes what the hand does, in the frame the
+  motion started in: the tool's travel since the first sample, turned about
+  the vertical so that x points away from the base through the start
+  (radial), y to its left (lateral) and z up; the tool's velocity in the
+  same frame; the tool's rotation since the start, in the same frame; and
+  how far the gripper has closed since it was most open, and opened since
+  it was most closed. The joint angles are left out (their columns hold
+  zeros): the same motion of the hand takes very different joint motions
+  in different parts of the workspace, or with the hand turned another
+  way. So a lift is a lift wherever it starts and however the hand is
+  turned, a push is along where the arm points, and a grasp that starts
+  with the hand open is the same as one that opens it first.
+* ``joints`` (the study's): joint angles, orientation and position relative
+  to the first sample in the base frame, the recorded joint velocities, and
+  absolute finger angles. ``relative_to_start=False`` gives the same with
+  absolute values, as the 2016 tool compared them.
+
+``mirror_features`` reflects travel features left for right (a sweep to
+the left becomes one to the right); the classifier compares with both.
+docs/classification.md and docs/benchmarks.md give the measurements behind
+each choice.
 """
 from __future__ import annotations
 
@@ -34,6 +53,21 @@ POSITION = slice(16, 19)
 ORIENTATION = slice(19, 23)
 N_FEATURES = 23
 
+# Where the travel representation puts what it adds (columns of VELOCITIES).
+TOOL_VELOCITY = slice(8, 11)
+FINGER_OPENING = slice(11, 13)
+LATERAL = (POSITION.start + 1, TOOL_VELOCITY.start + 1)
+REPRESENTATIONS = ('travel', 'joints')
+# The tool's velocity counts as the travel it makes in this many seconds, about
+# the length of a lift or a push (2 to 4 s; sweeps take 6 to 12 s), so that
+# a velocity that differs all along a primitive weighs as much as the
+# difference in position it leads to. With the velocity weight of 0.3 the
+# column holds 10 s: 3 m per m/s.
+TRAVEL_VELOCITY_SECONDS = 10.0
+# The shortest time step a rate is computed over (s); the drivers publish at
+# 40 to 100 Hz.
+MINIMUM_STEP = 1e-3
+
 # A first sample is stale when it lies this many typical sample intervals
 # before the second one. Real stale samples are 2 to 50 s old at 40 Hz
 # (100+ intervals); honest gaps stay under 3 intervals.
@@ -49,12 +83,32 @@ class FeatureOptions:
     """How samples become features.
 
     relative_to_start: express tool position, arm joint angles and
-        orientation relative to the first (non-stale) sample.
+        orientation relative to the first (non-stale) sample; False: the
+        2016 tool's absolute values (the ``joints`` representation only).
     drop_stale_first: drop a stale first sample (see module docstring).
+    representation: ``travel`` (default) or ``joints`` (see module docstring).
     """
 
     relative_to_start: bool = True
     drop_stale_first: bool = True
+    representation: str = 'travel'
+
+    def __post_init__(self):
+        if self.representation not in REPRESENTATIONS:
+            raise ValueError(f'representation must be one of {REPRESENTATIONS}, '
+                             f'got {self.representation!r}')
+
+    @property
+    def kind(self) -> str:
+        """``travel``, ``joints`` or ``absolute`` (the 2016 tool's)."""
+        if not self.relative_to_start:
+            return 'absolute'
+        return self.representation
+
+    @property
+    def mirrorable(self) -> bool:
+        """Whether ``mirror_features`` applies (travel features only)."""
+        return self.kind == 'travel'
 
 
 def stale_first_sample(times: np.ndarray, tool_positions=None) -> bool:
@@ -109,15 +163,17 @@ def normalise_quaternions(q: np.ndarray) -> np.ndarray:
 def features_from_samples(samples: np.ndarray, options: FeatureOptions = FeatureOptions()) -> np.ndarray:
     """Feature rows (n, 23), C-contiguous float64, from raw samples (n, 32).
 
-    Columns: 6 arm joint angles (rad), 2 finger angles (rad), 8 joint
+    ``joints``: 6 arm joint angles (rad), 2 finger angles (rad), 8 joint
     velocities (rad/s), tool position (m), tool orientation (unit quaternion
-    x, y, z, w).
+    x, y, z, w). ``travel``: see ``travel_features``.
     """
     samples = clean_samples(np.asarray(samples, dtype=np.float64), options)
     n = samples.shape[0]
     features = np.empty((n, N_FEATURES))
     if n == 0:
         return features
+    if options.kind == 'travel':
+        return travel_features(samples)
     joint_positions = samples[:, 1:1 + 3 * N_JOINTS:3]
     arm = np.unwrap(joint_positions[:, :N_ARM_JOINTS], axis=0)
     position = samples[:, 25:28]
@@ -137,3 +193,76 @@ def features_from_samples(samples: np.ndarray, options: FeatureOptions = Feature
 def demonstration_features(demo: Demonstration, options: FeatureOptions = FeatureOptions()) -> np.ndarray:
     """Feature rows of a demonstration (see ``features_from_samples``)."""
     return features_from_samples(demo.samples, options)
+
+
+def start_frame_angle(start_position: np.ndarray) -> float:
+    """The azimuth (rad) of the start's tool position: the travel frame's x axis."""
+    return float(np.arctan2(start_position[1], start_position[0]))
+
+
+def time_derivative(values: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """d values / dt, from each sample and the one before it (the first: the one after).
+
+    Backward differences, so that a sample's rate depends on the samples up
+    to it only: a prefix of a recording gets the rates the whole recording
+    has there. A time step is never taken as shorter than ``MINIMUM_STEP``,
+    so a repeated time stamp cannot divide by zero.
+    """
+    n = values.shape[0]
+    if n < 2:
+        return np.zeros_like(values)
+    rates = np.diff(values, axis=0) / np.maximum(np.diff(times), MINIMUM_STEP)[:, None]
+    return np.concatenate([rates[:1], rates])
+
+
+def _z_turn(angle: float) -> np.ndarray:
+    """The quaternion of a turn by ``angle`` about the vertical."""
+    return np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
+
+
+def travel_features(samples: np.ndarray) -> np.ndarray:
+    """The ``travel`` representation of clean samples (n, 32): rows (n, 23).
+
+    Columns: zeros where the joints were (6); the gripper's closing since it
+    was most open (2, rad); the tool's velocity in the start frame times
+    ``TRAVEL_VELOCITY_SECONDS`` (3, m); the gripper's opening since it was
+    most closed (2, rad); zeros (3); the tool's travel since the start in
+    the start frame (3, m); its rotation since the start, in the start frame
+    (unit quaternion). Each sample's row depends on it and the samples
+    before it only (the first row's velocity on the second sample too), so
+    a prefix of a recording has the rows of a demonstration of its own.
+    """
+    n = samples.shape[0]
+    features = np.zeros((n, N_FEATURES))
+    fingers = samples[:, 1 + 3 * N_ARM_JOINTS:1 + 3 * N_JOINTS:3]
+    position = samples[:, 25:28]
+    orientation = normalise_quaternions(samples[:, 28:32])
+    angle = start_frame_angle(position[0])
+    cosine, sine = np.cos(angle), np.sin(angle)
+    # Rows are vectors: v @ turn expresses a base-frame vector in the start frame.
+    turn = np.array([[cosine, -sine, 0.0], [sine, cosine, 0.0], [0.0, 0.0, 1.0]])
+    travel = (position - position[0]) @ turn
+    features[:, FINGER_ANGLES] = fingers - np.minimum.accumulate(fingers, axis=0)
+    features[:, FINGER_OPENING] = np.maximum.accumulate(fingers, axis=0) - fingers
+    features[:, TOOL_VELOCITY] = TRAVEL_VELOCITY_SECONDS * time_derivative(travel, samples[:, 0])
+    features[:, POSITION] = travel
+    # The rotation since the start in the base frame (q q0^-1), seen from the
+    # start frame: the same for a motion made elsewhere or with the hand
+    # turned, and reflected left for right by negating x and z.
+    rotation = quaternion_multiply(orientation, quaternion_conjugate(orientation[0]))
+    frame = _z_turn(angle)
+    features[:, ORIENTATION] = normalise_quaternions(quaternion_multiply(
+        quaternion_multiply(quaternion_conjugate(frame), rotation), frame))
+    return np.ascontiguousarray(features)
+
+
+def mirror_features(features: np.ndarray) -> np.ndarray:
+    """Travel features reflected left for right (lateral travel, velocity, turn).
+
+    A reflection keeps every per-sample distance, so comparing the mirror of
+    a with b is comparing a with the mirror of b.
+    """
+    mirrored = np.array(features, dtype=np.float64, order='C', copy=True)
+    mirrored[:, list(LATERAL)] *= -1.0
+    mirrored[:, [ORIENTATION.start, ORIENTATION.start + 2]] *= -1.0
+    return mirrored

@@ -7,8 +7,10 @@ tool through a fixed linear map (not real kinematics), so joint angles and
 velocities look plausible but are not those of a MICO.
 
 * lift: the closed hand rises 0.15-0.40 m;
-* push: the hand moves forward (+x, slightly sideways) 0.15-0.30 m, low;
-* sweep: the hand moves sideways (+y or -y) 0.45-0.90 m;
+* push: the hand moves forward, away from the base along where the arm
+  points (slightly sideways), 0.15-0.30 m, low;
+* sweep: the hand moves sideways (+y or -y) 0.45-0.90 m, across the front
+  of the base from the side it starts on (as in the real recordings);
 * grasp: the fingers open and close again; the arm stays still.
 
 Write such a dataset with
@@ -64,13 +66,18 @@ def make_demonstration(label: str, rng: np.random.Generator, start_time: float =
     if label not in PRIMITIVES:
         raise ValueError(f'label must be one of {PRIMITIVES}, got {label!r}')
     speed = rng.uniform(0.06, 0.12)  # m/s, mean tool speed while moving
+    start_tool = START_TOOL + rng.normal(scale=[0.05, 0.05, 0.04])
     if label == 'lift':
         travel = np.array([rng.normal(0, 0.01), rng.normal(0, 0.01), rng.uniform(0.15, 0.40)])
     elif label == 'push':
-        travel = np.array([rng.uniform(0.15, 0.30), rng.uniform(-0.08, 0.08), -rng.uniform(0.0, 0.03)])
+        outward = start_tool[:2] / np.linalg.norm(start_tool[:2])
+        sideways = np.array([-outward[1], outward[0]])
+        travel = np.concatenate([rng.uniform(0.15, 0.30) * outward
+                                 + rng.uniform(-0.08, 0.08) * sideways, [-rng.uniform(0.0, 0.03)]])
     elif label == 'sweep':
-        travel = np.array([rng.normal(0, 0.04), rng.choice([-1, 1]) * rng.uniform(0.45, 0.9),
-                           rng.normal(0, 0.01)])
+        side = rng.choice([-1, 1])
+        start_tool[1] = -side * abs(start_tool[1])  # from the other side, across the front
+        travel = np.array([rng.normal(0, 0.04), side * rng.uniform(0.45, 0.9), rng.normal(0, 0.01)])
     else:
         travel = np.zeros(3)
     moving = max(int(RATE * np.linalg.norm(travel) / speed), 1) if label != 'grasp' \
@@ -80,7 +87,6 @@ def make_demonstration(label: str, rng: np.random.Generator, start_time: float =
     progress = np.concatenate([np.zeros(rest_before), minimum_jerk(moving), np.ones(rest_after)])
     n = progress.shape[0]
 
-    start_tool = START_TOOL + rng.normal(scale=[0.05, 0.05, 0.04])
     tool = start_tool + progress[:, None] * travel + rng.normal(scale=0.0005, size=(n, 3))
     orientation = quaternion_multiply(START_ORIENTATION / np.linalg.norm(START_ORIENTATION),
                                       _small_rotation(rng, 0.05))

@@ -10,9 +10,13 @@ so the segmenter is measured on recordings built from labelled primitives:
   jump), while the fingers move with a minimum-jerk profile to where the
   next primitive's fingers start;
 * optionally the arm then rests for ``pause`` seconds;
-* the next primitive is shifted (tool positions and arm joint angles by a
-  constant, orientations by a constant rotation, times by a constant) so that
-  it starts exactly where the arm is.
+* the next primitive is moved so that it starts exactly where the arm is,
+  as if made there: turned about the base's vertical axis to the arm's
+  azimuth and shifted out or up (tool positions and orientations), arm joint
+  angles shifted by a constant, the hand turned by a constant rotation of
+  its own so that the orientation carries on, times shifted. So its travel
+  seen from where it starts (``features.travel_features``) is what it was
+  alone.
 
 Without pauses, each primitive's own leading and trailing rest can be cut
 off first (``trim_rest``), so the arm never stops for long between parts:
@@ -30,7 +34,7 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 
 from ..classify.features import (FeatureOptions, clean_samples, normalise_quaternions,
-                                 quaternion_conjugate, quaternion_multiply)
+                                 quaternion_conjugate, quaternion_multiply, start_frame_angle)
 from ..dataset import Demonstration, GROUP_SEPARATOR
 from .motion import analyse_motion
 from .options import SegmentationOptions
@@ -139,12 +143,18 @@ def _shifted(samples: np.ndarray, anchor: np.ndarray, interval: float) -> np.nda
     """``samples`` moved so that their first sample continues from ``anchor``."""
     moved = samples.copy()
     moved[:, 0] = samples[:, 0] - samples[0, 0] + anchor[0] + interval
-    moved[:, TOOL] += anchor[TOOL] - samples[0, TOOL]
+    angle = start_frame_angle(anchor[TOOL]) - start_frame_angle(samples[0, TOOL])
+    cosine, sine = np.cos(angle), np.sin(angle)
+    about_base = np.array([[cosine, -sine, 0.0], [sine, cosine, 0.0], [0.0, 0.0, 1.0]])
+    turned = samples[:, TOOL] @ about_base.T
+    moved[:, TOOL] = turned + (anchor[TOOL] - turned[0])
     moved[:, ARM] += anchor[ARM] - samples[0, ARM]
-    start = normalise_quaternions(samples[0, ORIENTATION][None, :])[0]
+    base_turn = np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
+    orientations = quaternion_multiply(base_turn[None, :], normalise_quaternions(samples[:, ORIENTATION]))
     target = normalise_quaternions(anchor[ORIENTATION][None, :])[0]
-    turn = quaternion_multiply(target, quaternion_conjugate(start))
-    moved[:, ORIENTATION] = quaternion_multiply(turn[None, :], normalise_quaternions(samples[:, ORIENTATION]))
+    # The hand's own turn (on the right) that makes the orientation carry on.
+    hand_turn = quaternion_multiply(quaternion_conjugate(orientations[0]), target)
+    moved[:, ORIENTATION] = quaternion_multiply(orientations, hand_turn[None, :])
     return moved
 
 

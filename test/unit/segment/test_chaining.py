@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from lfd_actions.classify.features import features_from_samples
+from lfd_actions.classify.features import TOOL_VELOCITY, features_from_samples
 from lfd_actions.classify.synthetic import make_demonstration
 from lfd_actions.dataset import Demonstration
 from lfd_actions.segment.chaining import chain, random_chains, trim_rest
@@ -53,7 +53,28 @@ def test_each_part_looks_as_it_did_alone(primitives):
     for original, (a, b) in zip(primitives, made.parts):
         alone = features_from_samples(original.samples)
         there = features_from_samples(made.demo.samples[a:b])
-        assert there == pytest.approx(alone, abs=1e-9)
+        # Rates divide by time steps, which a shift of the clock (1.5e9 s)
+        # rounds differently: about 1e-7 s of 0.025.
+        rates = np.zeros(alone.shape[1], dtype=bool)
+        rates[TOOL_VELOCITY] = True
+        assert there[:, ~rates] == pytest.approx(alone[:, ~rates], abs=1e-9)
+        assert there[:, rates] == pytest.approx(alone[:, rates], rel=1e-4, abs=1e-6)
+
+
+def test_a_part_moved_to_another_azimuth_turns_with_the_base(primitives):
+    push = primitives[3]
+    first = primitives[0].samples.copy()
+    first[:, 26] *= -1.0  # a lift on the other side of the base
+    made = chain([Demonstration(first, 'lift'), push])
+    a, b = made.parts[1]
+    moved = made.demo.samples[a:b, 25:28]
+    start_angle = np.arctan2(moved[0, 1], moved[0, 0])
+    travel = moved[-1] - moved[0]
+    original = push.samples[-1, 25:28] - push.samples[0, 25:28]
+    relative = np.arctan2(original[1], original[0]) - np.arctan2(push.samples[0, 26], push.samples[0, 25])
+    assert np.arctan2(travel[1], travel[0]) - start_angle == pytest.approx(relative, abs=1e-6)
+    assert abs(start_angle - np.arctan2(push.samples[0, 26], push.samples[0, 25])) > 1.0
+    assert np.linalg.norm(travel) == pytest.approx(np.linalg.norm(original), rel=1e-6)
 
 
 def test_a_stale_first_sample_is_dropped_before_joining(primitives):
