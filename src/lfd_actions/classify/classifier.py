@@ -5,6 +5,11 @@ of their lengths, so that a long demonstration is not far from everything
 merely for being long. Votes follow the study's tie rule: when labels tie,
 the farthest of the k neighbours is dropped until the tie breaks.
 
+By default k follows what is stored (``automatic_k``): at most 3, and never
+more than the smallest label's count, so that a label taught once is not
+outvoted by two stray neighbours of another. With travel features the query
+is compared as it is and reflected left for right (``mirror.py``).
+
 The neighbours are found by the exact pruned search of ``search.py``
 (``search='pruned'``, the default), which returns what comparing with every
 stored demonstration (``search='brute'``) returns, only faster.
@@ -21,7 +26,7 @@ import hashlib
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from typing import List, Optional, Sequence
 
 import numpy as np
@@ -30,48 +35,23 @@ from ..dataset import Demonstration, check_finite
 from .bins import DEFAULT_BINS, bins_distance, temporal_bins
 from .distance import DistanceWeights
 from .dtw import band_radius, dtw_kernel
-from .features import FeatureOptions, clean_samples, features_from_samples
+from .features import FeatureOptions, clean_samples, features_from_samples, mirror_features
+from .mirror import MIRRORS, merge, never_reflected
 from .search import search as search_snapshot
-from .store import DemonstrationStore, StoredView
+from .store import DemonstrationStore, Snapshot, StoredView
+from .voting import Classification, Neighbour, vote  # noqa: F401  (their home until 2026-12)
 
 METHODS = ('dtw', 'bins')
 SEARCHES = ('pruned', 'brute')
 MINIMUM_SAMPLES = 2
+# The automatic k's ceiling: the study's k.
+DEFAULT_K = 3
 
 
-@dataclass(frozen=True)
-class Neighbour:
-    """One stored demonstration near a query."""
-
-    index: int
-    label: str
-    distance: float
-    source: str = ''
-
-
-@dataclass(frozen=True)
-class Classification:
-    """The label voted for, its vote share, and the neighbours that voted."""
-
-    label: str
-    confidence: float
-    neighbours: List[Neighbour] = field(default_factory=list)
-
-
-def vote(neighbours: Sequence[Neighbour]) -> Classification:
-    """Majority vote of neighbours sorted nearest first, with the study's tie rule."""
-    if not neighbours:
-        raise ValueError('no neighbours to vote')
-    voters = list(neighbours)
-    while True:
-        counts: dict = {}
-        for neighbour in voters:
-            counts[neighbour.label] = counts.get(neighbour.label, 0) + 1
-        top = max(counts.values())
-        leaders = [label for label, count in counts.items() if count == top]
-        if len(leaders) == 1:
-            return Classification(leaders[0], top / len(voters), voters)
-        voters = voters[:-1]
+def automatic_k(label_counts) -> int:
+    """k for stored labels with these counts: DEFAULT_K, at most the smallest count."""
+    counts = [count for count in label_counts if count > 0]
+    return max(1, min([DEFAULT_K] + counts))
 
 
 def content_key(demo: Demonstration) -> str:
@@ -120,13 +100,29 @@ class PreparedDemonstration:
         return self.features.shape[0]
 
 
+class _Facts:
+    """What a snapshot's classification needs beyond the series, computed once."""
+
+    __slots__ = ('snapshot', 'label_counts', 'mirror_excluded', 'mirror_pairs')
+
+    def __init__(self, snapshot: Snapshot):
+        self.snapshot = snapshot
+        counts: dict = {}
+        for item in snapshot.items[:snapshot.count]:
+            counts[item.demo.label] = counts.get(item.demo.label, 0) + 1
+        self.label_counts = counts
+        self.mirror_excluded: Optional[List[int]] = None
+        self.mirror_pairs: frozenset = frozenset()
+
+
 class KNeighborsDTW:
     """k-NN classifier of demonstrations.
 
     Parameters
     ----------
-    k : int
-        Neighbours that vote (default 3).
+    k : int or None
+        Neighbours that vote; None (default): ``automatic_k`` of what is
+        stored, so it follows the store as it grows.
     method : {'dtw', 'bins'}
         DTW (default) or the study's temporal-bins baseline.
     band : float or None
@@ -141,6 +137,10 @@ class KNeighborsDTW:
         How DTW neighbours are found: the exact pruned search (default) or
         by comparing with every stored demonstration. Both give the same
         neighbours.
+    mirror : {'auto', 'on', 'off'}
+        Compare with the query reflected left for right too (travel
+        features only): 'auto' (default) but for labels taught as mirror
+        images of each other, 'on' always, 'off' never (``mirror.py``).
 
     Attributes
     ----------
@@ -149,12 +149,14 @@ class KNeighborsDTW:
     last_counters_ : dict
         How the last pruned search went (``search.COUNTERS``: candidates,
         how many each bound pruned, alignments abandoned and completed).
+    last_reflected_counters_ : dict
+        The same for the last query's reflected search (empty: none).
     """
 
-    def __init__(self, k: int = 3, method: str = 'dtw', band: Optional[float] = None,
+    def __init__(self, k: Optional[int] = None, method: str = 'dtw', band: Optional[float] = None,
                  weights: DistanceWeights = DistanceWeights(),
                  features: FeatureOptions = FeatureOptions(), n_bins: int = DEFAULT_BINS,
-                 search: str = 'pruned'):
+                 search: str = 'pruned', mirror: str = 'auto'):
         self.k = k
         self.method = method
         self.band = band
@@ -162,15 +164,22 @@ class KNeighborsDTW:
         self.features = features
         self.n_bins = n_bins
         self.search = search
+        self.mirror = mirror
+        self._facts: Optional[_Facts] = None
         self._validate()
         self._use(DemonstrationStore())
         self._add_lock = threading.Lock()
         self._weights_array = weights.as_array()
         self.last_counters_: dict = {}
+        self.last_reflected_counters_: dict = {}
 
     def _validate(self) -> None:
-        if not isinstance(self.k, (int, np.integer)) or self.k < 1:
-            raise ValueError(f'k must be an integer >= 1, got {self.k!r}')
+        if self.k is not None and (not isinstance(self.k, (int, np.integer)) or self.k < 1):
+            raise ValueError(f'k must be an integer >= 1 (or None: automatic), got {self.k!r}')
+        if self.mirror not in MIRRORS:
+            raise ValueError(f'mirror must be one of {MIRRORS}, got {self.mirror!r}')
+        if self.mirror == 'on' and not self.features.mirrorable:
+            raise ValueError(f'mirror needs the travel features, not {self.features.kind}')
         if self.method not in METHODS:
             raise ValueError(f'method must be one of {METHODS}, got {self.method!r}')
         if self.search not in SEARCHES:
@@ -195,6 +204,7 @@ class KNeighborsDTW:
     def __getstate__(self) -> dict:
         state = dict(self.__dict__)
         del state['_add_lock']
+        state['_facts'] = None
         return state
 
     def __setstate__(self, state: dict) -> None:
@@ -246,17 +256,56 @@ class KNeighborsDTW:
     def labels_(self) -> List[str]:
         return sorted({p.demo.label for p in self.stored_})
 
+    def _facts_of(self, snapshot: Snapshot) -> _Facts:
+        facts = self._facts
+        if facts is None or facts.snapshot is not snapshot:
+            facts = _Facts(snapshot)
+            self._facts = facts  # one rebinding: a copy or another thread recomputes its own
+        return facts
+
+    @property
+    def label_counts_(self) -> dict:
+        """label -> how many demonstrations of it are stored."""
+        return dict(self._facts_of(self._snapshot).label_counts)
+
+    @property
+    def k_(self) -> int:
+        """The k used now: ``k``, or ``automatic_k`` of what is stored."""
+        return self._k_for(self._snapshot)
+
+    def _k_for(self, snapshot: Snapshot) -> int:
+        if self.k is not None:
+            return int(self.k)
+        return automatic_k(self._facts_of(snapshot).label_counts.values())
+
+    @property
+    def mirroring_(self) -> bool:
+        """Whether queries are also compared reflected left for right."""
+        return self.mirror != 'off' and self.features.mirrorable
+
+    @property
+    def mirror_pairs_(self) -> frozenset:
+        """Pairs of labels found to be mirror images of each other (mirror 'auto')."""
+        if self.mirroring_:
+            never_reflected(self, self._snapshot)
+        return self._facts_of(self._snapshot).mirror_pairs
+
     def __len__(self) -> int:
         return self._snapshot.count
 
     def distance(self, query: PreparedDemonstration, stored: PreparedDemonstration,
-                 cutoff: float = np.inf) -> float:
-        """Distance between two prepared demonstrations (inf if above ``cutoff``)."""
+                 cutoff: float = np.inf, reflected: bool = False) -> float:
+        """Distance between two prepared demonstrations (inf if above ``cutoff``).
+
+        ``reflected``: between the query reflected left for right and ``stored``.
+        """
         if self.method == 'bins':
-            return bins_distance(query.bins, stored.bins, self.weights)
+            bins = mirror_features(query.bins) if reflected else query.bins
+            return bins_distance(bins, stored.bins, self.weights)
         length = len(query) + len(stored)
         radius = band_radius(len(query), len(stored), self.band)
-        cost = dtw_kernel(query.features, stored.features, self._weights_array, radius,
+        features = mirror_features(query.features) if reflected else query.features
+        cost = dtw_kernel(features, stored.features, self._weights_array, radius,
                           cutoff * length)
         return float(cost) / length
 
@@ -266,31 +315,50 @@ class KNeighborsDTW:
 
         ``exclude_keys`` leaves out stored demonstrations with those content
         keys (leave-one-out uses it to hold a demonstration and its copies out).
+        With mirroring, each stored demonstration is as near as the nearer of
+        the query and its reflection (``Neighbour.mirrored`` says which).
         """
         snapshot = self._snapshot
         if not snapshot.count:
             raise ValueError('the dataset is empty: nothing to compare with')
-        k = self.k if not k else k
+        k = self._k_for(snapshot) if not k else k
         if k < 1:
             raise ValueError(f'k must be >= 1, got {k!r}')
         query = demo if isinstance(demo, PreparedDemonstration) else self.prepare(demo)
         excluded = snapshot.indices_of(exclude_keys)
         if len(set(excluded)) == snapshot.count:
             raise ValueError('no stored demonstration left to compare with')
-        if self.method == 'dtw' and self.search == 'pruned':
-            indices, distances, self.last_counters_ = search_snapshot(
-                snapshot, query.features, k, self._weights_array, self.band, excluded)
-        else:
-            indices, distances = self._brute_force(snapshot, query, k, excluded)
+        unreflected = never_reflected(self, snapshot) if self.mirroring_ else None
+        found = [(i, d, False) for i, d in self._nearest(snapshot, query, False, k, excluded)]
+        counters, reflected_counters = self.last_counters_, {}
+        if unreflected is not None:
+            left_out = set(excluded) | set(unreflected)
+            if len(left_out) < snapshot.count:
+                reflected = self._nearest(snapshot, query, True, k, sorted(left_out))
+                reflected_counters = self.last_counters_
+                found = merge([f[:2] for f in found], reflected, k)
+        self.last_counters_, self.last_reflected_counters_ = counters, reflected_counters
         items = snapshot.items
-        return [Neighbour(int(i), items[i].demo.label, float(d), items[i].demo.source)
-                for i, d in zip(indices, distances)]
+        return [Neighbour(int(i), items[i].demo.label, float(d), items[i].demo.source, bool(m))
+                for i, d, m in found]
 
-    def _brute_force(self, snapshot, query, k, excluded):
+    def _nearest(self, snapshot, query, reflected: bool, k: int, excluded):
+        """(index, distance) of the k nearest to the query (or its reflection)."""
+        if self.method == 'dtw' and self.search == 'pruned':
+            features = mirror_features(query.features) if reflected else query.features
+            indices, distances, self.last_counters_ = search_snapshot(
+                snapshot, features, k, self._weights_array, self.band, excluded)
+        else:
+            indices, distances = self._brute_force(snapshot, query, k, excluded, reflected)
+            self.last_counters_ = {}
+        return [(int(i), float(d)) for i, d in zip(indices, distances)]
+
+    def _brute_force(self, snapshot, query, k, excluded, reflected=False):
         """Every distance, sorted (stable, so ties go to the lower index)."""
         left_out = set(excluded)
         candidates = [i for i in range(snapshot.count) if i not in left_out]
-        distances = np.array([self.distance(query, snapshot.items[i]) for i in candidates])
+        distances = np.array([self.distance(query, snapshot.items[i], reflected=reflected)
+                              for i in candidates])
         order = np.argsort(distances, kind='stable')[:k]
         return [candidates[o] for o in order], distances[order]
 
@@ -340,6 +408,7 @@ def warm_up() -> float:
     for band in (None, 0.5):
         for searching in SEARCHES:
             classifier = KNeighborsDTW(k=1, band=band, search=searching).fit(demos)
+            classifier.mirror_pairs_  # the reflected search, and the pairs' check
             classifier.add(Demonstration(other.copy(), 'c'))
             for demo in demos:
                 classifier.kneighbors(demo)

@@ -23,6 +23,7 @@ class Evaluation:
     outcomes: List[Outcome] = field(default_factory=list)
     k: int = 3
     method: str = 'dtw'
+    automatic_k: bool = False  # k chosen from the stored set (see classifier.automatic_k)
 
     @property
     def total(self) -> int:
@@ -55,6 +56,7 @@ class Evaluation:
             'total': self.total,
             'confusion': self.confusion(),
             'k': self.k,
+            'automatic_k': self.automatic_k,
             'method': self.method,
         }
 
@@ -91,7 +93,8 @@ def evaluate(classifier: KNeighborsDTW, tests: Sequence[Demonstration],
     classifies that many at a time (threads); the outcomes, and their order,
     are the same for any ``jobs``.
     """
-    evaluation = Evaluation(k=classifier.k, method=classifier.method)
+    evaluation = Evaluation(k=classifier.k_, method=classifier.method,
+                            automatic_k=classifier.k is None)
     prepared = [classifier.prepare(demo) for demo in tests]
     exclude = [(p.key,) if leave_one_out else () for p in prepared]
     results = classifier.classify_many(prepared, exclude_keys=exclude, jobs=jobs)
@@ -136,9 +139,14 @@ def format_report(evaluation: Evaluation) -> str:
         lines.append(truth.ljust(width) + str(row[truth]).rjust(9) + str(total - row[truth]).rjust(11))
     lines.append('')
     lines.append(f'Percent correct: {100.0 * evaluation.accuracy:.2f}% '
-                 f'({evaluation.correct} of {evaluation.total}; k={evaluation.k}, '
+                 f'({evaluation.correct} of {evaluation.total}; k={k_text(evaluation)}, '
                  f'method={evaluation.method})')
     return '\n'.join(lines)
+
+
+def k_text(evaluation: Evaluation) -> str:
+    """``3``, or ``1 (automatic)`` when k was chosen from the stored set."""
+    return f'{evaluation.k} (automatic)' if evaluation.automatic_k else str(evaluation.k)
 
 
 def format_neighbours(outcome: Outcome) -> str:
@@ -146,19 +154,26 @@ def format_neighbours(outcome: Outcome) -> str:
     mark = 'ok ' if outcome.truth == outcome.result.label else 'BAD'
     head = (f'{mark} {outcome.demo.source}: true {outcome.truth or "?"}, '
             f'predicted {outcome.result.label} ({100 * outcome.result.confidence:.0f}%)')
-    rows = [f'      {n.distance:10.5f}  {n.label:<10} {n.source}' for n in outcome.result.neighbours]
+    rows = [f'      {n.distance:10.5f}  {n.label:<10} {n.source}{" (mirrored)" if n.mirrored else ""}'
+            for n in outcome.result.neighbours]
     return '\n'.join([head] + rows)
 
 
 def plot_confusion(evaluation: Evaluation, path: str) -> None:
     """Write the confusion matrix as a PNG (matplotlib, no display needed)."""
+    labels = evaluation.labels()
+    confusion = evaluation.confusion()
+    plot_matrix(labels, [[confusion[t][p] for p in labels] for t in labels],
+                f'{evaluation.method}, k={k_text(evaluation)}: '
+                f'{100 * evaluation.accuracy:.1f}% of {evaluation.total}', path)
+
+
+def plot_matrix(labels: Sequence[str], matrix, title: str, path: str, cell: str = '{}') -> None:
+    """A confusion matrix (rows: true label, columns: predicted) as a PNG."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    labels = evaluation.labels()
-    confusion = evaluation.confusion()
-    matrix = [[confusion[t][p] for p in labels] for t in labels]
     figure, axes = plt.subplots(figsize=(1.2 * len(labels) + 2.5, 1.1 * len(labels) + 2))
     image = axes.imshow(matrix, cmap='Blues')
     axes.set_xticks(range(len(labels)), labels=labels)
@@ -168,10 +183,9 @@ def plot_confusion(evaluation: Evaluation, path: str) -> None:
     peak = max((max(row) for row in matrix), default=0)
     for t, row in enumerate(matrix):
         for p, count in enumerate(row):
-            axes.text(p, t, str(count), ha='center', va='center',
+            axes.text(p, t, cell.format(count), ha='center', va='center',
                       color='white' if count > peak / 2 else 'black')
-    axes.set_title(f'{evaluation.method}, k={evaluation.k}: '
-                   f'{100 * evaluation.accuracy:.1f}% of {evaluation.total}')
+    axes.set_title(title)
     figure.colorbar(image, ax=axes)
     figure.tight_layout()
     figure.savefig(path, dpi=100)

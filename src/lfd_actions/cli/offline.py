@@ -10,14 +10,16 @@ import json
 import sys
 from typing import List, Optional
 
-from ..classify.classifier import METHODS, KNeighborsDTW
+from ..classify.classifier import DEFAULT_K, METHODS, KNeighborsDTW
 from ..classify.evaluation import (Evaluation, Progress, evaluate, format_neighbours, format_report,
                                    plot_confusion)
-from ..classify.features import FeatureOptions
+from ..classify.features import REPRESENTATIONS, FeatureOptions
+from ..classify.mirror import MIRRORS
 from ..dataset import Demonstration
-from . import offline_group
+from . import few_shot, offline_group
 from .common import EXIT_FAILURE, UsageError, load
 from .supervision import Supervisor
+
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
@@ -33,7 +35,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help='labelled demonstrations to classify and score (repeatable)')
     parser.add_argument('--cross-validate', action='store_true',
                         help='leave-one-out over the datasets (exact copies held out too)')
-    parser.add_argument('-k', type=int, default=3, help='neighbours that vote (default 3)')
+    parser.add_argument('-k', type=int, default=None,
+                        help=f'neighbours that vote (default: chosen from the training set, '
+                             f'{DEFAULT_K} but never more than the smallest label\'s count)')
     parser.add_argument('-j', '--jobs', type=int, default=1, metavar='N',
                         help='classify (with -g: segment) N test demonstrations at a time, '
                              'one per core (default 1; the results are the same)')
@@ -41,9 +45,17 @@ def build_parser() -> argparse.ArgumentParser:
                         help='dtw (default) or the study\'s temporal-bins baseline')
     parser.add_argument('--band', type=float, default=None, metavar='F',
                         help='Sakoe-Chiba band, fraction of the longer length (default: none)')
+    parser.add_argument('--features', choices=REPRESENTATIONS, default='travel',
+                        help='travel: the hand\'s motion seen from where it started (default); '
+                             'joints: the study\'s joint angles and velocities, position and '
+                             'orientation relative to the start, absolute fingers')
     parser.add_argument('--absolute', action='store_true',
-                        help='compare absolute positions and joint angles, as the 2016 tool did, '
-                             'instead of motion relative to the start')
+                        help='compare absolute positions and joint angles, as the 2016 tool did '
+                             '(the joints features, not relative to the start)')
+    parser.add_argument('--mirror', choices=MIRRORS, default='auto',
+                        help='compare with each demonstration reflected left for right too: auto '
+                             '(default; not between labels taught as mirror images), on, off; '
+                             'travel features only')
     parser.add_argument('-v', '--verbose', action='store_true',
                         help='show each test demonstration\'s nearest neighbours')
     parser.add_argument('--json', action='store_true', help='print one JSON object on stdout')
@@ -58,7 +70,24 @@ def build_parser() -> argparse.ArgumentParser:
                         help='treat each test line as a recording of several primitives: '
                              'segment it, classify each part, score label sequences')
     offline_group.add_arguments(parser)
+    few_shot.add_arguments(parser)
     return parser
+
+
+def make_classifier(arguments: argparse.Namespace) -> KNeighborsDTW:
+    """An unfitted classifier with the command line's settings; UsageError if they clash."""
+    features = FeatureOptions(relative_to_start=not arguments.absolute,
+                              representation='joints' if arguments.absolute else arguments.features)
+    mirror = arguments.mirror
+    if not features.mirrorable:
+        if mirror == 'on':
+            raise UsageError(f'--mirror on needs the travel features, not {features.kind}')
+        mirror = 'off'
+    try:
+        return KNeighborsDTW(k=arguments.k, method=arguments.method, band=arguments.band,
+                             features=features, mirror=mirror)
+    except ValueError as error:
+        raise UsageError(str(error)) from None
 
 
 def run(arguments: argparse.Namespace) -> int:
@@ -68,21 +97,24 @@ def run(arguments: argparse.Namespace) -> int:
         raise UsageError('give either -t TEST or --cross-validate, not both')
     if arguments.supervised and not arguments.test:
         raise UsageError('-s (supervised) needs -t TEST: the demonstrations to ask about')
-    if arguments.k < 1:
+    if arguments.k is not None and arguments.k < 1:
         raise UsageError(f'-k must be at least 1, got {arguments.k}')
     if arguments.jobs < 1:
         raise UsageError(f'--jobs must be at least 1, got {arguments.jobs}')
-    try:
-        classifier = KNeighborsDTW(k=arguments.k, method=arguments.method, band=arguments.band,
-                                   features=FeatureOptions(relative_to_start=not arguments.absolute))
-    except ValueError as error:
-        raise UsageError(str(error)) from None
+    if arguments.absolute and arguments.features != 'travel':
+        raise UsageError('--absolute is the joints features in absolute values: leave out '
+                         '--features')
+    classifier = make_classifier(arguments)
 
     training = load(arguments.dataset, arguments.strict, 'dataset')
     labelled = [d for d in training if d.label]
     if not labelled:
         raise UsageError('the dataset holds no labelled demonstration: '
                          + ', '.join(arguments.dataset))
+    if arguments.few_shot is not None:
+        tests = load_tests(arguments) if arguments.test else None
+        return few_shot.run_few_shot(arguments, lambda: make_classifier(arguments), labelled,
+                                     tests)
     try:
         classifier.fit(labelled)
     except ValueError as error:

@@ -102,7 +102,7 @@ def run_group(arguments: argparse.Namespace, classifier) -> int:
 
     if arguments.json:
         result = evaluation.as_json()
-        result.update({'k': classifier.k, 'method': classifier.method,
+        result.update({'k': classifier.k_, 'method': classifier.method,
                        'segment_method': options.method, 'part_cost': options.part_cost})
         print(json.dumps(result, sort_keys=True))
     else:

@@ -89,7 +89,8 @@ class Supervisor:
 
     def run(self, tests: Sequence[Demonstration]) -> SupervisedRun:
         """Ask about every demonstration of ``tests`` in turn (until quit or end of input)."""
-        run = SupervisedRun(Evaluation(k=self.classifier.k, method=self.classifier.method))
+        run = SupervisedRun(Evaluation(k=self.classifier.k_, method=self.classifier.method,
+                                       automatic_k=self.classifier.k is None))
         for position, demo in enumerate(tests):
             try:
                 result = self.classifier.classify(demo)

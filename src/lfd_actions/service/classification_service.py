@@ -225,7 +225,7 @@ class ClassificationService:
 
     def refusal(self, reason: str, model: Optional[Model] = None) -> Answer:
         model = model or self._model
-        return Answer(False, reason, k=model.classifier.k, method=model.classifier.method,
+        return Answer(False, reason, k=model.classifier.k_, method=model.classifier.method,
                       dataset_size=model.size)
 
     def classify(self, demo: Optional[Demonstration] = None, k: int = 0,
@@ -243,7 +243,7 @@ class ClassificationService:
                 return self.refusal(f'the most recent demonstration on the topic could not be '
                                     f'used: {latest}', model)
             demo = latest
-        k = int(k) if k else classifier.k
+        k = int(k) if k else classifier.k_  # automatic: follows the store as it grows
         if k < 0:
             return self.refusal(f'k must be >= 0 (0: the node default), got {k}', model)
         try:

@@ -46,7 +46,7 @@ def test_json_has_the_documented_fields(files, capsys):
     status, out, _ = run(capsys, '-d', files['train'], '-t', files['test'], '--json', '-k', '1')
     assert status == 0
     result = json.loads(out)
-    assert set(result) == {'accuracy', 'correct', 'total', 'confusion', 'k', 'method'}
+    assert set(result) == {'accuracy', 'correct', 'total', 'confusion', 'k', 'automatic_k', 'method'}
     assert result['total'] == 4 and result['k'] == 1 and result['method'] == 'dtw'
     assert 0.0 <= result['accuracy'] <= 1.0
     assert result['correct'] == sum(result['confusion'][t][t] for t in result['confusion'])
