@@ -51,7 +51,7 @@ class ClassifyServiceTest(unittest.TestCase):
         cls.scratch = rospy.get_param('~scratch')
         cls.empty = rospy.get_param('~empty')
         cls.stored = read_dataset(cls.default_dataset).demonstrations
-        cls.reference = KNeighborsDTW(k=3).fit(cls.stored)
+        cls.reference = KNeighborsDTW().fit(cls.stored)  # the node's defaults: k automatic (3)
         cls.classify = rospy.ServiceProxy('/classify_action', ClassifyAction)
         cls.confirm = rospy.ServiceProxy('/confirm_action', ConfirmAction)
         cls.unsupervised = rospy.ServiceProxy('/unsupervised/classify_action', ClassifyAction)

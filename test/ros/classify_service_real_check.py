@@ -38,11 +38,12 @@ class RealDataServiceTest(unittest.TestCase):
         training = [d for d in load(files, False, 'dataset') if d.label]
         cls.tests = [d for d in load([test_file], False, 'test file') if d.label]
         # The node answers (in its own process) while this one computes what the
-        # offline CLI computes with its defaults (k = 3, DTW, relative features).
+        # offline CLI computes with its defaults (k automatic, 3 here; DTW; travel
+        # features; mirror auto).
         cls.responses = []
         caller = threading.Thread(target=cls.call_service)
         caller.start()
-        cls.expected = evaluate(KNeighborsDTW(k=3).fit(training), cls.tests)
+        cls.expected = evaluate(KNeighborsDTW().fit(training), cls.tests)
         caller.join(300)
 
     @classmethod

@@ -28,7 +28,8 @@ import rospkg
 import rospy
 
 from lfd_actions.classify.classifier import METHODS, KNeighborsDTW
-from lfd_actions.classify.features import FeatureOptions
+from lfd_actions.classify.features import REPRESENTATIONS, FeatureOptions
+from lfd_actions.classify.mirror import MIRRORS
 from lfd_actions.cli import offline
 from lfd_actions.cli.common import EXIT_FAILURE
 from lfd_actions.dataset import DatasetError
@@ -39,7 +40,8 @@ from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe, resolve
 from lfd_actions.segment.options import SEGMENTATION_PARAMETERS, SegmentationOptions
 from lfd_actions.service.classification_service import (ClassificationService, ConfirmAnswer,
-                                                        check_joint_names, load_datasets)
+                                                        check_joint_names, describe_k,
+                                                        describe_mirror, load_datasets)
 from lfd_actions.srv import (ClassifyAction, ClassifyActionResponse, ConfirmAction,
                              ConfirmActionResponse)
 
@@ -48,15 +50,22 @@ PARAMETERS = [
               'appended to it (supervised, it may not exist yet: the first one creates it); "": '
               'the embedded default dataset, read-only'),
     Parameter('more_datasets', [], '', 'further dataset files read at start, never written'),
-    Parameter('k', 3, '', 'neighbours that vote when a request gives k = 0', minimum=1),
+    Parameter('k', 0, '', 'neighbours that vote when a request gives k = 0; 0: chosen from the '
+              'dataset (3, never more than the smallest label\'s count), again after each '
+              'confirmation', minimum=0),
     Parameter('supervised', True, '', 'ConfirmAction adds the demonstration; false: nothing '
               'is ever added'),
     Parameter('method', 'dtw', '', 'dtw, or the study\'s temporal-bins baseline (bins)',
               choices=METHODS),
     Parameter('band', 1.0, '', 'Sakoe-Chiba band as a fraction of the longer length; 1: no band',
               minimum=0.0, maximum=1.0),
+    Parameter('features', 'travel', '', 'travel: the hand\'s motion seen from where it started; '
+              'joints: the study\'s joint angles and velocities', choices=REPRESENTATIONS),
     Parameter('absolute', False, '', 'compare absolute positions and joint angles instead of '
-              'motion relative to the start'),
+              'motion relative to the start (the joints features)'),
+    Parameter('mirror', 'auto', '', 'also compare each demonstration reflected left for right: '
+              'auto (not between labels taught as mirror images), on, off; travel features '
+              'only', choices=MIRRORS),
     Parameter('classify_on_arrival', False, '', 'also classify every demonstration arriving on '
               '`demonstrations` (in a worker thread) and publish it on ~result'),
     Parameter('segmentation', {}, '', 'overrides of the segmentation parameters for `segment: '
@@ -84,11 +93,9 @@ class ClassifyActionNode:
             rospy.logwarn(f'classify_action: {path} does not exist yet; the first confirmed '
                           'demonstration creates it')
         rospy.loginfo(f'classify_action: {loaded.summary()}')
-        classifier = KNeighborsDTW(
-            k=values['k'], method=values['method'],
-            band=None if values['band'] >= 1 else values['band'],
-            features=FeatureOptions(relative_to_start=not values['absolute']))
+        classifier = make_classifier(values)
         classifier.fit(loaded.demonstrations)
+        rospy.loginfo(f'classify_action: {describe_k(classifier)}; {describe_mirror(classifier)}')
         self.core = ClassificationService(classifier, loaded.demonstrations, dataset_path=path,
                                           supervised=values['supervised'],
                                           segmentation=segmentation_options(values['segmentation']))
@@ -156,6 +163,7 @@ class ClassifyActionNode:
         return _fill(ClassifyActionResponse(), answer)
 
     def on_confirm(self, request):
+        k_before = self.core.model.classifier.k_
         try:
             answer = self.core.confirm(request.label, request.id)
         except Exception as error:  # never die on a request: answer and log it
@@ -165,6 +173,9 @@ class ClassifyActionNode:
             rospy.loginfo(f'classify_action: learned classification {answer.id} as '
                           f'{request.label!r} (guess {answer.guess!r}); '
                           f'{answer.dataset_size} demonstrations')
+            classifier = self.core.model.classifier
+            if classifier.k_ != k_before:
+                rospy.loginfo(f'classify_action: {describe_k(classifier)}')
         else:
             rospy.logwarn_throttle(5, f'classify_action: confirmation refused: {answer.message}')
         return ConfirmActionResponse(answer.success, answer.message, answer.id, answer.guess,
@@ -177,6 +188,18 @@ class ClassifyActionNode:
         result.samples = answer.samples
         result.duration = answer.duration
         self.results.publish(result)
+
+
+def make_classifier(values: dict) -> KNeighborsDTW:
+    """The unfitted classifier the parameters describe; ValueError if they clash."""
+    features = FeatureOptions(relative_to_start=not values['absolute'],
+                              representation='joints' if values['absolute'] else values['features'])
+    mirror = values['mirror']
+    if mirror == 'auto' and not features.mirrorable:
+        mirror = 'off'
+    return KNeighborsDTW(k=values['k'] or None, method=values['method'],
+                         band=None if values['band'] >= 1 else values['band'],
+                         features=features, mirror=mirror)
 
 
 def segmentation_options(overrides: dict) -> SegmentationOptions:

@@ -43,9 +43,13 @@ def run(arguments: argparse.Namespace) -> int:
     if arguments.cross_validate or arguments.supervised or arguments.group:
         raise UsageError('--via-service scores a test file (-t TEST); --cross-validate, -s and '
                          '-g are offline only')
-    if arguments.method != 'dtw' or arguments.band is not None or arguments.absolute:
-        raise UsageError('--method, --band and --absolute are the node\'s parameters '
-                         '(~method, ~band, ~absolute), not the client\'s')
+    if (arguments.method != 'dtw' or arguments.band is not None or arguments.absolute
+            or arguments.features != 'travel' or arguments.mirror != 'auto'):
+        raise UsageError('--method, --band, --features, --absolute and --mirror are the node\'s '
+                         'parameters (~method, ~band, ~features, ~absolute, ~mirror), not the '
+                         'client\'s')
+    if arguments.few_shot is not None:
+        raise UsageError('--few-shot trains its own classifiers: it is offline only')
     if not arguments.test:
         raise UsageError('no test file given (-t TEST)')
     if arguments.k < 0:

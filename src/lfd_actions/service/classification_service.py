@@ -27,7 +27,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..classify.classifier import KNeighborsDTW, Neighbour
+from ..classify.classifier import DEFAULT_K, KNeighborsDTW, Neighbour
 from ..dataset import (GROUP_SEPARATOR, JOINT_NAMES, DatasetError, Demonstration,
                        append_demonstration, read_dataset, validate_label)
 from ..segment.options import SegmentationOptions
@@ -365,6 +365,30 @@ class ClassificationService:
 
     def _refuse_confirm(self, reason: str) -> ConfirmAnswer:
         return ConfirmAnswer(False, reason, dataset_size=self._model.size)
+
+
+def describe_k(classifier: KNeighborsDTW) -> str:
+    """How many neighbours vote and why, for the node's log."""
+    if classifier.k is not None:
+        return f'k = {classifier.k} (~k)'
+    counts = classifier.label_counts_
+    if not counts:
+        return f'k automatic (now {classifier.k_}: nothing stored yet)'
+    smallest = min(counts.values())
+    fewest = ', '.join(sorted(label for label, count in counts.items() if count == smallest))
+    return (f'k automatic: {classifier.k_} ({DEFAULT_K} at most, never more than the smallest '
+            f'label\'s count: {fewest} {smallest})')
+
+
+def describe_mirror(classifier: KNeighborsDTW) -> str:
+    """Whether queries are also compared reflected, and which labels are not, for the log."""
+    if not classifier.mirroring_:
+        return 'no mirrored comparison'
+    pairs = sorted(' / '.join(sorted(pair)) for pair in classifier.mirror_pairs_)
+    if not pairs:
+        return f'mirror {classifier.mirror}: compared as recorded and reflected left for right'
+    return (f'mirror {classifier.mirror}: compared as recorded and reflected left for right, but '
+            f'for labels taught as mirror images ({", ".join(pairs)})')
 
 
 def _count_labels(demonstrations: Sequence[Demonstration]) -> Tuple[Tuple[str, int], ...]:

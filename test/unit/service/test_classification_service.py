@@ -9,7 +9,7 @@ from lfd_actions.classify.classifier import KNeighborsDTW
 from lfd_actions.classify.synthetic import make_dataset, make_demonstration
 from lfd_actions.dataset import JOINT_NAMES, Demonstration, read_dataset, write_dataset
 from lfd_actions.service.classification_service import (HISTORY, ClassificationService, check_joint_names,
-                                                        load_datasets)
+                                                        describe_k, describe_mirror, load_datasets)
 
 
 @pytest.fixture(scope='module')
@@ -163,6 +163,25 @@ def test_confirm_appends_and_joins_the_neighbours_at_once(training, queries, tmp
     again = core.confirm('wave', before.id)
     assert not again.success and 'already confirmed' in again.message
     assert len(read_dataset(str(tmp_path / 'learned.csv'))) == 1
+
+
+def test_the_automatic_k_follows_the_dataset_as_confirmations_grow_it(training, queries, tmp_path):
+    one_each = training[:4]
+    core = service(one_each, tmp_path, k=None)
+    assert describe_k(core.model.classifier).startswith('k automatic: 1 (3 at most')
+    first = core.classify(unlabelled(queries[0]))
+    assert first.success and first.k == 1 and len(first.neighbours) == 1
+    rng = np.random.default_rng(8)
+    for _ in range(2):
+        for label in ('lift', 'push', 'sweep', 'grasp'):
+            answer = core.classify(unlabelled(make_demonstration(label, rng)))
+            assert core.confirm(label, answer.id).success
+    later = core.classify(unlabelled(queries[0]))
+    assert later.k == 3 and len(later.neighbours) == 3 and later.label == queries[0].label
+    assert 'k automatic: 3' in describe_k(core.model.classifier)
+    assert first.k == 1  # an answer given is never changed
+    assert describe_k(KNeighborsDTW(k=5)) == 'k = 5 (~k)'
+    assert 'reflected' in describe_mirror(core.model.classifier)
 
 
 def test_confirm_without_id_takes_the_most_recent(training, queries, tmp_path):
