@@ -1,0 +1,174 @@
+"""What bench_fewshot.py compares the defaults with: feature variants and transformed copies.
+
+``VARIANTS``: the travel features with one choice undone each (and two
+alternatives tried and dropped), as functions of clean samples, with the
+reflection that goes with each. ``TRANSFORMS``: a demonstration made
+slower, faster, elsewhere about the base, with the hand turned, mirrored, or
+with the hand open, from its samples: what a person expects not to change
+its name.
+"""
+from __future__ import annotations
+
+import os
+import sys
+
+import numpy as np
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
+sys.path.insert(0, os.path.join(ROOT, 'src'))
+
+from lfd_actions.classify.features import (FINGER_OPENING, LATERAL, ORIENTATION,  # noqa: E402
+                                           TOOL_VELOCITY, mirror_features, normalise_quaternions,
+                                           quaternion_multiply, travel_features)
+from lfd_actions.dataset import Demonstration  # noqa: E402
+
+ARM = slice(1, 19, 3)
+FINGERS = slice(19, 25, 3)
+JOINT_VELOCITIES = slice(2, 26, 3)
+
+
+def _z_turn(angle):
+    return np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
+
+
+def _rotation_matrix(q):
+    x, y, z, w = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def _reframed(samples, angle):
+    """Travel features computed in a frame turned by ``angle`` instead of the start's azimuth."""
+    position = samples[:, 25:28]
+    start_angle = np.arctan2(position[0, 1], position[0, 0])
+    turned = samples.copy()
+    c, s = np.cos(start_angle - angle), np.sin(start_angle - angle)
+    turned[:, 25:28] = position @ np.array([[c, s, 0], [-s, c, 0], [0, 0, 1.0]])
+    turned[:, 28:32] = quaternion_multiply(_z_turn(start_angle - angle),
+                                           normalise_quaternions(samples[:, 28:32]))
+    return travel_features(turned)
+
+
+def base_frame(samples):
+    return _reframed(samples, 0.0)
+
+
+def hand_frame(samples):
+    axis = _rotation_matrix(normalise_quaternions(samples[:1, 28:32])[0])[:, 2]
+    return _reframed(samples, float(np.arctan2(axis[1], axis[0])))
+
+
+def absolute_fingers(samples):
+    features = travel_features(samples)
+    features[:, 6:8] = samples[:, FINGERS]
+    features[:, FINGER_OPENING] = 0.0
+    return features
+
+
+def joint_velocities(samples):
+    features = travel_features(samples)
+    features[:, 8:16] = samples[:, JOINT_VELOCITIES]
+    return features
+
+
+def with_joint_angles(samples):
+    features = travel_features(samples)
+    arm = np.unwrap(samples[:, ARM], axis=0)
+    features[:, 0:6] = arm - arm[0]
+    return features
+
+
+def velocity_one_second(samples):
+    features = travel_features(samples)
+    features[:, TOOL_VELOCITY] /= 10.0
+    return features
+
+
+def amplitude_normalised(samples, extent=0.25, floor=0.05):
+    features = travel_features(samples)
+    reach = float(np.max(np.linalg.norm(features[:, 16:19], axis=1)))
+    scale = extent / reach if reach > floor else 1.0
+    features[:, 16:19] *= scale
+    features[:, TOOL_VELOCITY] *= scale
+    return features
+
+
+def _mirror_joints(features):
+    mirrored = features.copy()
+    mirrored[:, [LATERAL[0], ORIENTATION.start, ORIENTATION.start + 2, 0, 8]] *= -1.0
+    return mirrored
+
+
+# name: (features of clean samples, their reflection or None, k (None: automatic))
+VARIANTS = {
+    'defaults (travel, mirror, automatic k)': (travel_features, mirror_features, None),
+    'k = 3 always': (travel_features, mirror_features, 3),
+    'no mirror': (travel_features, None, None),
+    'base frame, no mirror (no start frame)': (base_frame, None, None),
+    'absolute fingers (no closing/opening)': (absolute_fingers, mirror_features, None),
+    'recorded joint velocities (no tool velocity)': (joint_velocities, _mirror_joints, None),
+    'joint angles too (weight 0.3)': (with_joint_angles, _mirror_joints, None),
+    'tool velocity counted over 1 s, not 10 s': (velocity_one_second, mirror_features, None),
+    'tried: hand frame (the tool axis heading)': (hand_frame, mirror_features, None),
+    'tried: travel scaled to 0.25 m': (amplitude_normalised, mirror_features, None),
+}
+
+
+def _with(demo, samples):
+    return Demonstration(samples, demo.label, demo.source)
+
+
+def _retimed(demo, factor):
+    samples = demo.samples.copy()
+    samples[:, 0] = samples[0, 0] + factor * (samples[:, 0] - samples[0, 0])
+    samples[:, JOINT_VELOCITIES] /= factor
+    return _with(demo, samples)
+
+
+def _about_base(demo, angle=np.radians(40.0)):
+    samples = demo.samples.copy()
+    c, s = np.cos(angle), np.sin(angle)
+    samples[:, 25:28] = demo.samples[:, 25:28] @ np.array([[c, s, 0], [-s, c, 0], [0, 0, 1.0]])
+    samples[:, 28:32] = quaternion_multiply(_z_turn(angle), normalise_quaternions(demo.samples[:, 28:32]))
+    samples[:, 1] += angle
+    return _with(demo, samples)
+
+
+def _hand_turned(demo, angle=np.radians(90.0)):
+    samples = demo.samples.copy()
+    samples[:, 28:32] = quaternion_multiply(normalise_quaternions(demo.samples[:, 28:32]),
+                                            _z_turn(angle))
+    samples[:, 16] += angle  # the last joint turns the hand about its axis
+    return _with(demo, samples)
+
+
+def _mirrored(demo):
+    """Reflected in the base's x-z plane (joint 1 and its velocity negated: the
+    rest of the arm's joints have no exact mirror image)."""
+    samples = demo.samples.copy()
+    samples[:, 26] *= -1.0
+    q = normalise_quaternions(demo.samples[:, 28:32])
+    samples[:, 28:32] = np.column_stack([-q[:, 0], q[:, 1], -q[:, 2], q[:, 3]])
+    samples[:, 1] *= -1.0
+    samples[:, 2] *= -1.0
+    return _with(demo, samples)
+
+
+def _hand_open(demo):
+    if demo.label == 'grasp':
+        return demo
+    samples = demo.samples.copy()
+    samples[:, FINGERS] = 0.0
+    return _with(demo, samples)
+
+
+TRANSFORMS = {
+    'as recorded': lambda demo: demo,
+    'twice as slow': lambda demo: _retimed(demo, 2.0),
+    'twice as fast': lambda demo: _retimed(demo, 0.5),
+    'turned 40 deg about the base': _about_base,
+    'hand turned 90 deg': _hand_turned,
+    'mirrored left for right': _mirrored,
+    'hand open (but grasps)': _hand_open,
+}
