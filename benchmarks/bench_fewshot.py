@@ -134,7 +134,8 @@ def aeon(parts, draws, seed):
             out[f'aeon 1-NN DTW ({representation})'] = {'error': done.stderr[-500:]}
             continue
         found = json.loads(done.stdout)
-        out[f'aeon {found.pop("aeon")} 1-NN DTW ({representation} features)'] = {
+        version = found.pop('aeon')
+        out[f'aeon {version} 1-NN DTW ({representation} features)'] = {
             task: summary(accuracies) for task, accuracies in found.items()}
     return out
 

@@ -283,6 +283,11 @@ class KNeighborsDTW:
         """Whether queries are also compared reflected left for right."""
         return self.mirror != 'off' and self.features.mirrorable
 
+    def precompute(self) -> None:
+        """Work out now what the next classification of this store needs (the label
+        counts, the mirror pairs: a few searches), so that no query waits for it."""
+        self.mirror_pairs_
+
     @property
     def mirror_pairs_(self) -> frozenset:
         """Pairs of labels found to be mirror images of each other (mirror 'auto')."""
@@ -408,7 +413,7 @@ def warm_up() -> float:
     for band in (None, 0.5):
         for searching in SEARCHES:
             classifier = KNeighborsDTW(k=1, band=band, search=searching).fit(demos)
-            classifier.mirror_pairs_  # the reflected search, and the pairs' check
+            classifier.precompute()  # the reflected search, and the mirror pairs
             classifier.add(Demonstration(other.copy(), 'c'))
             for demo in demos:
                 classifier.kneighbors(demo)

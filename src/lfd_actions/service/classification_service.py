@@ -86,6 +86,7 @@ class Model:
         """A new model holding ``demo`` too; this one stays as it was."""
         classifier = copy.copy(self.classifier)
         classifier.add(demo)
+        classifier.precompute()  # here, in the confirmation, rather than in the next request
         counts = dict(self.label_counts)
         counts[demo.label] = counts.get(demo.label, 0) + 1
         return Model(classifier, self.size + 1, tuple(sorted(counts.items())), self.generation + 1)
