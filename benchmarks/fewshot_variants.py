@@ -19,7 +19,8 @@ sys.path.insert(0, os.path.join(ROOT, 'src'))
 
 from lfd_actions.classify.features import (FINGER_OPENING, LATERAL, ORIENTATION,  # noqa: E402
                                            TOOL_VELOCITY, mirror_features, normalise_quaternions,
-                                           quaternion_multiply, travel_features)
+                                           quaternion_conjugate, quaternion_multiply, travel_features)
+from lfd_actions.classify.features import FeatureOptions, features_from_samples  # noqa: E402
 from lfd_actions.dataset import Demonstration  # noqa: E402
 
 ARM = slice(1, 19, 3)
@@ -38,25 +39,28 @@ def _rotation_matrix(q):
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
-def _reframed(samples, angle):
-    """Travel features computed in a frame turned by ``angle`` instead of the start's azimuth."""
-    position = samples[:, 25:28]
-    start_angle = np.arctan2(position[0, 1], position[0, 0])
-    turned = samples.copy()
-    c, s = np.cos(start_angle - angle), np.sin(start_angle - angle)
-    turned[:, 25:28] = position @ np.array([[c, s, 0], [-s, c, 0], [0, 0, 1.0]])
-    turned[:, 28:32] = quaternion_multiply(_z_turn(start_angle - angle),
-                                           normalise_quaternions(samples[:, 28:32]))
-    return travel_features(turned)
+def _in_frame(samples, angle):
+    """Travel features seen from a frame at azimuth ``angle`` instead of the start's."""
+    features = travel_features(samples)
+    start = samples[0, 25:27]
+    turn = np.arctan2(start[1], start[0]) - angle
+    c, s = np.cos(turn), np.sin(turn)
+    rotation = np.array([[c, -s], [s, c]])
+    for columns in (slice(16, 18), slice(TOOL_VELOCITY.start, TOOL_VELOCITY.start + 2)):
+        features[:, columns] = features[:, columns] @ rotation.T
+    quarter = _z_turn(turn)
+    features[:, ORIENTATION] = quaternion_multiply(quaternion_multiply(quarter, features[:, ORIENTATION]),
+                                                   quaternion_conjugate(quarter))
+    return features
 
 
 def base_frame(samples):
-    return _reframed(samples, 0.0)
+    return _in_frame(samples, 0.0)
 
 
 def hand_frame(samples):
     axis = _rotation_matrix(normalise_quaternions(samples[:1, 28:32])[0])[:, 2]
-    return _reframed(samples, float(np.arctan2(axis[1], axis[0])))
+    return _in_frame(samples, float(np.arctan2(axis[1], axis[0])))
 
 
 def absolute_fingers(samples):
@@ -100,12 +104,18 @@ def _mirror_joints(features):
     return mirrored
 
 
+def joints(samples):
+    return features_from_samples(samples, FeatureOptions(representation='joints', drop_stale_first=False))
+
+
 # name: (features of clean samples, their reflection or None, k (None: automatic))
 VARIANTS = {
+    'previous defaults (joints features, k = 3)': (joints, None, 3),
+    'joints features, automatic k': (joints, None, None),
     'defaults (travel, mirror, automatic k)': (travel_features, mirror_features, None),
     'k = 3 always': (travel_features, mirror_features, 3),
     'no mirror': (travel_features, None, None),
-    'base frame, no mirror (no start frame)': (base_frame, None, None),
+    'base frame (no start frame), no mirror': (base_frame, None, None),
     'absolute fingers (no closing/opening)': (absolute_fingers, mirror_features, None),
     'recorded joint velocities (no tool velocity)': (joint_velocities, _mirror_joints, None),
     'joint angles too (weight 0.3)': (with_joint_angles, _mirror_joints, None),
