@@ -27,7 +27,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..classify.classifier import KNeighborsDTW, Neighbour
+from ..classify.classifier import DEFAULT_K, KNeighborsDTW, Neighbour
 from ..dataset import (GROUP_SEPARATOR, JOINT_NAMES, DatasetError, Demonstration,
                        append_demonstration, read_dataset, validate_label)
 from ..segment.options import SegmentationOptions
@@ -86,6 +86,7 @@ class Model:
         """A new model holding ``demo`` too; this one stays as it was."""
         classifier = copy.copy(self.classifier)
         classifier.add(demo)
+        classifier.precompute()  # here, in the confirmation, rather than in the next request
         counts = dict(self.label_counts)
         counts[demo.label] = counts.get(demo.label, 0) + 1
         return Model(classifier, self.size + 1, tuple(sorted(counts.items())), self.generation + 1)
@@ -225,7 +226,7 @@ class ClassificationService:
 
     def refusal(self, reason: str, model: Optional[Model] = None) -> Answer:
         model = model or self._model
-        return Answer(False, reason, k=model.classifier.k, method=model.classifier.method,
+        return Answer(False, reason, k=model.classifier.k_, method=model.classifier.method,
                       dataset_size=model.size)
 
     def classify(self, demo: Optional[Demonstration] = None, k: int = 0,
@@ -243,7 +244,7 @@ class ClassificationService:
                 return self.refusal(f'the most recent demonstration on the topic could not be '
                                     f'used: {latest}', model)
             demo = latest
-        k = int(k) if k else classifier.k
+        k = int(k) if k else classifier.k_  # automatic: follows the store as it grows
         if k < 0:
             return self.refusal(f'k must be >= 0 (0: the node default), got {k}', model)
         try:
@@ -365,6 +366,30 @@ class ClassificationService:
 
     def _refuse_confirm(self, reason: str) -> ConfirmAnswer:
         return ConfirmAnswer(False, reason, dataset_size=self._model.size)
+
+
+def describe_k(classifier: KNeighborsDTW) -> str:
+    """How many neighbours vote and why, for the node's log."""
+    if classifier.k is not None:
+        return f'k = {classifier.k} (~k)'
+    counts = classifier.label_counts_
+    if not counts:
+        return f'k automatic (now {classifier.k_}: nothing stored yet)'
+    smallest = min(counts.values())
+    fewest = ', '.join(sorted(label for label, count in counts.items() if count == smallest))
+    return (f'k automatic: {classifier.k_} ({DEFAULT_K} at most, never more than the smallest '
+            f'label\'s count: {fewest} {smallest})')
+
+
+def describe_mirror(classifier: KNeighborsDTW) -> str:
+    """Whether queries are also compared reflected, and which labels are not, for the log."""
+    if not classifier.mirroring_:
+        return 'no mirrored comparison'
+    pairs = sorted(' / '.join(sorted(pair)) for pair in classifier.mirror_pairs_)
+    if not pairs:
+        return f'mirror {classifier.mirror}: compared as recorded and reflected left for right'
+    return (f'mirror {classifier.mirror}: compared as recorded and reflected left for right, but '
+            f'for labels taught as mirror images ({", ".join(pairs)})')
 
 
 def _count_labels(demonstrations: Sequence[Demonstration]) -> Tuple[Tuple[str, int], ...]:
