@@ -184,3 +184,81 @@ def stack_features(features_list):
     if len(features_list) == 0:
         return np.empty((0, 23)), lengths
     return np.ascontiguousarray(np.concatenate(features_list, axis=0), dtype=np.float64), lengths
+
+
+@njit(cache=True, nogil=True)
+def extend_columns(stored_features, stored_lengths, columns, done, recording, weights,
+                   max_ratio, full, prefix, where):
+    """Grow the alignments of every stored primitive with a recording by new rows.
+
+    The streaming form of ``open_end_costs``, with both ends open: ``columns``
+    (the stored primitives' lengths summed) holds each stored primitive's
+    last column ``D[:, j]`` of the cumulative cost matrix against the
+    ``done`` recording rows seen so far (anything when ``done`` is 0), and is
+    updated in place for each row of ``recording`` in turn. For new row q
+    (recording row ``done + q``) and stored primitive r it writes
+
+    * ``full[q, r]``: the DTW cost of all of r against the recording so far
+      (``open_end_costs``'s entry: the last row of the matrix);
+    * ``prefix[q, r]``: the cost of r's best prefix against the recording
+      so far, ``min_i D[i, j]``, over the prefixes at most ``max_ratio`` times
+      longer or shorter than the recording (as the segmentation compares
+      parts); infinite when none is. It is not divided by the prefix's
+      length: a stored primitive's long rest, cheap per sample, would then
+      make any short beginning look like it;
+    * ``where[q, r]``: that prefix's last row i (how far through r the
+      recording has come).
+
+    Each new row costs one pass over the stored rows, however long the
+    recording already is.
+    """
+    count = stored_lengths.shape[0]
+    for q in range(recording.shape[0]):
+        j = done + q
+        offset = 0
+        for r in range(count):
+            m = stored_lengths[r]
+            if m == 0:
+                full[q, r] = np.inf
+                prefix[q, r] = np.inf
+                where[q, r] = 0
+                continue
+            best = np.inf
+            best_i = 0
+            # Prefixes of i + 1 rows with (j + 1) / max_ratio <= i + 1 <= max_ratio (j + 1).
+            shortest = int(math.ceil((j + 1) / max_ratio - 1e-9)) - 1
+            longest = int(math.floor(max_ratio * (j + 1) + 1e-9)) - 1
+            if j == 0:
+                total = 0.0
+                for i in range(m):
+                    total += _sample_cost(stored_features, offset + i, recording, q, weights)
+                    columns[offset + i] = total
+                    if shortest <= i <= longest and total < best:
+                        best = total
+                        best_i = i
+            else:
+                diagonal = columns[offset]
+                value = diagonal + _sample_cost(stored_features, offset, recording, q, weights)
+                columns[offset] = value
+                if shortest <= 0:
+                    best = value
+                below = value
+                for i in range(1, m):
+                    left = columns[offset + i]
+                    step = left
+                    if diagonal < step:
+                        step = diagonal
+                    if below < step:
+                        step = below
+                    value = step + _sample_cost(stored_features, offset + i, recording, q, weights)
+                    diagonal = left
+                    columns[offset + i] = value
+                    below = value
+                    if shortest <= i <= longest and value < best:
+                        best = value
+                        best_i = i
+            full[q, r] = columns[offset + m - 1]
+            prefix[q, r] = best
+            where[q, r] = best_i
+            offset += m
+    return full

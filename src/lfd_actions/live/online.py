@@ -1,0 +1,261 @@
+"""Where the part in progress began, and what it is, decided as samples come.
+
+``PartTracker.update`` looks at the latest ``context`` seconds with the
+segmentation's motion analysis (``segment.motion.analyse_motion``, the
+proposals ``-g`` cuts at: pauses, dips, turns, gripper changes) and keeps an
+``Alignment`` for the part in progress and for each proposal after its
+start. It then weighs, in the search's raw DTW costs,
+
+* the part in progress as the beginning of one stored primitive, against
+* the same samples cut at a proposal: a whole stored primitive up to it
+  (or up to the still span before it), then the beginning of one of another
+  label.
+
+When a cut is cheaper the new part's label is shown at once; the cut is
+made (the part before it finished) once the new part has led for
+``commit_after`` seconds. A part that comes to rest is over when it is
+``done_progress`` through its match, or after ``hold`` seconds of rest.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Dict, List, Optional, Tuple
+
+import numpy as np
+
+from ..classify.classifier import Neighbour, vote
+from ..dataset import Demonstration
+from ..segment.motion import analyse_motion, hysteresis, runs
+from ..segment.options import SegmentationOptions
+from .alignments import Alignment, StoredSet
+from .options import LiveOptions
+
+STILL = 'the arm is still'
+
+
+@dataclass
+class Decision:
+    """What the tracker concluded at one update; ``label`` None: idle."""
+
+    label: Optional[str] = None
+    confidence: float = 0.0
+    progress: float = 0.0
+    start: int = 0
+    nearest: int = 0
+    reason: str = ''
+    moving: bool = False
+
+
+def _interval(times: np.ndarray) -> float:
+    gaps = np.diff(times[-41:])
+    gaps = gaps[gaps > 0]
+    return float(np.median(gaps)) if gaps.size else 0.025
+
+
+def raw_moving(motion, options: SegmentationOptions) -> np.ndarray:
+    """Moving by the speeds' hysteresis alone (no minimum durations): the latest guess."""
+    high = ((motion.tool_speed > options.tool_speed_start)
+            | (motion.joint_speed > options.joint_speed_start)
+            | (motion.finger_speed > options.finger_speed_start))
+    low = ((motion.tool_speed > options.tool_speed_stop)
+           | (motion.joint_speed > options.joint_speed_stop)
+           | (motion.finger_speed > options.finger_speed_stop))
+    return hysteresis(high, low)
+
+
+class PartTracker:
+    """The online partition of one stream (see the module docstring)."""
+
+    def __init__(self, stored: Optional[StoredSet], options: SegmentationOptions,
+                 live: LiveOptions, classifier):
+        self.stored = stored
+        self.options = options
+        self.live = live
+        self.classifier = classifier
+        self.features = replace(classifier.features, drop_stale_first=False)
+        self.finished: List[Tuple[int, int, str, float]] = []
+        self._moving = np.zeros(0, dtype=bool)
+        self._start: Optional[int] = None
+        self._starts: Dict[int, Alignment] = {}
+        self._previous = -1          # label index of the part before, when it touches this one
+
+    def use(self, stored: Optional[StoredSet]) -> None:
+        """Other stored primitives: align afresh from the same starts."""
+        self.stored = stored
+        self._starts = {}
+        self._previous = -1
+        if stored is None:
+            self._start = None
+
+    def _alignment(self, start: int) -> Alignment:
+        found = self._starts.get(start)
+        if found is None:
+            found = Alignment(self.stored, start, self.options.max_stretch, self.features)
+            self._starts[start] = found
+        return found
+
+    # -- one update ------------------------------------------------------------------
+    def update(self, rows: np.ndarray, base: int) -> Decision:
+        n = rows.shape[0]
+        if self._moving.shape[0] < n:
+            grown = np.zeros(max(n, 2 * self._moving.shape[0]), dtype=bool)
+            grown[:self._moving.shape[0]] = self._moving
+            self._moving = grown
+        times = rows[:, 0]
+        interval = _interval(times)
+        tail = max(base, n - int(round(self.live.context / interval)))
+        motion = analyse_motion(Demonstration(rows[tail:n]), self.options, self.features)
+        self._moving[tail:n] = motion.moving
+        raw = raw_moving(motion, self.options)
+        moving_now = bool(raw[-1])
+        if moving_now:
+            still_from = n
+        else:
+            moving_at = np.flatnonzero(raw)
+            still_from = tail + int(moving_at[-1]) + 1 if moving_at.size else tail
+        still_for = float(times[n - 1] - times[still_from]) if still_from < n else 0.0
+
+        if self._start is None:
+            if not moving_now:
+                return Decision(reason=STILL)
+            onset = tail + _last_run_start(raw)
+            earliest = max(base, self.finished[-1][1] if self.finished else 0)
+            start = onset
+            while start > earliest and times[onset] - times[start - 1] <= self.options.lead_in + 1e-9:
+                start -= 1
+            self._start = start
+            self._starts = {}
+            self._previous = -1
+        start = self._start
+        if times[n - 1] - times[start] > self.options.max_segment:
+            self._finish_part(rows, start, n, -1)
+            return Decision(reason=STILL, moving=moving_now)
+
+        proposals = self._proposals(motion, raw, tail, start, times, n)
+        self._keep(start, proposals, tail)
+        for alignment in self._starts.values():
+            alignment.extend(rows)
+
+        current = self._starts[start]
+        one_part = current.prefix_costs(self._previous).min()
+        best = (one_part, None, None, -1)
+        for c, alignment in self._starts.items():
+            if c == start or alignment.rows == 0:
+                continue
+            for end in self._ends(start, c, times):
+                whole = current.whole_cost(end)
+                if whole is None:
+                    continue
+                whole = whole.copy()
+                if self._previous >= 0:
+                    whole[self._previous] = np.inf
+                cost, before = _cut_cost(whole, alignment.prefix_costs())
+                if cost < best[0]:
+                    best = (cost, c, end, before)
+        _, cut, end, before = best
+        if cut is not None and self._starts[cut].travel < self.live.min_travel:
+            cut = None  # too little motion since the cut to tell what it is
+        if cut is not None and times[n - 1] - times[cut] >= self.live.commit_after:
+            self._finish_part(rows, start, end, before)
+            self._start = start = cut
+            self._previous = before
+            self._starts = {c: a for c, a in self._starts.items() if c >= cut}
+            current = self._starts[cut]
+            cut = None
+        if cut is not None:
+            decision = self._named(self._starts[cut], before)
+        else:
+            decision = self._named(current, self._previous)
+        decision.moving = moving_now
+        if decision.label is not None and self._starts[decision.start].travel < self.live.min_travel:
+            decision = Decision(reason='starting to move', moving=moving_now)
+        if not moving_now and still_for >= self.options.min_pause:
+            if decision.progress >= self.live.done_progress or still_for >= self.live.hold:
+                self._finish_part(rows, start, max(start + 1, still_from), -1)
+                self._start = None
+                self._starts = {}
+                return Decision(reason=STILL)
+            decision.reason = 'holding still'
+        return decision
+
+    def _proposals(self, motion, raw, tail, start, times, n) -> List[int]:
+        """Possible starts of the next part: the proposals after the current part's start."""
+        found = set(tail + c for c in motion.candidates)
+        # A motion after a rest inside the part: it may start the next part,
+        # with the rest the stored primitives begin with (lead_in).
+        onset = tail + _last_run_start(raw)
+        if onset > tail and raw[onset - tail] and not raw[onset - tail - 1]:
+            found.add(onset)
+            lead = onset
+            while lead > start and times[onset] - times[lead - 1] <= self.options.lead_in + 1e-9:
+                lead -= 1
+            found.add(lead)
+        shortest = self.options.min_segment - 1e-9
+        return sorted(c for c in found if c > start + 1 and times[c - 1] - times[start] >= shortest
+                      and c < n)
+
+    def _keep(self, start: int, proposals: List[int], tail: int) -> None:
+        """Alignments for the part's start and its latest proposals; settled ones stay."""
+        keep = {start: self._alignment(start)}
+        settled = [c for c in self._starts if start < c < tail]
+        for c in sorted(set(settled) | set(proposals))[-self.live.max_starts:]:
+            keep[c] = self._alignment(c)
+        self._starts = keep
+
+    def _ends(self, start: int, cut: int, times) -> List[int]:
+        """Where the part before ``cut`` may end: at it, or where the rest before it began."""
+        ends = [cut]
+        moving = self._moving
+        a = cut
+        while a > start + 1 and not moving[a - 1]:
+            a -= 1
+        if a < cut and a > start + 1:
+            ends.append(a)
+        shortest = self.options.min_segment - 1e-9
+        return [e for e in ends if times[e - 1] - times[start] >= shortest]
+
+    def _named(self, alignment: Alignment, exclude: int) -> Decision:
+        stored = self.stored
+        order = alignment.nearest(self.classifier.k, exclude)
+        if not order:
+            order = alignment.nearest(self.classifier.k)
+        neighbours = [Neighbour(r, stored.names[r], float(alignment.prefix[r]), stored.sources[r])
+                      for r in order]
+        result = vote(neighbours)
+        nearest = next(r for r in order if stored.names[r] == result.label)
+        progress = float(min(1.0, (alignment.where[nearest] + 1) / stored.lengths[nearest]))
+        return Decision(result.label, float(result.confidence), progress, alignment.start, nearest)
+
+    def _finish_part(self, rows, start: int, end: int, label: int) -> None:
+        """The part [start, end) is over: named as -g names a part (the classifier's vote)."""
+        if end - start < 2:
+            return
+        demo = Demonstration(rows[start:end], '', 'live')
+        try:
+            result = self.classifier.classify(self.classifier.prepare(demo))
+            name, confidence = result.label, float(result.confidence)
+        except ValueError:
+            name, confidence = (self.stored.labels[label] if label >= 0 else IDLE_NAME), 0.0
+        self.finished.append((start, end, name, confidence))
+
+
+IDLE_NAME = 'idle'
+
+
+def _last_run_start(mask: np.ndarray) -> int:
+    """Where the run that ends ``mask`` begins."""
+    value = mask[-1]
+    different = np.flatnonzero(mask != value)
+    return int(different[-1]) + 1 if different.size else 0
+
+
+def _cut_cost(whole: np.ndarray, after: np.ndarray) -> Tuple[float, int]:
+    """Cheapest whole-primitive cost before plus beginning cost after, of different labels."""
+    best, label = np.inf, -1
+    for l1 in np.flatnonzero(np.isfinite(whole)):
+        others = after.copy()
+        others[l1] = np.inf
+        total = whole[l1] + others.min()
+        if total < best:
+            best, label = float(total), int(l1)
+    return best, label
