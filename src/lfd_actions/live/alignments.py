@@ -61,11 +61,18 @@ class StoredSet:
 
 
 class Alignment:
-    """The stored primitives aligned with the samples from ``start`` on (absolute index)."""
+    """The stored primitives aligned with the samples from ``start`` on (absolute index).
 
-    def __init__(self, stored: StoredSet, start: int, stretch: float, feature_options):
+    ``lead`` rows of rest (the first sample, standing) go before them: a part
+    cut in mid-motion then begins as the stored primitives do, with the rest
+    they were recorded from.
+    """
+
+    def __init__(self, stored: StoredSet, start: int, stretch: float, feature_options,
+                 lead: int = 0):
         self.stored = stored
         self.start = start
+        self.lead = lead
         self.stretch = stretch
         self.options = replace(feature_options, drop_stale_first=False)
         self.columns = np.zeros(int(stored.lengths.sum()))
@@ -82,13 +89,18 @@ class Alignment:
     def extend(self, samples: np.ndarray) -> None:
         """Align the samples ``samples[start:]`` not aligned yet (``samples``: the stream's rows)."""
         stride = self.stored.stride
+        lead = self.lead
         available = samples.shape[0] - self.start
-        wanted = (available - 1) // stride + 1 if available > 0 else 0
+        wanted = (lead + available - 1) // stride + 1 if available > 0 else 0
         if wanted <= self.rows or len(self.stored) == 0:
             return
-        rows = features_from_samples(samples[self.start:self.start + (wanted - 1) * stride + 1],
-                                     self.options)[::stride][self.rows:wanted]
-        rows = np.ascontiguousarray(rows)
+        real = features_from_samples(samples[self.start:self.start + (wanted - 1) * stride + 1 - lead],
+                                     self.options)
+        if lead:
+            rest = np.repeat(real[:1], lead, axis=0)
+            rest[:, 8:16] = 0.0  # standing
+            real = np.concatenate([rest, real])
+        rows = np.ascontiguousarray(real[::stride][self.rows:wanted])
         self.travel = max(self.travel, float(travel(rows, self._first_fingers(samples),
                                                     self.stored.weights).max()))
         count = rows.shape[0]
@@ -120,8 +132,8 @@ class Alignment:
 
     def whole_cost(self, end: int) -> Optional[np.ndarray]:
         """Per-label cost of samples [start, end) as one whole stored primitive (None: not aligned)."""
-        n = end - self.start
-        if n < 1:
+        n = end - self.start + self.lead
+        if end - self.start < 1:
             return None
         row = (n - 1) // self.stored.stride
         return self._whole[row] if row < len(self._whole) else None

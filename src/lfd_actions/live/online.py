@@ -78,6 +78,9 @@ class PartTracker:
         self._start: Optional[int] = None
         self._starts: Dict[int, Alignment] = {}
         self._previous = -1          # label index of the part before, when it touches this one
+        self._lead = 0               # samples of rest before a part cut in mid-motion
+        self._named_starts = set()   # starts of parts whose label has been shown
+        self._shown: Dict[int, str] = {}   # the label shown for each part (by start)
 
     def use(self, stored: Optional[StoredSet]) -> None:
         """Other stored primitives: align afresh from the same starts."""
@@ -90,7 +93,9 @@ class PartTracker:
     def _alignment(self, start: int) -> Alignment:
         found = self._starts.get(start)
         if found is None:
-            found = Alignment(self.stored, start, self.options.max_stretch, self.features)
+            # A start in mid-motion gets the rest the stored primitives begin with.
+            lead = self._lead if self._moving[start] else 0
+            found = Alignment(self.stored, start, self.options.max_stretch, self.features, lead)
             self._starts[start] = found
         return found
 
@@ -103,6 +108,7 @@ class PartTracker:
             self._moving = grown
         times = rows[:, 0]
         interval = _interval(times)
+        self._lead = int(round(self.options.lead_in / interval))
         tail = max(base, n - int(round(self.live.context / interval)))
         motion = analyse_motion(Demonstration(rows[tail:n]), self.options, self.features)
         self._moving[tail:n] = motion.moving
@@ -152,9 +158,10 @@ class PartTracker:
                 cost, before = _cut_cost(whole, alignment.prefix_costs())
                 if cost < best[0]:
                     best = (cost, c, end, before)
+        self.last_weighing = (one_part, best)
         _, cut, end, before = best
-        if cut is not None and self._starts[cut].travel < self.live.min_travel:
-            cut = None  # too little motion since the cut to tell what it is
+        if cut is not None and not self._nameable(self._starts[cut], before):
+            cut = None  # too little evidence since the cut to tell what it is
         if cut is not None and times[n - 1] - times[cut] >= self.live.commit_after:
             self._finish_part(rows, start, end, before)
             self._start = start = cut
@@ -167,8 +174,14 @@ class PartTracker:
         else:
             decision = self._named(current, self._previous)
         decision.moving = moving_now
-        if decision.label is not None and self._starts[decision.start].travel < self.live.min_travel:
-            decision = Decision(reason='starting to move', moving=moving_now)
+        if decision.label is not None and decision.start not in self._named_starts:
+            if (self._starts[decision.start].travel < self.live.min_travel
+                    or decision.confidence < self.live.first_confidence - 1e-9):
+                decision = Decision(reason='starting to move', moving=moving_now)
+            else:
+                self._named_starts.add(decision.start)
+        if decision.label is not None:
+            self._shown[decision.start] = decision.label
         if not moving_now and still_for >= self.options.min_pause:
             if decision.progress >= self.live.done_progress or still_for >= self.live.hold:
                 self._finish_part(rows, start, max(start + 1, still_from), -1)
@@ -214,6 +227,14 @@ class PartTracker:
         shortest = self.options.min_segment - 1e-9
         return [e for e in ends if times[e - 1] - times[start] >= shortest]
 
+    def _nameable(self, alignment: Alignment, exclude: int) -> bool:
+        """Whether a new part has shown enough to be named (its motion, its vote)."""
+        if alignment.start in self._named_starts:
+            return True
+        if alignment.travel < self.live.min_travel:
+            return False
+        return self._named(alignment, exclude).confidence >= self.live.first_confidence - 1e-9
+
     def _named(self, alignment: Alignment, exclude: int) -> Decision:
         stored = self.stored
         order = alignment.nearest(self.classifier.k, exclude)
@@ -222,9 +243,19 @@ class PartTracker:
         neighbours = [Neighbour(r, stored.names[r], float(alignment.prefix[r]), stored.sources[r])
                       for r in order]
         result = vote(neighbours)
-        nearest = next(r for r in order if stored.names[r] == result.label)
+        label, confidence = result.label, float(result.confidence)
+        shown = self._shown.get(alignment.start)
+        if shown is not None and shown != label and shown in stored.labels:
+            # Hysteresis: the label on show stays unless the new one is clearly nearer.
+            mine = alignment.prefix[stored.label_of == stored.labels.index(shown)].min()
+            theirs = alignment.prefix[stored.label_of == stored.labels.index(label)].min()
+            if mine <= (1.0 + self.live.stick) * theirs:
+                label = shown
+                confidence = sum(n.label == shown for n in result.neighbours) / len(result.neighbours)
+                order = alignment.nearest(len(stored), exclude) or order
+        nearest = next(r for r in order if stored.names[r] == label)
         progress = float(min(1.0, (alignment.where[nearest] + 1) / stored.lengths[nearest]))
-        return Decision(result.label, float(result.confidence), progress, alignment.start, nearest)
+        return Decision(label, confidence, progress, alignment.start, nearest)
 
     def _finish_part(self, rows, start: int, end: int, label: int) -> None:
         """The part [start, end) is over: named as -g names a part (the classifier's vote)."""

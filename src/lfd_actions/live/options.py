@@ -25,7 +25,9 @@ class LiveOptions:
     hold: float = 2.0             # s
     done_progress: float = 0.85
     min_travel: float = 0.02      # m
-    confirm: float = 0.1          # s
+    confirm: float = 0.0          # s
+    first_confidence: float = 0.5
+    stick: float = 0.1
     max_samples: int = 100000
 
     def __post_init__(self):
@@ -37,8 +39,9 @@ class LiveOptions:
         for name in ('max_starts', 'max_samples'):
             if not isinstance(getattr(self, name), int):
                 raise ValueError(f'{name} must be an integer, got {getattr(self, name)!r}')
-        if self.done_progress > 1:
-            raise ValueError(f'done_progress must be at most 1, got {self.done_progress!r}')
+        if self.done_progress > 1 or self.first_confidence > 1:
+            raise ValueError('done_progress and first_confidence are at most 1, got '
+                             f'{self.done_progress!r} and {self.first_confidence!r}')
 
 
 _DEFAULTS = LiveOptions()
@@ -54,6 +57,10 @@ _MEANINGS = {
                         'per-sample distance\'s metres: tool travel, joint and finger angles)'),
     'confirm': ('s', 'a new label is shown once it has been the verdict for this long (0 allowed: '
                      'at once)'),
+    'first_confidence': ('', 'a part is first named when this share of the votes agree (later, '
+                              'a majority changes its name)'),
+    'stick': ('', 'the label on show stays until another\'s nearest match is this fraction '
+                   'nearer'),
     'max_samples': ('', 'samples kept for the final partition (a guard against a stream that '
                         'never rests)'),
 }
