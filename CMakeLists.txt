@@ -16,6 +16,7 @@ add_message_files(FILES
   ClassifiedSegment.msg
   Demonstration.msg
   DemonstrationSample.msg
+  LiveRecognition.msg
 )
 
 add_service_files(FILES
@@ -41,6 +42,7 @@ catkin_install_python(PROGRAMS
   scripts/export_bag
   scripts/joy_node
   scripts/mico_sim
+  scripts/recognize_live
   scripts/record_demonstration
   scripts/xbox_teleop
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}

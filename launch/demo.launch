@@ -16,6 +16,7 @@
   <arg name="real_time_factor" default="4.0" doc="simulated seconds per wall second"/>
   <arg name="report" default="false" doc="classify each demonstration and print the table (make demo)"/>
   <arg name="status_file" default="" doc="with report: where the report writes ok or why it failed"/>
+  <arg name="live" default="false" doc="also name the primitive in progress live (recognize_live) on the classifier's dataset"/>
   <arg name="end_with_demonstrator" default="$(eval not report)"
        doc="end the launch when the demonstrator is done (false when a client outside the launch, as make demo's, still needs the classifier)"/>
 
@@ -31,6 +32,11 @@
   <include file="$(find lfd_actions)/launch/classifier.launch">
     <arg name="dataset" value="$(arg dataset)"/>
     <arg name="required" value="true"/>
+  </include>
+
+  <include if="$(arg live)" file="$(find lfd_actions)/launch/recognize_live.launch">
+    <arg name="driver" value="$(arg driver)"/>
+    <arg name="dataset" value="$(arg dataset)"/>
   </include>
 
   <node name="demonstrator" pkg="lfd_actions" type="demonstrate" output="log"

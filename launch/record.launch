@@ -22,6 +22,7 @@
   <arg name="classifier" default="false" doc="also start the ClassifyAction service (classifier.launch)"/>
   <arg name="classifier_dataset" default="" doc="its dataset; empty: the embedded default one, read-only"/>
   <arg name="classify_on_arrival" default="false" doc="the classifier classifies each finished demonstration at once"/>
+  <arg name="live" default="false" doc="also name the primitive in progress live (recognize_live.launch), on the classifier's dataset"/>
 
   <include if="$(arg sim)" file="$(find lfd_actions)/launch/sim.launch">
     <arg name="driver" value="$(arg driver)"/>
@@ -55,5 +56,10 @@
   <include if="$(arg classifier)" file="$(find lfd_actions)/launch/classifier.launch">
     <arg name="dataset" value="$(arg classifier_dataset)"/>
     <arg name="classify_on_arrival" value="$(arg classify_on_arrival)"/>
+  </include>
+
+  <include if="$(arg live)" file="$(find lfd_actions)/launch/recognize_live.launch">
+    <arg name="driver" value="$(arg driver)"/>
+    <arg name="dataset" value="$(arg classifier_dataset)"/>
   </include>
 </launch>

@@ -10,6 +10,7 @@ import numpy as np
 
 from lfd_actions.classify.classifier import KNeighborsDTW, warm_up
 from lfd_actions.classify.synthetic import make_dataset, make_demonstration
+from lfd_actions.live.recogniser import warm_up as warm_up_live
 from lfd_actions.segment.chaining import chain
 from lfd_actions.segment.segmentation import segment_and_classify
 
@@ -21,6 +22,7 @@ def main() -> None:
     classifier = KNeighborsDTW().fit(make_dataset(2, seed=0))
     recording = chain([make_demonstration(label, rng) for label in ('lift', 'push')]).demo
     segment_and_classify(classifier, recording)  # the open-ended kernels of segmentation
+    warm_up_live()  # the live recogniser's streaming kernel
     print(f'numba kernels compiled or loaded in {time.perf_counter() - started:.1f} s')
 
 

@@ -22,7 +22,8 @@ from typing import List, Optional, Sequence
 
 import numpy as np
 
-from ..classify.features import features_from_samples
+from ..classify.features import (N_FEATURES, normalise_quaternions, quaternion_conjugate,
+                                 quaternion_multiply)
 from ..segment.open_dtw import extend_columns, stack_features
 
 
@@ -41,6 +42,8 @@ class StoredSet:
     end_rotation: np.ndarray    # (R, 4) the rotation from start to end (x, y, z, w)
     weights: np.ndarray
     stride: int
+    _order: np.ndarray = None     # primitives sorted by label, and where each label begins
+    _firsts: np.ndarray = None
 
     @classmethod
     def of(cls, classifier, stride: int) -> 'StoredSet':
@@ -59,13 +62,57 @@ class StoredSet:
     def __len__(self) -> int:
         return int(self.lengths.shape[0])
 
+    def per_label(self, values: np.ndarray) -> np.ndarray:
+        """The smallest of ``values`` (one per primitive) for each label."""
+        if self._order is None:
+            self._order = np.argsort(self.label_of, kind='stable')
+            self._firsts = np.searchsorted(self.label_of[self._order], np.arange(len(self.labels)))
+        return np.minimum.reduceat(values[self._order], self._firsts)
+
+
+class StartFeatures:
+    """Feature rows relative to one start sample, computed as samples come.
+
+    What ``features.features_from_samples`` gives for the samples from the
+    start on (arm angles unwrapped along time, then taken relative to the
+    start, as are the tool position and orientation), without computing the
+    earlier rows again.
+    """
+
+    def __init__(self, first: np.ndarray, options):
+        self.relative = options.relative_to_start
+        self.arm0 = first[1:19:3].copy()
+        self.unwrapped = self.arm0.copy()
+        self.position0 = first[25:28].copy()
+        self.turn0 = quaternion_conjugate(normalise_quaternions(first[28:32][None, :].copy())[0])
+
+    def rows(self, samples: np.ndarray) -> np.ndarray:
+        """Feature rows (k, 23) of the next k samples."""
+        arm = np.unwrap(np.vstack([self.unwrapped[None, :], samples[:, 1:19:3]]), axis=0)[1:]
+        self.unwrapped = arm[-1].copy()
+        out = np.empty((samples.shape[0], N_FEATURES))
+        position = samples[:, 25:28]
+        orientation = normalise_quaternions(samples[:, 28:32].copy())
+        if self.relative:
+            arm = arm - self.arm0
+            position = position - self.position0
+            orientation = quaternion_multiply(self.turn0[None, :], orientation)
+        out[:, 0:6] = arm
+        out[:, 6:8] = samples[:, 19:25:3]
+        out[:, 8:16] = samples[:, 2:26:3]
+        out[:, 16:19] = position
+        out[:, 19:23] = orientation
+        return out
+
 
 class Alignment:
     """The stored primitives aligned with the samples from ``start`` on (absolute index).
 
     ``lead`` rows of rest (the first sample, standing) go before them: a part
     cut in mid-motion then begins as the stored primitives do, with the rest
-    they were recorded from.
+    they were recorded from. Row v of the aligned series is rest for v <
+    ``lead``, else sample ``start + v - lead``; every ``stride``-th row is
+    compared.
     """
 
     def __init__(self, stored: StoredSet, start: int, stretch: float, feature_options,
@@ -77,31 +124,48 @@ class Alignment:
         self.options = replace(feature_options, drop_stale_first=False)
         self.columns = np.zeros(int(stored.lengths.sum()))
         self.rows = 0                  # strided rows aligned so far
-        n_labels = len(stored.labels)
-        self._whole: List[np.ndarray] = []   # per strided row: per-label cost as a whole primitive
+        self._features: Optional[StartFeatures] = None
+        self._real = 0                 # samples featurised so far
+        self._whole: List[np.ndarray] = []      # per strided row: per-label cost as a whole primitive
+        self._distance: List[np.ndarray] = []   # per strided row: each primitive's distance, whole
         self.prefix = np.full(len(stored), np.inf)   # latest: each primitive's best prefix distance
         self.where = np.zeros(len(stored), dtype=np.int64)
         self._prefix_raw = np.full(len(stored), np.inf)
-        self.samples = 0               # samples covered by the latest row
-        self.travel = 0.0              # farthest the motion has gone from its start (m, see extend)
-        self._n_labels = n_labels
+        self.samples = 0               # samples covered by the latest row (rest rows included)
+        self.travel = 0.0              # farthest the motion has gone from its start (m, see travel)
+
+    def _rows(self, samples: np.ndarray, first: int, stop: int) -> np.ndarray:
+        """Strided rows ``first`` .. ``stop - 1`` of the aligned series."""
+        stride, lead = self.stored.stride, self.lead
+        if self._features is None:
+            self._features = StartFeatures(samples[self.start], self.options)
+            self._first_fingers = samples[self.start, 19:25:3].copy()
+        wanted = [j * stride for j in range(first, stop)]
+        last_real = wanted[-1] - lead
+        rows = np.empty((len(wanted), N_FEATURES))
+        fresh = None
+        if last_real >= self._real:
+            fresh = self._features.rows(samples[self.start + self._real:self.start + last_real + 1])
+        for index, v in enumerate(wanted):
+            if v < lead:
+                rows[index] = 0.0
+                rows[index, 6:8] = self._first_fingers
+                rows[index, 22] = 1.0   # standing at the start: no turn, no motion
+            else:
+                rows[index] = fresh[v - lead - self._real]
+        if fresh is not None:
+            self._real = last_real + 1
+        return rows
 
     def extend(self, samples: np.ndarray) -> None:
         """Align the samples ``samples[start:]`` not aligned yet (``samples``: the stream's rows)."""
         stride = self.stored.stride
-        lead = self.lead
         available = samples.shape[0] - self.start
-        wanted = (lead + available - 1) // stride + 1 if available > 0 else 0
+        wanted = (self.lead + available - 1) // stride + 1 if available > 0 else 0
         if wanted <= self.rows or len(self.stored) == 0:
             return
-        real = features_from_samples(samples[self.start:self.start + (wanted - 1) * stride + 1 - lead],
-                                     self.options)
-        if lead:
-            rest = np.repeat(real[:1], lead, axis=0)
-            rest[:, 8:16] = 0.0  # standing
-            real = np.concatenate([rest, real])
-        rows = np.ascontiguousarray(real[::stride][self.rows:wanted])
-        self.travel = max(self.travel, float(travel(rows, self._first_fingers(samples),
+        rows = self._rows(samples, self.rows, wanted)
+        self.travel = max(self.travel, float(travel(rows, self._first_fingers,
                                                     self.stored.weights).max()))
         count = rows.shape[0]
         whole = np.empty((count, len(self.stored)))
@@ -115,11 +179,10 @@ class Alignment:
             j = self.rows + q
             n = j * stride + 1                       # samples of the part ending at this row
             comparable = (m <= self.stretch * n) & (n <= self.stretch * m)
+            distance = whole[q] / (strided + j + 1)  # the classifier's distance, on these rows
+            self._distance.append(distance)
             # As the search charges a part: its distance times the two lengths.
-            cost = np.where(comparable, whole[q] / (strided + j + 1) * (n + m), np.inf)
-            per_label = np.full(self._n_labels, np.inf)
-            np.minimum.at(per_label, self.stored.label_of, cost)
-            self._whole.append(per_label)
+            self._whole.append(self.stored.per_label(np.where(comparable, distance * (n + m), np.inf)))
         self.rows = wanted
         # A distance per recording sample (see extend_columns: not per path).
         self.prefix = prefix[-1] / (2.0 * wanted)
@@ -127,16 +190,22 @@ class Alignment:
         self._prefix_raw = prefix[-1]
         self.samples = (wanted - 1) * stride + 1
 
-    def _first_fingers(self, samples: np.ndarray) -> np.ndarray:
-        return samples[self.start, 19:25:3]
-
-    def whole_cost(self, end: int) -> Optional[np.ndarray]:
-        """Per-label cost of samples [start, end) as one whole stored primitive (None: not aligned)."""
+    def _row_of(self, end: int) -> Optional[int]:
         n = end - self.start + self.lead
         if end - self.start < 1:
             return None
         row = (n - 1) // self.stored.stride
-        return self._whole[row] if row < len(self._whole) else None
+        return row if row < len(self._whole) else None
+
+    def whole_cost(self, end: int) -> Optional[np.ndarray]:
+        """Per-label cost of samples [start, end) as one whole stored primitive (None: not aligned)."""
+        row = self._row_of(end)
+        return self._whole[row] if row is not None else None
+
+    def whole_distances(self, end: int) -> Optional[np.ndarray]:
+        """Each stored primitive's distance to samples [start, end) as a whole (None: not aligned)."""
+        row = self._row_of(end)
+        return self._distance[row] if row is not None else None
 
     def prefix_costs(self, exclude: int = -1) -> np.ndarray:
         """Per-label cost of the samples so far as the beginning of a stored primitive.
@@ -148,20 +217,22 @@ class Alignment:
         # strided path times the unstrided lengths.
         strided = self.rows + self.where + 1
         cost = self._prefix_raw / strided * (self.samples + self.stored.stride * (self.where + 1))
-        per_label = np.full(self._n_labels, np.inf)
-        np.minimum.at(per_label, self.stored.label_of, cost)
+        per_label = self.stored.per_label(cost)
         if exclude >= 0:
             per_label[exclude] = np.inf
         return per_label
 
     def nearest(self, k: int, exclude: int = -1) -> Sequence[int]:
         """The k stored primitives whose beginnings are nearest, nearest first (ties: lower index)."""
-        distances = self.prefix
-        if exclude >= 0:
-            distances = np.where(self.stored.label_of == exclude, np.inf, distances)
-        order = np.argsort(distances, kind='stable')
-        order = [int(i) for i in order if np.isfinite(distances[i])]
-        return order[:k]
+        return nearest(self.prefix, k, self.stored.label_of, exclude)
+
+
+def nearest(distances: np.ndarray, k: int, label_of: np.ndarray, exclude: int = -1) -> List[int]:
+    """Indices of the k smallest finite distances, nearest first (ties: lower index)."""
+    if exclude >= 0:
+        distances = np.where(label_of == exclude, np.inf, distances)
+    order = np.argsort(distances, kind='stable')
+    return [int(i) for i in order if np.isfinite(distances[i])][:k]
 
 
 def travel(rows: np.ndarray, first_fingers: np.ndarray, weights: np.ndarray) -> np.ndarray:

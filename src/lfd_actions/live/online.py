@@ -27,7 +27,7 @@ from ..classify.classifier import Neighbour, vote
 from ..dataset import Demonstration
 from ..segment.motion import analyse_motion, hysteresis, runs
 from ..segment.options import SegmentationOptions
-from .alignments import Alignment, StoredSet
+from .alignments import Alignment, StoredSet, nearest
 from .options import LiveOptions
 
 STILL = 'the arm is still'
@@ -47,9 +47,10 @@ class Decision:
 
 
 def _interval(times: np.ndarray) -> float:
+    """The typical time between samples, of the latest 40."""
     gaps = np.diff(times[-41:])
-    gaps = gaps[gaps > 0]
-    return float(np.median(gaps)) if gaps.size else 0.025
+    gaps = np.sort(gaps[gaps > 0])
+    return float(gaps[gaps.size // 2]) if gaps.size else 0.025
 
 
 def raw_moving(motion, options: SegmentationOptions) -> np.ndarray:
@@ -258,14 +259,23 @@ class PartTracker:
         return Decision(label, confidence, progress, alignment.start, nearest)
 
     def _finish_part(self, rows, start: int, end: int, label: int) -> None:
-        """The part [start, end) is over: named as -g names a part (the classifier's vote)."""
+        """The part [start, end) is over: named by a k-NN vote of its distances as a whole.
+
+        The distances are the alignment's, on every ``search_stride``-th
+        sample as the search compares them (-g's final partition names its
+        parts on all samples).
+        """
         if end - start < 2:
             return
-        demo = Demonstration(rows[start:end], '', 'live')
-        try:
-            result = self.classifier.classify(self.classifier.prepare(demo))
+        alignment = self._starts.get(start)
+        distances = alignment.whole_distances(end) if alignment is not None else None
+        order = nearest(distances, self.classifier.k, self.stored.label_of) \
+            if distances is not None else []
+        if order:
+            result = vote([Neighbour(r, self.stored.names[r], float(distances[r]),
+                                     self.stored.sources[r]) for r in order])
             name, confidence = result.label, float(result.confidence)
-        except ValueError:
+        else:
             name, confidence = (self.stored.labels[label] if label >= 0 else IDLE_NAME), 0.0
         self.finished.append((start, end, name, confidence))
 

@@ -17,7 +17,7 @@ from ..parameters import Parameter
 class LiveOptions:
     """The live recogniser's own settings (SI units; see LIVE_PARAMETERS)."""
 
-    context: float = 3.0          # s
+    context: float = 2.0          # s
     max_gap: float = 1.0          # s
     max_starts: int = 8
     settle: float = 0.8           # s

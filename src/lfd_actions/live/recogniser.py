@@ -213,3 +213,18 @@ class LiveRecogniser:
             return Segmentation([], EMPTY_DATASET)
         demo = Demonstration(self._rows[:self._count].copy(), '', 'live')
         return segment_and_classify(self.classifier, demo, self.options)
+
+
+def warm_up() -> float:
+    """Load (or compile, the first time) the live kernel; returns the seconds it took."""
+    import time
+
+    from ..classify.classifier import KNeighborsDTW
+    from ..classify.synthetic import make_dataset, make_demonstration
+    started = time.perf_counter()
+    rng = np.random.default_rng(0)
+    recogniser = LiveRecogniser(KNeighborsDTW(k=1).fit(make_dataset(1, seed=0)))
+    for row in make_demonstration('lift', rng).samples[::4]:
+        recogniser.add(row)
+        recogniser.update()
+    return time.perf_counter() - started

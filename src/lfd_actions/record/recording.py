@@ -65,6 +65,60 @@ class SegmentMark:
     start_time: float
 
 
+class SampleConverter:
+    """A paired joint state and tool pose turned into one 32-number sample row.
+
+    Joints are matched by name suffix (``joint_order``; the order is
+    remembered while the names stay the same); with ``convention='kinova'``
+    the raw angles and finger counts are converted to the 2016 ones.
+    ``row`` raises ValueError for a sample that cannot be one: missing
+    joints, mismatched lengths, NaN values. The recorder and the live
+    recogniser's node both use it, so they read the driver alike.
+    """
+
+    def __init__(self, convention: str = 'jaco'):
+        if convention not in CONVENTIONS:
+            raise ValueError(f'convention must be one of {", ".join(CONVENTIONS)}, got {convention!r}')
+        self.convention = convention
+        self._order: Optional[List[int]] = None
+        self._names: Optional[Tuple[str, ...]] = None
+
+    def row(self, stamp: float, names: Sequence[str], positions: Sequence[float],
+            velocities: Sequence[float], efforts: Sequence[float],
+            tool_position: Sequence[float], tool_orientation: Sequence[float]) -> np.ndarray:
+        names = tuple(names)
+        if names != self._names:
+            self._order = joint_order(names)
+            self._names = names
+        count = len(names)
+        values = {}
+        for field, given, required in (('positions', positions, True), ('velocities', velocities, False),
+                                       ('efforts', efforts, False)):
+            given = np.asarray(given, dtype=np.float64)
+            if given.size == 0 and not required:
+                given = np.zeros(count)
+            if given.size != count:
+                raise ValueError(f'{given.size} joint {field} for {count} joint names')
+            values[field] = given[self._order]
+        pose = np.concatenate([np.asarray(tool_position, dtype=np.float64).reshape(3),
+                               np.asarray(tool_orientation, dtype=np.float64).reshape(4)])
+        if not (math.isfinite(stamp) and np.all(np.isfinite(values['positions'])) and
+                np.all(np.isfinite(values['velocities'])) and np.all(np.isfinite(pose))):
+            raise ValueError('sample holds NaN or infinite values')
+        positions8, velocities8 = values['positions'], values['velocities']
+        if self.convention == 'kinova':
+            positions8 = positions8.copy()
+            positions8[:6] = kin.raw_to_joint(positions8[:6])
+            positions8[6:] *= KINOVA_TO_JACO_FINGER
+        row = np.empty(1 + 3 * N_JOINTS + 7)
+        row[0] = stamp
+        row[1:25:3] = positions8
+        row[2:25:3] = velocities8
+        row[3:25:3] = values['efforts']
+        row[25:32] = pose
+        return row
+
+
 class DemonstrationRecorder:
     """Buffers paired (joint state, tool pose) samples while recording.
 
@@ -88,8 +142,7 @@ class DemonstrationRecorder:
         self.max_samples = max_samples
         self.recording = False
         self._rows: List[np.ndarray] = []
-        self._order: Optional[List[int]] = None
-        self._names: Optional[Tuple[str, ...]] = None
+        self._converter = SampleConverter(convention)
         self.segments: List[SegmentMark] = []
 
     def __len__(self) -> int:
@@ -128,38 +181,10 @@ class DemonstrationRecorder:
             return False
         if len(self._rows) >= self.max_samples:
             raise ValueError(f'recording holds {self.max_samples} samples already; finish it first')
-        names = tuple(names)
-        if names != self._names:
-            self._order = joint_order(names)
-            self._names = names
-        count = len(names)
-        values = {}
-        for field, given, required in (('positions', positions, True), ('velocities', velocities, False),
-                                       ('efforts', efforts, False)):
-            given = np.asarray(given, dtype=np.float64)
-            if given.size == 0 and not required:
-                given = np.zeros(count)
-            if given.size != count:
-                raise ValueError(f'{given.size} joint {field} for {count} joint names')
-            values[field] = given[self._order]
-        pose = np.concatenate([np.asarray(tool_position, dtype=np.float64).reshape(3),
-                               np.asarray(tool_orientation, dtype=np.float64).reshape(4)])
-        if not (math.isfinite(stamp) and np.all(np.isfinite(values['positions'])) and
-                np.all(np.isfinite(values['velocities'])) and np.all(np.isfinite(pose))):
-            raise ValueError('sample holds NaN or infinite values')
+        row = self._converter.row(stamp, names, positions, velocities, efforts, tool_position,
+                                  tool_orientation)
         if self._rows and stamp <= self._rows[-1][0]:
             return False
-        positions8, velocities8 = values['positions'], values['velocities']
-        if self.convention == 'kinova':
-            positions8 = positions8.copy()
-            positions8[:6] = kin.raw_to_joint(positions8[:6])
-            positions8[6:] *= KINOVA_TO_JACO_FINGER
-        row = np.empty(1 + 3 * N_JOINTS + 7)
-        row[0] = stamp
-        row[1:25:3] = positions8
-        row[2:25:3] = velocities8
-        row[3:25:3] = values['efforts']
-        row[25:32] = pose
         self._rows.append(row)
         return True
 

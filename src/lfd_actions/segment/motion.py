@@ -191,14 +191,17 @@ def analyse_motion(demo: Demonstration, options: SegmentationOptions = Segmentat
 def _dips(signal: np.ndarray, moving: np.ndarray, window: int, ratio: float) -> List[int]:
     """Local minima of a speed, while moving, well below the peaks on both sides."""
     n = signal.shape[0]
-    found = []
-    for i in range(1, n - 1):
-        if not moving[i] or signal[i] > signal[i - 1] or signal[i] > signal[i + 1]:
-            continue
-        left = signal[max(0, i - window):i].max()
-        right = signal[i + 1:min(n, i + 1 + window)].max()
-        if signal[i] < ratio * min(left, right):
-            found.append(i)
+    if n < 3:
+        return []
+    inner = np.arange(1, n - 1)
+    local = moving[1:-1] & (signal[1:-1] <= signal[:-2]) & (signal[1:-1] <= signal[2:])
+    # The largest value in the window before each sample and in the window after it.
+    padded = np.concatenate([np.full(window, -np.inf), signal, np.full(window, -np.inf)])
+    windows = np.lib.stride_tricks.sliding_window_view(padded, window)
+    left = windows[inner]                 # signal[i - window:i]
+    right = windows[inner + window + 1]   # signal[i + 1:i + 1 + window]
+    below = signal[1:-1] < ratio * np.minimum(left.max(axis=1), right.max(axis=1))
+    found = [int(i) for i in inner[local & below]]
     return _thin(found, signal, window // 2)
 
 
@@ -211,18 +214,20 @@ def _turns(positions: np.ndarray, moving: np.ndarray, window: int, angle: float)
     """
     n = positions.shape[0]
     scores = np.zeros(n)
-    for i in range(window, n - window):
-        if not moving[i]:
-            continue
-        before = positions[i] - positions[i - window]
-        after = positions[i + window] - positions[i]
-        nb, na = np.linalg.norm(before), np.linalg.norm(after)
-        if nb < 0.01 or na < 0.01:
-            continue
-        cosine = float(np.clip(before @ after / (nb * na), -1.0, 1.0))
-        scores[i] = math.acos(cosine)
-    found = [i for i in range(1, n - 1)
-             if scores[i] > angle and scores[i] >= scores[i - 1] and scores[i] >= scores[i + 1]]
+    if n > 2 * window:
+        middle = np.arange(window, n - window)
+        before = positions[middle] - positions[middle - window]
+        after = positions[middle + window] - positions[middle]
+        nb = np.linalg.norm(before, axis=1)
+        na = np.linalg.norm(after, axis=1)
+        valid = moving[middle] & (nb >= 0.01) & (na >= 0.01)
+        with np.errstate(divide='ignore', invalid='ignore'):
+            cosine = np.einsum('ij,ij->i', before, after) / (nb * na)
+        angles = np.arccos(np.clip(np.where(valid, cosine, 1.0), -1.0, 1.0))
+        scores[middle] = np.where(valid, angles, 0.0)
+    inner = scores[1:-1]
+    peaks = (inner > angle) & (inner >= scores[:-2]) & (inner >= scores[2:])
+    found = [int(i) + 1 for i in np.flatnonzero(peaks)]
     return _thin(found, -scores, window // 2)
 
 
