@@ -70,6 +70,8 @@ def run(arguments: argparse.Namespace) -> int:
         raise UsageError('-s (supervised) needs -t TEST: the demonstrations to ask about')
     if arguments.k < 1:
         raise UsageError(f'-k must be at least 1, got {arguments.k}')
+    if arguments.online and not arguments.group:
+        raise UsageError('--online goes with -g (it replays group recordings)')
     if arguments.jobs < 1:
         raise UsageError(f'--jobs must be at least 1, got {arguments.jobs}')
     try:

@@ -38,6 +38,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument('--segment-method', choices=METHODS, default=SegmentationOptions().method,
                        help='joint: partitions scored by the classifier (default); '
                             'motion: cut at pauses')
+    group.add_argument('--online', action='store_true',
+                       help='replay each recording sample by sample through the live recogniser '
+                            '(as recognize_live sees it) and score its label timeline too')
+    group.add_argument('--rate', type=float, default=10.0, metavar='HZ',
+                       help='with --online: updates per second of the recording (default %(default)s)')
     group.add_argument('--part-cost', choices=PART_COSTS, default=SegmentationOptions().part_cost,
                        help='raw: a part costs its DTW cost to a stored primitive (default); '
                             'per_sample: the distance per sample, nothing per part')
@@ -81,6 +86,9 @@ def run_group(arguments: argparse.Namespace, classifier) -> int:
             raise UsageError(f'cannot make the plot directory {arguments.plot}: '
                              f'{error.strerror}') from None
 
+    if arguments.online:
+        from .offline_live import run_online
+        return run_online(arguments, classifier, recordings, options)
     evaluation = GroupEvaluation()
     progress = Progress(len(recordings))
     segmentations = _segment_all(classifier, [demo for demo, _ in recordings], options,

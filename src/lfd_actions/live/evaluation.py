@@ -201,3 +201,56 @@ class LiveSummary:
                                         if p else None),
             'scored_seconds': scored,
         }
+
+
+COLOURS = {'grasp': 'tab:green', 'lift': 'tab:blue', 'push': 'tab:orange', 'sweep': 'tab:purple'}
+OTHER_COLOURS = ['tab:cyan', 'tab:olive', 'tab:pink', 'tab:brown', 'tab:red']
+
+
+def _colour(label: str, seen: dict) -> str:
+    if label in COLOURS:
+        return COLOURS[label]
+    return seen.setdefault(label, OTHER_COLOURS[len(seen) % len(OTHER_COLOURS)])
+
+
+def plot_timeline(timeline: Timeline, demo: Demonstration, outcome, path: str, options=None) -> None:
+    """Tool speed with the live label as coloured bands; the true and the final parts beneath."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    motion = analyse_motion(demo, options) if options is not None else analyse_motion(demo)
+    origin = float(demo.times[0]) if len(demo) else 0.0
+    figure, (axes, parts) = plt.subplots(2, 1, figsize=(11, 4.2), sharex=True,
+                                         gridspec_kw={'height_ratios': [3, 1]})
+    seen: dict = {}
+    end = float(demo.times[-1]) if len(demo) else 0.0
+    for t0, t1, label in _pieces(timeline, float(timeline.times[0]) if timeline.times.size else 0.0,
+                                 end):
+        if label != IDLE:
+            axes.axvspan(t0 - origin, t1 - origin, color=_colour(label, seen), alpha=0.25, lw=0)
+    axes.plot(demo.times - origin, motion.tool_speed, color='k', lw=1.0)
+    for label in sorted(set(timeline.labels) - {IDLE}):
+        axes.plot([], [], color=_colour(label, seen), lw=6, alpha=0.4, label=label)
+    axes.legend(loc='upper right', fontsize=8, ncol=4)
+    axes.set_ylabel('tool speed (m/s)')
+    truth = true_primitives(demo, outcome.truth, outcome.boundaries or []) if outcome.truth else []
+    rows = [('true', [(label, lo, hi) for label, lo, hi in truth]),
+            ('final', [(s.label, s.start_time, s.end_time) for s in outcome.segmentation])]
+    for y, (_, spans) in enumerate(rows):
+        for label, lo, hi in spans:
+            parts.broken_barh([(lo - origin, hi - lo)], (1 - y + 0.1, 0.8), color=_colour(label, seen),
+                              alpha=0.6)
+            parts.text((lo + hi) / 2 - origin, 1 - y + 0.5, label, ha='center', va='center', fontsize=8)
+    parts.set_yticks([1.5, 0.5])
+    parts.set_yticklabels([name for name, _ in rows])
+    parts.set_ylim(0, 2)
+    parts.set_xlabel('time since the first sample (s); bands: the live label, beneath: the true '
+                     'primitives and the final partition')
+    title = f'{demo.source}: live labels'
+    if outcome.truth:
+        title += f'   (true {"|".join(outcome.truth)})'
+    axes.set_title(title, fontsize=10)
+    figure.tight_layout()
+    figure.savefig(path, dpi=90)
+    plt.close(figure)
