@@ -121,7 +121,6 @@ def score(timeline: Timeline, demo: Demonstration, labels: Sequence[str],
     """Each true primitive's figures (see the module docstring)."""
     motion = analyse_motion(demo, options) if options is not None else analyse_motion(demo)
     times = demo.times
-    end_of_updates = float(timeline.times[-1]) + 1e-9 if timeline.times.size else float(times[-1])
     out = []
     for label, lo, hi in true_primitives(demo, labels, boundaries):
         inside = (times >= lo) & (times <= hi) & motion.moving
@@ -129,11 +128,10 @@ def score(timeline: Timeline, demo: Demonstration, labels: Sequence[str],
             continue
         moving = np.flatnonzero(inside)
         a, b = float(times[moving[0]]), float(times[moving[-1]])
-        b = min(b, end_of_updates)
         right = _time_right(timeline, label, a, b)
-        right_all = _time_right(timeline, label, lo, min(hi, end_of_updates))
+        right_all = _time_right(timeline, label, lo, hi)
         named = _named_at(timeline, label, a, b)
-        named_all = _named_at(timeline, label, lo, min(hi, end_of_updates))
+        named_all = _named_at(timeline, label, lo, hi)
         delay = (named - a) if named is not None else b - a
         delay_all = (named_all - lo) if named_all is not None else hi - lo
         out.append(PrimitiveScore(label, (a, b), (lo, hi), right, right_all, delay, delay_all,

@@ -226,8 +226,11 @@ def extend_columns(stored_features, stored_lengths, columns, done, recording, we
             best = np.inf
             best_i = 0
             # Prefixes of i + 1 rows with (j + 1) / max_ratio <= i + 1 <= max_ratio (j + 1).
-            shortest = int(math.ceil((j + 1) / max_ratio - 1e-9)) - 1
-            longest = int(math.floor(max_ratio * (j + 1) + 1e-9)) - 1
+            shortest = -1
+            longest = m
+            if math.isfinite(max_ratio):
+                shortest = int(math.ceil((j + 1) / max_ratio - 1e-9)) - 1
+                longest = int(math.floor(max_ratio * (j + 1) + 1e-9)) - 1
             if j == 0:
                 total = 0.0
                 for i in range(m):

@@ -7,8 +7,8 @@ import pytest
 
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.dataset import JOINT_NAMES
-from lfd_actions.record.recording import (KINOVA_TO_JACO_FINGER, DemonstrationRecorder, append_boundaries,
-                                          boundaries_path, count_lines, joint_order)
+from lfd_actions.record.recording import (KINOVA_TO_JACO_FINGER, DemonstrationRecorder, SampleConverter,
+                                          append_boundaries, boundaries_path, count_lines, joint_order)
 
 KINOVA_NAMES = [f'm1n6s200_joint_{i}' for i in range(1, 7)] + [
     'm1n6s200_joint_finger_1', 'm1n6s200_joint_finger_2', 'm1n6s200_joint_finger_tip_1',
@@ -139,3 +139,20 @@ def test_boundaries_sidecar_is_json_lines(tmp_path):
     append_boundaries(sidecar, {'line': 2, 'segments': [{'label': 'lift', 'start': 0, 'stop': 3}]})
     records = [json.loads(line) for line in open(sidecar, encoding='utf-8')]
     assert [r['line'] for r in records] == [1, 2]
+
+
+def test_the_converter_gives_the_recorders_rows():
+    """The live node converts driver messages as the recorder does (one SampleConverter)."""
+    recorder = DemonstrationRecorder('kinova')
+    recorder.start()
+    converter = SampleConverter('kinova')
+    rows = []
+    for k in range(3):
+        positions = np.linspace(0.1, 1.2, 10) + k
+        recorder.add(5.0 + k / 100, KINOVA_NAMES, positions, positions / 10, [], *POSE)
+        rows.append(converter.row(5.0 + k / 100, KINOVA_NAMES, positions, positions / 10, [], *POSE))
+    np.testing.assert_array_equal(recorder.finish('lift').samples, np.array(rows))
+    with pytest.raises(ValueError, match='NaN'):
+        converter.row(6.0, KINOVA_NAMES, np.full(10, math.nan), [], [], *POSE)
+    with pytest.raises(ValueError, match='lack'):
+        converter.row(6.0, ['a', 'b'], [0.0, 0.0], [], [], *POSE)
