@@ -8,7 +8,9 @@
   <arg name="dataset" default="" doc="the classifier's dataset file (a copy: confirmed demonstrations are appended)"/>
   <arg name="performed" default="$(env HOME)/.ros/lfd_actions/demo_performed.csv"
        doc="dataset file the demonstrator appends what it performed to"/>
-  <arg name="count" default="2" doc="demonstrations of each primitive"/>
+  <arg name="count" default="2" doc="demonstrations of each primitive (or chains)"/>
+  <arg name="primitives" default="lift,push,sweep,grasp" doc="comma-separated primitives to demonstrate"/>
+  <arg name="chain" default="false" doc="perform the primitives one after another as one demonstration"/>
   <arg name="seed" default="7" doc="seeds the demonstrations (the default dataset used 2016)"/>
   <arg name="driver" default="jaco" doc="jaco (2016 lab driver) or kinova"/>
   <arg name="gui" default="false" doc="show the PyBullet window"/>
@@ -45,6 +47,8 @@
     <param name="output" value="$(arg performed)"/>
     <param name="overwrite" value="true"/>
     <param name="count" value="$(arg count)"/>
+    <param name="primitives" value="$(arg primitives)"/>
+    <param name="chain" value="$(arg chain)"/>
     <param name="seed" value="$(arg seed)"/>
   </node>
 

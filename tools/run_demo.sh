@@ -5,7 +5,10 @@
 # (launch/demo.launch); demo_report classifies each demonstration as it
 # appears, prints the table and teaches one correction; the launch runs on
 # until the report is done (a demonstrator that ends must not take the
-# classifier with it before the last confirmation). Ends cleanly; exit
+# classifier with it before the last confirmation). Then, in a launch of its
+# own, the demonstrator performs one chain while recognize_live names each part
+# as it goes (demo_report ~live prints the label as it changes, then the
+# chain's final partition). Ends cleanly; exit
 # status 0 only if everything worked. Runs inside ./env.sh.
 set -uo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -19,10 +22,18 @@ echo "make demo: the simulated MICO, /classify_action on a copy of data/default_
 echo "($(wc -l < "$work/dataset.csv") demonstrations) and the scripted demonstrator ($count of each primitive)."
 echo "ROS master on port $port; the launch's log: $work/launch.log (kept if anything fails)"
 echo
-setsid roslaunch -p "$port" lfd_actions demo.launch "dataset:=$work/dataset.csv" \
-  "performed:=$work/performed.csv" "count:=$count" "seed:=${DEMO_SEED:-7}" \
-  end_with_demonstrator:=false >"$work/launch.log" 2>&1 &
-launcher=$!
+start_launch() {  # demo.launch with these arguments, its output in $1
+  local log="$1"; shift
+  setsid roslaunch -p "$port" lfd_actions demo.launch "$@" end_with_demonstrator:=false >"$log" 2>&1 &
+  launcher=$!
+  for _ in $(seq 300); do
+    rostopic list >/dev/null 2>&1 && break
+    kill -0 "$launcher" 2>/dev/null || break
+    sleep 0.1
+  done
+}
+start_launch "$work/launch.log" "dataset:=$work/dataset.csv" "performed:=$work/performed.csv" \
+  "count:=$count" "seed:=${DEMO_SEED:-7}"
 stop_launch() {
   kill -INT -- "-$launcher" 2>/dev/null
   for _ in $(seq 150); do pgrep -g "$launcher" >/dev/null || break; sleep 0.1; done
@@ -30,15 +41,25 @@ stop_launch() {
   wait "$launcher" 2>/dev/null
 }
 trap 'stop_launch; exit 130' INT TERM
-for _ in $(seq 300); do
-  rostopic list >/dev/null 2>&1 && break
-  kill -0 "$launcher" 2>/dev/null || break
-  sleep 0.1
-done
 rosrun lfd_actions demo_report "_performed:=$work/performed.csv" "_dataset:=$work/dataset.csv" \
   "_expected:=$((4 * count))" "_timeout:=180.0" __name:=demo_report
 status=$?
 stop_launch
+
+# Live recognition (recognize_live): the demonstrator performs one chain while the
+# live label is printed as it changes, then the chain's final partition.
+if [ "$status" -eq 0 ]; then
+  echo
+  cp "$root/data/default_demonstrations.csv" "$work/live_dataset.csv"
+  start_launch "$work/live.log" "dataset:=$work/live_dataset.csv" "performed:=$work/chain.csv" \
+    count:=1 chain:=true primitives:=lift,sweep,grasp "seed:=${DEMO_SEED:-7}" live:=true
+  rosrun lfd_actions demo_report _live:=true "_performed:=$work/chain.csv" \
+    "_dataset:=$work/live_dataset.csv" "_timeout:=180.0" __name:=demo_report
+  status=$?
+  stop_launch
+  [ "$status" -eq 0 ] || tail -n 20 "$work/live.log" >&2
+fi
+
 if [ "$status" -eq 0 ]; then
   rm -rf "$work"
   echo

@@ -42,6 +42,7 @@ class StoredSet:
     end_rotation: np.ndarray    # (R, 4) the rotation from start to end (x, y, z, w)
     weights: np.ndarray
     stride: int
+    interval: float               # the stored primitives' typical time between samples (s)
     _order: np.ndarray = None     # primitives sorted by label, and where each label begins
     _firsts: np.ndarray = None
 
@@ -57,7 +58,7 @@ class StoredSet:
                    [p.demo.source for p in stored],
                    np.array([p.features[-1, 16:19] for p in stored]).reshape(-1, 3),
                    np.array([p.features[-1, 19:23] for p in stored]).reshape(-1, 4),
-                   classifier.weights.as_array(), stride)
+                   classifier.weights.as_array(), stride, _typical_interval(stored))
 
     def __len__(self) -> int:
         return int(self.lengths.shape[0])
@@ -68,6 +69,11 @@ class StoredSet:
             self._order = np.argsort(self.label_of, kind='stable')
             self._firsts = np.searchsorted(self.label_of[self._order], np.arange(len(self.labels)))
         return np.minimum.reduceat(values[self._order], self._firsts)
+
+
+def _typical_interval(stored) -> float:
+    gaps = [float(np.median(np.diff(p.times))) for p in stored if p.times.shape[0] > 1]
+    return float(np.median(gaps)) if gaps else 0.025
 
 
 class StartFeatures:

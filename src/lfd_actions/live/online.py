@@ -31,6 +31,7 @@ from .alignments import Alignment, StoredSet, nearest
 from .options import LiveOptions
 
 STILL = 'the arm is still'
+UNLIKE = 'the motion is unlike any stored primitive (longer than all)'
 
 
 @dataclass
@@ -189,7 +190,8 @@ class PartTracker:
                 self._start = None
                 self._starts = {}
                 return Decision(reason=STILL)
-            decision.reason = 'holding still'
+            if decision.label is not None:
+                decision.reason = 'holding still'
         return decision
 
     def _proposals(self, motion, raw, tail, start, times, n) -> List[int]:
@@ -234,13 +236,17 @@ class PartTracker:
             return True
         if alignment.travel < self.live.min_travel:
             return False
-        return self._named(alignment, exclude).confidence >= self.live.first_confidence - 1e-9
+        named = self._named(alignment, exclude)
+        return named.label is not None and named.confidence >= self.live.first_confidence - 1e-9
 
     def _named(self, alignment: Alignment, exclude: int) -> Decision:
         stored = self.stored
         order = alignment.nearest(self.classifier.k, exclude)
         if not order:
             order = alignment.nearest(self.classifier.k)
+        if not order:
+            # Longer than max_stretch times every stored primitive: like none of them.
+            return Decision(reason=UNLIKE, start=alignment.start)
         neighbours = [Neighbour(r, stored.names[r], float(alignment.prefix[r]), stored.sources[r])
                       for r in order]
         result = vote(neighbours)

@@ -36,6 +36,11 @@ from .online import PartTracker
 from .options import LiveOptions
 
 IDLE = 'idle'
+# A sample this soon after the last one kept, as a fraction of the stored
+# primitives' interval, is left out: a 100 Hz driver's stream is compared
+# with primitives recorded at 40 Hz (parts would otherwise be longer, in
+# samples, than the search's stretch allows).
+THIN = 0.9
 EMPTY_DATASET = 'the dataset is empty: nothing to compare with'
 
 
@@ -123,7 +128,7 @@ class LiveRecogniser:
         return self._rows[:self._count]
 
     def add(self, row) -> str:
-        """Take one sample; '' if taken, else why it was dropped (out of order, not finite).
+        """Take one sample; '' if taken (or thinned out), else why it was dropped.
 
         A gap of more than ``max_gap`` seconds before it ends the part in
         progress and starts afresh (the state says so until the next part).
@@ -142,6 +147,9 @@ class LiveRecogniser:
             # recorder's leftover from before the motion): update() drops it.
             if row[0] - last > self.live.max_gap and self._count > 1:
                 self.restart(f'a gap of {row[0] - last:.1f} s in the samples: started afresh')
+        if self._count and self._stored is not None and \
+                row[0] - self._rows[self._count - 1, 0] < THIN * self._stored.interval:
+            return ''  # faster than the stored primitives were recorded: thinned to their rate
         if self._count >= self.live.max_samples:
             self.restart(f'{self._count} samples without a gap or a rest: started afresh')
         if self._count == self._rows.shape[0]:
@@ -152,9 +160,17 @@ class LiveRecogniser:
         self._count += 1
         return ''
 
-    def update(self) -> LiveState:
-        """Process the samples taken since the last update; what the arm is doing now."""
+    def update(self, now: Optional[float] = None) -> LiveState:
+        """Process the samples taken since the last update; what the arm is doing now.
+
+        With ``now`` (the stream's clock), a stream silent for more than
+        ``max_gap`` seconds ends the part in progress and starts afresh, as a
+        gap does.
+        """
         count = self._count
+        if now is not None and count and now - self._rows[count - 1, 0] > self.live.max_gap:
+            self.restart(f'no samples for {now - self._rows[count - 1, 0]:.1f} s: started afresh')
+            return LiveState(now, reason=self._reason)
         stamp = float(self._rows[count - 1, 0]) if count else float('nan')
         if self._stored is None:
             return LiveState(stamp, reason=EMPTY_DATASET, samples=count)

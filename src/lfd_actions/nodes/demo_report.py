@@ -19,11 +19,12 @@ import rospy
 
 from lfd_actions.dataset import read_dataset
 from lfd_actions.msg import Demonstration as DemonstrationMsg  # noqa: F401  (registers the type)
+from lfd_actions.msg import LiveRecognition
 from lfd_actions.nodes.conversions import demonstration_to_msg
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.record.recording import count_lines
-from lfd_actions.service.demo_report import DemoCall, format_calls
+from lfd_actions.service.demo_report import DemoCall, format_calls, format_live_change, format_partition
 from lfd_actions.srv import ClassifyAction, ClassifyActionRequest, ConfirmAction, ConfirmActionRequest
 
 PARAMETERS = [
@@ -34,6 +35,8 @@ PARAMETERS = [
               minimum=1.0),
     Parameter('correction_label', 'nudge', '', 'new label the last demonstration is taught'),
     Parameter('status_file', '', '', 'where to write "ok" or the reason for failing'),
+    Parameter('live', False, '', 'follow recognize_live/state while a chain is performed, then '
+              'show its final partition'),
 ]
 
 
@@ -102,6 +105,53 @@ class DemoReport:
         return 'ok'
 
 
+class LiveReport:
+    """Prints the live label as it changes while the demonstrator performs a chain."""
+
+    def __init__(self, params):
+        self.params = params
+        rospy.wait_for_service('classify_action', timeout=params['timeout'])
+        self.classify = rospy.ServiceProxy('classify_action', ClassifyAction)
+        self.changes = []
+        self.origin = None
+        self.shown = None
+        rospy.Subscriber('recognize_live/state', LiveRecognition, self.on_state, queue_size=50)
+
+    def on_state(self, message) -> None:
+        now = message.header.stamp.to_sec()
+        if self.origin is None:
+            self.origin = now
+        if message.label != self.shown:
+            self.shown = message.label
+            self.changes.append(message.label)
+            print('  ' + format_live_change(now - self.origin, message.label, message.progress,
+                                            message.confidence), flush=True)
+
+    def run(self) -> str:
+        path = self.params['performed']
+        print('Live recognition while the demonstrator performs a chain (time, label, progress):',
+              flush=True)
+        deadline = time.monotonic() + self.params['timeout']
+        while count_lines(path) < 1 and not rospy.is_shutdown():
+            if time.monotonic() > deadline:
+                return 'the chain did not arrive within the timeout'
+            time.sleep(0.2)
+        time.sleep(1.0)  # the last states
+        demo = read_dataset(path, strict=True).demonstrations[0]
+        answer = self.classify(ClassifyActionRequest(demonstration=demonstration_to_msg(demo),
+                                                     segment=True))
+        print()
+        if not answer.success:
+            return f'the final partition was refused: {answer.message}'
+        print(format_partition(demo.labels, answer.segments))
+        if not self.changes:
+            return 'no state arrived from recognize_live'
+        missing = [label for label in demo.labels if label not in self.changes]
+        if missing:
+            print(f'(the live label never said {", ".join(missing)})')
+        return 'ok'
+
+
 def main() -> int:
     rospy.init_node('demo_report')
     status_file = ''
@@ -109,7 +159,7 @@ def main() -> int:
         params = private_parameters(PARAMETERS)
         status_file = params['status_file']
         rospy.loginfo('demo_report parameters:\n' + describe(PARAMETERS, params))
-        status = DemoReport(params).run()
+        status = (LiveReport(params) if params['live'] else DemoReport(params)).run()
     except (ValueError, rospy.ROSException, rospy.ServiceException, OSError) as error:
         status = f'{type(error).__name__}: {error}'
     if status != 'ok':

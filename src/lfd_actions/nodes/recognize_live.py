@@ -61,6 +61,7 @@ PARAMETERS = [
               'defaults and units in docs/live.md)'),
 ]
 WARN_EVERY = 10.0  # s between warnings of one kind
+CATCH_UP = 5.0    # s: updates this far behind are given up
 
 
 def live_options(overrides: dict) -> LiveOptions:
@@ -107,7 +108,7 @@ class RecognizeLive:
         self.sync = message_filters.ApproximateTimeSynchronizer([joints, poses], 50, params['slop'])
         self.sync.registerCallback(self.on_pair)
         self.next_poll = time.monotonic() + params['poll']
-        self.timer = rospy.Timer(rospy.Duration(1.0 / params['rate']), self.on_timer)
+        threading.Thread(target=self._loop, daemon=True).start()
         rospy.loginfo(f'recognize_live: pairing {self.topics[0]} with {self.topics[1]}; '
                       f'comparing with {self.dataset}; ~state at {params["rate"]:g} Hz')
 
@@ -146,7 +147,33 @@ class RecognizeLive:
         self.pending.append(row)
 
     # -- the update ---------------------------------------------------------------------
-    def on_timer(self, _event) -> None:
+    def _loop(self) -> None:
+        """``~rate`` updates per second of the node's clock (simulated time, if in use).
+
+        An update that ran long is made up for at once rather than skipped
+        (rospy.Timer would skip it), so the rate holds on average; after a
+        stall of more than ``CATCH_UP`` seconds (a paused clock) it starts again from now.
+        """
+        period = 1.0 / self.params['rate']
+        while not rospy.is_shutdown() and rospy.get_time() == 0.0:
+            time.sleep(0.01)  # no /clock yet
+        due = rospy.get_time()
+        while not rospy.is_shutdown():
+            try:
+                now = rospy.get_time()
+                if now < due:
+                    rospy.sleep(due - now)
+                    continue
+                self.update()
+                due += period
+                if now - due > CATCH_UP:
+                    due = now
+            except rospy.ROSTimeMovedBackwardsException:
+                due = rospy.get_time()
+            except rospy.ROSInterruptException:
+                return
+
+    def update(self) -> None:
         try:
             self._poll()
             started = time.monotonic()
@@ -155,7 +182,7 @@ class RecognizeLive:
                     problem = self.recogniser.add(self.pending.popleft())
                     if problem:
                         rospy.logwarn_throttle(WARN_EVERY, f'recognize_live: sample dropped: {problem}')
-                state = self.recogniser.update()
+                state = self.recogniser.update(rospy.get_time())
             self._warn_about_pairing()
             self.publish(state, time.monotonic() - started)
         except Exception as error:  # never die on an update: say so and go on
@@ -195,7 +222,7 @@ def _time(seconds: float) -> genpy.Time:
 
 def state_message(state: LiveState, frame_id: str, stored: int, seconds: float) -> LiveRecognition:
     message = LiveRecognition()
-    message.header.stamp = _time(state.stamp) if state.samples else rospy.Time.now()
+    message.header.stamp = _time(state.stamp) if state.stamp == state.stamp else rospy.Time.now()
     message.header.frame_id = frame_id
     message.label, message.confidence, message.progress = state.label, state.confidence, state.progress
     message.started = _time(state.started)

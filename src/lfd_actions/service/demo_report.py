@@ -45,3 +45,21 @@ def format_calls(calls: Sequence[DemoCall]) -> str:
 def new_lines(previous: int, current: int) -> List[int]:
     """Indices of the dataset lines that appeared since the last look."""
     return list(range(previous, current)) if current > previous else []
+
+
+def format_live_change(seconds: float, label: str, progress: float, confidence: float) -> str:
+    """One line of the live label as it changes: time, label, progress (and vote share)."""
+    if label == 'idle':
+        return f'{seconds:7.1f} s  {label:<8}'
+    return f'{seconds:7.1f} s  {label:<8} {100 * progress:3.0f}% through its match, vote {100 * confidence:.0f}%'
+
+
+def format_partition(truth: Sequence[str], segments) -> str:
+    """The final partition (from the service's segment: true answer) against the truth."""
+    found = [s.label for s in segments]
+    lines = [f'Final partition: {"|".join(found) or "-"} (performed {"|".join(truth)}: '
+             f'{"right" if found == list(truth) else "not quite"})']
+    for segment in segments:
+        lines.append(f'  samples [{segment.start_index}:{segment.end_index})  {segment.label:<8} '
+                     f'{100 * segment.confidence:.0f}%')
+    return '\n'.join(lines)

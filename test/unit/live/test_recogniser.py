@@ -139,3 +139,26 @@ def test_options_are_checked_and_tabled():
     with pytest.raises(ValueError, match='at most 1'):
         LiveOptions(done_progress=1.5)
     assert {p.name: p.default for p in LIVE_PARAMETERS} == LiveOptions().__dict__
+
+
+def test_a_silent_stream_ends_the_part(classifier, made):
+    recogniser = LiveRecogniser(classifier)
+    for row in made.demo.samples[:80]:
+        recogniser.add(row)
+        recogniser.update(row[0])
+    last = made.demo.samples[79, 0]
+    assert recogniser.update(last + 0.5).samples == 80
+    state = recogniser.update(last + 2.0)
+    assert state.idle and 'no samples for 2.0 s' in state.reason and state.samples == 0
+
+
+def test_a_faster_stream_is_thinned_to_the_stored_rate(classifier, made):
+    """The stored primitives are at 10 Hz here: a 40 Hz stream keeps every fourth sample or so."""
+    recogniser = LiveRecogniser(classifier)
+    rows = made.demo.samples[:40]
+    for a, b in zip(rows[:-1], rows[1:]):
+        for u in np.linspace(0.0, 1.0, 4, endpoint=False):
+            assert recogniser.add(a + u * (b - a)) == ''
+    kept = recogniser.samples
+    assert 39 <= len(kept) <= 40
+    assert np.diff(kept[:, 0]).min() >= 0.9 * 0.1 - 1e-9
