@@ -17,6 +17,8 @@ def test_demo_classifies_each_primitive_and_learns_a_correction(ros_workspace):
         stored = sum(1 for _ in handle)
     assert f'{stored} -> {stored + 1} lines' in out
     assert 'Classified again with k = 1: nudge' in out
+    assert 'Live recognition while the demonstrator performs a chain' in out
+    assert 'Final partition: ' in out and 'Performed (on the times above' in out
     assert 'everything stopped' in out
     leftovers = subprocess.run(['pgrep', '-f', 'demo.launch'], capture_output=True, text=True)
     assert leftovers.stdout.strip() == ''

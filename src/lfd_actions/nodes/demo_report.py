@@ -11,6 +11,7 @@ demonstration is classified again to show it now has the new label. Writes
 """
 from __future__ import annotations
 
+import json
 import os
 import sys
 import time
@@ -23,8 +24,9 @@ from lfd_actions.msg import LiveRecognition
 from lfd_actions.nodes.conversions import demonstration_to_msg
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
-from lfd_actions.record.recording import count_lines
-from lfd_actions.service.demo_report import DemoCall, format_calls, format_live_change, format_partition
+from lfd_actions.record.recording import boundaries_path, count_lines
+from lfd_actions.service.demo_report import (DemoCall, format_calls, format_live_change, format_partition,
+                                             format_performed)
 from lfd_actions.srv import ClassifyAction, ClassifyActionRequest, ConfirmAction, ConfirmActionRequest
 
 PARAMETERS = [
@@ -127,6 +129,16 @@ class LiveReport:
             print('  ' + format_live_change(now - self.origin, message.label, message.progress,
                                             message.confidence), flush=True)
 
+    @staticmethod
+    def _performed(path):
+        """(label, first time, last time) of each part the demonstrator performed."""
+        try:
+            with open(boundaries_path(path), encoding='utf-8') as handle:
+                record = json.loads(handle.readline())
+            return [(s['label'], s['start_time'], s['stop_time']) for s in record['segments']]
+        except (OSError, ValueError, KeyError):
+            return []
+
     def run(self) -> str:
         path = self.params['performed']
         print('Live recognition while the demonstrator performs a chain (time, label, progress):',
@@ -144,6 +156,7 @@ class LiveReport:
         if not answer.success:
             return f'the final partition was refused: {answer.message}'
         print(format_partition(demo.labels, answer.segments))
+        print(format_performed(self._performed(path), self.origin or 0.0))
         if not self.changes:
             return 'no state arrived from recognize_live'
         missing = [label for label in demo.labels if label not in self.changes]

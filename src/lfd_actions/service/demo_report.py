@@ -63,3 +63,11 @@ def format_partition(truth: Sequence[str], segments) -> str:
         lines.append(f'  samples [{segment.start_index}:{segment.end_index})  {segment.label:<8} '
                      f'{100 * segment.confidence:.0f}%')
     return '\n'.join(lines)
+
+
+def format_performed(parts, origin: float) -> str:
+    """When the demonstrator performed each part, on the live lines' clock (before: getting ready)."""
+    if not parts:
+        return ''
+    spans = ', '.join(f'{label} {lo - origin:.1f}-{hi - origin:.1f} s' for label, lo, hi in parts)
+    return f'Performed (on the times above; before it, the arm moved to its start): {spans}'
