@@ -37,7 +37,7 @@ from lfd_actions.nodes.classify_action import segmentation_options
 from lfd_actions.nodes.conversions import TOOL_FRAME
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe, resolve
-from lfd_actions.record.recording import SampleConverter
+from lfd_actions.record.recording import JOINT_SUFFIXES, SampleConverter
 from lfd_actions.record.recording_session import check_joint_names
 
 PARAMETERS = [
@@ -83,6 +83,7 @@ class RecognizeLive:
         profile = driver_profiles.profile(params['driver'])
         prefix = params['prefix'] or profile.node_name
         self.convention = profile.generation
+        self.joint_names = {profile.prefix + suffix for suffix in JOINT_SUFFIXES}
         self.converter = SampleConverter(self.convention)
         default = os.path.join(rospkg.RosPack().get_path('lfd_actions'), 'data',
                                'default_demonstrations.csv')
@@ -129,12 +130,17 @@ class RecognizeLive:
         if names != self._names:
             self._names = names
             self._names_problem = check_joint_names(names, self.convention)
+            if not self._names_problem and not self.joint_names <= set(names):
+                self._names_problem = (f'joint names other than the MICO\'s ({", ".join(names)}; '
+                                       f'expected {", ".join(sorted(self.joint_names))})')
         if self._names_problem:
             rospy.logwarn_throttle(WARN_EVERY, f'recognize_live: joint states ignored: '
                                                f'{self._names_problem}')
 
     def on_pair(self, joints: JointState, pose: PoseStamped) -> None:
         self.last_pair = time.monotonic()
+        if tuple(joints.name) == self._names and self._names_problem:
+            return  # warned about in on_joints
         self.frame_id = pose.header.frame_id or TOOL_FRAME
         p, q = pose.pose.position, pose.pose.orientation
         try:
