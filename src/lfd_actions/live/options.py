@@ -20,7 +20,6 @@ class LiveOptions:
     context: float = 2.0          # s
     max_gap: float = 1.0          # s
     max_starts: int = 8
-    settle: float = 0.8           # s
     commit_after: float = 1.0     # s
     hold: float = 2.0             # s
     done_progress: float = 0.85
@@ -49,7 +48,6 @@ _MEANINGS = {
     'context': ('s', 'the motion proposals are looked for in this much of the latest samples'),
     'max_gap': ('s', 'a longer gap between samples ends the part in progress and starts afresh'),
     'max_starts': ('', 'most possible starts of the next part followed at once'),
-    'settle': ('s', 'a proposed boundary this old no longer moves: the part before it may end there'),
     'commit_after': ('s', 'a new part that has led for this long ends the part before it'),
     'hold': ('s', 'a part still for this long is over'),
     'done_progress': ('', 'a part still for a pause is over once this far through its match'),

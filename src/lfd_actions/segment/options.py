@@ -35,7 +35,7 @@ class SegmentationOptions:
     min_motion: float = 0.2            # s
     lead_in: float = 0.5               # s
     dip_ratio: float = 0.5
-    turn_angle: float = 0.7854         # rad (45 degrees)
+    turn_angle: float = 1.0472         # rad (60 degrees)
     proposal_window: float = 0.5       # s
     min_segment: float = 1.0           # s
     max_segment: float = 30.0          # s

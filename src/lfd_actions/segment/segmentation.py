@@ -136,11 +136,37 @@ def segment_and_classify(classifier, demo: Demonstration,
     if options.method == 'motion':
         cuts = [first] + [a for a, _ in motion.pauses
                           if first + MINIMUM_SAMPLES <= a <= last - MINIMUM_SAMPLES] + [last]
-        parts = list(zip(cuts[:-1], cuts[1:]))
+        parts = [(a, b, None) for a, b in zip(cuts[:-1], cuts[1:])]
     else:
         parts = _best_partition(classifier, demo, motion, first, last, options)
-    segments = [_classified(classifier, demo, a, b, k) for a, b in parts]
+    votes = [classifier.classify(classifier.prepare(demo.sliced(a, b)), k) for a, b, _ in parts]
+    names = _without_repeats([v.label for v in votes], parts, motion, options)
+    segments = [_classified(demo, a, b, vote_, name)
+                for (a, b, _), vote_, name in zip(parts, votes, names)]
     return Segmentation(segments, '', motion)
+
+
+def _without_repeats(voted: List[str], parts, motion: Motion, options: SegmentationOptions) -> List[str]:
+    """The parts' names: their votes, unless two neighbours' votes agree where the search forbade it.
+
+    The search keeps neighbouring parts' labels apart (``allow_repeats``
+    aside); a vote that names both the same contradicts the partition it
+    chose. Then the part whose vote differs from the search's label takes the
+    search's label (of the two, the one the search named otherwise).
+    """
+    names = list(voted)
+    at_pause = set(motion.pause_candidates)
+    for i in range(1, len(parts)):
+        if names[i] != names[i - 1]:
+            continue
+        (_, end, before), (start, _, after) = parts[i - 1], parts[i]
+        if options.allow_repeats and (start > end or start in at_pause):
+            continue
+        if after is not None and after != names[i]:
+            names[i] = after
+        elif before is not None and before != names[i - 1]:
+            names[i - 1] = before
+    return names
 
 
 def _active_range(motion: Motion, options: SegmentationOptions) -> Tuple[int, int]:
@@ -154,14 +180,15 @@ def _active_range(motion: Motion, options: SegmentationOptions) -> Tuple[int, in
     return first, finish
 
 
-def _classified(classifier, demo: Demonstration, start: int, end: int,
-                k: Optional[int] = None) -> Segment:
-    part = demo.sliced(start, end)
-    result = classifier.classify(classifier.prepare(part), k)
-    nearest = min(n.distance for n in result.neighbours)
+def _classified(demo: Demonstration, start: int, end: int, result, label: str) -> Segment:
+    """Part [start, end) named ``label``: its share of the vote ``result``, its nearest distance."""
+    voters = [n for n in result.neighbours if n.label == label]
+    confidence = float(result.confidence) if label == result.label else \
+        len(voters) / max(1, len(result.neighbours))
+    nearest = min(n.distance for n in (voters or result.neighbours))
     times = demo.times
     return Segment(int(start), int(end), float(times[start]), float(times[end - 1]),
-                   result.label, float(result.confidence), float(nearest))
+                   label, confidence, float(nearest))
 
 
 def _segment_features(classifier, demo: Demonstration, start: int, stop: int) -> np.ndarray:
@@ -230,8 +257,8 @@ def _label_costs(classifier, demo: Demonstration, nodes: List[int], options: Seg
 
 
 def _best_partition(classifier, demo: Demonstration, motion: Motion, first: int, last: int,
-                    options: SegmentationOptions) -> List[Tuple[int, int]]:
-    """Parts [(start, end), ...] of the cheapest partition at the candidates.
+                    options: SegmentationOptions) -> List[Tuple[int, int, Optional[str]]]:
+    """Parts [(start, end, label), ...] of the cheapest partition at the candidates.
 
     Parts follow one another at a candidate, or with a rest between them:
     a still span between two candidates belongs to no part.
@@ -245,12 +272,12 @@ def _best_partition(classifier, demo: Demonstration, motion: Motion, first: int,
         labels, table = _label_costs(classifier, demo, nodes, options, stretch)
         parts = _cheapest(nodes, labels, table, gap_from, set(motion.pause_candidates), options)
         if parts:
-            return parts
-    return [(first, last)]
+            return [(a, b, labels[l]) for a, b, l in parts]
+    return [(first, last, None)]
 
 
-def _cheapest(nodes, labels, table, gap_from, at_pause, options) -> List[Tuple[int, int]]:
-    """Dynamic programming over parts; [] when no partition is possible.
+def _cheapest(nodes, labels, table, gap_from, at_pause, options) -> List[Tuple[int, int, int]]:
+    """Dynamic programming over parts: (start, end, label index) each; [] when none is possible.
 
     With ``allow_repeats`` two neighbouring parts may share a label when a
     pause separates them (a rest between them, or a cut at a pause's edge).
@@ -301,7 +328,7 @@ def _cheapest(nodes, labels, table, gap_from, at_pause, options) -> List[Tuple[i
     e = count - 1
     while True:
         a, s, p = back[(e, k, l)]
-        parts.append((nodes[s], nodes[e]))
+        parts.append((nodes[s], nodes[e], l))
         if a < 0:
             break
         e, k, l = a, k - 1, p
