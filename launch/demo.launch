@@ -8,7 +8,9 @@
   <arg name="dataset" default="" doc="the classifier's dataset file (a copy: confirmed demonstrations are appended)"/>
   <arg name="performed" default="$(env HOME)/.ros/lfd_actions/demo_performed.csv"
        doc="dataset file the demonstrator appends what it performed to"/>
-  <arg name="count" default="2" doc="demonstrations of each primitive"/>
+  <arg name="count" default="2" doc="demonstrations of each primitive (or chains)"/>
+  <arg name="primitives" default="lift,push,sweep,grasp" doc="comma-separated primitives to demonstrate"/>
+  <arg name="chain" default="false" doc="perform the primitives one after another as one demonstration"/>
   <arg name="seed" default="7" doc="seeds the demonstrations (the default dataset used 2016)"/>
   <arg name="driver" default="jaco" doc="jaco (2016 lab driver) or kinova"/>
   <arg name="gui" default="false" doc="show the PyBullet window"/>
@@ -16,6 +18,7 @@
   <arg name="real_time_factor" default="4.0" doc="simulated seconds per wall second"/>
   <arg name="report" default="false" doc="classify each demonstration and print the table (make demo)"/>
   <arg name="status_file" default="" doc="with report: where the report writes ok or why it failed"/>
+  <arg name="live" default="false" doc="also name the primitive in progress live (recognize_live) on the classifier's dataset"/>
   <arg name="end_with_demonstrator" default="$(eval not report)"
        doc="end the launch when the demonstrator is done (false when a client outside the launch, as make demo's, still needs the classifier)"/>
 
@@ -33,12 +36,19 @@
     <arg name="required" value="true"/>
   </include>
 
+  <include if="$(arg live)" file="$(find lfd_actions)/launch/recognize_live.launch">
+    <arg name="driver" value="$(arg driver)"/>
+    <arg name="dataset" value="$(arg dataset)"/>
+  </include>
+
   <node name="demonstrator" pkg="lfd_actions" type="demonstrate" output="log"
         required="$(arg end_with_demonstrator)">
     <param name="driver" value="$(arg driver)"/>
     <param name="output" value="$(arg performed)"/>
     <param name="overwrite" value="true"/>
     <param name="count" value="$(arg count)"/>
+    <param name="primitives" value="$(arg primitives)"/>
+    <param name="chain" value="$(arg chain)"/>
     <param name="seed" value="$(arg seed)"/>
   </node>
 
