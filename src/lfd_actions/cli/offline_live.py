@@ -65,7 +65,7 @@ def run_online(arguments, classifier, recordings, options) -> int:
     figures = summary.as_json()
     if arguments.json:
         result = evaluation.as_json()
-        result.update({'k': classifier.k, 'method': classifier.method,
+        result.update({'k': classifier.k_, 'method': classifier.method,
                        'segment_method': options.method, 'part_cost': options.part_cost,
                        'rate': arguments.rate, 'online': per_recording})
         result.update(figures)

@@ -18,12 +18,14 @@ it), compared every ``stride``-th sample, as the search compares them.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import List, Optional, Sequence
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..classify.features import (N_FEATURES, normalise_quaternions, quaternion_conjugate,
-                                 quaternion_multiply)
+from ..classify.features import (FINGER_ANGLES, FINGER_OPENING, MINIMUM_STEP, N_FEATURES,
+                                 ORIENTATION, POSITION, TOOL_VELOCITY, TRAVEL_VELOCITY_SECONDS,
+                                 normalise_quaternions, quaternion_conjugate, quaternion_multiply,
+                                 start_frame_angle)
 from ..segment.open_dtw import extend_columns, stack_features
 
 
@@ -76,13 +78,43 @@ def _typical_interval(stored) -> float:
     return float(np.median(gaps)) if gaps else 0.025
 
 
+def start_features(first: np.ndarray, options) -> 'StartFeatures':
+    """Incremental feature rows from ``first`` on, in the representation ``options`` names."""
+    if options.kind == 'travel':
+        return StartTravel(first)
+    return StartFeatures(first, options)
+
+
+def carried_end(start: np.ndarray, end_position: np.ndarray, end_rotation: np.ndarray,
+                options) -> Tuple[np.ndarray, np.ndarray]:
+    """Where a stored primitive's end lies when its motion starts at sample ``start``.
+
+    ``end_position`` and ``end_rotation`` are the primitive's last feature
+    row's travel and turn (relative to its own start); the result is the
+    tool position (m) and orientation (x, y, z, w) in the base frame. Travel
+    features are in the start's frame (x away from the base): they are
+    turned into this start's frame, so a push carried elsewhere still goes
+    where the arm points.
+    """
+    position = start[25:28]
+    orientation = normalise_quaternions(start[28:32][None, :].copy())[0]
+    if options.kind != 'travel':
+        return position + end_position, quaternion_multiply(orientation, end_rotation)
+    angle = start_frame_angle(position)
+    cosine, sine = np.cos(angle), np.sin(angle)
+    turn = np.array([[cosine, -sine, 0.0], [sine, cosine, 0.0], [0.0, 0.0, 1.0]])
+    frame = np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
+    rotation = quaternion_multiply(quaternion_multiply(frame, end_rotation), quaternion_conjugate(frame))
+    return position + turn @ end_position, quaternion_multiply(rotation, orientation)
+
+
 class StartFeatures:
     """Feature rows relative to one start sample, computed as samples come.
 
     What ``features.features_from_samples`` gives for the samples from the
     start on (arm angles unwrapped along time, then taken relative to the
     start, as are the tool position and orientation), without computing the
-    earlier rows again.
+    earlier rows again. The ``joints`` representation and the absolute one.
     """
 
     def __init__(self, first: np.ndarray, options):
@@ -90,10 +122,22 @@ class StartFeatures:
         self.arm0 = first[1:19:3].copy()
         self.unwrapped = self.arm0.copy()
         self.position0 = first[25:28].copy()
+        self.fingers0 = first[19:25:3].copy()
         self.turn0 = quaternion_conjugate(normalise_quaternions(first[28:32][None, :].copy())[0])
 
-    def rows(self, samples: np.ndarray) -> np.ndarray:
-        """Feature rows (k, 23) of the next k samples."""
+    def rest(self) -> np.ndarray:
+        """The row of the arm standing at the start (a lead-in row)."""
+        row = np.zeros(N_FEATURES)
+        row[6:8] = self.fingers0
+        row[22] = 1.0
+        return row
+
+    def finger_change(self, rows: np.ndarray) -> np.ndarray:
+        """How far the fingers of each row are from the start's (rad, both summed)."""
+        return np.abs(rows[:, 6:8] - self.fingers0).sum(axis=1)
+
+    def rows(self, samples: np.ndarray, after: Optional[np.ndarray] = None) -> np.ndarray:
+        """Feature rows (k, 23) of the next k samples (``after``: unused here)."""
         arm = np.unwrap(np.vstack([self.unwrapped[None, :], samples[:, 1:19:3]]), axis=0)[1:]
         self.unwrapped = arm[-1].copy()
         out = np.empty((samples.shape[0], N_FEATURES))
@@ -108,6 +152,76 @@ class StartFeatures:
         out[:, 8:16] = samples[:, 2:26:3]
         out[:, 16:19] = position
         out[:, 19:23] = orientation
+        return out
+
+
+class StartTravel:
+    """``features.travel_features`` of the samples from one start on, computed as they come.
+
+    Every travel row depends on its sample and the ones before it, except
+    the first row's velocity, which is the second row's: the first call
+    passes the sample after the start as ``after`` when it has only one.
+    """
+
+    def __init__(self, first: np.ndarray):
+        self.position0 = first[25:28].copy()
+        angle = start_frame_angle(self.position0)
+        cosine, sine = np.cos(angle), np.sin(angle)
+        self.turn = np.array([[cosine, -sine, 0.0], [sine, cosine, 0.0], [0.0, 0.0, 1.0]])
+        self.frame = np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
+        self.conjugate0 = quaternion_conjugate(normalise_quaternions(first[28:32][None, :].copy())[0])
+        self.most_closed = None
+        self.most_open = None
+        self.last = None                   # (time, travel) of the latest sample
+
+    def rest(self) -> np.ndarray:
+        row = np.zeros(N_FEATURES)
+        row[22] = 1.0
+        return row
+
+    def finger_change(self, rows: np.ndarray) -> np.ndarray:
+        return (rows[:, FINGER_ANGLES] + rows[:, FINGER_OPENING]).sum(axis=1)
+
+    def _travel(self, samples: np.ndarray) -> np.ndarray:
+        return (samples[:, 25:28] - self.position0) @ self.turn
+
+    def rows(self, samples: np.ndarray, after: Optional[np.ndarray] = None) -> np.ndarray:
+        k = samples.shape[0]
+        out = np.zeros((k, N_FEATURES))
+        fingers = samples[:, 19:25:3]
+        if self.most_open is None:
+            self.most_open, self.most_closed = fingers[0].copy(), fingers[0].copy()
+        low = np.minimum.accumulate(np.vstack([self.most_open[None, :], fingers]), axis=0)[1:]
+        high = np.maximum.accumulate(np.vstack([self.most_closed[None, :], fingers]), axis=0)[1:]
+        self.most_open, self.most_closed = low[-1].copy(), high[-1].copy()
+        out[:, FINGER_ANGLES] = fingers - low
+        out[:, FINGER_OPENING] = high - fingers
+        travel = self._travel(samples)
+        times = samples[:, 0]
+        if self.last is None:
+            # The first row's rate is the second's (as time_derivative gives it).
+            if k > 1:
+                ahead_time, ahead = times[1], travel[1]
+            elif after is not None:
+                ahead_time, ahead = after[0], self._travel(after[None, :])[0]
+            else:
+                ahead_time, ahead = times[0], travel[0]
+            rates = np.empty((k, 3))
+            rates[0] = (ahead - travel[0]) / max(ahead_time - times[0], MINIMUM_STEP)
+            rates[1:] = np.diff(travel, axis=0) / np.maximum(np.diff(times), MINIMUM_STEP)[:, None]
+        else:
+            previous_time, previous = self.last
+            before_times = np.concatenate([[previous_time], times[:-1]])
+            before = np.vstack([previous[None, :], travel[:-1]])
+            rates = (travel - before) / np.maximum(times - before_times, MINIMUM_STEP)[:, None]
+        self.last = (times[-1], travel[-1])
+        out[:, TOOL_VELOCITY] = TRAVEL_VELOCITY_SECONDS * rates
+        out[:, POSITION] = travel
+        rotation = quaternion_multiply(normalise_quaternions(samples[:, 28:32].copy()),
+                                       self.conjugate0[None, :])
+        out[:, ORIENTATION] = normalise_quaternions(quaternion_multiply(
+            quaternion_multiply(quaternion_conjugate(self.frame)[None, :], rotation),
+            self.frame[None, :]))
         return out
 
 
@@ -132,7 +246,6 @@ class Alignment:
         self.rows = 0                  # strided rows aligned so far
         self._features: Optional[StartFeatures] = None
         self._real = 0                 # samples featurised so far
-        self._whole: List[np.ndarray] = []      # per strided row: per-label cost as a whole primitive
         self._distance: List[np.ndarray] = []   # per strided row: each primitive's distance, whole
         self.prefix = np.full(len(stored), np.inf)   # latest: each primitive's best prefix distance
         self.where = np.zeros(len(stored), dtype=np.int64)
@@ -144,19 +257,18 @@ class Alignment:
         """Strided rows ``first`` .. ``stop - 1`` of the aligned series."""
         stride, lead = self.stored.stride, self.lead
         if self._features is None:
-            self._features = StartFeatures(samples[self.start], self.options)
-            self._first_fingers = samples[self.start, 19:25:3].copy()
+            self._features = start_features(samples[self.start], self.options)
         wanted = [j * stride for j in range(first, stop)]
         last_real = wanted[-1] - lead
         rows = np.empty((len(wanted), N_FEATURES))
         fresh = None
         if last_real >= self._real:
-            fresh = self._features.rows(samples[self.start + self._real:self.start + last_real + 1])
+            after = samples[self.start + 1] if samples.shape[0] > self.start + 1 else None
+            fresh = self._features.rows(samples[self.start + self._real:self.start + last_real + 1],
+                                        after)
         for index, v in enumerate(wanted):
             if v < lead:
-                rows[index] = 0.0
-                rows[index, 6:8] = self._first_fingers
-                rows[index, 22] = 1.0   # standing at the start: no turn, no motion
+                rows[index] = self._features.rest()   # standing at the start
             else:
                 rows[index] = fresh[v - lead - self._real]
         if fresh is not None:
@@ -171,7 +283,7 @@ class Alignment:
         if wanted <= self.rows or len(self.stored) == 0:
             return
         rows = self._rows(samples, self.rows, wanted)
-        self.travel = max(self.travel, float(travel(rows, self._first_fingers,
+        self.travel = max(self.travel, float(travel(rows, self._features.finger_change(rows),
                                                     self.stored.weights).max()))
         count = rows.shape[0]
         whole = np.empty((count, len(self.stored)))
@@ -179,16 +291,10 @@ class Alignment:
         where = np.empty((count, len(self.stored)), dtype=np.int64)
         extend_columns(self.stored.features, self.stored.lengths, self.columns, self.rows, rows,
                        self.stored.weights, self.stretch, whole, prefix, where)
-        m = self.stored.samples
         strided = self.stored.lengths
         for q in range(count):
-            j = self.rows + q
-            n = j * stride + 1                       # samples of the part ending at this row
-            comparable = (m <= self.stretch * n) & (n <= self.stretch * m)
-            distance = whole[q] / (strided + j + 1)  # the classifier's distance, on these rows
-            self._distance.append(distance)
-            # As the search charges a part: its distance times the two lengths.
-            self._whole.append(self.stored.per_label(np.where(comparable, distance * (n + m), np.inf)))
+            # The classifier's distance, on these rows (as the search's open_end_distances).
+            self._distance.append(whole[q] / (strided + self.rows + q + 1))
         self.rows = wanted
         # A distance per recording sample (see extend_columns: not per path).
         self.prefix = prefix[-1] / (2.0 * wanted)
@@ -201,12 +307,22 @@ class Alignment:
         if end - self.start < 1:
             return None
         row = (n - 1) // self.stored.stride
-        return row if row < len(self._whole) else None
+        return row if row < len(self._distance) else None
 
     def whole_cost(self, end: int) -> Optional[np.ndarray]:
-        """Per-label cost of samples [start, end) as one whole stored primitive (None: not aligned)."""
+        """Per-label cost of samples [start, end) as one whole stored primitive (None: not aligned).
+
+        As the search charges a part of n samples: its distance (at the
+        part's last compared row) times the two lengths, for stored
+        primitives within the stretch limit of it.
+        """
         row = self._row_of(end)
-        return self._whole[row] if row is not None else None
+        if row is None:
+            return None
+        n = end - self.start + self.lead
+        m = self.stored.samples
+        comparable = (m <= self.stretch * n) & (n <= self.stretch * m)
+        return self.stored.per_label(np.where(comparable, self._distance[row] * (n + m), np.inf))
 
     def whole_distances(self, end: int) -> Optional[np.ndarray]:
         """Each stored primitive's distance to samples [start, end) as a whole (None: not aligned)."""
@@ -241,7 +357,7 @@ def nearest(distances: np.ndarray, k: int, label_of: np.ndarray, exclude: int = 
     return [int(i) for i in order if np.isfinite(distances[i])][:k]
 
 
-def travel(rows: np.ndarray, first_fingers: np.ndarray, weights: np.ndarray) -> np.ndarray:
+def travel(rows: np.ndarray, fingers: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """How far each feature row is from the start, in the per-sample distance's metres.
 
     Joint angles, fingers, tool position and orientation (not velocities),
@@ -249,7 +365,6 @@ def travel(rows: np.ndarray, first_fingers: np.ndarray, weights: np.ndarray) -> 
     done something since the start.
     """
     joints = np.abs(rows[:, 0:6]).sum(axis=1)
-    fingers = np.abs(rows[:, 6:8] - first_fingers).sum(axis=1)
     position = np.linalg.norm(rows[:, 16:19], axis=1)
     turn = 2.0 * np.arccos(np.clip(np.abs(rows[:, 22]), 0.0, 1.0))
     return weights[0] * joints + weights[1] * fingers + weights[3] * position + weights[4] * turn

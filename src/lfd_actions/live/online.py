@@ -241,9 +241,9 @@ class PartTracker:
 
     def _named(self, alignment: Alignment, exclude: int) -> Decision:
         stored = self.stored
-        order = alignment.nearest(self.classifier.k, exclude)
+        order = alignment.nearest(self.classifier.k_, exclude)
         if not order:
-            order = alignment.nearest(self.classifier.k)
+            order = alignment.nearest(self.classifier.k_)
         if not order:
             # Longer than max_stretch times every stored primitive: like none of them.
             return Decision(reason=UNLIKE, start=alignment.start)
@@ -275,7 +275,7 @@ class PartTracker:
             return
         alignment = self._starts.get(start)
         distances = alignment.whole_distances(end) if alignment is not None else None
-        order = nearest(distances, self.classifier.k, self.stored.label_of) \
+        order = nearest(distances, self.classifier.k_, self.stored.label_of) \
             if distances is not None else []
         if order:
             result = vote([Neighbour(r, self.stored.names[r], float(distances[r]),

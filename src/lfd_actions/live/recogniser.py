@@ -27,11 +27,11 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from ..classify.classifier import Neighbour, vote
-from ..classify.features import quaternion_multiply, normalise_quaternions, stale_first_sample
+from ..classify.features import stale_first_sample
 from ..dataset import VALUES_PER_SAMPLE, Demonstration
 from ..segment.options import SegmentationOptions
 from ..segment.segmentation import Segmentation, segment_and_classify
-from .alignments import StoredSet
+from .alignments import StoredSet, carried_end
 from .online import PartTracker
 from .options import LiveOptions
 
@@ -215,9 +215,8 @@ class LiveRecogniser:
         stored = self._stored
         start = decision.start
         nearest = decision.nearest
-        position = rows[start, 25:28] + stored.end_position[nearest]
-        orientation = quaternion_multiply(normalise_quaternions(rows[start, 28:32][None, :])[0],
-                                          stored.end_rotation[nearest])
+        position, orientation = carried_end(rows[start], stored.end_position[nearest],
+                                            stored.end_rotation[nearest], self.classifier.features)
         return LiveState(stamp, decision.label, decision.confidence, decision.progress,
                          float(rows[start, 0]), tuple(float(v) for v in position),
                          tuple(float(v) for v in orientation), tuple(rows[-1, 25:28]),

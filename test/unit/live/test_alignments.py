@@ -1,4 +1,5 @@
 """The live alignments: the streaming kernel, incremental features, costs shared with -g."""
+from dataclasses import replace
 import numpy as np
 import pytest
 
@@ -7,7 +8,7 @@ from lfd_actions.classify.distance import DistanceWeights
 from lfd_actions.classify.features import FeatureOptions, features_from_samples
 from lfd_actions.classify.synthetic import make_demonstration
 from lfd_actions.dataset import Demonstration
-from lfd_actions.live.alignments import Alignment, StartFeatures, StoredSet
+from lfd_actions.live.alignments import Alignment, StoredSet, carried_end, start_features
 from lfd_actions.segment.chaining import chain
 from lfd_actions.segment.open_dtw import extend_columns, open_end_costs, stack_features
 from lfd_actions.segment.options import SegmentationOptions
@@ -59,15 +60,40 @@ def test_extending_in_pieces_gives_every_prefix_its_cost(ratio):
             assert where[j, r] == i
 
 
-def test_features_from_a_start_are_those_of_the_whole_computed_again():
+@pytest.mark.parametrize('representation', ['travel', 'joints'])
+def test_features_from_a_start_are_those_of_the_whole_computed_again(representation):
     rng = np.random.default_rng(2)
     samples = make_demonstration('sweep', rng).samples.copy()
     samples[:, 1] += np.linspace(0, 9.0, samples.shape[0])  # a joint that wraps past pi
     samples[:, 1] = (samples[:, 1] + np.pi) % (2 * np.pi) - np.pi
-    incremental = StartFeatures(samples[5], FeatureOptions())
-    rows = np.vstack([incremental.rows(samples[a:b]) for a, b in ((5, 6), (6, 30), (30, len(samples)))])
-    expected = features_from_samples(samples[5:], FeatureOptions(drop_stale_first=False))
+    options = FeatureOptions(representation=representation)
+    incremental = start_features(samples[5], options)
+    # The first piece is one sample: its rate comes from the sample after it.
+    rows = np.vstack([incremental.rows(samples[a:b], samples[6])
+                      for a, b in ((5, 6), (6, 30), (30, len(samples)))])
+    expected = features_from_samples(samples[5:], replace(options, drop_stale_first=False))
     assert np.abs(rows - expected).max() < 1e-12
+
+
+def test_a_stored_end_carried_to_a_start_elsewhere_keeps_its_direction():
+    """A push taught at one azimuth, carried to a start a quarter turn round, goes outward there."""
+    rng = np.random.default_rng(4)
+    push = make_demonstration('push', rng).samples
+    options = FeatureOptions()
+    end = features_from_samples(push, options)[-1]
+    start = push[0].copy()
+    x, y = start[25], start[26]
+    start[25], start[26] = -y, x                      # the same reach, 90 degrees round
+    position, orientation = carried_end(start, end[16:19], end[19:23], options)
+    taught = push[-1, 25:28] - push[0, 25:28]
+    carried = position - start[25:28]
+    turned = np.array([-taught[1], taught[0], taught[2]])
+    assert np.linalg.norm(carried - turned) < 1e-9
+    assert abs(np.linalg.norm(orientation) - 1.0) < 1e-12
+    joints = FeatureOptions(representation='joints')
+    end = features_from_samples(push, joints)[-1]
+    position, _ = carried_end(start, end[16:19], end[19:23], joints)
+    assert np.linalg.norm(position - start[25:28] - taught) < 1e-9
 
 
 def test_a_part_costs_what_the_segmentation_charges_it(classifier):
