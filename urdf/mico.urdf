@@ -173,9 +173,9 @@
   </joint>
   <link name="mico_link_hand">
     <inertial>
-      <origin xyz="0 0 -0.0565528487" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.0587946735" rpy="0 0 0"/>
       <mass value="0.73"/>
-      <inertia ixx="0.00222184857" ixy="0" ixz="0" iyy="0.00222184857" iyz="0" izz="0.000548454851"/>
+      <inertia ixx="0.00233575552" ixy="0" ixz="0" iyy="0.00233575552" iyz="0" izz="0.000549262789"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -187,13 +187,13 @@
       <geometry><cylinder radius="0.035" length="0.07"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0 0 -0.0763908275" rpy="3.14159265 0 1.57079633"/>
-      <geometry><cylinder radius="0.04" length="0.152781655"/></geometry>
+      <origin xyz="0 0 -0.0787908275" rpy="3.14159265 0 1.57079633"/>
+      <geometry><cylinder radius="0.04" length="0.157581655"/></geometry>
       <material name="carbon"/>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.0763908275" rpy="3.14159265 0 1.57079633"/>
-      <geometry><cylinder radius="0.04" length="0.152781655"/></geometry>
+      <origin xyz="0 0 -0.0787908275" rpy="3.14159265 0 1.57079633"/>
+      <geometry><cylinder radius="0.04" length="0.157581655"/></geometry>
     </collision>
   </link>
   <joint name="mico_joint_end_effector" type="fixed">
@@ -211,47 +211,65 @@
   <joint name="mico_joint_finger_1" type="revolute">
     <parent link="mico_link_hand"/>
     <child link="mico_link_finger_1"/>
-    <origin xyz="0.03 0 -0.152781655" rpy="0 -0.5 0"/>
+    <origin xyz="0.031 0 -0.157581655" rpy="0 -0.921533845 0"/>
     <axis xyz="0 1 0"/>
     <limit lower="0" upper="1.51" effort="2" velocity="1"/>
   </joint>
   <link name="mico_link_finger_1">
     <inertial>
-      <origin xyz="0 0 -0.0275" rpy="0 0 0"/>
-      <mass value="0.02"/>
-      <inertia ixx="5.70833333e-06" ixy="0" ixz="0" iyy="5.28166667e-06" iyz="0" izz="9.06666667e-07"/>
+      <origin xyz="-0.00473687927 0 -0.0434669293" rpy="0 0 0"/>
+      <mass value="0.03"/>
+      <inertia ixx="1.90482927e-05" ixy="0" ixz="-3.90395883e-06" iyy="1.93783343e-05" iyz="0" izz="2.33004157e-06"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.0275" rpy="0 0 0"/>
-      <geometry><box size="0.012 0.02 0.055"/></geometry>
+      <origin xyz="0 0 -0.022" rpy="0 0 0"/>
+      <geometry><box size="0.01 0.02 0.044"/></geometry>
       <material name="finger"/>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.0275" rpy="0 0 0"/>
-      <geometry><box size="0.012 0.02 0.055"/></geometry>
+      <origin xyz="0 0 -0.022" rpy="0 0 0"/>
+      <geometry><box size="0.01 0.02 0.044"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="-0.00936849456 0 -0.0644568157" rpy="0 0.4294574 0"/>
+      <geometry><box size="0.01 0.02 0.045"/></geometry>
+      <material name="finger"/>
+    </visual>
+    <collision>
+      <origin xyz="-0.00936849456 0 -0.0644568157" rpy="0 0.4294574 0"/>
+      <geometry><box size="0.01 0.02 0.045"/></geometry>
     </collision>
   </link>
   <joint name="mico_joint_finger_2" type="revolute">
     <parent link="mico_link_hand"/>
     <child link="mico_link_finger_2"/>
-    <origin xyz="-0.03 0 -0.152781655" rpy="0 0.5 0"/>
+    <origin xyz="-0.031 0 -0.157581655" rpy="0 0.921533845 0"/>
     <axis xyz="0 -1 0"/>
     <limit lower="0" upper="1.51" effort="2" velocity="1"/>
   </joint>
   <link name="mico_link_finger_2">
     <inertial>
-      <origin xyz="0 0 -0.0275" rpy="0 0 0"/>
-      <mass value="0.02"/>
-      <inertia ixx="5.70833333e-06" ixy="0" ixz="0" iyy="5.28166667e-06" iyz="0" izz="9.06666667e-07"/>
+      <origin xyz="0.00473687927 0 -0.0434669293" rpy="0 0 0"/>
+      <mass value="0.03"/>
+      <inertia ixx="1.90482927e-05" ixy="0" ixz="3.90395883e-06" iyy="1.93783343e-05" iyz="0" izz="2.33004157e-06"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.0275" rpy="0 0 0"/>
-      <geometry><box size="0.012 0.02 0.055"/></geometry>
+      <origin xyz="0 0 -0.022" rpy="0 0 0"/>
+      <geometry><box size="0.01 0.02 0.044"/></geometry>
       <material name="finger"/>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.0275" rpy="0 0 0"/>
-      <geometry><box size="0.012 0.02 0.055"/></geometry>
+      <origin xyz="0 0 -0.022" rpy="0 0 0"/>
+      <geometry><box size="0.01 0.02 0.044"/></geometry>
+    </collision>
+    <visual>
+      <origin xyz="0.00936849456 0 -0.0644568157" rpy="0 -0.4294574 0"/>
+      <geometry><box size="0.01 0.02 0.045"/></geometry>
+      <material name="finger"/>
+    </visual>
+    <collision>
+      <origin xyz="0.00936849456 0 -0.0644568157" rpy="0 -0.4294574 0"/>
+      <geometry><box size="0.01 0.02 0.045"/></geometry>
     </collision>
   </link>
 </robot>

@@ -15,7 +15,7 @@ enters the DH angle as ``theta_i = k_i * angle_i + b_i``:
   finger tips.
 
 Geometry is simple on purpose: a cylinder per actuator, a cylinder along each
-link's span, boxes for the fingers; inertias are those of these solids with
+link's span, two boxes per finger (Kinova's phalanges); inertias are those of these solids with
 masses close to Kinova's for the MICO (4.5 kg in all). Regenerate the committed files with
 ``python -m lfd_actions.arm.urdf_model --output-dir urdf`` (a test checks they
 match).
@@ -38,15 +38,35 @@ URDF_FILES = {'jaco': 'mico.urdf', 'kinova': 'm1n6s200.urdf'}
 LINK_MASSES = (0.46, 0.75, 0.99, 0.40, 0.70, 0.43, 0.73)
 FINGER_MASS = 0.02
 FINGER_TIP_MASS = 0.01
-# The hand: fingers hinge this far from the wrist along the approach axis,
-# either side of it, splayed outward so that they meet at about 1 rad.
-FINGER_HINGE_BEFORE_TOOL = 0.05  # m, along the approach axis: closed fingertips meet at the tool point
-FINGER_HINGE_OFFSET = 0.03  # m, either side of the approach axis
-FINGER_LENGTH = 0.055
-FINGER_TIP_LENGTH = 0.02
-FINGER_SPLAY = 0.5  # rad, outward tilt at angle 0
+# The hand, after Kinova's model of the two-finger MICO (kinova-ros,
+# kinova_description/urdf/m1n6s200.xacro and kinova_finger_set.xacro): each
+# finger hinges 45 mm before the tool point and 31 mm to the side of the
+# approach axis; its proximal phalanx is 44 mm long and, open, splays 52.8 deg
+# outward. Kinova gives the distal phalanx only as a mesh (its inertia is a
+# 50 mm cylinder, like the proximal's): here it is 45 mm long and bent inward
+# so that the closed fingertips (the 2016 driver's 7200 counts, 1.008 rad;
+# Kinova's older mico_arm.xacro stops the joint at 60 deg) meet on the axis.
+FINGER_HINGE_BEFORE_TOOL = 0.0452  # m, along the approach axis
+FINGER_HINGE_OFFSET = 0.031  # m, either side of the approach axis
+FINGER_LENGTH = 0.044  # m, proximal phalanx, hinge to the distal's joint
+FINGER_TIP_LENGTH = 0.045  # m, distal phalanx
+FINGER_THICKNESS = 0.01  # m, in the closing direction
+FINGER_WIDTH = 0.02  # m, across it
+FINGER_SPLAY = np.radians(52.8)  # rad, outward tilt of the proximal phalanx at angle 0
+FINGER_CLOSED = 7200 * 0.7 / 5000  # rad, the 2016 driver's closed fingers
 FINGER_SPEED = 1.0  # rad/s, URDF velocity limit of a finger joint
 FINGER_EFFORT = 2.0  # N m
+
+
+def _tip_bend() -> float:
+    """The distal's inward bend (rad) that makes the closed fingertips touch on the axis."""
+    proximal = FINGER_SPLAY - FINGER_CLOSED  # outward tilt of the closed proximal
+    lateral = FINGER_HINGE_OFFSET + FINGER_LENGTH * np.sin(proximal)
+    distal = np.arcsin((FINGER_THICKNESS / 2 - lateral) / FINGER_TIP_LENGTH)
+    return float(proximal - distal)
+
+
+FINGER_TIP_BEND = _tip_bend()  # about 0.43 rad (25 deg)
 
 
 @dataclass(frozen=True)
@@ -306,24 +326,34 @@ def _fingers(conv: Convention, hand: str) -> List[str]:
     lines: List[str] = []
     approach = np.array([0.0, 0.0, -1.0])  # from the wrist to the tool point, in the hand frame
     depth = kin.D6B - FINGER_HINGE_BEFORE_TOOL
-    finger_box = Solid('box', (0.012, 0.02, FINGER_LENGTH), np.array([0.0, 0.0, -FINGER_LENGTH / 2]))
-    tip_box = Solid('box', (0.01, 0.018, FINGER_TIP_LENGTH), np.array([0.0, 0.0, -FINGER_TIP_LENGTH / 2]))
+    finger_box = Solid('box', (FINGER_THICKNESS, FINGER_WIDTH, FINGER_LENGTH),
+                       np.array([0.0, 0.0, -FINGER_LENGTH / 2]))
     for number, side in ((1, 1.0), (2, -1.0)):
         # Finger 1 sits on +x and turns about +y to close (its tip moves to -x);
         # finger 2 mirrors it. At angle 0 each is splayed outward.
         hinge = depth * approach + np.array([side * FINGER_HINGE_OFFSET, 0.0, 0.0])
         splay = _rot_y(-side * FINGER_SPLAY)
+        # The distal phalanx, bent inward, in the frame at the end of the proximal one.
+        bend = _rot_y(side * FINGER_TIP_BEND)
+        tip_box = Solid('box', (FINGER_THICKNESS, FINGER_WIDTH, FINGER_TIP_LENGTH),
+                        bend @ np.array([0.0, 0.0, -FINGER_TIP_LENGTH / 2]), bend)
         link = f'{conv.prefix}link_finger_{number}'
         lines += _joint(f'{conv.prefix}joint_finger_{number}', 'revolute', hand, link, hinge, splay,
                         axis=(0.0, side, 0.0),
                         limits=(kin.FINGER_LOWER, kin.FINGER_UPPER, FINGER_EFFORT, FINGER_SPEED))
-        lines += _link(link, [finger_box], FINGER_MASS, 'finger')
         if conv.finger_tips:
+            lines += _link(link, [finger_box], FINGER_MASS, 'finger')
             tip = f'{conv.prefix}link_finger_tip_{number}'
             lines += _joint(f'{conv.prefix}joint_finger_tip_{number}', 'revolute', link, tip,
                             (0.0, 0.0, -FINGER_LENGTH), np.eye(3), axis=(0.0, side, 0.0),
                             limits=(0.0, 2.0, FINGER_EFFORT, FINGER_SPEED))
             lines += _link(tip, [tip_box], FINGER_TIP_MASS, 'finger')
+        else:
+            # One rigid finger: the 2016 driver has no tip joints, and the real
+            # distal phalanx only bends when the proximal one is blocked.
+            tip_box = Solid('box', tip_box.size, tip_box.xyz + np.array([0.0, 0.0, -FINGER_LENGTH]),
+                            tip_box.rotation)
+            lines += _link(link, [finger_box, tip_box], FINGER_MASS + FINGER_TIP_MASS, 'finger')
     return lines
 
 
