@@ -1,8 +1,8 @@
 """The simulated arm's world: a PyBullet client, the arm's model and what stands around it.
 
 The arm (``urdf/mico.urdf``) stands at the origin of the world, which is the
-driver's ``mico_link_base`` frame, beside a table with a few blocks and a
-bowl (``Scene``). ``build_world`` loads them into a physics client and looks
+driver's ``mico_link_base`` frame, beside a table with a few blocks, a
+bowl and, for the study's pouring task, a cup of small spheres (``Scene``). ``build_world`` loads them into a physics client and looks
 the arm's joints up by name; ``simulation.MicoSimulation`` moves the arm.
 The client is created once by the caller (``connect``) and passed in, never
 held globally, so tests can run several simulations side by side.
@@ -18,6 +18,11 @@ import numpy as np
 ARM_JOINTS = tuple(f'mico_joint_{i}' for i in range(1, 7))
 FINGER_JOINTS = ('mico_joint_finger_1', 'mico_joint_finger_2')
 TOOL_LINK = 'mico_end_effector'
+# The objects' shapes (m, kg); the study's detectors judge by the same numbers.
+BOWL_RADIUS, BOWL_HEIGHT, BOWL_BASE = 0.08, 0.05, 0.006
+CUP_RADIUS, CUP_HEIGHT, CUP_MASS = 0.025, 0.08, 0.1
+SPHERE_RADIUS, SPHERE_MASS = 0.006, 0.002
+BLOCK_MASS = 0.1
 
 
 def connect(gui: bool = False) -> int:
@@ -37,8 +42,9 @@ class Scene:
     """The world around the arm; positions in ``mico_link_base`` (m).
 
     blocks: (x, y) of each cube standing on the table; bowl: (x, y) of the
-    bowl, or empty for none. ``object_jitter`` moves each object by a random
-    offset (standard deviation, m) drawn from the simulation's seed.
+    bowl, or empty for none; cup: (x, y) of a cup holding ``spheres`` small
+    spheres, or empty for none. ``object_jitter`` moves each object by a
+    random offset (standard deviation, m) drawn from the simulation's seed.
     """
 
     table: bool = True
@@ -49,6 +55,8 @@ class Scene:
     block_size: float = 0.05
     bowl: Tuple[float, ...] = (0.55, 0.0)
     object_jitter: float = 0.0
+    cup: Tuple[float, ...] = ()
+    spheres: int = 0
 
     def __post_init__(self):
         for index, block in enumerate(self.blocks):
@@ -56,6 +64,12 @@ class Scene:
                 raise ValueError(f'block {index} must be [x, y] in metres, got {block!r}')
         if not (_is_point(self.bowl) or (isinstance(self.bowl, (list, tuple)) and len(self.bowl) == 0)):
             raise ValueError(f'bowl must be [x, y] in metres or [] for none, got {self.bowl!r}')
+        if not (_is_point(self.cup) or (isinstance(self.cup, (list, tuple)) and len(self.cup) == 0)):
+            raise ValueError(f'cup must be [x, y] in metres or [] for none, got {self.cup!r}')
+        if not (isinstance(self.spheres, int) and 0 <= self.spheres <= SPHERES_IN_A_CUP):
+            raise ValueError(f'spheres must be 0 to {SPHERES_IN_A_CUP}, got {self.spheres!r}')
+        if self.spheres and not self.cup:
+            raise ValueError('spheres need a cup to stand in')
         if not (0.005 <= self.block_size <= 0.3):
             raise ValueError(f'block_size must be 0.005 to 0.3 m, got {self.block_size!r}')
 
@@ -67,6 +81,33 @@ def _is_point(value) -> bool:
         return False
 
 
+SPHERES_IN_A_CUP = 60
+
+
+@dataclass(frozen=True)
+class ObjectState:
+    """Where a scene object is and how it moves (``mico_link_base``; m, m/s, rad/s).
+
+    ``held``: the hand grasps it (``grasp.Grasp``).
+    """
+
+    position: np.ndarray
+    orientation: np.ndarray  # quaternion x, y, z, w
+    linear_velocity: np.ndarray
+    angular_velocity: np.ndarray
+    held: bool = False
+
+    @property
+    def speed(self) -> float:
+        return float(np.linalg.norm(self.linear_velocity))
+
+    @property
+    def tilt(self) -> float:
+        """Angle between the object's z axis and the vertical (rad)."""
+        x, y, _z, _w = self.orientation
+        return float(np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0)))
+
+
 @dataclass
 class World:
     """What ``build_world`` made: PyBullet body ids and the arm's joint and link indices."""
@@ -75,8 +116,9 @@ class World:
     arm_indices: List[int]
     finger_indices: List[int]
     tool_link: int
-    objects: Dict[str, int]      # 'table', 'block_1', ..., 'bowl'
+    objects: Dict[str, int]      # 'table', 'block_1', ..., 'bowl', 'cup', 'sphere_1', ...
     noise: np.random.Generator   # the joint-measurement noise's own stream
+    hand_link: int = -1          # the link after joint 6, which the fingers hinge on
 
 
 def build_world(pb, client: int, urdf_path: str, scene: Scene, seed: int, time_step: float) -> World:
@@ -128,16 +170,52 @@ def build_world(pb, client: int, urdf_path: str, scene: Scene, seed: int, time_s
     if scene.bowl:
         dx, dy = rng.normal(0.0, scene.object_jitter, 2) if scene.object_jitter > 0 else (0.0, 0.0)
         objects['bowl'] = _make_bowl(pb, client, scene.bowl[0] + dx, scene.bowl[1] + dy, top)
+    if scene.cup:
+        # Drawn after the others, so that adding a cup moves no other object.
+        dx, dy = rng.normal(0.0, scene.object_jitter, 2) if scene.object_jitter > 0 else (0.0, 0.0)
+        x, y = scene.cup[0] + dx, scene.cup[1] + dy
+        objects['cup'] = _make_ring(pb, client, x, y, top, CUP_RADIUS, CUP_HEIGHT, CUP_MASS,
+                                    walls=12, colour=[0.2, 0.4, 0.8, 1])
+        for number, (sx, sy, sz) in enumerate(_sphere_places(scene.spheres)):
+            shape = pb.createCollisionShape(pb.GEOM_SPHERE, radius=SPHERE_RADIUS, physicsClientId=client)
+            visual = pb.createVisualShape(pb.GEOM_SPHERE, radius=SPHERE_RADIUS,
+                                          rgbaColor=[0.9, 0.8, 0.3, 1], physicsClientId=client)
+            body = pb.createMultiBody(SPHERE_MASS, shape, visual, [x + sx, y + sy, top + sz],
+                                      physicsClientId=client)
+            pb.changeDynamics(body, -1, lateralFriction=0.5, rollingFriction=1e-4, physicsClientId=client)
+            objects[f'sphere_{number + 1}'] = body
     noise = np.random.default_rng(rng.integers(2 ** 32))
-    return World(robot, arm_indices, finger_indices, tool_link, objects, noise)
+    hand_link = arm_indices[-1]
+    return World(robot, arm_indices, finger_indices, tool_link, objects, noise, hand_link)
 
 
-def _make_bowl(pb, client: int, x: float, y: float, top: float, radius: float = 0.08,
-               height: float = 0.05, walls: int = 12) -> int:
-    """A bowl: a disc and a ring of thin slabs, one rigid body."""
+def _sphere_places(count: int) -> List[Tuple[float, float, float]]:
+    """Where ``count`` spheres start in the cup: layers of a centre and a ring of six."""
+    places: List[Tuple[float, float, float]] = []
+    pitch = 2 * SPHERE_RADIUS + 0.001
+    ring = pitch  # six around one, touching
+    layer = 0
+    while len(places) < count:
+        z = BOWL_BASE + SPHERE_RADIUS + 0.001 + layer * pitch
+        twist = (layer % 2) * math.pi / 6
+        spots = [(0.0, 0.0)] + [(ring * math.cos(twist + k * math.pi / 3),
+                                 ring * math.sin(twist + k * math.pi / 3)) for k in range(6)]
+        places += [(sx, sy, z) for sx, sy in spots[:count - len(places)]]
+        layer += 1
+    return places
+
+
+def _make_bowl(pb, client: int, x: float, y: float, top: float) -> int:
+    return _make_ring(pb, client, x, y, top, BOWL_RADIUS, BOWL_HEIGHT, 0.3, walls=12,
+                      colour=[0.6, 0.6, 0.65, 1])
+
+
+def _make_ring(pb, client: int, x: float, y: float, top: float, radius: float, height: float,
+               mass: float, walls: int, colour: List[float]) -> int:
+    """A bowl or a cup: a disc and a ring of thin slabs, one rigid body."""
     kinds = [pb.GEOM_CYLINDER]
-    sizes = {'radii': [radius], 'lengths': [0.006], 'halfExtents': [[0, 0, 0]]}
-    positions = [[0, 0, 0.003]]
+    sizes = {'radii': [radius], 'lengths': [BOWL_BASE], 'halfExtents': [[0, 0, 0]]}
+    positions = [[0, 0, BOWL_BASE / 2]]
     orientations = [[0, 0, 0, 1]]
     chord = 2 * radius * math.sin(math.pi / walls) + 0.004
     for k in range(walls):
@@ -153,7 +231,8 @@ def _make_bowl(pb, client: int, x: float, y: float, top: float, radius: float = 
                                          collisionFrameOrientations=orientations, physicsClientId=client)
     visual = pb.createVisualShapeArray(kinds, radii=sizes['radii'], halfExtents=sizes['halfExtents'],
                                        lengths=sizes['lengths'], visualFramePositions=positions,
-                                       visualFrameOrientations=orientations, physicsClientId=client)
-    body = pb.createMultiBody(0.3, shape, visual, [x, y, top], physicsClientId=client)
+                                       visualFrameOrientations=orientations,
+                                       rgbaColors=[colour] * len(kinds), physicsClientId=client)
+    body = pb.createMultiBody(mass, shape, visual, [x, y, top], physicsClientId=client)
     pb.changeDynamics(body, -1, lateralFriction=0.8, physicsClientId=client)
     return body

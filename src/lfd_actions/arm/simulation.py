@@ -16,8 +16,9 @@ firmware does with a Cartesian velocity command:
 * the joint set-points are tracked by PyBullet's position motors with the
   real arm's torque limits, so the table and objects push back.
 
-Fingers move towards their goal at ``finger_speed``; homing moves every
-joint at once, at ``home_speed``, arriving together. The physics is stepped
+Fingers move towards their goal at ``finger_speed``; an object both of
+them squeeze moves with the hand until they let go (``grasp``). Homing
+moves every joint at once, at ``home_speed``, arriving together. The physics is stepped
 explicitly (``step``), so a run is deterministic: the same seed, scene and
 commands give the same trajectory. Commands may come from other threads
 (ROS callbacks); PyBullet itself is only touched by the thread that steps.
@@ -32,6 +33,8 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import kinematics as kin
+from .grasp import Grasp, squeezing
+from .objects import ObjectAccess
 from .scene import Scene, build_world
 
 # Commands faster than this (the lab joystick tops out near 1 m/s) are
@@ -87,10 +90,10 @@ class _Inbox:
     finger_goal: Optional[np.ndarray] = None
     home_requested: bool = False
     reset_requested: bool = False
-    events: List[str] = field(default_factory=list)
+    events: List[str] = field(default_factory=list)  # what the grasp did, for the node's log
 
 
-class MicoSimulation:
+class MicoSimulation(ObjectAccess):
     """The simulated arm and its world, stepped explicitly.
 
     Parameters
@@ -111,6 +114,9 @@ class MicoSimulation:
         Seeds the object jitter and the joint-measurement noise.
     time_step : float
         Physics step (s). The controller runs every ``control_period``.
+    grasp_constraint : bool
+        Hold what both fingers squeeze with a grasp constraint (``grasp``);
+        False leaves it to the contacts' friction alone.
     """
 
     def __init__(self, client: int, urdf_path: str, *, initial_joints: Sequence[float] = tuple(kin.HOME_JOINTS),
@@ -120,7 +126,8 @@ class MicoSimulation:
                  max_linear_speed: float = 0.2, max_angular_speed: float = 1.0,
                  finger_speed: float = 0.85, home_speed: float = math.radians(20.0),
                  joint_noise: float = 0.0,
-                 home_fingers: float = kin.JACO_FINGER_OPEN * kin.JACO_RAD_PER_COUNT):
+                 home_fingers: float = kin.JACO_FINGER_OPEN * kin.JACO_RAD_PER_COUNT,
+                 grasp_constraint: bool = True):
         import pybullet
         self._pb = pybullet
         self.client = client
@@ -143,6 +150,7 @@ class MicoSimulation:
         self.home_speed = home_speed
         self.joint_noise = joint_noise
         self.home_fingers = float(np.clip(home_fingers, kin.FINGER_LOWER, kin.FINGER_UPPER))
+        self.grasp_constraint = grasp_constraint
         self._lock = threading.Lock()
         self._inbox = _Inbox()
         self._build_world()
@@ -156,6 +164,8 @@ class MicoSimulation:
         self.robot, self.objects, self._noise = world.robot, world.objects, world.noise
         self.arm_indices, self.finger_indices = world.arm_indices, world.finger_indices
         self.tool_link = world.tool_link
+        self.grasp = Grasp(self._pb, self.client, self.robot, world.hand_link, self.finger_indices,
+                           self.objects, enabled=self.grasp_constraint)
 
     def _reset_state(self) -> None:
         pb, client = self._pb, self.client
@@ -298,6 +308,10 @@ class MicoSimulation:
         finger_step = self.finger_speed * dt
         self._finger_setpoint = self._finger_setpoint + np.clip(
             self._finger_goal - self._finger_setpoint, -finger_step, finger_step)
+        event = self.grasp.update(squeezing(self._finger_goal, self.state.finger_angles), dt)
+        if event:
+            with self._lock:
+                self._inbox.events.append(f'{self.time:.3f} s: {event}')
         self._apply_motors()
         self.state = replace(self.state, moving=moving, homing=self._home_target is not None)
         return False
@@ -381,11 +395,11 @@ class MicoSimulation:
             pending = self._inbox.finger_goal
         return (pending if pending is not None else self._finger_goal).copy()
 
-    def object_pose(self, name: str) -> Tuple[np.ndarray, np.ndarray]:
-        """Position and quaternion of a scene object (``table``, ``block_1``, ``bowl``, ...)."""
-        position, orientation = self._pb.getBasePositionAndOrientation(self.objects[name],
-                                                                       physicsClientId=self.client)
-        return np.array(position), np.array(orientation)
+    def take_events(self) -> List[str]:
+        """What the grasp did since the last call (any thread), oldest first."""
+        with self._lock:
+            events, self._inbox.events = self._inbox.events, []
+        return events
 
     def urdf_tool_pose(self) -> Tuple[np.ndarray, np.ndarray]:
         """The tool frame as PyBullet computes it from the URDF (a check on the kinematics)."""
