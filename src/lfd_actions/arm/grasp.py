@@ -29,7 +29,7 @@ import numpy as np
 
 SQUEEZE_FORCE = 1.0  # N, normal force each finger must press with
 SQUEEZE_MARGIN = 0.005  # rad, the finger goal beyond the finger: squeezing
-HOLD_FORCE = 20.0  # N, most the constraint may pull with
+HOLD_FORCE = 50.0  # N, most the constraint may pull with
 RELEASE_AFTER = 0.02  # s without contact of one finger: released
 FINGER_FRICTION = 1.0  # the pads' lateral friction (rubber on wood or plastic)
 
