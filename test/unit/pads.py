@@ -9,6 +9,7 @@ import os
 CONFIG = os.path.join(os.path.dirname(__file__), '..', '..', 'config')
 WIRED = os.path.join(CONFIG, 'xbox360.config.yaml')
 WIRELESS = os.path.join(CONFIG, 'xbox360_wireless.config.yaml')
+KINOVA_JOYSTICK = os.path.join(CONFIG, 'kinova_joystick.config.yaml')
 
 AXES = {'left_x': 0, 'left_y': 1, 'lt': 2, 'right_x': 3, 'right_y': 4, 'rt': 5,
         'dpad_x': 6, 'dpad_y': 7}

@@ -9,8 +9,10 @@ calls its ``<prefix>/in/home_arm`` service, both off the command loop. With
 ``~guard`` (a remote operator) all three go to that ``command_guard`` node on
 the robot's computer instead: stamped TwistStamped commands on
 ``<guard>/cartesian_velocity``, finger goals to ``<guard>/finger_positions``,
-home through ``<guard>/home_arm`` (lfd_actions/StampedHome). The logic lives
-in ``lfd_actions.teleop``; parameters are in PARAMETERS (README).
+home through ``<guard>/home_arm`` (lfd_actions/StampedHome). A layout with
+control modes (``config/kinova_joystick.config.yaml``) also publishes
+``~control_mode`` (std_msgs/String, latched). The logic lives in
+``lfd_actions.teleop``; parameters are in PARAMETERS (docs/teleop.md).
 """
 from __future__ import annotations
 
@@ -30,7 +32,7 @@ from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.srv import StampedHome
 from lfd_actions.teleop import BASE_TOPIC, TeleopCore, configure
-from lfd_actions.teleop.joy_layout import layout_from_dict, load_layout
+from lfd_actions.teleop.joy_layout import layout_from_dict, layout_path, load_layout
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation: `jaco` (2016 lab driver, TwistStamped) '
@@ -73,6 +75,10 @@ PARAMETERS = [
               '`teleop.launch`); [] = `config/xbox360.config.yaml`'),
     Parameter('trigger_axes', [2, 5], '', 'axes that rest at +1 but read 0 until first touched '
               '(with `~mapping`)'),
+    Parameter('modes', [], '', 'control modes of `~mapping` (entries with a `mode` work only in '
+              'theirs; `next_mode` steps); [] = none'),
+    Parameter('layout', '', '', 'a layout by name, `config/NAME.config.yaml` (overrides `~mapping`); '
+              'an unknown name stops the node, naming the choices'),
     Parameter('guard', '', '', 'a `command_guard` node on the robot\'s computer to send through '
               '(stamped commands, finger goals, home requests: a remote operator); "" = straight '
               'to the driver'),
@@ -80,12 +86,13 @@ PARAMETERS = [
 
 
 def _load_layout(values):
+    config = os.path.join(rospkg.RosPack().get_path('lfd_actions'), 'config')
+    if values['layout']:
+        return load_layout(layout_path(config, values['layout']))
     if values['mapping']:
-        return layout_from_dict({'mapping': values['mapping'],
-                                 'trigger_axes': values['trigger_axes']},
-                                source=rospy.resolve_name('~mapping'))
-    path = os.path.join(rospkg.RosPack().get_path('lfd_actions'), 'config', 'xbox360.config.yaml')
-    return load_layout(path)
+        return layout_from_dict({'mapping': values['mapping'], 'trigger_axes': values['trigger_axes'],
+                                 'modes': values['modes']}, source=rospy.resolve_name('~mapping'))
+    return load_layout(os.path.join(config, 'xbox360.config.yaml'))
 
 
 class XboxTeleop:
@@ -109,6 +116,8 @@ class XboxTeleop:
         self.arm_pub = rospy.Publisher(self.config.velocity_topic, self.velocity_type, queue_size=1)
         self.base_pub = rospy.Publisher(BASE_TOPIC, Twist, queue_size=1)
         self.mode_pub = rospy.Publisher('~mode', String, queue_size=1, latch=True)
+        self.control_mode_pub = (rospy.Publisher('~control_mode', String, queue_size=1, latch=True)
+                                 if layout.modes else None)
         # Send and forget: the plain ActionClient, as SimpleActionClient's goal tracking races
         # with a fast server and logs spurious errors (ros/actionlib#206).
         self.fingers = actionlib.ActionClient(self.config.fingers_action, action_type)
@@ -125,6 +134,8 @@ class XboxTeleop:
         for warning in self.config.warnings:
             rospy.logwarn('xbox_teleop: %s', warning)
         self.mode_pub.publish(String(self.core.mode))
+        if self.control_mode_pub:
+            self.control_mode_pub.publish(String(self.core.control_mode))
         threading.Thread(target=self._finger_worker, name='fingers', daemon=True).start()
         rospy.Subscriber(self.config.finger_position_topic, self.finger_type, self.on_finger_position,
                          queue_size=1)
@@ -161,6 +172,8 @@ class XboxTeleop:
             getattr(rospy, 'logwarn' if level == 'warn' else 'loginfo')('xbox_teleop: %s', text)
         if commands.mode is not None:
             self.mode_pub.publish(String(commands.mode))
+        if commands.control_mode is not None and self.control_mode_pub:
+            self.control_mode_pub.publish(String(commands.control_mode))
         if commands.fingers is not None:
             with self.finger_wakeup:
                 self.finger_goal = commands.fingers

@@ -44,6 +44,7 @@ class Commands:
     fingers: Optional[float] = None
     home: bool = False
     mode: Optional[str] = None
+    control_mode: Optional[str] = None  # the layout's control mode, when it changed
     log: List[Tuple[str, str]] = field(default_factory=list)
 
 
@@ -61,6 +62,8 @@ class TeleopCore:
         self.arm_gate = OutputGate(6)
         self.base_gate = OutputGate(2)
         self.mode_switch = ModeSwitch(s.mode_hold)
+        self.control_mode = layout.modes[0] if layout.modes else ''
+        self._pending_next_mode = False
         self._axes: List[float] = []
         self._buttons: List[int] = []
         self._shape: Optional[Tuple[int, int]] = None
@@ -142,25 +145,29 @@ class TeleopCore:
         return value
 
     def _fraction(self, target: str) -> float:
-        return sum(self._value(e) for e in self.layout.entries_for(target))
+        return sum(self._value(e) for e in self.layout.entries_for(target, self.control_mode))
 
     def _pressed(self, target: str) -> bool:
-        entries = [e for e in self.layout.entries_for(target) if id(e) not in self._ignored]
+        entries = [e for e in self.layout.entries_for(target, self.control_mode)
+                   if id(e) not in self._ignored]
         return bool(entries) and all(self._value(e) >= PRESS_THRESHOLD for e in entries)
 
     def _centred(self) -> bool:
         return all(self._value(e) == 0.0 for e in self.layout.entries
-                   if e.target in MOTION_TARGETS and id(e) not in self._ignored)
+                   if e.target in MOTION_TARGETS and id(e) not in self._ignored
+                   and (not e.mode or e.mode == self.control_mode))
 
     def _catch_edges(self) -> None:
         # Presses are caught as Joy arrives, so a tap shorter than a tick counts.
         # The first reading only sets the baseline: a button held at start-up
         # does nothing until pressed again.
         s = self.settings
-        for target in ('home', 'fingers_open', 'fingers_close'):
+        for target in ('home', 'fingers_open', 'fingers_close', 'next_mode'):
             pressed = self._pressed(target)
             if self._edges_armed and pressed and not self._held.get(target, False):
-                if target == 'home':
+                if target == 'next_mode':
+                    self._pending_next_mode = bool(self.layout.modes)
+                elif target == 'home':
                     self._pending_home = True
                 else:
                     self._pending_finger = s.finger_open if target == 'fingers_open' \
@@ -207,6 +214,7 @@ class TeleopCore:
                                     'release the triggers and bumpers first (keep Back+Start held)'))
 
         if self.mode == 'arm':
+            self._step_control_mode(out)
             arm_target = self._arm_target()
             base_target = BASE_ZERO
             self._fingers_and_home(now, out)
@@ -235,6 +243,21 @@ class TeleopCore:
         linear = clamp_norm([s.scale * f for f in fractions[:3]], s.max_linear_speed)
         angular = clamp_norm([s.scale * f for f in fractions[3:]], s.max_angular_speed)
         return linear + angular
+
+    def _step_control_mode(self, out: Commands) -> None:
+        if not self._pending_next_mode:
+            return
+        self._pending_next_mode = False
+        if not self._centred():
+            out.log.append(('warn', f'change from {self.control_mode} mode refused: centre the '
+                                    'sticks and release the triggers first, then press again'))
+            return
+        self.control_mode = self.layout.next_mode(self.control_mode)
+        self.arm_limiter.reset()
+        self._forget_presses()
+        out.control_mode = self.control_mode
+        moves = sorted({e.target for e in self.layout.entries if e.mode == self.control_mode})
+        out.log.append(('info', f'{self.control_mode} mode: {", ".join(moves)}'))
 
     def _base_target(self) -> Vector:
         s = self.settings
@@ -282,6 +305,7 @@ class TeleopCore:
         return max(low, min(high, start + direction * towards_closed * s.finger_step))
 
     def _forget_presses(self) -> None:
+        self._pending_next_mode = False
         self._pending_home = False
         self._pending_finger = None
         self._step_direction = 0
