@@ -16,6 +16,7 @@ add_message_files(FILES
   ClassifiedSegment.msg
   Demonstration.msg
   DemonstrationSample.msg
+  SceneObjects.msg
 )
 
 add_service_files(FILES

@@ -41,8 +41,8 @@
 
   <exec_depend>rospkg</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
   <test_depend>rostest</test_depend>
-  <test_depend>tf2_msgs</test_depend>
   <test_depend>roslaunch</test_depend>
   <test_depend>rosnode</test_depend>
   <test_depend condition="$ROS_PYTHON_VERSION == 3">python3-pytest</test_depend>

@@ -6,7 +6,10 @@ as ``m1n6s200_driver``). Topics, the fingers action and the home service are
 the driver's, under the node's private namespace; like the driver, the joint
 states go out on ``~out/joint_state``, which launch files remap to
 ``/joint_states`` (``launch/sim.launch`` does). Private services ``~reset``
-(std_srvs/Empty) and ``~pause`` (std_srvs/SetBool) come on top.
+(std_srvs/Empty) and ``~pause`` (std_srvs/SetBool) come on top, and the
+scene's objects on ``~objects`` (lfd_actions/SceneObjects) and as TF frames
+(one per object, named after it, in the base frame). ``~task`` sets up one
+of the study's scenes (``lfd_actions.study.tasks``).
 
 With ``~publish_clock`` the node publishes ``/clock`` from the simulation and
 stamps everything with simulated time (run the others with
@@ -23,17 +26,20 @@ import time
 import actionlib
 import rospkg
 import rospy
-from geometry_msgs.msg import PoseStamped, TwistStamped
+from geometry_msgs.msg import Pose, PoseStamped, TransformStamped, Twist, TwistStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
+from tf2_msgs.msg import TFMessage
 
 from lfd_actions.arm import driver_profiles, kinematics
 from lfd_actions.arm.driver_profiles import FingerGoal
 from lfd_actions.arm.scene import Scene, connect, disconnect
 from lfd_actions.arm.simulation import CommandRejected, MicoSimulation
+from lfd_actions.msg import SceneObjects
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
+from lfd_actions.study.tasks import TASK_NAMES, task
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation whose interface to offer', choices=('jaco', 'kinova')),
@@ -62,6 +68,15 @@ PARAMETERS = [
     Parameter('object_jitter', 0.0, 'm', 'random offset of each object (standard deviation)', minimum=0.0),
     Parameter('joint_noise', 0.0, 'rad', 'noise on measured joint angles (standard deviation)', minimum=0.0),
     Parameter('seed', 0, '', 'seeds object jitter and noise: same seed, same run'),
+    Parameter('cup', [], 'm', 'x, y of a cup; [] for none'),
+    Parameter('spheres', 0, '', 'small spheres in the cup (the pouring task\'s beans)', minimum=0,
+              maximum=60),
+    Parameter('task', '', '', 'one of the study\'s scenes (overrides ~blocks, ~block_size, ~bowl, '
+              '~cup, ~spheres, ~object_jitter); "" = those parameters', choices=('',) + TASK_NAMES),
+    Parameter('grasp_constraint', True, '', 'hold what both fingers squeeze (released when either '
+              'lets go); false: friction alone'),
+    Parameter('objects_rate', 20.0, 'Hz', 'rate of ~objects and the objects\' TF frames; 0: none',
+              minimum=0.0),
 ]
 
 
@@ -75,9 +90,13 @@ class MicoSimNode:
         self.msgs = importlib.import_module(f'{package}.msg')
         srvs = importlib.import_module(f'{package}.srv')
         urdf = params['urdf'] or os.path.join(rospkg.RosPack().get_path('lfd_actions'), 'urdf', 'mico.urdf')
-        scene = Scene(table=params['table'], table_height=params['table_height'],
-                      blocks=tuple(tuple(b) for b in params['blocks']), block_size=params['block_size'],
-                      bowl=tuple(params['bowl']), object_jitter=params['object_jitter'])
+        if params['task']:
+            scene = task(params['task']).scene
+        else:
+            scene = Scene(table=params['table'], table_height=params['table_height'],
+                          blocks=tuple(tuple(b) for b in params['blocks']), block_size=params['block_size'],
+                          bowl=tuple(params['bowl']), object_jitter=params['object_jitter'],
+                          cup=tuple(params['cup']), spheres=params['spheres'])
         fingers = profile.finger_closed if params['fingers_closed'] else profile.finger_open
         self.client = connect(params['gui'])
         self.sim = MicoSimulation(
@@ -87,7 +106,7 @@ class MicoSimNode:
             seed=params['seed'], time_step=params['time_step'], command_timeout=params['command_timeout'],
             max_linear_speed=params['max_linear_speed'], max_angular_speed=params['max_angular_speed'],
             finger_speed=params['finger_speed'], home_speed=params['home_speed'],
-            joint_noise=params['joint_noise'])
+            joint_noise=params['joint_noise'], grasp_constraint=params['grasp_constraint'])
         period_steps = 1.0 / (profile.status_rate * self.sim.time_step)
         if abs(period_steps - round(period_steps)) > 1e-6:
             raise ValueError(f'~time_step {params["time_step"]} s must divide the {profile.generation} '
@@ -106,6 +125,8 @@ class MicoSimNode:
             rospy.Subscriber('~' + profile.velocity_topic, self.msgs.PoseVelocity, self.on_pose_velocity,
                              queue_size=1)
         self.clock_pub = rospy.Publisher('/clock', Clock, queue_size=10) if params['publish_clock'] else None
+        self.objects_pub = rospy.Publisher('~objects', SceneObjects, queue_size=2)
+        self.tf_pub = rospy.Publisher('/tf', TFMessage, queue_size=10)
         self.home_response = srvs.HomeArmResponse
         rospy.Service('~' + profile.home_service, srvs.HomeArm, self.on_home)
         rospy.Service('~reset', Empty, self.on_reset)
@@ -194,6 +215,8 @@ class MicoSimNode:
     def spin(self) -> None:
         rate_factor = self.params['real_time_factor']
         status_every = max(1, int(round(1.0 / (self.profile.status_rate * self.sim.time_step))))
+        objects_rate = self.params['objects_rate']
+        objects_every = max(1, int(round(1.0 / (objects_rate * self.sim.time_step)))) if objects_rate else 0
         wall_start, sim_start = time.monotonic(), self.sim.time
         steps, offset, last = 0, 0.0, 0.0
         while not rospy.is_shutdown():
@@ -209,6 +232,9 @@ class MicoSimNode:
             last = state.time
             with self.stepped:
                 self.stepped.notify_all()
+            if objects_every and steps % objects_every == 0:
+                stamp = rospy.Time.from_sec(offset + state.time) if self.clock_pub else rospy.Time.now()
+                self.publish_objects(stamp)
             if steps % status_every:
                 continue
             # /clock ticks with the status messages (the driver's rate): every
@@ -222,6 +248,37 @@ class MicoSimNode:
                 if state.time > ahead:
                     time.sleep((state.time - ahead) / rate_factor)
         disconnect(self.client)
+
+    def publish_objects(self, stamp) -> None:
+        """The objects' poses on ~objects and as TF frames; what the grasp did, to the log."""
+        for event in self.sim.take_events():
+            rospy.loginfo(f'mico_sim: {event}')
+        states = self.sim.object_states()
+        if not states:
+            return
+        message = SceneObjects()
+        message.header.stamp, message.header.frame_id = stamp, self.profile.base_frame
+        transforms = []
+        for name, state in states.items():
+            pose, twist = Pose(), Twist()
+            (pose.position.x, pose.position.y, pose.position.z) = state.position.tolist()
+            (pose.orientation.x, pose.orientation.y, pose.orientation.z,
+             pose.orientation.w) = state.orientation.tolist()
+            (twist.linear.x, twist.linear.y, twist.linear.z) = state.linear_velocity.tolist()
+            (twist.angular.x, twist.angular.y, twist.angular.z) = state.angular_velocity.tolist()
+            message.names.append(name)
+            message.poses.append(pose)
+            message.twists.append(twist)
+            message.held.append(bool(state.held))
+            frame = TransformStamped()
+            frame.header = message.header
+            frame.child_frame_id = name
+            (frame.transform.translation.x, frame.transform.translation.y,
+             frame.transform.translation.z) = state.position.tolist()
+            frame.transform.rotation = pose.orientation
+            transforms.append(frame)
+        self.objects_pub.publish(message)
+        self.tf_pub.publish(TFMessage(transforms=transforms))
 
     def publish_status(self, state, stamp) -> None:
         profile = self.profile

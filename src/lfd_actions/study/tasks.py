@@ -6,7 +6,7 @@ stacking three objects and pouring beans into a bowl. Here each task is a
 simulation's seed) and a pure check of the objects' states
 (``arm.scene.ObjectState``: pose, velocity, held by the hand):
 
-* ``place_in_bowl``: a block rests inside the bowl's rim: upright, its
+* ``place_in_bowl``: a block rests inside the bowl's rim: on a face, its
   centre within the rim by at least half its edge and below the rim's top,
   not held, the bowl upright;
 * ``stack_three``: the three blocks stand one on another: the lowest on the
@@ -61,6 +61,12 @@ def resting(state: ObjectState) -> bool:
             and float(np.linalg.norm(state.angular_velocity)) < REST_TURN)
 
 
+def lean(block: ObjectState) -> float:
+    """How far a cube leans from resting on a face, whichever face (rad)."""
+    rotation = kin.quaternion_to_matrix(block.orientation)
+    return float(np.arccos(np.clip(np.max(np.abs(rotation[2, :])), -1.0, 1.0)))
+
+
 def _blocks(states: States):
     return sorted((name, state) for name, state in states.items() if name.startswith('block_'))
 
@@ -89,8 +95,8 @@ def place_in_bowl(states: States, scene: Scene) -> Verdict:
         if not _in_bowl(block.position, bowl, half, BOWL_HEIGHT):
             reasons.append(f'{name} is not inside the rim ({distance:.3f} m from the centre, '
                            f'{block.position[2] - bowl.position[2]:.3f} m up)')
-        elif block.tilt > UPRIGHT:
-            reasons.append(f'{name} leans {math.degrees(block.tilt):.0f} deg')
+        elif lean(block) > UPRIGHT:
+            reasons.append(f'{name} leans {math.degrees(lean(block)):.0f} deg')
         elif not resting(block):
             reasons.append(f'{name} is {"held" if block.held else "moving"}')
         else:
@@ -112,8 +118,8 @@ def stack_three(states: States, scene: Scene) -> Verdict:
         if abs(rise - edge) > STACK_TOLERANCE or shift > edge / 2:
             return False, f'{name} is not on {below_name} ({rise:.3f} m up, {shift:.3f} m across)'
     for name, block in blocks[:3]:
-        if block.tilt > UPRIGHT:
-            return False, f'{name} leans {math.degrees(block.tilt):.0f} deg'
+        if lean(block) > UPRIGHT:
+            return False, f'{name} leans {math.degrees(lean(block)):.0f} deg'
         if not resting(block):
             return False, f'{name} is {"held" if block.held else "moving"}'
     return True, f'{" on ".join(name for name, _ in reversed(blocks[:3]))}'

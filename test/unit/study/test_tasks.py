@@ -47,6 +47,7 @@ def test_unknown_task_names_the_choices():
     (still(0.40, 0.06, 0.025), False),                          # beside the bowl, on the table
     (still(0.40, 0.26, 0.025), False),                          # beside it on the other side
     (still(0.475, 0.16, 0.05, tilted(0.6)), False),             # leaning on the rim
+    (still(0.40, 0.16, IN_BOWL_Z, tilted(math.pi / 2)), True),  # in the bowl on another face
     (still(0.40, 0.16, IN_BOWL_Z, held=True), False),           # in the bowl but still in the hand
     (still(0.40, 0.16, IN_BOWL_Z, speed=0.1), False),           # dropping in, not at rest
     (still(0.40, 0.16, 0.09), False),                           # above the bowl (held over it)
@@ -82,6 +83,8 @@ def test_stack_three_needs_all_at_rest_and_let_go():
     assert not check('stack_three', blocks)
     blocks['block_3'] = still(0.4, 0, 0.125, orientation=tilted(0.5))
     assert not check('stack_three', blocks)
+    blocks['block_3'] = still(0.4, 0, 0.125, orientation=tilted(math.pi / 2))  # on another face
+    assert check('stack_three', blocks)
 
 
 def spheres(in_bowl, on_table, total=30):

@@ -1,0 +1,86 @@
+"""The timing of one trial: from the first input to success, or to the time limit.
+
+``TrialClock`` is told when the scene is ready, every Joy reading (is it an
+input?) and when the task's detector began to pass; ``outcome`` then says
+when the trial is over and how it went:
+
+* the clock starts at the first Joy reading that is an input (``joy_active``:
+  a button pressed, or an axis away from its rest by more than the deadzone);
+* success: the detector's success began ``seconds`` after the start (its
+  one-second confirmation is not counted), within the time limit;
+* failure: the time limit passed since the start, or, with nobody at the
+  pad, since the scene was ready (``seconds`` is then the limit).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+DEFAULT_TIME_LIMIT = 300.0  # s
+
+
+def joy_active(axes: Sequence[float], buttons: Sequence[int], trigger_axes: Sequence[int] = (),
+               threshold: float = 0.2) -> bool:
+    """Is this Joy reading an input: a button down, or an axis off its rest by more than ``threshold``?
+
+    Sticks rest at 0; triggers (``trigger_axes``) at +1, or 0 before their first touch.
+    """
+    if any(buttons):
+        return True
+    for index, value in enumerate(axes):
+        rests = (0.0, 1.0) if index in trigger_axes else (0.0,)
+        if min(abs(value - rest) for rest in rests) > threshold:
+            return True
+    return False
+
+
+@dataclass(frozen=True)
+class Outcome:
+    seconds: float
+    success: bool
+    inputs: int  # Joy readings that were inputs
+
+
+class TrialClock:
+    """One trial's clock; ``time_limit`` in seconds (> 0)."""
+
+    def __init__(self, time_limit: float = DEFAULT_TIME_LIMIT):
+        if not time_limit > 0:
+            raise ValueError(f'time_limit must be > 0 s, got {time_limit!r}')
+        self.time_limit = time_limit
+        self.ready_at: Optional[float] = None
+        self.started_at: Optional[float] = None
+        self.inputs = 0
+        self._success_since: Optional[float] = None
+
+    def ready(self, now: float) -> None:
+        if self.ready_at is None:
+            self.ready_at = now
+
+    def joy(self, now: float, active: bool) -> None:
+        if not active:
+            return
+        self.inputs += 1
+        if self.started_at is None:
+            self.started_at = now
+
+    def success(self, since: float) -> None:
+        """The detector declared success, which began at ``since``."""
+        if self._success_since is None:
+            self._success_since = since
+
+    def outcome(self, now: float) -> Optional[Outcome]:
+        """How the trial went, once it is over; None while it runs."""
+        if self.ready_at is None:
+            return None
+        if self.started_at is None:
+            if now - self.ready_at >= self.time_limit:
+                return Outcome(self.time_limit, False, 0)
+            return None
+        if self._success_since is not None:
+            seconds = max(0.0, self._success_since - self.started_at)
+            if seconds <= self.time_limit:
+                return Outcome(seconds, True, self.inputs)
+        if now - self.started_at >= self.time_limit:
+            return Outcome(self.time_limit, False, self.inputs)
+        return None
