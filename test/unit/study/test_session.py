@@ -1,0 +1,42 @@
+"""Whole trials in-process, through the pad: scripted operator -> Joy -> teleop -> arm -> detector.
+
+One trial of each kind here; the benchmark (benchmarks/bench_study.py) runs ten seeded trials of
+each task and layout.
+"""
+import os
+
+import pytest
+
+from lfd_actions.arm.scene import connect, disconnect
+from lfd_actions.study.session import run_session
+from lfd_actions.study.tasks import task
+from lfd_actions.teleop.joy_layout import load_layout
+from pads import KINOVA_JOYSTICK, WIRED
+
+URDF = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'urdf', 'mico.urdf')
+
+
+@pytest.fixture
+def client():
+    client = connect()
+    yield client
+    disconnect(client)
+
+
+@pytest.mark.parametrize('name, layout, seed', [
+    ('place_in_bowl', WIRED, 11), ('stack_three', WIRED, 12), ('place_in_bowl', KINOVA_JOYSTICK, 13)])
+def test_the_scripted_operator_does_the_task_through_the_pad(client, name, layout, seed):
+    result = run_session(client, URDF, task(name), load_layout(layout), 'scripted', seed=seed,
+                         time_limit=90.0)
+    assert result.outcome.success, (result.verdict, result.operator_log)
+    assert 5.0 < result.outcome.seconds < 90.0
+    assert result.grasps == (2 if name == 'stack_three' else 1)
+    assert (result.mode_changes > 0) == (layout == KINOVA_JOYSTICK)
+    assert result.path_length > 0.3
+
+
+def test_nobody_at_the_pad_never_succeeds(client):
+    result = run_session(client, URDF, task('place_in_bowl'), load_layout(WIRED), 'none', seed=11,
+                         time_limit=8.0)
+    assert not result.outcome.success and result.outcome.seconds == 8.0
+    assert result.outcome.inputs == 0 and result.grasps == 0

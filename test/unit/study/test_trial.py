@@ -1,0 +1,57 @@
+"""A trial's clock: from the first input to success or the time limit."""
+import pytest
+
+from lfd_actions.study.trial import Outcome, TrialClock, joy_active
+
+
+@pytest.mark.parametrize('axes, buttons, triggers, expected', [
+    ([0.0] * 8, [0] * 11, (2, 5), False),
+    ([0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0] * 11, (2, 5), False),   # triggers at rest
+    ([0.0, 0.1, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0] * 11, (2, 5), False),   # inside the deadzone
+    ([0.0, 0.5, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0] * 11, (2, 5), True),
+    ([0.0, 0.0, -0.5, 0.0, 0.0, 1.0, 0.0, 0.0], [0] * 11, (2, 5), True),   # LT pressed
+    ([0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0] * 11, (), True),        # not a trigger: deflected
+    ([0.0] * 8, [1] + [0] * 10, (2, 5), True),
+])
+def test_what_counts_as_an_input(axes, buttons, triggers, expected):
+    assert joy_active(axes, buttons, triggers) is expected
+
+
+def test_timed_from_the_first_input_to_when_success_began():
+    clock = TrialClock(300.0)
+    clock.ready(1.0)
+    clock.joy(3.0, False)
+    assert clock.outcome(50.0) is None
+    clock.joy(5.0, True)
+    clock.joy(5.05, True)
+    clock.success(17.5)
+    assert clock.outcome(18.5) == Outcome(12.5, True, 2)
+
+
+def test_the_time_limit_counts_from_the_first_input():
+    clock = TrialClock(10.0)
+    clock.ready(0.0)
+    clock.joy(4.0, True)
+    assert clock.outcome(13.9) is None
+    assert clock.outcome(14.0) == Outcome(10.0, False, 1)
+
+
+def test_success_after_the_time_limit_is_a_failure():
+    clock = TrialClock(10.0)
+    clock.ready(0.0)
+    clock.joy(1.0, True)
+    clock.success(12.0)
+    assert clock.outcome(13.0) == Outcome(10.0, False, 1)
+
+
+def test_nobody_at_the_pad_ends_at_the_time_limit_from_ready():
+    clock = TrialClock(5.0)
+    assert clock.outcome(100.0) is None  # not ready yet
+    clock.ready(2.0)
+    assert clock.outcome(6.9) is None
+    assert clock.outcome(7.0) == Outcome(5.0, False, 0)
+
+
+def test_a_bad_time_limit_is_refused():
+    with pytest.raises(ValueError, match='time_limit must be > 0'):
+        TrialClock(0.0)
