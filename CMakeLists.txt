@@ -43,6 +43,10 @@ catkin_install_python(PROGRAMS
   scripts/joy_node
   scripts/mico_sim
   scripts/record_demonstration
+  scripts/scripted_operator
+  scripts/study_plan
+  scripts/study_report
+  scripts/study_trial
   scripts/xbox_teleop
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )

@@ -39,7 +39,7 @@ from lfd_actions.arm.simulation import CommandRejected, MicoSimulation
 from lfd_actions.msg import SceneObjects
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
-from lfd_actions.study.tasks import TASK_NAMES, task
+from lfd_actions.study.tasks import task
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation whose interface to offer', choices=('jaco', 'kinova')),
@@ -72,7 +72,7 @@ PARAMETERS = [
     Parameter('spheres', 0, '', 'small spheres in the cup (the pouring task\'s beans)', minimum=0,
               maximum=60),
     Parameter('task', '', '', 'one of the study\'s scenes (overrides ~blocks, ~block_size, ~bowl, '
-              '~cup, ~spheres, ~object_jitter); "" = those parameters', choices=('',) + TASK_NAMES),
+              '~cup, ~spheres, ~object_jitter): place_in_bowl, stack_three or pour; "" = those parameters'),
     Parameter('grasp_constraint', True, '', 'hold what both fingers squeeze (released when either '
               'lets go); false: friction alone'),
     Parameter('objects_rate', 20.0, 'Hz', 'rate of ~objects and the objects\' TF frames; 0: none',

@@ -1,0 +1,160 @@
+"""study_trial: times one trial of the study and appends its row to the trials file, then ends.
+
+Checks at start, before anything is timed, and stops with one FATAL line
+naming what is wrong: an unknown task or controller (naming the choices), an
+operator that is not ``pad``, ``scripted`` or ``none``, a trials file that
+cannot be written. Then it waits for the scene (``<arm>/objects``) to stand
+still for a second, and times from the first input on ``joy``
+(``lfd_actions.study.trial``) to the task's success (``lfd_actions.study.tasks``)
+or to ``~time_limit``; appends ``participant,controller,task,trial,seconds,
+success`` and the extras (operator, seed, time limit, inputs, path length,
+grasps, mode changes, when it finished) to ``~trials``, and shuts down
+(``study.launch`` ends with it).
+"""
+from __future__ import annotations
+
+import datetime
+import threading
+
+import numpy as np
+import rospy
+from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import Joy
+from std_msgs.msg import String
+
+from lfd_actions.arm import driver_profiles
+from lfd_actions.msg import SceneObjects
+from lfd_actions.nodes.node_parameters import private_parameters
+from lfd_actions.nodes.study_messages import config_dir, objects_from_msg
+from lfd_actions.parameters import Parameter, describe
+from lfd_actions.study.tasks import Detector, resting, task
+from lfd_actions.study.trial import DEFAULT_TIME_LIMIT, TrialClock, joy_active
+from lfd_actions.study.trials_file import TrialRow, append_row, check_writable, next_trial
+from lfd_actions.teleop.joy_layout import layout_path, load_layout
+
+OPERATORS = ('pad', 'scripted', 'none')
+SETTLE = 1.0  # s the scene must stand still before the trial is ready
+
+PARAMETERS = [
+    Parameter('task', '', '', 'the task (place_in_bowl, stack_three, pour)'),
+    Parameter('controller', '', '', 'the layout under test, `config/NAME.config.yaml`'),
+    Parameter('participant', '', '', 'who does the trial (an ID, never a name)'),
+    Parameter('trials', '', '', 'the trials file to append the row to'),
+    Parameter('operator', 'pad', '', 'pad (a person), scripted or none'),
+    Parameter('seed', 0, '', 'the scene\'s seed (recorded in the row)'),
+    Parameter('time_limit', DEFAULT_TIME_LIMIT, 's', 'a trial not done this long after the first input '
+              'fails', minimum=1.0),
+    Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=('jaco', 'kinova')),
+    Parameter('arm', '', '', 'the driver node\'s namespace; empty: mico_arm_driver or m1n6s200_driver'),
+]
+
+
+def check(params) -> tuple:
+    """The task and layout, or ValueError saying what is wrong with the parameters."""
+    chosen = task(params['task'])
+    layout = load_layout(layout_path(config_dir(), params['controller']))
+    if params['operator'] not in OPERATORS:
+        raise ValueError(f'unknown operator {params["operator"]!r} (choices: {", ".join(OPERATORS)})')
+    if not params['participant'].strip() or ',' in params['participant']:
+        raise ValueError(f'participant must be an ID without commas, got {params["participant"]!r}')
+    if not params['trials']:
+        raise ValueError('~trials (the trials file) is required')
+    check_writable(params['trials'])
+    return chosen, layout
+
+
+class StudyTrial:
+    def __init__(self, params, chosen, layout):
+        self.params, self.task, self.layout = params, chosen, layout
+        profile = driver_profiles.profile(params['driver'])
+        arm = params['arm'] or profile.node_name
+        self.clock, self.detector = TrialClock(params['time_limit']), Detector(chosen)
+        self.lock = threading.Lock()
+        self.still_since = None
+        self.path, self.last_position, self.grasps, self.mode_changes = 0.0, None, 0, 0
+        self.held = set()
+        self.mode = None
+        self.finished = False
+        rospy.Subscriber(f'{arm}/objects', SceneObjects, self.on_objects, queue_size=5)
+        rospy.Subscriber(f'{arm}/{profile.tool_pose_topic}', PoseStamped, self.on_pose, queue_size=5)
+        rospy.Subscriber('joy', Joy, self.on_joy, queue_size=20)
+        rospy.Subscriber('xbox_teleop/control_mode', String, self.on_mode, queue_size=5)
+        self.timer = rospy.Timer(rospy.Duration(0.1), self.on_tick)
+
+    def on_objects(self, message):
+        now = rospy.get_time()
+        states = objects_from_msg(message)
+        with self.lock:
+            if self.clock.ready_at is None:
+                still = all(resting(s) for s in states.values())
+                self.still_since = (self.still_since or now) if still else None
+                if self.still_since is not None and now - self.still_since >= SETTLE:
+                    self.clock.ready(now)
+                    rospy.loginfo(f'study_trial: {self.task.name} ready; timing from the first input')
+                return
+            held = {name for name, s in states.items() if s.held}
+            self.grasps += len(held - self.held)
+            self.held = held
+            since = self.detector.update(now, states)
+            if since is not None:
+                self.clock.success(since)
+
+    def on_pose(self, message):
+        p = message.pose.position
+        position = np.array([p.x, p.y, p.z])
+        with self.lock:
+            if self.clock.started_at is not None and self.last_position is not None:
+                self.path += float(np.linalg.norm(position - self.last_position))
+            if self.clock.started_at is not None:
+                self.last_position = position
+
+    def on_joy(self, message):
+        with self.lock:
+            if self.clock.ready_at is not None:
+                self.clock.joy(rospy.get_time(), joy_active(message.axes, message.buttons,
+                                                            self.layout.trigger_axes))
+
+    def on_mode(self, message):
+        with self.lock:
+            if self.mode is not None and message.data != self.mode and self.clock.started_at is not None:
+                self.mode_changes += 1
+            self.mode = message.data
+
+    def on_tick(self, _event):
+        with self.lock:
+            if self.finished:
+                return
+            outcome = self.clock.outcome(rospy.get_time())
+            if outcome is None:
+                return
+            self.finished = True
+            p = self.params
+            row = TrialRow(p['participant'], p['controller'], self.task.name,
+                           next_trial(p['trials'], p['participant'], p['controller'], self.task.name),
+                           outcome.seconds, outcome.success,
+                           {'operator': p['operator'], 'seed': p['seed'], 'time_limit': f'{p["time_limit"]:g}',
+                            'inputs': outcome.inputs, 'path_length': f'{self.path:.3f}',
+                            'grasps': self.grasps, 'mode_changes': self.mode_changes,
+                            'finished': datetime.datetime.now().isoformat(timespec='seconds')})
+        try:
+            append_row(p['trials'], row)
+        except (OSError, ValueError) as error:
+            rospy.logerr(f'study_trial: the row was not written to {p["trials"]}: {error}')
+        else:
+            rospy.loginfo(f'study_trial: {"done" if row.success else "failed"} in {row.seconds:.2f} s '
+                          f'({self.detector.verdict[1]}); row {row.trial} of {row.participant}, '
+                          f'{row.controller}, {row.task} appended to {p["trials"]}')
+        rospy.signal_shutdown('trial over')
+
+
+def main() -> None:
+    rospy.init_node('study_trial')
+    try:
+        params = private_parameters(PARAMETERS)
+        chosen, layout = check(params)
+    except ValueError as error:
+        rospy.logfatal(f'study_trial: {error}')
+        raise SystemExit(1) from None
+    rospy.loginfo('study_trial parameters:\n' + describe(PARAMETERS, params))
+    StudyTrial(params, chosen, layout)
+    rospy.spin()

@@ -1,0 +1,56 @@
+#!/usr/bin/env python3
+"""rostest: a trial of study.launch appends its one row to the trials file, as expected.
+
+Waits for the row, then checks it: who, which controller and task, trial 1,
+success as ``~success`` says, its seconds (within the time limit, and the
+limit itself for a failure), the operator, and the extras: inputs, grasps,
+path length.
+"""
+import csv
+import os
+import time
+import unittest
+
+import rospy
+import rostest
+
+from lfd_actions.study.trials_file import HEADER
+
+
+class StudyTrialCheck(unittest.TestCase):
+    def test_the_row(self):
+        path = rospy.get_param('~trials')
+        success = rospy.get_param('~success')
+        operator = rospy.get_param('~operator')
+        deadline = time.monotonic() + 250.0
+        rows = []
+        while time.monotonic() < deadline and not rospy.is_shutdown():
+            if os.path.exists(path):
+                with open(path, encoding='utf-8', newline='') as handle:
+                    rows = list(csv.reader(handle))
+                if len(rows) >= 2:
+                    break
+            time.sleep(0.5)
+        self.assertEqual(len(rows), 2, f'{path}: expected the header and one row, got {rows}')
+        self.assertEqual(tuple(rows[0]), HEADER)
+        row = dict(zip(rows[0], rows[1]))
+        self.assertEqual((row['participant'], row['task'], row['trial']), ('rostest', 'place_in_bowl', '1'))
+        self.assertEqual(row['success'], '1' if success else '0', row)
+        self.assertEqual(row['operator'], operator)
+        seconds, limit = float(row['seconds']), float(row['time_limit'])
+        if success:
+            self.assertEqual(row['controller'], 'xbox360')
+            self.assertTrue(5.0 < seconds < limit, row)
+            self.assertGreater(int(row['inputs']), 50)
+            self.assertEqual(row['grasps'], '1')
+            self.assertGreater(float(row['path_length']), 0.3)
+        else:
+            self.assertEqual(row['controller'], 'kinova_joystick')
+            self.assertEqual(seconds, limit)
+            self.assertEqual((row['inputs'], row['grasps'], row['path_length']), ('0', '0', '0.000'))
+        os.unlink(path)
+
+
+if __name__ == '__main__':
+    rospy.init_node('study_trial_check')
+    rostest.rosrun('lfd_actions', 'study_trial_check', StudyTrialCheck)
