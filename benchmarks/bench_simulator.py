@@ -11,6 +11,10 @@
 * demonstrations: ``roslaunch lfd_actions demonstrate.launch`` making one
   of each primitive: wall seconds per demonstration (simulator and
   demonstrator together, on simulated time).
+* the study's scenes: the core with each task's scene (the pouring task's
+  cup and 30 spheres the most), and the node with ``~task:=pour`` at real
+  time, publishing ``~objects`` and the objects' TF frames at 20 Hz, beside
+  the default scene.
 
 Prints a table; ``--output`` writes the figures as JSON. Run it inside the
 project's environment: ``./env.sh python benchmarks/bench_simulator.py``
@@ -46,12 +50,14 @@ def cpu_seconds(pid: int) -> float:
     return sum(int(v) for v in fields[11:15]) / TICKS
 
 
-def bench_core(seconds: float) -> dict:
+def bench_core(seconds: float, task: str = '') -> dict:
     import numpy as np
-    from lfd_actions.arm.scene import connect, disconnect
+    from lfd_actions.arm.scene import Scene, connect, disconnect
     from lfd_actions.arm.simulation import MicoSimulation
+    from lfd_actions.study.tasks import task as study_task
     client = connect()
-    sim = MicoSimulation(client, os.path.join(ROOT, 'urdf', 'mico.urdf'))
+    scene = study_task(task).scene if task else Scene()
+    sim = MicoSimulation(client, os.path.join(ROOT, 'urdf', 'mico.urdf'), scene=scene)
     rng = np.random.default_rng(0)
     steps_per_command = int(round(0.025 / sim.time_step))
     started_wall, started_cpu = time.perf_counter(), time.process_time()
@@ -64,16 +70,17 @@ def bench_core(seconds: float) -> dict:
             'cpu_at_real_time_percent': 100.0 * cpu / sim.time, 'speedup': sim.time / wall}
 
 
-def bench_node(rospy, driver: str, seconds: float) -> dict:
+def bench_node(rospy, driver: str, seconds: float, task: str = '', factors=(1.0, 0.0)) -> dict:
     from geometry_msgs.msg import TwistStamped
     from rosgraph_msgs.msg import Clock
     name = f'bench_sim_{driver}'
     figures = {}
-    for factor in (1.0, 0.0):
+    for factor in factors:
         clock = factor == 0.0
         node = subprocess.Popen(
             ['rosrun', 'lfd_actions', 'mico_sim', f'__name:={name}', f'_driver:={driver}',
-             f'_real_time_factor:={factor}', f'_publish_clock:={str(clock).lower()}'],
+             f'_real_time_factor:={factor}', f'_publish_clock:={str(clock).lower()}']
+            + ([f'_task:={task}'] if task else []),
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
             stamps = []
@@ -161,6 +168,8 @@ def main(argv=None) -> int:
     results = {'machine': {'cpus': os.cpu_count(), 'load_average': os.getloadavg(),
                            'python': platform.python_version()}}
     results['core'] = bench_core(60.0)
+    for task in ('place_in_bowl', 'stack_three', 'pour'):
+        results[f'core_{task}'] = bench_core(30.0, task)
     port = free_port()
     os.environ['ROS_MASTER_URI'] = f'http://localhost:{port}'
     core = subprocess.Popen(['roscore', '-p', str(port)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -176,6 +185,7 @@ def main(argv=None) -> int:
         rospy.init_node('bench_simulator', disable_signals=True)
         for driver in ('jaco', 'kinova'):
             results[f'node_{driver}'] = bench_node(rospy, driver, arguments.seconds)
+        results['node_jaco_pour'] = bench_node(rospy, 'jaco', arguments.seconds, 'pour', (1.0,))
         results['demonstrate'] = bench_demonstrations(port)
     finally:
         core.terminate()
@@ -188,6 +198,15 @@ def main(argv=None) -> int:
         print(f'node {driver:6s}: {node["cpu_at_real_time_percent"]:.1f}% of a CPU at real time; '
               f'unthrottled {node["unthrottled_speedup"]:.1f}x real time '
               f'({node["unthrottled_cpu_percent"]:.0f}% CPU)')
+    for task in ('place_in_bowl', 'stack_three', 'pour'):
+        scene = results[f'core_{task}']
+        print(f'core, {task:13s} scene: {scene["cpu_at_real_time_percent"]:.1f}% of a CPU at real time '
+              f'({scene["cpu_at_real_time_percent"] / core_figures["cpu_at_real_time_percent"]:.2f}x the '
+              f'default scene)')
+    pour = results['node_jaco_pour']
+    print(f'node jaco, ~task:=pour (~objects and TF at 20 Hz): {pour["cpu_at_real_time_percent"]:.1f}% of a CPU '
+          f'at real time ({pour["cpu_at_real_time_percent"] / results["node_jaco"]["cpu_at_real_time_percent"]:.2f}x '
+          'the default scene)')
     demos = results['demonstrate']
     print(f'demonstrate.launch: {demos["demonstrations"]} demonstrations in {demos["wall_s"]:.1f} s wall '
           f'({demos["wall_s_per_demonstration"]:.1f} s each, start-up included)')

@@ -12,9 +12,10 @@ So the hand adds a grasp constraint, engaged only while the grip is real:
   ``SQUEEZE_FORCE``, and both are squeezing (their goal lies beyond where
   they are, ``SQUEEZE_MARGIN``): the object is fixed to the hand where it
   is, so nothing jumps;
-* its force is capped (``HOLD_FORCE``: what the pads' friction could hold,
-  about 1.0 x the two fingers' squeeze of 10 N each), so an object that
-  hits something hard enough is torn away as it would slip;
+* its force is capped (``HOLD_FORCE``: about what the pads' friction, 1.0,
+  holds under the two fingers' squeeze of some 23 N each: 2 N m at a
+  contact about 85 mm from the hinge), so an object that hits something
+  hard enough is torn away as it would slip;
 * it is released at once when either finger's goal opens, and when either
   finger has lost contact for ``RELEASE_AFTER`` (a short debounce, as the
   contact solver may drop a contact for a step).

@@ -11,7 +11,7 @@ the place, down until the block almost touches the table, open, and away.
 The block *held* when it stayed in the hand through the carry without
 slipping more than ``MAX_SLIP``; it was *placed* when, after the hand opened
 and left, it rested upright on the table within ``PLACE_TOLERANCE`` of the
-place. ``test/unit/study/test_grasp_trials.py`` runs a few trials and
+place. ``test/integration/test_grasp_carry.py`` runs a few trials and
 ``benchmarks/bench_grasp.py`` all twenty.
 """
 from __future__ import annotations

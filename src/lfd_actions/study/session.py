@@ -5,7 +5,8 @@ Joy readings go into ``teleop.TeleopCore`` at the pad's 20 Hz, its commands
 at the driver's 40 Hz into a ``MicoSimulation`` (finger goals in the 2016
 driver's counts), and the task's ``Detector`` watches the objects at 20 Hz.
 The simulation runs as fast as it can, so a benchmark can run many seeded
-trials; ``test/ros/study_trial.test`` runs one through the ROS nodes.
+trials (``test/integration/test_study_sessions.py`` a few); ``test/ros/study_trial.test``
+runs one through the ROS nodes.
 """
 from __future__ import annotations
 

@@ -8,7 +8,7 @@ from lfd_actions.arm.scene import connect, disconnect
 from lfd_actions.arm.simulation import MicoSimulation
 from lfd_actions.study.grasp_trials import draw_trial, grasp_scene, run_grasp_trial
 
-URDF = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'urdf', 'mico.urdf')
+URDF = os.path.join(os.path.dirname(__file__), '..', '..', 'urdf', 'mico.urdf')
 
 
 def test_trials_are_drawn_from_the_seed_within_reach():

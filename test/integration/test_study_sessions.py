@@ -1,6 +1,7 @@
 """Whole trials in-process, through the pad: scripted operator -> Joy -> teleop -> arm -> detector.
 
-One trial of each kind here; the benchmark (benchmarks/bench_study.py) runs ten seeded trials of
+One trial of each kind here (in test/integration: a few seconds of CPU each, so they run once,
+not again under Python 3.8); the benchmark (benchmarks/bench_study.py) runs ten seeded trials of
 each task and layout.
 """
 import os
@@ -11,9 +12,11 @@ from lfd_actions.arm.scene import connect, disconnect
 from lfd_actions.study.session import run_session
 from lfd_actions.study.tasks import task
 from lfd_actions.teleop.joy_layout import load_layout
-from pads import KINOVA_JOYSTICK, WIRED
 
-URDF = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'urdf', 'mico.urdf')
+ROOT = os.path.join(os.path.dirname(__file__), '..', '..')
+URDF = os.path.join(ROOT, 'urdf', 'mico.urdf')
+WIRED = os.path.join(ROOT, 'config', 'xbox360.config.yaml')
+KINOVA_JOYSTICK = os.path.join(ROOT, 'config', 'kinova_joystick.config.yaml')
 
 
 @pytest.fixture
@@ -24,7 +27,8 @@ def client():
 
 
 @pytest.mark.parametrize('name, layout, seed', [
-    ('place_in_bowl', WIRED, 11), ('stack_three', WIRED, 12), ('place_in_bowl', KINOVA_JOYSTICK, 13)])
+    ('place_in_bowl', WIRED, 11), ('stack_three', WIRED, 12), ('place_in_bowl', KINOVA_JOYSTICK, 13)],
+    ids=['place_in_bowl-xbox360', 'stack_three-xbox360', 'place_in_bowl-kinova_joystick'])
 def test_the_scripted_operator_does_the_task_through_the_pad(client, name, layout, seed):
     result = run_session(client, URDF, task(name), load_layout(layout), 'scripted', seed=seed,
                          time_limit=90.0)
