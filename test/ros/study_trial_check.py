@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostest: a trial of study.launch appends its one row to the trials file, as expected.
 
-Waits for the row, then checks it: who, which controller and task, trial 1,
+Checks that the scene's objects are published (``~objects`` and TF), then waits
+for the row and checks it: who, which controller and task, trial 1,
 success as ``~success`` says, its seconds (within the time limit, and the
 limit itself for a failure), the operator, and the extras: inputs, grasps,
 path length.
@@ -18,6 +19,25 @@ from lfd_actions.study.trials_file import HEADER
 
 
 class StudyTrialCheck(unittest.TestCase):
+    def test_the_objects_are_published_and_in_tf(self):
+        from tf2_msgs.msg import TFMessage
+
+        from lfd_actions.msg import SceneObjects
+        scene = rospy.wait_for_message('/mico_arm_driver/objects', SceneObjects, timeout=60.0)
+        self.assertEqual(scene.names, ['block_1', 'bowl'])
+        self.assertEqual(scene.header.frame_id, 'mico_link_base')
+        self.assertEqual(len(scene.poses), 2)
+        self.assertEqual(len(scene.held), 2)
+        frames = {}
+        deadline = time.monotonic() + 30.0
+        while 'block_1' not in frames and time.monotonic() < deadline:
+            message = rospy.wait_for_message('/tf', TFMessage, timeout=30.0)
+            frames.update({t.child_frame_id: t for t in message.transforms})
+        self.assertIn('block_1', frames)
+        self.assertEqual(frames['block_1'].header.frame_id, 'mico_link_base')
+        block = [p for n, p in zip(scene.names, scene.poses) if n == 'block_1'][0]
+        self.assertAlmostEqual(block.position.z, 0.025, delta=0.003)  # standing on the table
+
     def test_the_row(self):
         path = rospy.get_param('~trials')
         success = rospy.get_param('~success')
