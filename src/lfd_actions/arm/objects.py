@@ -7,7 +7,7 @@ only touched by the thread that steps the simulation.
 """
 from __future__ import annotations
 
-from typing import Dict, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -15,7 +15,7 @@ from .scene import ObjectState
 
 
 class ObjectAccess:
-    """Object queries of a simulation with ``_pb``, ``client``, ``objects`` and ``grasp``."""
+    """Object queries of a simulation with ``_pb``, ``client``, ``objects``, ``grasp``, ``_lock``, ``_inbox``."""
 
     def object_pose(self, name: str) -> Tuple[np.ndarray, np.ndarray]:
         """Position and quaternion of a scene object (``table``, ``block_1``, ``bowl``, ...)."""
@@ -50,3 +50,8 @@ class ObjectAccess:
                                                  physicsClientId=self.client)
         self._pb.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
 
+    def take_events(self) -> List[str]:
+        """What the grasp did since the last call (any thread), oldest first."""
+        with self._lock:
+            events, self._inbox.events = self._inbox.events, []
+        return events

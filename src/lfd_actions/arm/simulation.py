@@ -395,12 +395,6 @@ class MicoSimulation(ObjectAccess):
             pending = self._inbox.finger_goal
         return (pending if pending is not None else self._finger_goal).copy()
 
-    def take_events(self) -> List[str]:
-        """What the grasp did since the last call (any thread), oldest first."""
-        with self._lock:
-            events, self._inbox.events = self._inbox.events, []
-        return events
-
     def urdf_tool_pose(self) -> Tuple[np.ndarray, np.ndarray]:
         """The tool frame as PyBullet computes it from the URDF (a check on the kinematics)."""
         link = self._pb.getLinkState(self.robot, self.tool_link, computeForwardKinematics=True,
