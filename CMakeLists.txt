@@ -17,6 +17,7 @@ add_message_files(FILES
   Demonstration.msg
   DemonstrationSample.msg
   LiveRecognition.msg
+  SceneObjects.msg
 )
 
 add_service_files(FILES
@@ -44,6 +45,10 @@ catkin_install_python(PROGRAMS
   scripts/mico_sim
   scripts/recognize_live
   scripts/record_demonstration
+  scripts/scripted_operator
+  scripts/study_plan
+  scripts/study_report
+  scripts/study_trial
   scripts/xbox_teleop
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
