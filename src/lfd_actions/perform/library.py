@@ -1,0 +1,210 @@
+"""The stored demonstrations of each label, and the choice of what to perform from the current pose.
+
+``Library`` learns a label's demonstrations as primitives when first asked
+for it. ``choose`` plans one of them from the current pose:
+
+* ``nearest`` (the default, by measurement: docs/perform.md): the
+  demonstration whose start is nearest the current pose among those whose
+  motion fits the workspace whole; if none does, the one that fits at the
+  largest scale (not below ``MIN_SCALE``); otherwise refused;
+* ``all``: the DMPs of all the label's demonstrations averaged in the
+  frame of where each hand pointed, played like one demonstration.
+
+The plan is then followed on the arm's kinematic model; a plan the joints
+cannot follow (limits, singularities) gives way to the next candidate.
+Its speed is lowered, if need be, to stay within the speed limits.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ..arm.plans import rot_z
+from ..dataset import GROUP_SEPARATOR, Demonstration
+from .dmp import quaternion_exp, quaternion_log
+from .primitive import (Plan, Primitive, Refused, Workspace, heading, heading_change, kinematic_check,
+                        learn, plan_from, start_distance)
+
+MODES = ('nearest', 'all')
+SCALES = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
+MIN_SCALE = SCALES[-1]
+KINEMATIC_TRIES = 3
+
+
+class Library:
+    """Demonstrations by label (single primitives only: group recordings ``a|b`` are skipped)."""
+
+    def __init__(self, demonstrations: Sequence[Demonstration], name: str = 'the dataset'):
+        self.name = name
+        self._demonstrations: Dict[str, List[Demonstration]] = {}
+        self._learned: Dict[str, List[Primitive]] = {}
+        self.problems: List[str] = []
+        for demo in demonstrations:
+            if demo.label and GROUP_SEPARATOR not in demo.label:
+                self._demonstrations.setdefault(demo.label, []).append(demo)
+
+    @property
+    def labels(self) -> List[str]:
+        return sorted(self._demonstrations)
+
+    def count(self, label: str) -> int:
+        return len(self._demonstrations.get(label, ()))
+
+    def primitives(self, label: str) -> List[Primitive]:
+        """The label's primitives; Refused naming the known labels, or why none could be learned."""
+        if label in self._learned:
+            return self._learned[label]
+        demos = self._demonstrations.get(label)
+        if not demos:
+            known = ', '.join(self.labels) or 'none'
+            raise Refused(f'no stored demonstrations of {label!r} in {self.name} (labels: {known})')
+        learned, problems = [], []
+        for demo in demos:
+            try:
+                learned.append(learn(demo))
+            except Refused as error:
+                problems.append(str(error))
+        self.problems.extend(problems)
+        if not learned:
+            raise Refused(f'none of the {len(demos)} stored demonstrations of {label!r} can be '
+                          f'learned: {problems[0]}')
+        self._learned[label] = learned
+        return learned
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Speed limits of the tool (the teleop's, or the arm's where lower)."""
+
+    linear: float = 0.2    # m/s
+    angular: float = 0.6   # rad/s
+
+
+def choose(primitives: Sequence[Primitive], position: np.ndarray, rotation: np.ndarray,
+           fingers: np.ndarray, joints: Optional[np.ndarray], workspace: Workspace = Workspace(),
+           mode: str = 'nearest', speed: float = 1.0, limits: Limits = Limits(),
+           goal: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> Plan:
+    """The plan of one of ``primitives`` (one label's) from the current pose; Refused if none fits."""
+    if mode not in MODES:
+        raise ValueError(f'mode must be one of {", ".join(MODES)}, got {mode!r}')
+    if not primitives:
+        raise Refused('no primitives to choose from')
+    if mode == 'all':
+        primitives = [average(primitives)]
+    ranked = sorted(primitives, key=lambda p: start_distance(p, position, rotation))
+    if goal is not None:
+        return _towards_goal(ranked[0], position, rotation, fingers, joints, workspace, speed, limits, goal)
+    fitting = []
+    reason = ''
+    for order, primitive in enumerate(ranked):
+        scale, why = fit_scale(primitive, position, rotation, workspace)
+        if scale is None:
+            reason = reason or why
+            continue
+        fitting.append((-scale, order, primitive))
+    if not fitting:
+        raise Refused(f'it would go {reason} even at {MIN_SCALE:g} of its size '
+                      f'(nearest demonstration: {ranked[0].source})')
+    fitting.sort(key=lambda entry: entry[:2])
+    problem = ''
+    for negative_scale, _, primitive in fitting[:KINEMATIC_TRIES]:
+        plan = _within_limits(primitive, position, rotation, fingers, -negative_scale, speed, limits)
+        problem = kinematic_check(plan, joints) if joints is not None else ''
+        if not problem:
+            if plan.scale < 1.0:
+                plan.notes.append(f'scaled to {plan.scale:g} of the demonstrated displacement to '
+                                  'stay inside the workspace')
+            return plan
+    raise Refused(problem)
+
+
+def fit_scale(primitive: Primitive, position: np.ndarray, rotation: np.ndarray,
+              workspace: Workspace) -> Tuple[Optional[float], str]:
+    """The largest of ``SCALES`` at which the primitive's path stays in the workspace, or None and why."""
+    turning = rot_z(_turn(primitive, position, rotation))
+    relative = primitive.path[1] @ turning.T
+    why = ''
+    for scale in SCALES:
+        why = workspace.violation(position + scale * relative)
+        if not why:
+            return scale, ''
+    return None, why
+
+
+def _turn(primitive, position, rotation) -> float:
+    return heading_change(primitive.start_position, primitive.start_rotation, position, rotation)
+
+
+def _within_limits(primitive, position, rotation, fingers, scale, speed, limits, goal=None) -> Plan:
+    plan = plan_from(primitive, position, rotation, fingers, scale, goal, speed)
+    linear, angular = plan.peak_speeds()
+    excess = max(linear / limits.linear, angular / limits.angular)
+    if excess > 1.0:
+        slower = speed / (excess * 1.02)
+        plan = plan_from(primitive, position, rotation, fingers, scale, goal, slower)
+        plan.notes.append(f'slowed to {slower:.2f} of the demonstrated speed to stay within '
+                          f'{limits.linear:g} m/s and {limits.angular:g} rad/s')
+    return plan
+
+
+def _towards_goal(primitive, position, rotation, fingers, joints, workspace, speed, limits, goal) -> Plan:
+    goal_position = np.asarray(goal[0], dtype=np.float64).reshape(3)
+    goal_quaternion = np.asarray(goal[1], dtype=np.float64).reshape(4)
+    if not (np.all(np.isfinite(goal_position)) and np.all(np.isfinite(goal_quaternion))) \
+            or abs(np.linalg.norm(goal_quaternion) - 1.0) > 0.05:
+        raise Refused('the goal pose must be finite, its orientation a unit quaternion')
+    why = workspace.violation(goal_position[None, :])
+    if why:
+        raise Refused(f'goal pose out of reach: {why}')
+    plan = _within_limits(primitive, position, rotation, fingers, 1.0, speed, limits,
+                          (goal_position, goal_quaternion))
+    why = workspace.violation(plan.positions)
+    if why:
+        raise Refused(f'the way to the goal pose would go {why}')
+    problem = kinematic_check(plan, joints) if joints is not None else ''
+    if problem:
+        raise Refused(f'goal pose out of reach: {problem}')
+    return plan
+
+
+# --- all of a label's demonstrations as one -------------------------------------------------
+
+# The averaged primitive's start: the hand pointing along +x, so that its
+# heading change to the current pose is where the current hand points.
+_AVERAGE_ROTATION = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
+
+
+def average(primitives: Sequence[Primitive]) -> Primitive:
+    """One primitive whose DMP weights, goals and duration are the means of ``primitives``.
+
+    Each demonstration's motion is first turned so that its hand points
+    along +x (its azimuth where the hand pointed up or down): the weights
+    live in phase, so demonstrations of different durations average.
+    """
+    first = primitives[0]
+    rotated_weights, rotated_goals = [], []
+    for primitive in primitives:
+        angle = heading(primitive.start_position, primitive.start_rotation)
+        if angle is None:
+            angle = math.atan2(primitive.start_position[1], primitive.start_position[0])
+        back = rot_z(-angle)
+        rotated_weights.append(primitive.position.weights @ back.T)
+        rotated_goals.append(back @ primitive.displacement)
+    duration = float(np.mean([p.duration for p in primitives]))
+    position = replace(first.position, weights=np.mean(rotated_weights, axis=0), duration=duration,
+                       start=np.zeros(3), goal=np.mean(rotated_goals, axis=0))
+    orientation_goal = quaternion_exp(np.mean([quaternion_log(p.orientation.goal) for p in primitives], axis=0))
+    orientation = replace(first.orientation, duration=duration, goal=orientation_goal,
+                          weights=np.mean([p.orientation.weights for p in primitives], axis=0))
+    fingers = replace(first.fingers, duration=duration,
+                      weights=np.mean([p.fingers.weights for p in primitives], axis=0),
+                      start=np.mean([p.fingers.start for p in primitives], axis=0),
+                      goal=np.mean([p.fingers.goal for p in primitives], axis=0))
+    merged = Primitive(first.label, f'the mean of {len(primitives)} demonstrations',
+                       np.array([0.35, 0.0, 0.3]), _AVERAGE_ROTATION, position, orientation, fingers)
+    merged.path = position.rollout(dt=0.01)[:3]
+    return merged
+

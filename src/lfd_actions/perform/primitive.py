@@ -1,0 +1,291 @@
+"""A demonstration learned as a primitive, and a primitive planned from wherever the arm is.
+
+The frame is the features' (``classify.features``): a primitive is a
+motion, not a place. Its tool positions are taken relative to its start
+(axes of the base), its orientation relative to its start in the hand's own
+frame (``q0^-1 q``), its finger angles absolutely. Played from a new start
+pose, the relative motion is turned about the base's vertical axis by the
+change of heading (where the hand points, horizontally; the position's
+azimuth when the hand points up or down): a lift still rises, a push goes
+where the hand now points, a sweep swings about the base from its new side.
+A request may give the goal pose instead; the DMP then bends the same
+shape to end there (``dmp.similarity``).
+
+``Plan`` is the result: tool pose, velocities and finger angles on a 100 Hz
+grid, the times at which to send the fingers their goals, and how much the
+displacement was scaled down to stay inside the workspace (``Workspace``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ..arm import kinematics as kin
+from ..arm.plans import REACH, SHOULDER, approach_axis, rot_z
+from ..classify.features import (clean_samples, normalise_quaternions, quaternion_conjugate,
+                                 quaternion_multiply)
+from ..dataset import (JOINT_POSITIONS, TOOL_ORIENTATION, TOOL_POSITION, Demonstration,
+                       check_finite)
+from .dmp import OrientationDMP, PositionDMP, quaternion_log
+
+DT = 0.01  # s, the plan's grid
+MIN_SAMPLES = 4
+# Below this horizontal length (of a unit vector) the hand points too
+# steeply up or down to say where it points (as plans.plan_primitive's push).
+MIN_POINTING = 0.3
+# A finger move: the mean finger angle reverses by at least this (rad, of ~1 rad between open and closed).
+FINGER_MOVE = 0.08
+
+
+class Refused(ValueError):
+    """A primitive that cannot be performed from here, with the reason."""
+
+
+@dataclass
+class Primitive:
+    """One demonstration learned: DMPs of its relative motion, and that motion played back once."""
+
+    label: str
+    source: str
+    start_position: np.ndarray
+    start_rotation: np.ndarray
+    position: PositionDMP      # tool position minus the start's (m, base axes)
+    orientation: OrientationDMP  # q0^-1 q (the hand's frame)
+    fingers: PositionDMP       # finger angles (rad, 2016 convention)
+    path: Tuple[np.ndarray, ...] = field(repr=False, default=())  # times, rel. positions, velocities
+
+    @property
+    def displacement(self) -> np.ndarray:
+        return self.position.goal - self.position.start
+
+    @property
+    def duration(self) -> float:
+        return self.position.duration
+
+
+def learn(demo: Demonstration) -> Primitive:
+    """The primitive of one demonstration; Refused for one that is empty, NaN or too short."""
+    if len(demo) < MIN_SAMPLES:
+        raise Refused(f'demonstration {demo.source or demo.label!r} has {len(demo)} samples; '
+                      f'a primitive needs {MIN_SAMPLES} or more')
+    try:
+        check_finite(demo)
+    except ValueError as error:
+        raise Refused(str(error)) from None
+    samples = clean_samples(demo.samples)
+    times = samples[:, 0] - samples[0, 0]
+    if np.any(np.diff(times) <= 0):
+        raise Refused(f'demonstration {demo.source!r}: its sample times do not increase')
+    positions = samples[:, TOOL_POSITION]
+    quaternions = normalise_quaternions(samples[:, TOOL_ORIENTATION])
+    relative = quaternion_multiply(quaternion_conjugate(quaternions[0])[None, :], quaternions)
+    fingers = samples[:, JOINT_POSITIONS][:, 6:8]
+    try:
+        position = PositionDMP.fit(times, positions - positions[0], DT)
+        orientation = OrientationDMP.fit(times, relative, DT)
+        finger_dmp = PositionDMP.fit(times, fingers, DT)
+    except ValueError as error:
+        raise Refused(f'demonstration {demo.source!r}: {error}') from None
+    primitive = Primitive(demo.label, demo.source, positions[0].copy(),
+                          kin.quaternion_to_matrix(quaternions[0]), position, orientation, finger_dmp)
+    rollout = position.rollout(dt=DT)
+    primitive.path = rollout[:3]
+    return primitive
+
+
+def heading(position: np.ndarray, rotation: np.ndarray) -> Optional[float]:
+    """Where the hand points about the base's vertical axis (rad), or None when it points up or down."""
+    pointing = approach_axis(rotation)
+    if math.hypot(pointing[0], pointing[1]) < MIN_POINTING:
+        return None
+    return math.atan2(pointing[1], pointing[0])
+
+
+def heading_change(start_position, start_rotation, position, rotation) -> float:
+    """The turn about the base's vertical axis from a demonstration's start to the current pose (rad)."""
+    before, now = heading(start_position, start_rotation), heading(position, rotation)
+    if before is None or now is None:
+        before = math.atan2(start_position[1], start_position[0])
+        now = math.atan2(position[1], position[0])
+    return (now - before + math.pi) % (2 * math.pi) - math.pi
+
+
+# --- the workspace -----------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Workspace:
+    """Where the tool may be planned: inside the reach, above the table, off the base's column."""
+
+    reach: float = REACH          # m from the shoulder
+    floor: float = 0.02           # m: the lowest the tool goes (table top at 0 in mico_link_base)
+    min_radius: float = 0.15      # m from the base's vertical axis
+
+    def violation(self, positions: np.ndarray) -> str:
+        """Why ``positions`` (n, 3) leave the workspace, or ''."""
+        far = float(np.max(np.linalg.norm(positions - SHOULDER, axis=1)))
+        if far > self.reach:
+            return f'{far:.2f} m from the shoulder, beyond the reach of {self.reach:.2f} m'
+        low = float(np.min(positions[:, 2]))
+        if low < self.floor:
+            return f'down to {low:.3f} m, below the table (lowest {self.floor:.2f} m)'
+        near = float(np.min(np.hypot(positions[:, 0], positions[:, 1])))
+        if near < self.min_radius:
+            return f'{near:.2f} m from the base\'s axis (at least {self.min_radius:.2f} m)'
+        return ''
+
+
+# --- plans ----------------------------------------------------------------------------
+
+@dataclass
+class Plan:
+    """The tool pose, its velocity and the fingers over time, from the current pose on."""
+
+    label: str
+    source: str
+    times: np.ndarray          # s from the plan's start
+    positions: np.ndarray      # (n, 3) m, mico_link_base
+    velocities: np.ndarray     # (n, 3) m/s
+    quaternions: np.ndarray    # (n, 4) x, y, z, w
+    angular_velocities: np.ndarray  # (n, 3) rad/s, mico_link_base
+    fingers: np.ndarray        # (n, 2) rad (2016 convention)
+    finger_moves: List[Tuple[float, np.ndarray]]  # (time, goal angles): when to send the fingers a goal
+    scale: float = 1.0         # of the demonstrated displacement
+    speed: float = 1.0         # of the demonstrated speed
+    notes: List[str] = field(default_factory=list)
+
+    @property
+    def duration(self) -> float:
+        return float(self.times[-1])
+
+    def at(self, t: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Position, velocity, rotation matrix and angular velocity at ``t`` (held after the end)."""
+        t = min(max(t, 0.0), self.duration)
+        k = min(int(t / DT), len(self.times) - 2)
+        a = (t - self.times[k]) / (self.times[k + 1] - self.times[k])
+        a = min(max(a, 0.0), 1.0)
+        position = (1 - a) * self.positions[k] + a * self.positions[k + 1]
+        velocity = (1 - a) * self.velocities[k] + a * self.velocities[k + 1]
+        q = normalise_quaternions((1 - a) * self.quaternions[k] + a * self.quaternions[k + 1])
+        omega = (1 - a) * self.angular_velocities[k] + a * self.angular_velocities[k + 1]
+        if t >= self.duration:
+            velocity, omega = np.zeros(3), np.zeros(3)
+        return position, velocity, kin.quaternion_to_matrix(q), omega
+
+    def peak_speeds(self) -> Tuple[float, float]:
+        return (float(np.max(np.linalg.norm(self.velocities, axis=1))),
+                float(np.max(np.linalg.norm(self.angular_velocities, axis=1))))
+
+
+def finger_moves(times: np.ndarray, fingers: np.ndarray, threshold: float = FINGER_MOVE
+                 ) -> List[Tuple[float, np.ndarray]]:
+    """Where the fingers' mean angle reverses by more than ``threshold``: a goal to send, and when.
+
+    The fingers action takes one goal and moves at the hand's own speed, so
+    the planned finger path becomes its turning points: at each turning
+    point (and at the start) the next one is sent as the goal.
+    """
+    mean = fingers.mean(axis=1)
+    turns = [0]
+    direction = 0
+    extreme = 0
+    for k in range(1, len(mean)):
+        if direction >= 0 and mean[k] > mean[extreme] or direction <= 0 and mean[k] < mean[extreme]:
+            extreme = k
+        if direction == 0 and abs(mean[k] - mean[0]) > threshold:
+            direction = 1 if mean[k] > mean[0] else -1
+        elif direction != 0 and abs(mean[k] - mean[extreme]) > threshold and \
+                (mean[k] - mean[extreme]) * direction < 0:
+            turns.append(extreme)
+            direction = -direction
+            extreme = k
+    if direction != 0:
+        turns.append(extreme if abs(mean[extreme] - mean[turns[-1]]) > threshold else len(mean) - 1)
+    goals = []
+    for begin, end in zip(turns[:-1], turns[1:]):
+        goal = np.clip(fingers[end], kin.FINGER_LOWER, kin.FINGER_UPPER)
+        goals.append((float(times[begin]), goal))
+    return goals
+
+
+def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, fingers: np.ndarray,
+              scale: float = 1.0, goal: Optional[Tuple[np.ndarray, np.ndarray]] = None,
+              speed: float = 1.0) -> Plan:
+    """``primitive`` played from the tool at ``position``/``rotation`` with the fingers at ``fingers``.
+
+    ``scale`` shrinks the displacement about the start; ``goal`` (position,
+    quaternion) replaces the demonstrated end; ``speed`` divides the duration.
+    """
+    turn = heading_change(primitive.start_position, primitive.start_rotation, position, rotation)
+    turning = rot_z(turn)
+    duration = primitive.duration / speed
+    orientation_goal = None
+    if goal is not None:
+        relative_goal = turning.T @ (np.asarray(goal[0], float) - position)
+        current = kin.matrix_to_quaternion(rotation)
+        orientation_goal = quaternion_multiply(quaternion_conjugate(current), normalise_quaternions(
+            np.asarray(goal[1], float)))
+        times, relative, velocity, _ = primitive.position.rollout(np.zeros(3), relative_goal, duration, DT)
+    elif scale == 1.0 and speed == 1.0 and len(primitive.path):
+        times, relative, velocity = primitive.path
+    else:
+        # The similarity scaling makes this the demonstrated path times ``scale`` exactly.
+        times, relative, velocity, _ = primitive.position.rollout(
+            np.zeros(3), scale * primitive.displacement, duration, DT)
+    forcing = scale if goal is None else 1.0
+    start_rotation = np.array([0.0, 0.0, 0.0, 1.0])
+    relative_goal_q = orientation_goal
+    if relative_goal_q is None and scale != 1.0:
+        log_goal = quaternion_log(primitive.orientation.goal)
+        relative_goal_q = _exp(scale * log_goal)
+    _, relative_q, relative_omega, _ = primitive.orientation.rollout(
+        start_rotation, relative_goal_q, duration, DT, forcing_scale=forcing)
+    _, finger_path, _, _ = primitive.fingers.rollout(np.asarray(fingers, float), None, duration, DT,
+                                                     scaling='none')
+    n = min(len(times), len(relative_q), len(finger_path))
+    current_q = kin.matrix_to_quaternion(rotation)
+    quaternions = quaternion_multiply(current_q[None, :], relative_q[:n])
+    finger_path = np.clip(finger_path[:n], kin.FINGER_LOWER, kin.FINGER_UPPER)
+    plan = Plan(primitive.label, primitive.source, times[:n], position + relative[:n] @ turning.T,
+                velocity[:n] @ turning.T, quaternions, relative_omega[:n] @ rotation.T, finger_path,
+                finger_moves(times[:n], finger_path), scale, speed)
+    return plan
+
+
+def _exp(rotation_vector: np.ndarray) -> np.ndarray:
+    angle = float(np.linalg.norm(rotation_vector))
+    if angle < 1e-12:
+        return np.array([0.0, 0.0, 0.0, 1.0])
+    return np.concatenate([np.sin(angle / 2) * rotation_vector / angle, [np.cos(angle / 2)]])
+
+
+def start_distance(primitive: Primitive, position: np.ndarray, rotation: np.ndarray) -> float:
+    """How far a demonstration's start is from the current pose: metres plus 0.1 m per radian."""
+    return float(np.linalg.norm(primitive.start_position - position)
+                 + 0.1 * kin.rotation_angle(primitive.start_rotation, rotation))
+
+
+def kinematic_check(plan: Plan, joints: Sequence[float], rate: float = 25.0, tolerance: float = 0.01) -> str:
+    """Why the arm could not follow ``plan`` from ``joints`` (joint limits, singularities), or ''.
+
+    The plan is followed on the kinematic model alone: joint rates resolved
+    from the planned twist plus feedback on the error, as the firmware does.
+    """
+    q = np.asarray(joints, dtype=np.float64)[:6].copy()
+    dt = 1.0 / rate
+    worst = 0.0
+    for t in np.arange(0.0, plan.duration + dt, dt):
+        position, velocity, rotation, omega = plan.at(float(t))
+        reached, reached_q = kin.forward_kinematics(q)
+        error = position - reached
+        worst = max(worst, float(np.linalg.norm(error)))
+        if worst > tolerance:
+            return (f'the arm cannot follow it: {1000 * worst:.0f} mm off the plan after {t:.1f} s '
+                    '(a joint limit or a singularity)')
+        rotation_error = kin.rotation_vector(rotation @ kin.quaternion_to_matrix(reached_q).T)
+        twist = np.concatenate([velocity + 2.0 * error / 0.5, omega + 2.0 * rotation_error / 0.5])
+        rates, _ = kin.resolve_twist(q, twist, dt)
+        q = q + rates * dt
+    return ''
