@@ -2,6 +2,7 @@ cmake_minimum_required(VERSION 3.0.2)
 project(lfd_actions)
 
 find_package(catkin REQUIRED COMPONENTS
+  actionlib_msgs
   geometry_msgs
   message_generation
   sensor_msgs
@@ -16,6 +17,7 @@ add_message_files(FILES
   ClassifiedSegment.msg
   Demonstration.msg
   DemonstrationSample.msg
+  PrimitiveOutcome.msg
 )
 
 add_service_files(FILES
@@ -25,9 +27,13 @@ add_service_files(FILES
   StampedHome.srv
 )
 
-generate_messages(DEPENDENCIES geometry_msgs sensor_msgs std_msgs)
+add_action_files(FILES
+  PerformAction.action
+)
 
-catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime sensor_msgs std_msgs std_srvs)
+generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs sensor_msgs std_msgs)
+
+catkin_package(CATKIN_DEPENDS actionlib_msgs geometry_msgs message_runtime sensor_msgs std_msgs std_srvs)
 
 # Development tools of the checkout, not programs of the package:
 #catkin_lint: ignore uninstalled_script[script=env.sh]
@@ -41,6 +47,8 @@ catkin_install_python(PROGRAMS
   scripts/export_bag
   scripts/joy_node
   scripts/mico_sim
+  scripts/perform
+  scripts/perform_action
   scripts/record_demonstration
   scripts/xbox_teleop
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}

@@ -1,0 +1,11 @@
+# What became of one primitive of a PerformAction goal.
+string label
+bool success
+string message               # "performed" (with notes: scaled, slowed), or why not
+string recognized            # the classifier's label of its part of the recording; "" if none
+float64 tracking_error_rms   # m
+float64 tracking_error_max   # m
+float64 seconds              # from its start to its end
+float64 scale                # of the demonstrated displacement (1: whole; 0.5 at least)
+uint32 start_index           # its samples in the result's recording: performed.samples[start_index:end_index]
+uint32 end_index

@@ -1,0 +1,77 @@
+"""perform LABEL [LABEL ...]: send the labels to perform_action as one goal and say what became of each.
+
+Prints one line per primitive (performed or why not, the classifier's name
+for it, tracking error, duration), or with ``--json`` one object at the end.
+``--output FILE`` appends each performed primitive (its own part of the
+recording) to FILE as a labelled demonstration. Ctrl-C cancels the goal
+(the arm stops at once). Exit status 0 only if every primitive was performed.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+import actionlib
+import rospy
+
+from lfd_actions.dataset import append_demonstration
+from lfd_actions.msg import PerformAction, PerformGoal
+from lfd_actions.nodes.conversions import demonstration_from_msg
+from lfd_actions.perform.report import json_report, outcome_line, parse_speed
+
+
+def arguments(argv):
+    parser = argparse.ArgumentParser(prog='perform', description='Perform learned primitives from '
+                                     'wherever the arm is, through the perform_action server.')
+    parser.add_argument('labels', nargs='+', metavar='LABEL', help='primitives, performed in this order')
+    parser.add_argument('--output', metavar='FILE', help='append each performed primitive to FILE')
+    parser.add_argument('--json', action='store_true', help='print one JSON object at the end')
+    parser.add_argument('--speed', default='1', help='of the demonstrated speed, (0, 3] (default 1)')
+    parser.add_argument('--server', default='perform_action', help='the action server (default perform_action)')
+    parser.add_argument('--timeout', type=float, default=10.0, help='s to wait for the server')
+    return parser.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    args = arguments(rospy.myargv(sys.argv if argv is None else argv)[1:])
+    try:
+        speed = parse_speed(args.speed)
+    except ValueError as error:
+        print(f'perform: {error}', file=sys.stderr)
+        return 2
+    rospy.init_node('perform', anonymous=True, disable_signals=True)
+    client = actionlib.SimpleActionClient(args.server, PerformAction)
+    if not client.wait_for_server(rospy.Duration(args.timeout)):
+        print(f'perform: no {args.server} server (is perform.launch running?)', file=sys.stderr)
+        return 1
+    client.send_goal(PerformGoal(primitives=args.labels, speed_scale=speed))
+    try:
+        while not client.wait_for_result(rospy.Duration(0.1)):
+            if rospy.is_shutdown():
+                break
+    except KeyboardInterrupt:
+        client.cancel_goal()
+        client.wait_for_result(rospy.Duration(2.0))
+        print('perform: cancelled', file=sys.stderr)
+    result = client.get_result()
+    if result is None:
+        print('perform: no result from the server', file=sys.stderr)
+        return 1
+    outcomes = [{'label': o.label, 'success': o.success, 'message': o.message, 'recognized': o.recognized,
+                 'tracking_error_rms': o.tracking_error_rms, 'tracking_error_max': o.tracking_error_max,
+                 'seconds': o.seconds} for o in result.outcomes]
+    if not outcomes:
+        outcomes = [{'label': label, 'success': False, 'message': result.message, 'recognized': '',
+                     'tracking_error_rms': 0.0, 'tracking_error_max': 0.0, 'seconds': 0.0}
+                    for label in args.labels]
+    if args.output and result.performed.samples:
+        whole = demonstration_from_msg(result.performed, 'perform_action')
+        for entry in result.outcomes:
+            if entry.success and entry.end_index > entry.start_index + 1:
+                append_demonstration(args.output, whole.sliced(entry.start_index, entry.end_index, entry.label))
+    if args.json:
+        print(json_report(outcomes))
+    else:
+        for outcome in outcomes:
+            print(outcome_line(outcome))
+    return 0 if all(o['success'] for o in outcomes) else 1
