@@ -11,12 +11,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-import actionlib
 import rospy
 
 from lfd_actions.dataset import append_demonstration
-from lfd_actions.msg import PerformAction, PerformGoal
+from lfd_actions.msg import PerformActionAction, PerformActionGoal
 from lfd_actions.nodes.conversions import demonstration_from_msg
+from lfd_actions.nodes.demonstrate import _OrderedActionClient
 from lfd_actions.perform.report import json_report, outcome_line, parse_speed
 
 
@@ -40,11 +40,11 @@ def main(argv=None) -> int:
         print(f'perform: {error}', file=sys.stderr)
         return 2
     rospy.init_node('perform', anonymous=True, disable_signals=True)
-    client = actionlib.SimpleActionClient(args.server, PerformAction)
+    client = _OrderedActionClient(args.server, PerformActionAction)
     if not client.wait_for_server(rospy.Duration(args.timeout)):
         print(f'perform: no {args.server} server (is perform.launch running?)', file=sys.stderr)
         return 1
-    client.send_goal(PerformGoal(primitives=args.labels, speed_scale=speed))
+    client.send_goal(PerformActionGoal(primitives=args.labels, speed_scale=speed))
     try:
         while not client.wait_for_result(rospy.Duration(0.1)):
             if rospy.is_shutdown():

@@ -31,8 +31,10 @@ from sensor_msgs.msg import JointState
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm.driver_profiles import profile as driver_profile
 from lfd_actions.dataset import DatasetError, read_dataset
-from lfd_actions.msg import PerformAction, PerformFeedback, PerformResult, PrimitiveOutcome
+from lfd_actions.msg import (PerformActionAction, PerformActionFeedback, PerformActionResult,
+                             PrimitiveOutcome)
 from lfd_actions.nodes.conversions import demonstration_from_msg, demonstration_to_msg
+from lfd_actions.nodes.demonstrate import _OrderedActionClient
 from lfd_actions.nodes.driver_messages import driver_types, twist_values, velocity_message
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.nodes.perform_classify import Namer
@@ -71,7 +73,7 @@ class RosArm(Arm):
         self.profile, self.rate = profile, profile.command_rate
         self.types = driver_types(profile.generation)
         self.velocity = rospy.Publisher(f'{arm}/{profile.velocity_topic}', self.types.velocity, queue_size=1)
-        self.finger_client = actionlib.SimpleActionClient(f'{arm}/{profile.fingers_action}',
+        self.finger_client = _OrderedActionClient(f'{arm}/{profile.fingers_action}',
                                                           self.types.fingers_action)
         self.lock = threading.Lock()
         self.halted = False
@@ -172,7 +174,7 @@ class PerformActionNode:
         self.operator_topic = f'{arm}/{self.profile.velocity_topic}'
         rospy.Subscriber(self.operator_topic, self.arm.types.velocity, self.on_command, queue_size=10)
         self.namer = Namer() if params['classify'] else None
-        self.server = actionlib.SimpleActionServer('perform_action', PerformAction, self.execute,
+        self.server = actionlib.SimpleActionServer('perform_action', PerformActionAction, self.execute,
                                                    auto_start=False)
         self.server.register_preempt_callback(self.arm.halt)
         self.server.start()
@@ -209,7 +211,7 @@ class PerformActionNode:
     def execute(self, goal) -> None:
         self.operator = ''
         self.arm.resume()
-        result = PerformResult()
+        result = PerformActionResult()
         requests, problem = self.requests(goal)
         pose = self.arm.pose()
         if not problem and (pose is None or self.arm.now() - pose[0] > POSE_TIMEOUT):
@@ -226,7 +228,7 @@ class PerformActionNode:
         outcomes = self.performer.perform(
             self.arm, requests, speed, self.should_stop,
             lambda index, progress, error: self.server.publish_feedback(
-                PerformFeedback(index, requests[index].label, progress, error)),
+                PerformActionFeedback(index, requests[index].label, progress, error)),
             lambda index, label, time: self.recorder.mark(label, time))
         rospy.sleep(2.0 / self.profile.status_rate)  # the last samples in flight
         self.finish(result, outcomes)

@@ -31,7 +31,8 @@ from .primitive import (Plan, Primitive, Refused, Workspace, heading, heading_ch
 MODES = ('nearest', 'all')
 SCALES = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
 MIN_SCALE = SCALES[-1]
-KINEMATIC_TRIES = 3
+KINEMATIC_TRIES = 8
+WHOLE_TRIES = 3
 
 
 class Library:
@@ -100,15 +101,21 @@ def choose(primitives: Sequence[Primitive], position: np.ndarray, rotation: np.n
     fitting = []
     reason = ''
     for order, primitive in enumerate(ranked):
-        scale, why = fit_scale(primitive, position, rotation, workspace)
-        if scale is None:
-            reason = reason or why
-            continue
-        fitting.append((-scale, order, primitive))
+        scales, why = fit_scales(primitive, position, rotation, workspace)
+        reason = reason or why
+        fitting.extend((-scale, order, primitive) for scale in scales)
     if not fitting:
         raise Refused(f'it would go {reason} even at {MIN_SCALE:g} of its size '
                       f'(nearest demonstration: {ranked[0].source})')
+    # Whole before scaled, then nearest first; the joints have the last word:
+    # the nearest few whole, then the nearest at each smaller scale.
     fitting.sort(key=lambda entry: entry[:2])
+    whole = [entry for entry in fitting if entry[0] == -1.0][:WHOLE_TRIES]
+    smaller = {}
+    for entry in fitting:
+        if entry[0] != -1.0:
+            smaller.setdefault(entry[0], entry)
+    fitting = whole + [smaller[key] for key in sorted(smaller)]
     problem = ''
     for negative_scale, _, primitive in fitting[:KINEMATIC_TRIES]:
         plan = _within_limits(primitive, position, rotation, fingers, -negative_scale, speed, limits)
@@ -121,17 +128,19 @@ def choose(primitives: Sequence[Primitive], position: np.ndarray, rotation: np.n
     raise Refused(problem)
 
 
-def fit_scale(primitive: Primitive, position: np.ndarray, rotation: np.ndarray,
-              workspace: Workspace) -> Tuple[Optional[float], str]:
-    """The largest of ``SCALES`` at which the primitive's path stays in the workspace, or None and why."""
+def fit_scales(primitive: Primitive, position: np.ndarray, rotation: np.ndarray,
+               workspace: Workspace) -> Tuple[List[float], str]:
+    """Those of ``SCALES`` at which the primitive's path stays in the workspace, and why the others fail."""
     turning = rot_z(_turn(primitive, position, rotation))
     relative = primitive.path[1] @ turning.T
-    why = ''
+    fitting, why = [], ''
     for scale in SCALES:
-        why = workspace.violation(position + scale * relative)
-        if not why:
-            return scale, ''
-    return None, why
+        problem = workspace.violation(position + scale * relative)
+        if problem:
+            why = problem  # the smallest scale's, as the refusal says
+        else:
+            fitting.append(scale)
+    return fitting, why
 
 
 def _turn(primitive, position, rotation) -> float:

@@ -267,7 +267,7 @@ def start_distance(primitive: Primitive, position: np.ndarray, rotation: np.ndar
                  + 0.1 * kin.rotation_angle(primitive.start_rotation, rotation))
 
 
-def kinematic_check(plan: Plan, joints: Sequence[float], rate: float = 25.0, tolerance: float = 0.01) -> str:
+def kinematic_check(plan: Plan, joints: Sequence[float], rate: float = 25.0, tolerance: float = 0.006) -> str:
     """Why the arm could not follow ``plan`` from ``joints`` (joint limits, singularities), or ''.
 
     The plan is followed on the kinematic model alone: joint rates resolved
