@@ -39,8 +39,12 @@ PHASE_END = 0.01  # the phase at t = tau: the forcing term has faded
 ALPHA_X = -math.log(PHASE_END)
 N_BASIS = 40
 RIDGE = 1e-6  # of the basis functions' Gram matrix's mean diagonal: keeps the fit well posed
-# Beyond tau the spring alone finishes the move (critically damped, 1/e in 2 tau / alpha_z).
-SETTLE = 0.25  # of tau
+# Beyond tau the spring alone finishes the move (critically damped, 1/e in 2 tau / alpha_z):
+# a rollout runs on until it has settled (within SETTLED_DISTANCE of the goal and slower
+# than SETTLED_SPEED), at most SETTLE more of tau.
+SETTLE = 1.0  # of tau
+SETTLED_DISTANCE = 0.0005  # m or rad
+SETTLED_SPEED = 0.002  # m/s or rad/s
 # Displacements shorter than this (m, rad) have no direction to rotate.
 MIN_DIRECTED = 0.01
 
@@ -150,7 +154,15 @@ class PositionDMP:
         times = np.arange(0.0, tau * (1.0 + SETTLE) + 0.5 * dt, dt)
         phase = np.exp(-ALPHA_X * times / tau)
         forcing = _design(phase, self.centres, self.widths) @ self.weights @ np.asarray(forcing_scale).T
-        return (times,) + _integrate_spring(start, goal, forcing, tau, dt)
+        positions, velocities, accelerations = _integrate_spring(start, goal, forcing, tau, dt)
+        n = _settled(times, tau, np.linalg.norm(goal - positions, axis=1), np.linalg.norm(velocities, axis=1))
+        return times[:n], positions[:n], velocities[:n], accelerations[:n]
+
+
+def _settled(times: np.ndarray, tau: float, distance: np.ndarray, speed: np.ndarray) -> int:
+    """How many steps to keep: up to the first after ``tau`` at which the state has settled."""
+    calm = (times >= tau) & (distance < SETTLED_DISTANCE) & (speed < SETTLED_SPEED)
+    return int(np.argmax(calm)) + 1 if calm.any() else len(times)
 
 
 def _integrate_spring(start, goal, forcing, tau, dt):
@@ -242,6 +254,10 @@ class OrientationDMP:
         phase = np.exp(-ALPHA_X * times / tau)
         forcing = forcing_scale * (_design(phase, self.centres, self.widths) @ self.weights)
         quaternions, omegas, omega_dots = _integrate_rotation(start, goal, forcing, tau, dt)
+        away = np.linalg.norm(quaternion_log(quaternion_multiply(goal[None, :], quaternion_conjugate(quaternions))),
+                              axis=1)
+        n = _settled(times, tau, away, np.linalg.norm(omegas, axis=1))
+        times, quaternions, omegas, omega_dots = times[:n], quaternions[:n], omegas[:n], omega_dots[:n]
         return times, quaternions, omegas, omega_dots
 
 

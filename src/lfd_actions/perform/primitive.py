@@ -38,6 +38,7 @@ MIN_SAMPLES = 4
 MIN_POINTING = 0.3
 # A finger move: the mean finger angle reverses by at least this (rad, of ~1 rad between open and closed).
 FINGER_MOVE = 0.08
+PLATEAU = 0.01  # rad: fingers this close to where a move began have not left yet
 
 
 class Refused(ValueError):
@@ -192,7 +193,8 @@ def finger_moves(times: np.ndarray, fingers: np.ndarray, threshold: float = FING
     direction = 0
     extreme = 0
     for k in range(1, len(mean)):
-        if direction >= 0 and mean[k] > mean[extreme] or direction <= 0 and mean[k] < mean[extreme]:
+        # the last sample of a plateau counts as the extreme: the move starts when the fingers leave it
+        if direction >= 0 and mean[k] >= mean[extreme] or direction <= 0 and mean[k] <= mean[extreme]:
             extreme = k
         if direction == 0 and abs(mean[k] - mean[0]) > threshold:
             direction = 1 if mean[k] > mean[0] else -1
@@ -205,8 +207,9 @@ def finger_moves(times: np.ndarray, fingers: np.ndarray, threshold: float = FING
         turns.append(extreme if abs(mean[extreme] - mean[turns[-1]]) > threshold else len(mean) - 1)
     goals = []
     for begin, end in zip(turns[:-1], turns[1:]):
-        goal = np.clip(fingers[end], kin.FINGER_LOWER, kin.FINGER_UPPER)
-        goals.append((float(times[begin]), goal))
+        leaving = np.flatnonzero(np.abs(mean[begin:end + 1] - mean[begin]) > PLATEAU)
+        send = begin + max(int(leaving[0]) - 1, 0) if leaving.size else begin
+        goals.append((float(times[send]), np.clip(fingers[end], kin.FINGER_LOWER, kin.FINGER_UPPER)))
     return goals
 
 
@@ -244,7 +247,11 @@ def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, 
         start_rotation, relative_goal_q, duration, DT, forcing_scale=forcing)
     _, finger_path, _, _ = primitive.fingers.rollout(np.asarray(fingers, float), None, duration, DT,
                                                      scaling='none')
-    n = min(len(times), len(relative_q), len(finger_path))
+    n = max(len(times), len(relative_q), len(finger_path))
+    times = np.arange(n) * DT
+    relative, velocity = _held(relative, n), _held(velocity, n, still=True)
+    relative_q, relative_omega = _held(relative_q, n), _held(relative_omega, n, still=True)
+    finger_path = _held(finger_path, n)
     current_q = kin.matrix_to_quaternion(rotation)
     quaternions = quaternion_multiply(current_q[None, :], relative_q[:n])
     finger_path = np.clip(finger_path[:n], kin.FINGER_LOWER, kin.FINGER_UPPER)
@@ -252,6 +259,14 @@ def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, 
                 velocity[:n] @ turning.T, quaternions, relative_omega[:n] @ rotation.T, finger_path,
                 finger_moves(times[:n], finger_path), scale, speed)
     return plan
+
+
+def _held(values: np.ndarray, n: int, still: bool = False) -> np.ndarray:
+    """``values`` made ``n`` long by repeating the last row (zeros for a velocity)."""
+    if len(values) >= n:
+        return values[:n]
+    tail = np.zeros((n - len(values),) + values.shape[1:]) if still else np.repeat(values[-1:], n - len(values), 0)
+    return np.concatenate([values, tail])
 
 
 def _exp(rotation_vector: np.ndarray) -> np.ndarray:
