@@ -16,6 +16,7 @@
   <arg name="real_time_factor" default="4.0" doc="simulated seconds per wall second"/>
   <arg name="report" default="false" doc="classify each demonstration and print the table (make demo)"/>
   <arg name="status_file" default="" doc="with report: where the report writes ok or why it failed"/>
+  <arg name="perform" default="true" doc="also start perform_action (make demo ends with it)"/>
   <arg name="end_with_demonstrator" default="$(eval not report)"
        doc="end the launch when the demonstrator is done (false when a client outside the launch, as make demo's, still needs the classifier)"/>
 
@@ -40,6 +41,11 @@
     <param name="overwrite" value="true"/>
     <param name="count" value="$(arg count)"/>
     <param name="seed" value="$(arg seed)"/>
+  </node>
+
+  <!-- What was demonstrated, performed back: rosrun lfd_actions perform lift push sweep grasp -->
+  <node if="$(arg perform)" name="perform_action" pkg="lfd_actions" type="perform_action" output="log">
+    <param name="driver" value="$(arg driver)"/>
   </node>
 
   <node if="$(arg report)" name="demo_report" pkg="lfd_actions" type="demo_report" output="screen"

@@ -38,6 +38,14 @@ done
 rosrun lfd_actions demo_report "_performed:=$work/performed.csv" "_dataset:=$work/dataset.csv" \
   "_expected:=$((4 * count))" "_timeout:=180.0" __name:=demo_report
 status=$?
+# The last step: what was demonstrated, performed back from wherever the arm is, each
+# performance named by the classifier (docs/perform.md).
+if [ "$status" -eq 0 ]; then
+  echo
+  echo "Performing lift, push, sweep and grasp from where the arm is (perform_action), each named by /classify_action:"
+  rosrun lfd_actions perform lift push sweep grasp --require-recognized --timeout 60
+  status=$?
+fi
 stop_launch
 if [ "$status" -eq 0 ]; then
   rm -rf "$work"

@@ -27,6 +27,8 @@ def arguments(argv):
     parser.add_argument('--output', metavar='FILE', help='append each performed primitive to FILE')
     parser.add_argument('--json', action='store_true', help='print one JSON object at the end')
     parser.add_argument('--speed', default='1', help='of the demonstrated speed, (0, 3] (default 1)')
+    parser.add_argument('--require-recognized', action='store_true',
+                        help='fail also when the classifier names a performed primitive otherwise')
     parser.add_argument('--server', default='perform_action', help='the action server (default perform_action)')
     parser.add_argument('--timeout', type=float, default=10.0, help='s to wait for the server')
     return parser.parse_args(argv)
@@ -74,4 +76,6 @@ def main(argv=None) -> int:
     else:
         for outcome in outcomes:
             print(outcome_line(outcome))
+    if args.require_recognized:
+        return 0 if all(o['success'] and o['recognized'] == o['label'] for o in outcomes) else 1
     return 0 if all(o['success'] for o in outcomes) else 1

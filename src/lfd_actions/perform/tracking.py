@@ -27,8 +27,9 @@ from .library import Limits
 from .primitive import Plan
 
 ZERO = np.zeros(6)
-# The driver's tool pose older than this (s) means the driver is gone.
-POSE_TIMEOUT = 0.5
+# The driver's tool pose older than this (s, of its clock) means the driver is gone: generous,
+# since on simulated time faster than real a busy machine delivers poses late.
+POSE_TIMEOUT = 2.0
 # After the plan's end, keep pulling to its last pose until this close (m) or this long (s).
 SETTLED = 0.002
 SETTLE_TIME = 0.6
