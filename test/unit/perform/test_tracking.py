@@ -1,0 +1,75 @@
+"""A primitive performed on the simulated arm in-process: tracked closely, stopped at once when asked."""
+import os
+
+import numpy as np
+import pytest
+
+from lfd_actions.arm.scene import connect, disconnect
+from lfd_actions.arm.simulation import MicoSimulation
+from lfd_actions.dataset import read_dataset
+from lfd_actions.perform.library import Library
+from lfd_actions.perform.performer import Performer, Request
+from lfd_actions.perform.simulated import SimulatedArm
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', '..'))
+
+
+class Watched(SimulatedArm):
+    """The simulated arm, keeping every twist sent (time, twist)."""
+
+    def __init__(self, sim):
+        super().__init__(sim)
+        self.sent = []
+
+    def send_twist(self, twist):
+        self.sent.append((self.now(), np.asarray(twist, dtype=float).copy()))
+        super().send_twist(twist)
+
+
+@pytest.fixture()
+def arm():
+    client = connect()
+    yield Watched(MicoSimulation(client, os.path.join(ROOT, 'urdf', 'mico.urdf')))
+    disconnect(client)
+
+
+@pytest.fixture(scope='module')
+def library():
+    # The simulator's own demonstrations: the synthetic ones are not poses a MICO can follow.
+    demos = read_dataset(os.path.join(ROOT, 'data', 'default_demonstrations.csv')).demonstrations
+    return Library(demos[:16], 'the default dataset')
+
+
+def test_a_lift_is_performed_and_tracked(arm, library):
+    arm.recorder.start()
+    before = arm.pose()[1].copy()
+    outcome = Performer(library).perform(arm, [Request('lift')])[0]
+    assert outcome.success, outcome.message
+    assert outcome.tracking_error_max < 0.02
+    assert np.median(outcome.tracking.errors) < 0.005
+    assert arm.pose()[1][2] - before[2] > 0.1
+    assert np.all(arm.sent[-1][1] == 0.0)  # it lets go with a zero
+    speeds = [np.linalg.norm(twist[:3]) for _, twist in arm.sent]
+    assert max(speeds) <= 0.2 + 1e-9
+
+
+def test_a_stop_sends_one_zero_and_the_rest_is_not_performed(arm, library):
+    calls = {'n': 0}
+
+    def stop_after_a_second():
+        calls['n'] += 1
+        return 'cancelled' if arm.now() > 1.5 else ''
+
+    outcomes = Performer(library).perform(arm, [Request('sweep'), Request('lift')],
+                                          should_stop=stop_after_a_second)
+    assert outcomes[0].message == 'stopped: cancelled'
+    assert outcomes[1].message == 'not performed: cancelled'
+    moment = arm.sent[-1][0]
+    assert np.all(arm.sent[-1][1] == 0.0)
+    assert all(t <= moment for t, _ in arm.sent)
+    position = arm.pose()[1].copy()
+    arm.wait_until(arm.now() + 0.3)
+    settled = arm.pose()[1].copy()
+    arm.wait_until(arm.now() + 0.5)
+    assert np.linalg.norm(arm.pose()[1] - settled) < 0.002
+    assert np.linalg.norm(settled - position) < 0.02
