@@ -17,6 +17,10 @@ def test_demo_classifies_each_primitive_and_learns_a_correction(ros_workspace):
         stored = sum(1 for _ in handle)
     assert f'{stored} -> {stored + 1} lines' in out
     assert 'Classified again with k = 1: nudge' in out
+    # the last step: each primitive performed back from where the arm was, and named as asked
+    for primitive in ('lift', 'push', 'sweep', 'grasp'):
+        line = next((line for line in out.splitlines() if line.startswith(f'{primitive:<10} performed')), '')
+        assert f'(recognized {primitive})' in line, out[-3000:]
     assert 'everything stopped' in out
     leftovers = subprocess.run(['pgrep', '-f', 'demo.launch'], capture_output=True, text=True)
     assert leftovers.stdout.strip() == ''

@@ -19,6 +19,7 @@ not exceed the teleop's limits.
 from __future__ import annotations
 
 import threading
+import time
 
 import actionlib
 import message_filters
@@ -78,11 +79,18 @@ class RosArm(Arm):
         self.lock = threading.Lock()
         self.halted = False
         self.latest_pose = self.latest_joints = self.latest_fingers = None
+        self.pose_arrival = 0.0  # time.monotonic() of the latest pose's arrival
 
     def on_pose(self, message: PoseStamped) -> None:
         p, q = message.pose.position, message.pose.orientation
         self.latest_pose = (message.header.stamp.to_sec(), np.array([p.x, p.y, p.z]),
                             kin.quaternion_to_matrix([q.x, q.y, q.z, q.w]))
+        self.pose_arrival = time.monotonic()
+
+    def pose_stale(self, timeout: float = POSE_TIMEOUT) -> bool:
+        """Stale on the driver's clock and on the wall clock: on simulated time a busy machine can
+        deliver /clock ahead of the poses, and a simulator running fast makes 2 s of its clock short."""
+        return super().pose_stale(timeout) and time.monotonic() - self.pose_arrival > timeout
 
     def on_joints(self, message: JointState) -> None:
         try:
@@ -164,6 +172,7 @@ class PerformActionNode:
         arm = params['arm'] or '/' + self.profile.node_name
         self.arm = RosArm(self.profile, arm)
         self.recorder = DemonstrationRecorder(convention=self.profile.generation)
+        self.last_pair = 0.0  # the stamp of the latest joint states paired with a tool pose
         joints = message_filters.Subscriber('joint_states', JointState)
         poses = message_filters.Subscriber(f'{arm}/{self.profile.tool_pose_topic}', PoseStamped)
         poses.registerCallback(self.arm.on_pose)
@@ -183,11 +192,19 @@ class PerformActionNode:
 
     def on_pair(self, joints: JointState, pose: PoseStamped) -> None:
         p, q = pose.pose.position, pose.pose.orientation
+        self.last_pair = joints.header.stamp.to_sec()
         try:
             self.recorder.add(joints.header.stamp.to_sec(), joints.name, joints.position, joints.velocity,
                               joints.effort, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
         except ValueError as error:
             rospy.logwarn_throttle(2.0, f'perform_action: sample skipped: {error}')
+
+    def wait_for_samples(self, end: float) -> None:
+        """Until a pair stamped at or after ``end`` is recorded (the last samples in flight), or POSE_TIMEOUT."""
+        started, wall = self.arm.now(), time.monotonic()
+        while self.last_pair < end and not rospy.is_shutdown() and \
+                (self.arm.now() - started < POSE_TIMEOUT or time.monotonic() - wall < POSE_TIMEOUT):
+            rospy.sleep(1.0 / self.profile.status_rate)
 
     def on_command(self, message) -> None:
         """Another node's non-zero command on the driver's topic: the operator takes over."""
@@ -213,8 +230,7 @@ class PerformActionNode:
         self.arm.resume()
         result = PerformActionResult()
         requests, problem = self.requests(goal)
-        pose = self.arm.pose()
-        if not problem and (pose is None or self.arm.now() - pose[0] > POSE_TIMEOUT):
+        if not problem and self.arm.pose_stale():
             problem = f'no driver: no fresh tool pose on {self.profile.tool_pose_topic} of the arm'
         speed = goal.speed_scale or 1.0
         if not problem and not 0 < speed <= 3.0:
@@ -230,7 +246,7 @@ class PerformActionNode:
             lambda index, progress, error: self.server.publish_feedback(
                 PerformActionFeedback(index, requests[index].label, progress, error)),
             lambda index, label, time: self.recorder.mark(label, time))
-        rospy.sleep(2.0 / self.profile.status_rate)  # the last samples in flight
+        self.wait_for_samples(max((o.end for o in outcomes), default=0.0))
         self.finish(result, outcomes)
         if self.server.is_preempt_requested():
             self.server.set_preempted(result, result.message)

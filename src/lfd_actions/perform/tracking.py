@@ -28,7 +28,8 @@ from .primitive import Plan
 
 ZERO = np.zeros(6)
 # The driver's tool pose older than this (s, of its clock) means the driver is gone: generous,
-# since on simulated time faster than real a busy machine delivers poses late.
+# since on simulated time faster than real a busy machine delivers poses late (the ROS arm also
+# waits as long on the wall clock for a new pose before it calls the driver gone).
 POSE_TIMEOUT = 2.0
 # After the plan's end, keep pulling to its last pose until this close (m) or this long (s).
 SETTLED = 0.002
@@ -47,6 +48,11 @@ class Arm:
     def pose(self) -> Optional[Tuple[float, np.ndarray, np.ndarray]]:
         """Stamp, tool position and rotation matrix, as the driver last reported (None: nothing yet)."""
         raise NotImplementedError
+
+    def pose_stale(self, timeout: float = POSE_TIMEOUT) -> bool:
+        """Whether the driver's tool pose is missing, or older than ``timeout`` (s of its clock)."""
+        pose = self.pose()
+        return pose is None or self.now() - pose[0] > timeout
 
     def joints(self) -> Optional[np.ndarray]:
         """The six arm joint angles (2016 convention) last reported, if known."""
@@ -120,7 +126,7 @@ def track(plan: Plan, arm: Arm, limits: Limits = Limits(), gains: Gains = Gains(
         reason = should_stop() or ('' if arm.ok() else 'shutting down')
         now = arm.now()
         pose = arm.pose()
-        if not reason and (pose is None or now - pose[0] > POSE_TIMEOUT):
+        if not reason and (pose is None or arm.pose_stale()):
             reason = 'no driver: its tool pose is missing or stale'
         if reason:
             arm.send_twist(ZERO)
