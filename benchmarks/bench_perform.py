@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """Performing learned primitives on the simulator: recognised as asked, tracked, refused for reach.
 
-Everything runs in-process: ``MicoSimulation`` stepped by a ``SimulatedArm``
-(the 2016 driver's 40 Hz command and status rates), primitives learned from
-``data/default_demonstrations.csv`` (what ``perform.launch`` uses), and a
-classifier trained only on the real demonstrations (``../shared/data/real``,
-the group recordings left out). Parts:
+Everything runs in-process, without ROS, as fast as the physics steps:
+``MicoSimulation`` stepped by a ``SimulatedArm`` (the 2016 driver's 40 Hz
+command and status rates, the pose as old as the last report), primitives
+learned from ``data/default_demonstrations.csv`` (what ``perform.launch``
+uses), planned and tracked by the same ``Performer`` the ``perform_action``
+server runs, and a classifier trained only on the real demonstrations
+(``../shared/data/real``, the group recordings left out). Parts:
 
 * singles: ``--count`` performances of each primitive, each from a start
   pose drawn as the scripted demonstrator draws them (``plans.plan_start``):
@@ -16,17 +18,21 @@ the group recordings left out). Parts:
   recorded as one recording and segmented as ``classify_action -g`` does:
   share whose label sequence is the requested one;
 * one after another: ``--sequence`` random primitives, each from wherever
-  the one before left the arm: share refused for reach.
+  the one before left the arm: share refused for reach, by tens, and where
+  the tool was at each refusal.
 
-Run inside the project's environment: ``./env.sh python benchmarks/bench_perform.py``
-(``make bench`` does; ``BENCH=perform make bench`` runs only this one).
-Simulated time, so the figures do not depend on the machine's load.
+The parts run as independent tasks (each its own simulator and seed), in
+``--jobs`` processes. Run inside the project's environment:
+``./env.sh python benchmarks/bench_perform.py --jobs 2`` (``BENCH=perform
+make bench`` runs only this one). Simulated time: the figures do not depend
+on the machine's load, only the wall time does.
 """
 from __future__ import annotations
 
 import argparse
 import glob
 import json
+import multiprocessing
 import os
 import sys
 import time
@@ -36,6 +42,7 @@ import numpy as np
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 REAL = os.path.join(ROOT, '..', 'shared', 'data', 'real')
 LABELS = ('lift', 'push', 'sweep', 'grasp')
+CHAINS_PER_TASK = 10
 
 
 def setting_up(source: str):
@@ -47,7 +54,7 @@ def setting_up(source: str):
     from lfd_actions.perform.simulated import DemonstratorView, SimulatedArm
     files = sorted(f for f in glob.glob(os.path.join(REAL, '*.csv')) if 'group' not in os.path.basename(f))
     if not files:
-        sys.exit(f'bench_perform: no real demonstrations in {REAL}')
+        raise SystemExit(f'bench_perform: no real demonstrations in {REAL}')
     classifier = KNeighborsDTW().fit(read_datasets(files).demonstrations)
     library = Library(read_dataset(source).demonstrations, source)
     sim = MicoSimulation(connect(), os.path.join(ROOT, 'urdf', 'mico.urdf'))
@@ -67,95 +74,147 @@ def perform_recorded(performer, arm, labels):
     return outcomes, demo
 
 
-def singles(classifier, library, arm, view, count: int, mode: str, seed: int) -> dict:
+def singles(setting, label: str, count: int, mode: str, rng) -> dict:
     from lfd_actions.arm import demonstrator, plans
     from lfd_actions.perform.performer import Options, Performer
+    classifier, library, arm, view = setting
     performer = Performer(library, Options(mode=mode))
-    rng = np.random.default_rng(seed)
-    table = {}
+    right = refused = 0
     errors, angle_errors = [], []
-    for label in LABELS:
-        right = refused = 0
-        label_errors = []
-        for _ in range(count):
-            demonstrator.get_ready(view, *plans.plan_start(label, rng))
-            outcomes, demo = perform_recorded(performer, arm, [label])
-            outcome = outcomes[0]
-            if not outcome.success:
-                refused += 1
-                continue
-            right += classifier.predict([demo])[0] == label
-            label_errors.extend(outcome.tracking.errors)
-            angle_errors.extend(outcome.tracking.angle_errors)
-        errors.extend(label_errors)
-        table[label] = {'count': count, 'recognised': right / count, 'refused': refused / count,
-                        'error_median_mm': 1000 * float(np.median(label_errors)) if label_errors else None,
-                        'error_max_mm': 1000 * float(np.max(label_errors)) if label_errors else None}
-    total = sum(entry['recognised'] * count for entry in table.values())
-    return {'mode': mode, 'per_label': table, 'recognised': total / (count * len(LABELS)),
-            'error_median_mm': 1000 * float(np.median(errors)), 'error_max_mm': 1000 * float(np.max(errors)),
-            'error_rms_mm': 1000 * float(np.sqrt(np.mean(np.square(errors)))),
-            'angle_error_max_deg': float(np.degrees(np.max(angle_errors)))}
+    for _ in range(count):
+        demonstrator.get_ready(view, *plans.plan_start(label, rng))
+        outcomes, demo = perform_recorded(performer, arm, [label])
+        outcome = outcomes[0]
+        if not outcome.success:
+            refused += 1
+            continue
+        right += int(classifier.predict([demo])[0] == label)
+        errors.extend(outcome.tracking.errors)
+        angle_errors.extend(outcome.tracking.angle_errors)
+    return {'count': count, 'right': right, 'refused': refused, 'errors': errors,
+            'angle_errors': angle_errors}
 
 
-def chains(classifier, library, arm, view, count: int, seed: int) -> dict:
+def chains(setting, count: int, rng) -> dict:
     from lfd_actions.arm import demonstrator, plans
     from lfd_actions.perform.performer import Performer
     from lfd_actions.segment.segmentation import segment_and_classify
+    classifier, library, arm, view = setting
     performer = Performer(library)
-    rng = np.random.default_rng(seed)
-    right = 0
     examples = []
     for _ in range(count):
         labels = [str(label) for label in rng.permutation(LABELS)[:3]]
         demonstrator.get_ready(view, *plans.plan_start(labels, rng))
         outcomes, demo = perform_recorded(performer, arm, labels)
         found = segment_and_classify(classifier, demo).labels if demo is not None else []
-        right += found == labels
-        examples.append({'requested': labels, 'segmented': found,
+        examples.append({'requested': labels, 'segmented': list(found),
                          'performed': [o.success for o in outcomes]})
-    return {'count': count, 'sequence_right': right / count, 'examples': examples}
+    return {'examples': examples}
 
 
-def sequence(library, arm, view, count: int, seed: int) -> dict:
+def sequence(setting, count: int, rng) -> dict:
     from lfd_actions.arm import demonstrator, plans
     from lfd_actions.perform.performer import Performer, Request
+    _, library, arm, view = setting
     performer = Performer(library)
-    rng = np.random.default_rng(seed)
     demonstrator.get_ready(view, *plans.plan_start('lift', rng))
-    refused, reasons, scaled = 0, [], 0
+    steps = []
     for _ in range(count):
         label = str(rng.choice(LABELS))
+        _, position, _ = arm.pose()
         outcome = performer.perform(arm, [Request(label)])[0]
-        if not outcome.success:
-            refused += 1
-            reasons.append(f'{label}: {outcome.message}')
-        elif outcome.plan.scale < 1.0:
-            scaled += 1
-    return {'count': count, 'refused': refused / count, 'scaled': scaled / count, 'reasons': reasons}
+        steps.append({'label': label, 'success': outcome.success, 'message': outcome.message,
+                      'scale': outcome.plan.scale if outcome.plan else 0.0,
+                      'z': float(position[2]), 'radius': float(np.hypot(position[0], position[1])),
+                      'from_shoulder': float(np.linalg.norm(position - plans.SHOULDER))})
+    return {'steps': steps}
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    parser.add_argument('--count', type=int, default=40, help='performances of each primitive')
-    parser.add_argument('--count-all', type=int, default=10, help='of each, for mode all')
-    parser.add_argument('--chains', type=int, default=20)
-    parser.add_argument('--sequence', type=int, default=60)
-    parser.add_argument('--seed', type=int, default=1)
-    parser.add_argument('--source', default=os.path.join(ROOT, 'data', 'default_demonstrations.csv'))
-    parser.add_argument('--output', help='write the figures as JSON')
-    args = parser.parse_args()
+def run_task(task) -> dict:
+    """One task in a fresh simulator: (kind, name, count, seed list, source)."""
+    kind, name, count, seed, source = task
+    rng = np.random.default_rng(seed)
+    setting = setting_up(source)
     started = time.perf_counter()
-    classifier, library, arm, view = setting_up(args.source)
-    figures = {'date': time.strftime('%Y-%m-%d'), 'source': os.path.relpath(args.source, ROOT)}
-    figures['nearest'] = singles(classifier, library, arm, view, args.count, 'nearest', args.seed)
-    if args.count_all:
-        figures['all'] = singles(classifier, library, arm, view, args.count_all, 'all', args.seed)
-    if args.chains:
-        figures['chains'] = chains(classifier, library, arm, view, args.chains, args.seed)
+    if kind == 'singles':
+        mode, label = name
+        result = singles(setting, label, count, mode, rng)
+    elif kind == 'chains':
+        result = chains(setting, count, rng)
+    else:
+        result = sequence(setting, count, rng)
+    result.update(kind=kind, name=name, sim_seconds=setting[2].now(),
+                  wall_seconds=time.perf_counter() - started)
+    return result
+
+
+def tasks_for(args) -> list:
+    tasks = []
+    for mode, count in (('nearest', args.count), ('all', args.count_all)):
+        for index, label in enumerate(LABELS):
+            if count:
+                tasks.append(('singles', (mode, label), count, [args.seed, 0 if mode == 'nearest' else 1, index],
+                              args.source))
+    for index, start in enumerate(range(0, args.chains, CHAINS_PER_TASK)):
+        tasks.append(('chains', index, min(CHAINS_PER_TASK, args.chains - start), [args.seed, 2, index],
+                      args.source))
     if args.sequence:
-        figures['sequence'] = sequence(library, arm, view, args.sequence, args.seed)
-    figures['wall_seconds'] = time.perf_counter() - started
+        tasks.append(('sequence', 0, args.sequence, [args.seed, 3], args.source))
+    # the longest first, so that the jobs finish together
+    return sorted(tasks, key=lambda task: -task[2] * (3 if task[0] == 'chains' else 1))
+
+
+def merge_singles(results, mode: str) -> dict:
+    table, errors, angle_errors = {}, [], []
+    right = count = 0
+    for label in LABELS:
+        entry = next((r for r in results if r['kind'] == 'singles' and r['name'] == (mode, label)), None)
+        if entry is None:
+            continue
+        e = entry['errors']
+        table[label] = {'count': entry['count'], 'recognised': entry['right'] / entry['count'],
+                        'refused': entry['refused'] / entry['count'],
+                        'error_median_mm': 1000 * float(np.median(e)) if e else None,
+                        'error_max_mm': 1000 * float(np.max(e)) if e else None}
+        errors.extend(e)
+        angle_errors.extend(entry['angle_errors'])
+        right, count = right + entry['right'], count + entry['count']
+    if not table:
+        return {}
+    return {'mode': mode, 'per_label': table, 'recognised': right / count,
+            'error_median_mm': 1000 * float(np.median(errors)), 'error_max_mm': 1000 * float(np.max(errors)),
+            'error_rms_mm': 1000 * float(np.sqrt(np.mean(np.square(errors)))),
+            'angle_error_max_deg': float(np.degrees(np.max(angle_errors)))}
+
+
+def merge(results, args) -> dict:
+    figures = {'date': time.strftime('%Y-%m-%d'), 'source': os.path.relpath(args.source, ROOT),
+               'seed': args.seed}
+    for mode in ('nearest', 'all'):
+        merged = merge_singles(results, mode)
+        if merged:
+            figures[mode] = merged
+    examples = [e for r in results if r['kind'] == 'chains' for e in r['examples']]
+    if examples:
+        requested = sum(len(e['performed']) for e in examples)
+        figures['chains'] = {
+            'count': len(examples),
+            'sequence_right': sum(e['segmented'] == e['requested'] for e in examples) / len(examples),
+            'refused': sum(not p for e in examples for p in e['performed']) / requested,
+            'examples': examples}
+    steps = next((r['steps'] for r in results if r['kind'] == 'sequence'), None)
+    if steps:
+        refused = [not s['success'] for s in steps]
+        figures['sequence'] = {
+            'count': len(steps), 'refused': float(np.mean(refused)),
+            'scaled': float(np.mean([s['success'] and s['scale'] < 1.0 for s in steps])),
+            'refused_by_tens': [float(np.mean(refused[k:k + 10])) for k in range(0, len(steps), 10)],
+            'steps': steps}
+    figures['sim_seconds'] = float(sum(r['sim_seconds'] for r in results))
+    return figures
+
+
+def report(figures) -> None:
     print(f'perform benchmark ({figures["date"]}), primitives from {figures["source"]}, '
           'classifier trained on ../shared/data/real only')
     for mode in ('nearest', 'all'):
@@ -170,15 +229,48 @@ def main() -> int:
                   f'{100 * row["refused"]:4.1f}%  median {row["error_median_mm"] or 0:.2f} mm  '
                   f'max {row["error_max_mm"] or 0:.1f} mm')
     if 'chains' in figures:
-        print(f'  chains of 3: {100 * figures["chains"]["sequence_right"]:.0f}% segmented as requested '
-              f'({figures["chains"]["count"]})')
+        entry = figures['chains']
+        print(f'  chains of 3: {100 * entry["sequence_right"]:.0f}% segmented as requested '
+              f'({entry["count"]}), {100 * entry["refused"]:.1f}% of their primitives refused')
+        for example in entry['examples']:
+            if example['segmented'] != example['requested']:
+                print(f'    {"|".join(example["requested"])} -> {"|".join(example["segmented"]) or "-"}'
+                      f'  performed {example["performed"]}')
     if 'sequence' in figures:
         entry = figures['sequence']
+        tens = ', '.join(f'{100 * share:.0f}%' for share in entry['refused_by_tens'])
         print(f'  one after another: {100 * entry["refused"]:.1f}% refused for reach, '
-              f'{100 * entry["scaled"]:.1f}% scaled down ({entry["count"]})')
-        for reason in entry['reasons']:
-            print(f'    {reason}')
-    print(f'  wall time {figures["wall_seconds"]:.0f} s')
+              f'{100 * entry["scaled"]:.1f}% scaled down ({entry["count"]}); refused by tens: {tens}')
+        for number, step in enumerate(entry['steps'], start=1):
+            if not step['success']:
+                print(f'    {number:3d} {step["label"]:5} from z {step["z"]:.2f} m, radius {step["radius"]:.2f} m, '
+                      f'{step["from_shoulder"]:.2f} m from the shoulder: {step["message"][:90]}')
+    print(f'  {figures["sim_seconds"]:.0f} s simulated in {figures["wall_seconds"]:.0f} s wall '
+          f'({figures["jobs"]} jobs)')
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--count', type=int, default=40, help='performances of each primitive')
+    parser.add_argument('--count-all', type=int, default=10, help='of each, for mode all')
+    parser.add_argument('--chains', type=int, default=20)
+    parser.add_argument('--sequence', type=int, default=60)
+    parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--jobs', type=int, default=1, help='processes running the tasks')
+    parser.add_argument('--source', default=os.path.join(ROOT, 'data', 'default_demonstrations.csv'))
+    parser.add_argument('--output', help='write the figures as JSON')
+    args = parser.parse_args()
+    started = time.perf_counter()
+    tasks = tasks_for(args)
+    if args.jobs > 1:
+        with multiprocessing.get_context('fork').Pool(min(args.jobs, len(tasks))) as pool:
+            results = pool.map(run_task, tasks, chunksize=1)
+    else:
+        results = [run_task(task) for task in tasks]
+    figures = merge(results, args)
+    figures['wall_seconds'] = time.perf_counter() - started
+    figures['jobs'] = args.jobs
+    report(figures)
     if args.output:
         with open(args.output, 'w', encoding='utf-8') as handle:
             json.dump(figures, handle, indent=2)

@@ -31,8 +31,11 @@ from .primitive import (Plan, Primitive, Refused, Workspace, heading, heading_ch
 MODES = ('nearest', 'all')
 SCALES = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
 MIN_SCALE = SCALES[-1]
-KINEMATIC_TRIES = 8
-WHOLE_TRIES = 3
+# Plans followed on the kinematic model before giving up: up to PER_SCALE of the nearest at
+# each scale, whole first (measured: the nearest alone at each scale refused motions another
+# demonstration of the label could do, near the edges; docs/perform.md).
+PER_SCALE = 4
+KINEMATIC_TRIES = PER_SCALE * len(SCALES)
 
 
 class Library:
@@ -108,14 +111,15 @@ def choose(primitives: Sequence[Primitive], position: np.ndarray, rotation: np.n
         raise Refused(f'it would go {reason} even at {MIN_SCALE:g} of its size '
                       f'(nearest demonstration: {ranked[0].source})')
     # Whole before scaled, then nearest first; the joints have the last word:
-    # the nearest few whole, then the nearest at each smaller scale.
+    # the nearest few at each scale, from the whole down.
     fitting.sort(key=lambda entry: entry[:2])
-    whole = [entry for entry in fitting if entry[0] == -1.0][:WHOLE_TRIES]
-    smaller = {}
+    per_scale: Dict[float, int] = {}
+    tries = []
     for entry in fitting:
-        if entry[0] != -1.0:
-            smaller.setdefault(entry[0], entry)
-    fitting = whole + [smaller[key] for key in sorted(smaller)]
+        per_scale[entry[0]] = per_scale.get(entry[0], 0) + 1
+        if per_scale[entry[0]] <= PER_SCALE:
+            tries.append(entry)
+    fitting = tries
     problem = ''
     for negative_scale, _, primitive in fitting[:KINEMATIC_TRIES]:
         plan = _within_limits(primitive, position, rotation, fingers, -negative_scale, speed, limits)
