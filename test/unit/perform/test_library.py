@@ -82,3 +82,29 @@ def test_all_averages_the_label(library):
                   mode='all')
     assert plan.source == 'the mean of 3 demonstrations'
     assert plan.positions[-1][2] > 0.35
+
+
+def test_when_the_joints_cannot_follow_a_plan_the_next_nearest_is_tried_at_the_same_scale(monkeypatch):
+    from lfd_actions.perform import library as library_module
+    workspace = Workspace(reach=0.62)
+    demos = [demo for demo in make_dataset(3, seed=4) if demo.label == 'lift']
+    twins = [Demonstration(demo.samples.copy(), 'lift', 'twin') for demo in demos]  # each lift twice
+    for number, demo in enumerate(demos):
+        demo.source = f'synthetic:{number}'
+    lifts = Library(demos + twins).primitives('lift')
+    position = np.array([0.0, -0.3, 0.0])
+    position[2] = 0.2755 + np.sqrt(0.62 ** 2 - 0.3 ** 2) - 0.7 * min(lift.displacement[2] for lift in lifts)
+    tried = []
+
+    def check(plan, joints):  # the first plan tried is one the joints cannot follow
+        tried.append((plan.source, plan.scale))
+        return 'the arm cannot follow it' if len(tried) == 1 else ''
+
+    monkeypatch.setattr(library_module, 'kinematic_check', check)
+    plan = choose(lifts, position, HOME_ROTATION, FINGERS, kin.HOME_JOINTS, workspace)
+    assert 0.5 <= tried[0][1] < 1.0, 'only scaled lifts fit up here'
+    assert len(tried) == 2 and tried[1][1] == tried[0][1] and tried[1][0] != tried[0][0]
+    assert (plan.source, plan.scale) == tried[1]
+    monkeypatch.setattr(library_module, 'kinematic_check', lambda plan, joints: 'the arm cannot follow it')
+    with pytest.raises(Refused, match='the arm cannot follow it'):
+        choose(lifts, position, HOME_ROTATION, FINGERS, kin.HOME_JOINTS, workspace)
