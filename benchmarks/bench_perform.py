@@ -112,21 +112,42 @@ def chains(setting, count: int, rng) -> dict:
     return {'examples': examples}
 
 
-def sequence(setting, count: int, rng) -> dict:
+def sequence(setting, count: int, rng, reach: float, checked: bool) -> dict:
+    """``count`` random primitives one after another; with ``checked`` false the kinematic check
+    only says what it would refuse, and the plan is performed anyway (how far off it ends)."""
     from lfd_actions.arm import demonstrator, plans
-    from lfd_actions.perform.performer import Performer, Request
+    from lfd_actions.perform import library as library_module
+    from lfd_actions.perform.performer import Options, Performer, Request
+    from lfd_actions.perform.primitive import Workspace, kinematic_check
     _, library, arm, view = setting
-    performer = Performer(library)
+    performer = Performer(library, Options(workspace=Workspace(reach=reach)))
+    verdicts = []
+
+    def unchecked(plan, joints):
+        verdicts.append(kinematic_check(plan, joints))
+        return ''
+
     demonstrator.get_ready(view, *plans.plan_start('lift', rng))
     steps = []
-    for _ in range(count):
-        label = str(rng.choice(LABELS))
-        _, position, _ = arm.pose()
-        outcome = performer.perform(arm, [Request(label)])[0]
-        steps.append({'label': label, 'success': outcome.success, 'message': outcome.message,
-                      'scale': outcome.plan.scale if outcome.plan else 0.0,
-                      'z': float(position[2]), 'radius': float(np.hypot(position[0], position[1])),
-                      'from_shoulder': float(np.linalg.norm(position - plans.SHOULDER))})
+    try:
+        if not checked:
+            library_module.kinematic_check = unchecked
+        for _ in range(count):
+            label = str(rng.choice(LABELS))
+            _, position, _ = arm.pose()
+            verdicts.clear()
+            outcome = performer.perform(arm, [Request(label)])[0]
+            step = {'label': label, 'success': outcome.success, 'message': outcome.message,
+                    'scale': outcome.plan.scale if outcome.plan else 0.0,
+                    'z': float(position[2]), 'radius': float(np.hypot(position[0], position[1])),
+                    'from_shoulder': float(np.linalg.norm(position - plans.SHOULDER)),
+                    'error_max_mm': 1000 * outcome.tracking_error_max}
+            if verdicts and verdicts[-1] and outcome.plan is not None:
+                step['check_would_refuse'] = True
+                step['end_off_mm'] = 1000 * float(np.linalg.norm(outcome.plan.positions[-1] - arm.pose()[1]))
+            steps.append(step)
+    finally:
+        library_module.kinematic_check = kinematic_check
     return {'steps': steps}
 
 
@@ -142,7 +163,7 @@ def run_task(task) -> dict:
     elif kind == 'chains':
         result = chains(setting, count, rng)
     else:
-        result = sequence(setting, count, rng)
+        result = sequence(setting, count, rng, *name)
     result.update(kind=kind, name=name, sim_seconds=setting[2].now(),
                   wall_seconds=time.perf_counter() - started)
     return result
@@ -158,8 +179,11 @@ def tasks_for(args) -> list:
     for index, start in enumerate(range(0, args.chains, CHAINS_PER_TASK)):
         tasks.append(('chains', index, min(CHAINS_PER_TASK, args.chains - start), [args.seed, 2, index],
                       args.source))
-    if args.sequence:
-        tasks.append(('sequence', 0, args.sequence, [args.seed, 3], args.source))
+    if args.sequence:  # the same seed for each: the same requests from the same start
+        for reach in args.reach:
+            tasks.append(('sequence', (reach, True), args.sequence, [args.seed, 3], args.source))
+        if args.check_off:
+            tasks.append(('sequence', (args.reach[0], False), args.sequence, [args.seed, 3], args.source))
     # the longest first, so that the jobs finish together
     return sorted(tasks, key=lambda task: -task[2] * (3 if task[0] == 'chains' else 1))
 
@@ -202,14 +226,22 @@ def merge(results, args) -> dict:
             'sequence_right': sum(e['segmented'] == e['requested'] for e in examples) / len(examples),
             'refused': sum(not p for e in examples for p in e['performed']) / requested,
             'examples': examples}
-    steps = next((r['steps'] for r in results if r['kind'] == 'sequence'), None)
-    if steps:
+    runs = [r for r in results if r['kind'] == 'sequence']
+    for run in sorted(runs, key=lambda r: (not r['name'][1], r['name'][0])):
+        steps, (reach, checked) = run['steps'], run['name']
         refused = [not s['success'] for s in steps]
-        figures['sequence'] = {
-            'count': len(steps), 'refused': float(np.mean(refused)),
-            'scaled': float(np.mean([s['success'] and s['scale'] < 1.0 for s in steps])),
-            'refused_by_tens': [float(np.mean(refused[k:k + 10])) for k in range(0, len(steps), 10)],
-            'steps': steps}
+        entry = {'reach': reach, 'checked': checked, 'count': len(steps), 'refused': float(np.mean(refused)),
+                 'scaled': float(np.mean([s['success'] and s['scale'] < 1.0 for s in steps])),
+                 'refused_by_tens': [float(np.mean(refused[k:k + 10])) for k in range(0, len(steps), 10)],
+                 'steps': steps}
+        would = [s for s in steps if s.get('check_would_refuse')]
+        if not checked:
+            entry['check_would_refuse'] = len(would)
+            entry['would_refuse_end_off_mm'] = [s['end_off_mm'] for s in would]
+            entry['would_refuse_error_max_mm'] = [s['error_max_mm'] for s in would]
+            entry['others_error_max_mm'] = max([s['error_max_mm'] for s in steps
+                                                if s['success'] and not s.get('check_would_refuse')] or [0.0])
+        figures.setdefault('sequence', []).append(entry)
     figures['sim_seconds'] = float(sum(r['sim_seconds'] for r in results))
     return figures
 
@@ -236,11 +268,16 @@ def report(figures) -> None:
             if example['segmented'] != example['requested']:
                 print(f'    {"|".join(example["requested"])} -> {"|".join(example["segmented"]) or "-"}'
                       f'  performed {example["performed"]}')
-    if 'sequence' in figures:
-        entry = figures['sequence']
+    for entry in figures.get('sequence', []):
         tens = ', '.join(f'{100 * share:.0f}%' for share in entry['refused_by_tens'])
-        print(f'  one after another: {100 * entry["refused"]:.1f}% refused for reach, '
-              f'{100 * entry["scaled"]:.1f}% scaled down ({entry["count"]}); refused by tens: {tens}')
+        check = 'kinematic check' if entry['checked'] else 'kinematic check OFF'
+        print(f'  one after another (reach {entry["reach"]:g} m, {check}): {100 * entry["refused"]:.1f}% refused '
+              f'for reach, {100 * entry["scaled"]:.1f}% scaled down ({entry["count"]}); refused by tens: {tens}')
+        if not entry['checked']:
+            ends = ', '.join(f'{value:.0f}' for value in entry['would_refuse_end_off_mm'])
+            print(f'    the check would have refused {entry["check_would_refuse"]}; performed anyway they ended '
+                  f'[{ends}] mm off their plans, errors up to {max(entry["would_refuse_error_max_mm"] or [0]):.0f}'
+                  f' mm (the others: up to {entry["others_error_max_mm"]:.1f} mm)')
         for number, step in enumerate(entry['steps'], start=1):
             if not step['success']:
                 print(f'    {number:3d} {step["label"]:5} from z {step["z"]:.2f} m, radius {step["radius"]:.2f} m, '
@@ -256,6 +293,10 @@ def main() -> int:
     parser.add_argument('--chains', type=int, default=20)
     parser.add_argument('--sequence', type=int, default=60)
     parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--reach', type=float, nargs='+', default=[0.62],
+                        help='~reach of each one-after-another run (m; the same requests in each)')
+    parser.add_argument('--check-off', action='store_true',
+                        help='one more run at the first reach: the kinematic check says, but does not refuse')
     parser.add_argument('--jobs', type=int, default=1, help='processes running the tasks')
     parser.add_argument('--source', default=os.path.join(ROOT, 'data', 'default_demonstrations.csv'))
     parser.add_argument('--output', help='write the figures as JSON')
