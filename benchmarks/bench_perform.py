@@ -163,7 +163,7 @@ def run_task(task) -> dict:
     elif kind == 'chains':
         result = chains(setting, count, rng)
     else:
-        result = sequence(setting, count, rng, *name)
+        result = sequence(setting, count, rng, *name[:2])
     result.update(kind=kind, name=name, sim_seconds=setting[2].now(),
                   wall_seconds=time.perf_counter() - started)
     return result
@@ -179,11 +179,12 @@ def tasks_for(args) -> list:
     for index, start in enumerate(range(0, args.chains, CHAINS_PER_TASK)):
         tasks.append(('chains', index, min(CHAINS_PER_TASK, args.chains - start), [args.seed, 2, index],
                       args.source))
-    if args.sequence:  # the same seed for each: the same requests from the same start
+    for run in range(args.runs if args.sequence else 0):  # each reach: the same requests from the same start
         for reach in args.reach:
-            tasks.append(('sequence', (reach, True), args.sequence, [args.seed, 3], args.source))
+            tasks.append(('sequence', (reach, True, run), args.sequence, [args.seed, 3, run], args.source))
         if args.check_off:
-            tasks.append(('sequence', (args.reach[0], False), args.sequence, [args.seed, 3], args.source))
+            tasks.append(('sequence', (args.reach[0], False, run), args.sequence, [args.seed, 3, run],
+                          args.source))
     # the longest first, so that the jobs finish together
     return sorted(tasks, key=lambda task: -task[2] * (3 if task[0] == 'chains' else 1))
 
@@ -227,10 +228,11 @@ def merge(results, args) -> dict:
             'refused': sum(not p for e in examples for p in e['performed']) / requested,
             'examples': examples}
     runs = [r for r in results if r['kind'] == 'sequence']
-    for run in sorted(runs, key=lambda r: (not r['name'][1], r['name'][0])):
-        steps, (reach, checked) = run['steps'], run['name']
+    for run in sorted(runs, key=lambda r: (not r['name'][1], r['name'][0], r['name'][2])):
+        steps, (reach, checked, number) = run['steps'], run['name']
         refused = [not s['success'] for s in steps]
-        entry = {'reach': reach, 'checked': checked, 'count': len(steps), 'refused': float(np.mean(refused)),
+        entry = {'reach': reach, 'checked': checked, 'run': number, 'count': len(steps),
+                 'refused': float(np.mean(refused)),
                  'scaled': float(np.mean([s['success'] and s['scale'] < 1.0 for s in steps])),
                  'refused_by_tens': [float(np.mean(refused[k:k + 10])) for k in range(0, len(steps), 10)],
                  'steps': steps}
@@ -242,6 +244,13 @@ def merge(results, args) -> dict:
             entry['others_error_max_mm'] = max([s['error_max_mm'] for s in steps
                                                 if s['success'] and not s.get('check_would_refuse')] or [0.0])
         figures.setdefault('sequence', []).append(entry)
+    for reach, checked in sorted({(e['reach'], e['checked']) for e in figures.get('sequence', [])}):
+        same = [e for e in figures['sequence'] if (e['reach'], e['checked']) == (reach, checked)]
+        figures.setdefault('sequence_totals', []).append({
+            'reach': reach, 'checked': checked, 'runs': len(same), 'count': sum(e['count'] for e in same),
+            'refused': float(np.mean([not s['success'] for e in same for s in e['steps']])),
+            'performed_error_max_mm': max([s['error_max_mm'] for e in same for s in e['steps'] if s['success']]
+                                          or [0.0])})
     figures['sim_seconds'] = float(sum(r['sim_seconds'] for r in results))
     return figures
 
@@ -271,8 +280,9 @@ def report(figures) -> None:
     for entry in figures.get('sequence', []):
         tens = ', '.join(f'{100 * share:.0f}%' for share in entry['refused_by_tens'])
         check = 'kinematic check' if entry['checked'] else 'kinematic check OFF'
-        print(f'  one after another (reach {entry["reach"]:g} m, {check}): {100 * entry["refused"]:.1f}% refused '
-              f'for reach, {100 * entry["scaled"]:.1f}% scaled down ({entry["count"]}); refused by tens: {tens}')
+        print(f'  one after another (reach {entry["reach"]:g} m, {check}, run {entry["run"] + 1}): '
+              f'{100 * entry["refused"]:.1f}% refused for reach, {100 * entry["scaled"]:.1f}% scaled down '
+              f'({entry["count"]}); refused by tens: {tens}')
         if not entry['checked']:
             ends = ', '.join(f'{value:.0f}' for value in entry['would_refuse_end_off_mm'])
             print(f'    the check would have refused {entry["check_would_refuse"]}; performed anyway they ended '
@@ -282,6 +292,11 @@ def report(figures) -> None:
             if not step['success']:
                 print(f'    {number:3d} {step["label"]:5} from z {step["z"]:.2f} m, radius {step["radius"]:.2f} m, '
                       f'{step["from_shoulder"]:.2f} m from the shoulder: {step["message"][:90]}')
+    for total in figures.get('sequence_totals', []):
+        check = 'kinematic check' if total['checked'] else 'kinematic check OFF'
+        print(f'  one after another, reach {total["reach"]:g} m, {check}: {100 * total["refused"]:.1f}% of '
+              f'{total["count"]} refused ({total["runs"]} runs); performed ones tracked within '
+              f'{total["performed_error_max_mm"]:.1f} mm (max)')
     print(f'  {figures["sim_seconds"]:.0f} s simulated in {figures["wall_seconds"]:.0f} s wall '
           f'({figures["jobs"]} jobs)')
 
@@ -293,8 +308,9 @@ def main() -> int:
     parser.add_argument('--chains', type=int, default=20)
     parser.add_argument('--sequence', type=int, default=60)
     parser.add_argument('--seed', type=int, default=1)
-    parser.add_argument('--reach', type=float, nargs='+', default=[0.62],
+    parser.add_argument('--reach', type=float, nargs='+', default=[0.70],
                         help='~reach of each one-after-another run (m; the same requests in each)')
+    parser.add_argument('--runs', type=int, default=1, help='one-after-another runs at each reach (own seeds)')
     parser.add_argument('--check-off', action='store_true',
                         help='one more run at the first reach: the kinematic check says, but does not refuse')
     parser.add_argument('--jobs', type=int, default=1, help='processes running the tasks')

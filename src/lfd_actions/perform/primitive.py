@@ -24,7 +24,7 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 
 from ..arm import kinematics as kin
-from ..arm.plans import REACH, SHOULDER, approach_axis, rot_z
+from ..arm.plans import SHOULDER, approach_axis, rot_z
 from ..classify.features import (clean_samples, normalise_quaternions, quaternion_conjugate,
                                  quaternion_multiply)
 from ..dataset import (JOINT_POSITIONS, TOOL_ORIENTATION, TOOL_POSITION, Demonstration,
@@ -39,6 +39,11 @@ MIN_POINTING = 0.3
 # A finger move: the mean finger angle reverses by at least this (rad, of ~1 rad between open and closed).
 FINGER_MOVE = 0.08
 PLATEAU = 0.01  # rad: fingers this close to where a move began have not left yet
+# m from the shoulder: how far the arm reaches (the kinematic model stretches to 0.708 m, the
+# lab's recordings went to 0.695 m). Only a first, coarse test: the kinematic check decides, and
+# the scripted demonstrator's tighter 0.62 m (plans.REACH) refused motions the arm can do
+# (docs/perform.md, "Is the reach too tight?").
+REACH = 0.70
 
 
 class Refused(ValueError):
