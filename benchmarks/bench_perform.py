@@ -180,11 +180,11 @@ def tasks_for(args) -> list:
         tasks.append(('chains', index, min(CHAINS_PER_TASK, args.chains - start), [args.seed, 2, index],
                       args.source))
     for run in range(args.runs if args.sequence else 0):  # each reach: the same requests from the same start
+        seed = [args.seed, 3] + ([run] if run else [])
         for reach in args.reach:
-            tasks.append(('sequence', (reach, True, run), args.sequence, [args.seed, 3, run], args.source))
+            tasks.append(('sequence', (reach, True, run), args.sequence, seed, args.source))
         if args.check_off:
-            tasks.append(('sequence', (args.reach[0], False, run), args.sequence, [args.seed, 3, run],
-                          args.source))
+            tasks.append(('sequence', (args.reach[0], False, run), args.sequence, seed, args.source))
     # the longest first, so that the jobs finish together
     return sorted(tasks, key=lambda task: -task[2] * (3 if task[0] == 'chains' else 1))
 
