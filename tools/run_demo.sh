@@ -4,7 +4,8 @@
 # dataset, and the scripted demonstrator performing each primitive twice
 # (launch/demo.launch); demo_report classifies each demonstration as it
 # appears, prints the table and teaches one correction; the launch runs on
-# until the report is done (a demonstrator that ends must not take the
+# until the report is done and perform_action has performed each primitive back
+# from where the arm is (a demonstrator that ends must not take the
 # classifier with it before the last confirmation). Then, in a launch of its
 # own, the demonstrator performs one chain while recognize_live names each part
 # as it goes (demo_report ~live prints the label as it changes, then the
@@ -44,6 +45,14 @@ trap 'stop_launch; exit 130' INT TERM
 rosrun lfd_actions demo_report "_performed:=$work/performed.csv" "_dataset:=$work/dataset.csv" \
   "_expected:=$((4 * count))" "_timeout:=180.0" __name:=demo_report
 status=$?
+# The last step: what was demonstrated, performed back from wherever the arm is, each
+# performance named by the classifier (docs/perform.md).
+if [ "$status" -eq 0 ]; then
+  echo
+  echo "Performing lift, push, sweep and grasp from where the arm is (perform_action), each named by /classify_action:"
+  rosrun lfd_actions perform lift push sweep grasp --require-recognized --timeout 60
+  status=$?
+fi
 stop_launch
 
 # Live recognition (recognize_live): the demonstrator performs one chain while the
@@ -52,7 +61,7 @@ if [ "$status" -eq 0 ]; then
   echo
   cp "$root/data/default_demonstrations.csv" "$work/live_dataset.csv"
   start_launch "$work/live.log" "dataset:=$work/live_dataset.csv" "performed:=$work/chain.csv" \
-    count:=1 chain:=true primitives:=lift,sweep,grasp "seed:=${DEMO_SEED:-7}" live:=true
+    count:=1 chain:=true primitives:=lift,sweep,grasp "seed:=${DEMO_SEED:-7}" live:=true perform:=false
   rosrun lfd_actions demo_report _live:=true "_performed:=$work/chain.csv" \
     "_dataset:=$work/live_dataset.csv" "_timeout:=180.0" __name:=demo_report
   status=$?
