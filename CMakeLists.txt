@@ -40,6 +40,7 @@ catkin_install_python(PROGRAMS
   scripts/demonstrate
   scripts/export_bag
   scripts/joy_node
+  scripts/lab_check
   scripts/mico_sim
   scripts/record_demonstration
   scripts/xbox_teleop

@@ -41,6 +41,7 @@
 
   <exec_depend>rospkg</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>tf2_msgs</test_depend>
   <test_depend>roslaunch</test_depend>
