@@ -8,11 +8,14 @@ cable does: the operator's interface goes down, so TCP keeps what is sent
 meanwhile and delivers it when the link returns.
 
 Needs root (``ip netns``); ``unavailable()`` says why not where it cannot.
+``OneHost`` offers the same methods with both sides on this machine (a
+private master, no namespaces, no root) for scenarios that need no link.
 """
 from __future__ import annotations
 
 import os
 import signal
+import socket
 import subprocess
 import time
 from typing import Dict, List, Optional
@@ -147,3 +150,51 @@ class TwoHosts:
 
     def __exit__(self, *_exc) -> None:
         self.close()
+
+
+class OneHost(TwoHosts):
+    """Both sides on this machine, on a private master: ``start``, ``run``, ``start_master``
+    and ``close`` as ``TwoHosts``'s, without the link (``cut`` is not possible)."""
+
+    def __init__(self):  # no namespaces to make
+        with socket.socket() as probe:
+            probe.bind(('localhost', 0))
+            self.port = probe.getsockname()[1]
+        self.processes = []
+        self._made = False
+
+    @property
+    def master_uri(self) -> str:
+        return f'http://localhost:{self.port}'
+
+    def env(self, side: str, extra: Optional[Dict[str, str]] = None) -> Dict[str, str]:
+        env = dict(os.environ, ROS_MASTER_URI=self.master_uri)
+        env.update(extra or {})
+        return env
+
+    def start(self, side: str, *command: str, extra_env: Optional[Dict[str, str]] = None,
+              **kwargs) -> subprocess.Popen:
+        process = subprocess.Popen(list(command), env=self.env(side, extra_env),
+                                   start_new_session=True, **kwargs)
+        self.processes.append(process)
+        return process
+
+    def run(self, side: str, *command: str, timeout: float = 60.0,
+            extra_env: Optional[Dict[str, str]] = None) -> subprocess.CompletedProcess:
+        return subprocess.run(list(command), env=self.env(side, extra_env), capture_output=True,
+                              text=True, timeout=timeout)
+
+    def start_master(self, timeout: float = 60.0) -> subprocess.Popen:
+        master = self.start(ROBOT, 'roscore', '-p', str(self.port),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        deadline = time.monotonic() + timeout
+        while self.run(OPERATOR, 'rostopic', 'list', timeout=timeout).returncode != 0:
+            if time.monotonic() > deadline:
+                raise RuntimeError(f'roscore did not answer within {timeout:g} s')
+            time.sleep(0.3)
+        return master
+
+    def cut(self, side: str = OPERATOR) -> None:
+        raise RuntimeError('OneHost has no link to cut: use TwoHosts')
+
+    restore = unshape = cut
