@@ -15,6 +15,7 @@ from the robot's side with the machine's clock, which both sides share.
 """
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -77,6 +78,25 @@ class Pad:
         time.sleep(seconds)
         self.say(f'{what} {index} 0')
         return pressed
+
+
+class Calls:
+    """hosts/lab_calls.py on one side: the recorder's and classifier's services."""
+
+    def __init__(self, hosts, side):
+        self.process = hosts.start(side, sys.executable, os.path.join(HERE, 'hosts', 'lab_calls.py'),
+                                   stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        line = self.process.stdout.readline().strip()
+        if line != 'ready':
+            raise RuntimeError(f'lab_calls did not start (said {line!r})')
+
+    def __call__(self, request):
+        self.process.stdin.write(request + '\n')
+        self.process.stdin.flush()
+        line = self.process.stdout.readline()
+        if not line:
+            raise RuntimeError(f'lab_calls ended on {request!r} (exit status {self.process.poll()})')
+        return json.loads(line)
 
 
 def _wait_for(predicate, timeout: float, what: str) -> None:

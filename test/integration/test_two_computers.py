@@ -10,7 +10,6 @@ and is classified; its confirmation is stored in the laptop's dataset; and
 the link cut with the stick held stops the arm (the guard's timeout sends
 the driver one zero).
 """
-import json
 import os
 import shutil
 import subprocess
@@ -21,30 +20,11 @@ import numpy as np
 import pytest
 
 import two_hosts
-from outage import HERE, STICK, STICK_AXIS, Pad, Probe, _travel, _wait_for
+from outage import HERE, STICK, STICK_AXIS, Calls, Pad, Probe, _travel, _wait_for
 from two_hosts import OPERATOR, ROBOT
 
 REASON = two_hosts.unavailable()
 DEFAULT = os.path.join(HERE, '..', '..', 'data', 'default_demonstrations.csv')
-
-
-class Calls:
-    """hosts/lab_calls.py on one side: the recorder's and classifier's services."""
-
-    def __init__(self, hosts, side):
-        self.process = hosts.start(side, sys.executable, os.path.join(HERE, 'hosts', 'lab_calls.py'),
-                                   stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-        line = self.process.stdout.readline().strip()
-        if line != 'ready':
-            raise RuntimeError(f'lab_calls did not start (said {line!r})')
-
-    def __call__(self, request):
-        self.process.stdin.write(request + '\n')
-        self.process.stdin.flush()
-        line = self.process.stdout.readline()
-        if not line:
-            raise RuntimeError(f'lab_calls ended on {request!r} (exit status {self.process.poll()})')
-        return json.loads(line)
 
 
 def _lines(path):

@@ -14,6 +14,7 @@ pad button (``~button``, on ``joy``) that starts and stops recording.
 """
 from __future__ import annotations
 
+import errno
 import os
 import sys
 import threading
@@ -174,8 +175,11 @@ class RecordDemonstration:
                 for joints, pose in payloads:
                     bag.write(self.topics[0], joints, joints.header.stamp)
                     bag.write(self.topics[1], pose, pose.header.stamp)
-        except (rosbag.ROSBagException, ValueError) as error:
-            raise OSError(f'cannot write {path}: {error}') from error
+        except (OSError, rosbag.ROSBagException, ValueError) as error:
+            if os.path.exists(path + '.active'):
+                os.unlink(path + '.active')  # half a bag (a full disk): none at all
+            raise OSError(getattr(error, 'errno', None) or errno.EIO,
+                          getattr(error, 'strerror', None) or str(error), path) from error
         os.replace(path + '.active', path)
         return path
 

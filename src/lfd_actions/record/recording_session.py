@@ -252,8 +252,9 @@ class RecordingSession:
 
         ``extra(demonstration, payloads)``, if given, runs first (it writes
         the bag and returns its path); if it or the append fails (OSError,
-        ValueError), nothing is saved and the demonstration keeps waiting.
-        A bad label is refused the same way.
+        ValueError: a full disk), nothing is saved (a bag already written is
+        deleted) and the demonstration keeps waiting. A bad label is refused
+        the same way.
         """
         with self._lock:
             stopped_now = None
@@ -274,12 +275,19 @@ class RecordingSession:
             except ValueError as error:
                 return Answer(False, f'not saved: {error}; the demonstration waits for a good label',
                               count, duration, finished=stopped_now)
+            extra_path, target = '', None
             try:
                 extra_path = extra(demo, list(self._payloads)) if extra is not None else ''
+                target = self.dataset_path
                 append_demonstration(self.dataset_path, demo)
             except (OSError, ValueError) as error:
-                return Answer(False, f'not saved: {error}; the demonstration waits for another save',
-                              count, duration, finished=stopped_now)
+                if extra_path and os.path.exists(extra_path):
+                    os.unlink(extra_path)  # a bag of a demonstration that is not in the dataset
+                target = target or getattr(error, 'filename', None) or 'its bag'
+                reason = getattr(error, 'strerror', None) or str(error)
+                return Answer(False, f'not saved: could not write {target}: {reason}; nothing was '
+                              'added, and the demonstration waits for another save', count,
+                              duration, finished=stopped_now)
             self._pending = None
             self._payloads = []
             self._last = f'the last demonstration ({label}) was saved already'

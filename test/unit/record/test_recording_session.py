@@ -106,6 +106,29 @@ def test_a_failing_write_keeps_the_demonstration(session, tmp_path):
     assert not refused.success and 'not saved' in refused.message and blocked.pending
 
 
+def test_a_failing_append_deletes_the_bag_already_written(session, tmp_path, monkeypatch):
+    from lfd_actions.record import recording_session
+    session.start()
+    feed(session, 8)
+    session.stop()
+    bag = tmp_path / 'lift.bag'
+
+    def extra(demo, payloads):
+        bag.write_text('a bag')
+        return str(bag)
+
+    def full(path, demo):
+        raise OSError(28, 'No space left on device')
+    monkeypatch.setattr(recording_session, 'append_demonstration', full)
+    refused = session.save('lift', extra=extra)
+    assert not refused.success and session.pending and not bag.exists()
+    assert refused.message == (f'not saved: could not write {session.dataset_path}: No space left '
+                               'on device; nothing was added, and the demonstration waits for '
+                               'another save')
+    monkeypatch.undo()
+    assert session.save('lift', extra=extra).success and bag.exists()
+
+
 def test_extra_gets_the_labelled_demonstration_and_every_kept_payload(session):
     session.start()
     feed(session, 7, payload='m')
