@@ -1,19 +1,20 @@
 #!/usr/bin/env bash
 # capture_all.sh: record what the arm and its camera publish, with rosbag,
-# into a timestamped, lz4-compressed bag; stop cleanly on Ctrl-C or SIGTERM
-# and say what was written. See `capture_all.sh --help`.
+# into a timestamped, lz4-compressed bag; stop cleanly on Ctrl-C or SIGTERM,
+# or when the disk fills, and say what was written. See `capture_all.sh --help`.
 set -uo pipefail
 
 usage() {
   cat <<'EOF'
 usage: rosrun lfd_actions capture_all.sh [-o DIR] [--driver jaco|kinova] [--no-camera]
                                          [--camera NS] [--split-size MB] [--duration T]
-                                         [-- extra rosbag record arguments]
+                                         [--min-space SIZE] [-- extra rosbag record arguments]
        rosrun lfd_actions capture_all.sh --export BAG [-o DIR] [--images] [--clouds]
 
 Records the arm driver's finger position, joint efforts, joint states and tool
 pose, and the camera's point cloud and RGB video, until Ctrl-C or SIGTERM (or
-for --duration), into DIR/capture_<date>.bag (default DIR:
+for --duration, or until the disk is full: exit status 3), into
+DIR/capture_<date>.bag (default DIR:
 ~/.ros/lfd_actions/captures). Topic names follow the driver generation and
 are relative, so ROS_NAMESPACE and remapping apply.
 
@@ -24,6 +25,8 @@ are relative, so ROS_NAMESPACE and remapping apply.
   --camera NS          camera namespace (default xtion_camera)
   --split-size MB      start a new bag every MB megabytes
   --duration T         stop after T (seconds, or with m/h: 90, 5m, 1h)
+  --min-space SIZE     stop cleanly when less than SIZE is free on DIR's disk
+                       (bytes, or with k/M/G: 500M; default 1G, rosbag's own)
   --export BAG         convert a finished bag to one CSV per topic
   --images, --clouds   with --export: images as PNG, point clouds as PCD
   -h, --help           this help
@@ -39,6 +42,7 @@ camera=1
 camera_ns="xtion_camera"
 split_size=""
 duration=""
+min_space="1G"
 export_bag=""
 export_flags=()
 extra=()
@@ -51,6 +55,7 @@ while [ $# -gt 0 ]; do
     --camera) [ $# -ge 2 ] || fail "--camera needs a namespace"; camera_ns="$2"; shift 2 ;;
     --split-size) [ $# -ge 2 ] || fail "--split-size needs megabytes"; split_size="$2"; shift 2 ;;
     --duration) [ $# -ge 2 ] || fail "--duration needs a time"; duration="$2"; shift 2 ;;
+    --min-space) [ $# -ge 2 ] || fail "--min-space needs a size"; min_space="$2"; shift 2 ;;
     --export) [ $# -ge 2 ] || fail "--export needs a bag"; export_bag="$2"; shift 2 ;;
     --images) export_flags+=(--images); shift ;;
     --clouds) export_flags+=(--clouds); shift ;;
@@ -64,6 +69,7 @@ done
 case "$driver" in jaco|kinova) ;; *) fail "--driver must be jaco or kinova, not '$driver'" ;; esac
 [ -z "$split_size" ] || [[ "$split_size" =~ ^[1-9][0-9]*$ ]] || fail "--split-size must be a whole number of MB, not '$split_size'"
 [ -z "$duration" ] || [[ "$duration" =~ ^[0-9]+(\.[0-9]+)?[smh]?$ ]] || fail "--duration must look like 90, 30s, 5m or 1h, not '$duration'"
+[[ "$min_space" =~ ^[0-9]+[kKMG]?$ ]] || fail "--min-space must look like 0, 500k, 200M or 1G, not '$min_space'"
 
 if [ -n "$export_bag" ]; then
   [ -f "$export_bag" ] || fail "no such bag: $export_bag"
@@ -84,27 +90,57 @@ rostopic list >/dev/null 2>&1 || { echo "capture_all.sh: no ROS master at ${ROS_
 
 out_dir="${out_dir:-$HOME/.ros/lfd_actions/captures}"
 mkdir -p "$out_dir" || exit 1
-marker="$(mktemp "$out_dir/.capture_started.XXXXXX")"
-trap 'rm -f "$marker"' EXIT
+
+# The disk: rosbag checks its free space only every 20 s, and then merely stops
+# writing while it keeps running (its "Disabling recording" goes to its log);
+# a write that fails kills it with the bag unclosed. So we look every half
+# second ourselves, and stop rosbag cleanly while there is room to close the bag.
+min_space_kb="$(echo "$min_space" | awk '{ n = $0 + 0; u = substr($0, length($0));
+  if (u == "k" || u == "K") n *= 1; else if (u == "M") n *= 1024; else if (u == "G") n *= 1048576;
+  else n /= 1024; printf "%d", n }')"
+free_kb() { df -Pk "$out_dir" 2>/dev/null | awk 'NR == 2 { print $4 }'; }
+free_now="$(free_kb)"
+if [ -n "$free_now" ] && [ "$free_now" -lt "$min_space_kb" ]; then
+  echo "capture_all.sh: the disk is full: ${free_now} kB free on $out_dir, under --min-space $min_space: not recording" >&2
+  exit 3
+fi
+marker="$(mktemp "$out_dir/.capture_started.XXXXXX")" || exit 1
+log="$(mktemp "${TMPDIR:-/tmp}/capture_all.XXXXXX")"   # not on the disk that may fill
+trap 'rm -f "$marker" "$log"' EXIT
 
 record=(rosbag record --lz4 -o "$out_dir/capture")
 [ -n "$split_size" ] && record+=(--split "--size=$split_size")
 [ -n "$duration" ] && record+=("--duration=$duration")
-record+=("${extra[@]}" "${topics[@]}")
+# After --, rosbag's wrapper hands arguments to its recorder as they are.
+record+=("${extra[@]}" -- "--min-space=$(echo "$min_space" | tr K k)" "${topics[@]}")
 
 echo "Recording ${#topics[@]} topics into $out_dir (Ctrl-C to stop):"
 printf '  %s\n' "${topics[@]}"
 # rosbag runs in its own session, so that a Ctrl-C reaches it exactly once,
 # from us, and we can wait for it to close its bag. `rosbag record` is a
 # wrapper around a recorder process: signal the whole group.
-setsid "${record[@]}" >"$marker.log" 2>&1 &
+setsid "${record[@]}" >"$log" 2>&1 &
 recorder=$!
 stop() { kill -INT -- "-$recorder" 2>/dev/null || kill -INT "$recorder" 2>/dev/null; }
 trap stop INT TERM
+disk_full=""
+check_disk() {
+  [ -z "$disk_full" ] || return 0
+  free_now="$(free_kb)"
+  if [ -n "$free_now" ] && [ "$free_now" -lt "$min_space_kb" ]; then
+    disk_full="${free_now} kB free on $out_dir, under --min-space $min_space"
+  elif grep -q -e "Disabling recording" -e "Problem writing" -e "No space left" "$log"; then
+    disk_full="rosbag: $(grep -m1 -o -e "Less than.*" -e "Problem writing.*" -e "No space left.*" "$log" \
+      | sed 's/\x1b\[[0-9;]*m//g')"
+  fi
+  [ -z "$disk_full" ] || { echo "capture_all.sh: the disk is full ($disk_full): stopping" >&2; stop; }
+}
 while kill -0 "$recorder" 2>/dev/null; do
-  wait "$recorder"
+  sleep 0.5 & wait $! 2>/dev/null   # a signal ends the wait at once, and the trap runs
+  check_disk
 done
 wait "$recorder" 2>/dev/null
+check_disk   # rosbag may have died of a failed write between two looks
 # The wrapper can exit before its recorder has closed the bag: wait for the
 # whole group (up to a minute: closing a large bag takes a while).
 for _ in $(seq 600); do
@@ -123,7 +159,20 @@ for bag in "$out_dir"/capture_*.bag "$out_dir"/capture_*.bag.active; do
     # away): rebuild the index in place (rosbag keeps the original as
     # *.orig.active until the rebuilt bag is known to read back).
     fixed="${bag%.active}"
-    if rosbag reindex -q -f "$bag" >/dev/null 2>&1 && mv -f "$bag" "$fixed" \
+    if [ -n "$disk_full" ]; then
+      # rosbag reindex first copies the bag, for which a full disk has no room:
+      # rebuild the index in place instead (the broken tail is cut off).
+      if rosrun lfd_actions export_bag --reindex-in-place "$bag" >/dev/null 2>&1 \
+          && mv -f "$bag" "$fixed" && rosrun lfd_actions export_bag --summary "$fixed" >/dev/null 2>&1; then
+        echo "$bag was not closed cleanly (the disk is full); reindexed in place into $fixed"
+        bag="$fixed"
+      else
+        echo "capture_all.sh: $bag was not closed cleanly and could not be reindexed in place" \
+             "on the full disk: free some space and run rosbag reindex $bag" >&2
+        status=1
+        continue
+      fi
+    elif rosbag reindex -q -f "$bag" >/dev/null 2>&1 && mv -f "$bag" "$fixed" \
         && rosrun lfd_actions export_bag --summary "$fixed" >/dev/null 2>&1; then
       rm -f "${bag%.bag.active}.bag.orig.active"
       echo "$bag was not closed cleanly; reindexed into $fixed"
@@ -141,8 +190,11 @@ for bag in "$out_dir"/capture_*.bag "$out_dir"/capture_*.bag.active; do
 done
 if [ "$found" = 0 ]; then
   echo "capture_all.sh: rosbag wrote no bag; its output:" >&2
-  cat "$marker.log" >&2
+  cat "$log" >&2
   status=1
 fi
-rm -f "$marker.log"
+if [ -n "$disk_full" ]; then
+  echo "capture_all.sh: the disk is full ($disk_full): recording stopped; the bags above hold what was recorded until then" >&2
+  status=3
+fi
 exit "$status"

@@ -2,6 +2,7 @@
 
     export_bag --summary [--expect TOPIC ...] BAG     file, duration, counts per topic
     export_bag [-o DIR] [--images] [--clouds] BAG     one CSV per topic (+ PNG, PCD)
+    export_bag --reindex-in-place BAG                 an unclosed bag's index rebuilt in place
 
 Reads bags with the rosbag API (not ``rostopic echo``). Used by
 capture_all.sh to report what it wrote and to export a finished capture.
@@ -36,6 +37,22 @@ def summarise(path: str, expected: List[str]) -> int:
     if silent:
         print(f'warning: {len(silent)} topic(s) published nothing: {", ".join(silent)}',
               file=sys.stderr)
+    return 0
+
+
+def reindex_in_place(path: str) -> int:
+    """Rebuild an unclosed bag's index in the file itself, with no backup copy.
+
+    ``rosbag reindex`` first copies the bag, which a full disk has no room
+    for. In place, the chunk cut short by the failed write is cut off and
+    the index written after the last whole one; a reindex that fails half
+    way leaves a bag that can be reindexed again.
+    """
+    with rosbag.Bag(path, 'a', allow_unindexed=True) as bag:
+        for _offset in bag.reindex():
+            pass
+    with rosbag.Bag(path) as bag:
+        print(f'reindexed {path} in place: {bag.get_message_count()} messages')
     return 0
 
 
@@ -96,6 +113,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog='export_bag', description=__doc__.split('\n')[0])
     parser.add_argument('bags', nargs='+', metavar='BAG')
     parser.add_argument('--summary', action='store_true', help='only print what the bag holds')
+    parser.add_argument('--reindex-in-place', action='store_true',
+                        help='rebuild an unclosed bag\'s index in the file, with no backup copy '
+                             '(for a full disk)')
     parser.add_argument('--expect', action='append', default=[], metavar='TOPIC',
                         help='with --summary: report this topic if it published nothing')
     parser.add_argument('-o', '--output', help='directory for the files (default: BAG without .bag)')
@@ -105,7 +125,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     status = 0
     for path in arguments.bags:
         try:
-            if arguments.summary:
+            if arguments.reindex_in_place:
+                reindex_in_place(path)
+            elif arguments.summary:
                 summarise(path, arguments.expect)
             else:
                 directory = arguments.output or os.path.splitext(path)[0]
