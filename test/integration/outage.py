@@ -120,6 +120,31 @@ def _at(rows: np.ndarray, when: float) -> np.ndarray:
     return rows[index, 1:]
 
 
+def run_cut(hosts: TwoHosts, driver: str, logs: str, watch: float = 2.5) -> Dict[str, float]:
+    """The stick held and the link cut, with no guard: the driver's own timeout must stop the arm."""
+    hosts.start_master()
+    hosts.start(ROBOT, 'rosrun', 'lfd_actions', 'mico_sim', f'__name:={NODE[driver]}',
+                f'_driver:={driver}', stdout=open(os.path.join(logs, 'mico_sim.log'), 'w'),
+                stderr=subprocess.STDOUT)
+    probe = Probe(hosts.start(ROBOT, sys.executable, os.path.join(HERE, 'hosts', 'tool_probe.py'),
+                              driver, stdout=subprocess.PIPE, text=True))
+    hosts.start(OPERATOR, 'rosrun', 'lfd_actions', 'xbox_teleop', f'_driver:={driver}',
+                stdout=open(os.path.join(logs, 'xbox_teleop.log'), 'w'), stderr=subprocess.STDOUT)
+    pad = Pad(hosts)
+    _wait_for(lambda: len(probe.array('pose')) > 40, 60.0, 'tool poses from the simulator')
+    pushed = pad.say(f'axis {STICK_AXIS} {STICK}')
+    time.sleep(1.5)
+    cut = time.time()
+    hosts.cut()
+    time.sleep(watch)
+    hosts.restore()   # the nodes unregister from the master as they end
+    pad.say('quit')
+    poses, commands = probe.array('pose'), probe.array('command')
+    return {'travel_before_cut': _travel(poses, pushed, cut),
+            'travel_during_outage': _travel(poses, cut + 1.0, cut + watch),
+            'commands_after_cut': int(np.sum(commands[:, 0] > cut + 0.1))}
+
+
 def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
                guard_args: Sequence[str] = (), slow_kbit: Optional[float] = 48.0,
                logs: Optional[str] = None) -> Dict[str, float]:
@@ -175,6 +200,8 @@ def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
     late = commands[(commands[:, 0] >= restored) & (commands[:, 0] < quiet_end)]
     return {
         'travel_before_cut': float(np.linalg.norm(_at(poses, cut) - _at(poses, pushed))),
+        # the stick still held, the link down: the guard's (or the driver's) timeout stopped it
+        'travel_during_outage': _travel(poses, cut + 1.0, restored),
         'travel_after_restore': _travel(poses, restored, quiet_end),
         'late_moving_commands': int(np.sum(np.any(late[:, 1:] != 0.0, axis=1))),
         'fingers_at_cut': float(_at(fingers, cut)[0]),

@@ -12,7 +12,7 @@ fingers and homed the arm, seconds after the operator had let go
 import pytest
 
 import two_hosts
-from outage import run_outage
+from outage import run_cut, run_outage
 
 REASON = two_hosts.unavailable()
 
@@ -26,6 +26,8 @@ def test_after_an_outage_only_fresh_input_moves_the_arm(ros_workspace, tmp_path,
     print(driver, figures)
     # the stick drove the arm before the cut: the link and the guard pass fresh commands
     assert figures['travel_before_cut'] > 0.1, (figures, logs)
+    # the link down, the stick still held: the guard's timeout stopped the arm
+    assert figures['travel_during_outage'] < 0.003, (figures, logs)
     # after the link is back, with the stick released: still, and the late finger goal not run
     assert figures['travel_after_restore'] < 0.003, (figures, logs)
     assert figures['late_moving_commands'] == 0, (figures, logs)
@@ -35,3 +37,14 @@ def test_after_an_outage_only_fresh_input_moves_the_arm(ros_workspace, tmp_path,
     assert figures['fresh_delay'] <= 0.5, (figures, logs)
     assert figures['fresh_travel'] > 0.02, (figures, logs)
     assert abs(figures['fingers_at_end'] - figures['fingers_at_cut']) > 3000, (figures, logs)
+
+
+@pytest.mark.skipif(REASON is not None, reason=REASON or '')
+def test_a_cut_link_with_the_stick_held_stops_the_arm_without_a_guard(ros_workspace, tmp_path):
+    """No command_guard: nothing more reaches the driver, whose own timeout (0.25 s) stops it."""
+    with two_hosts.TwoHosts() as hosts:
+        figures = run_cut(hosts, 'jaco', logs=str(tmp_path))
+    print(figures)
+    assert figures['travel_before_cut'] > 0.05, (figures, tmp_path)
+    assert figures['commands_after_cut'] == 0, (figures, tmp_path)
+    assert figures['travel_during_outage'] < 0.003, (figures, tmp_path)
