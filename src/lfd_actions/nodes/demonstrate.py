@@ -214,11 +214,18 @@ class Demonstrate:
             self.profile.status_rate, log=rospy.logwarn)
         for number, recording in enumerate(recordings, start=1):
             demo = recording.demonstration
-            append_demonstration(self.output, demo)
-            if self.params['chain']:
-                append_boundaries(boundaries_path(self.output), {
-                    'line': count_lines(self.output), 'label': demo.label, 'segments': recording.segments,
-                    'seed': self.params['seed'], 'parameters': [p.parameters for p in recording.plans]})
+            try:
+                append_demonstration(self.output, demo)
+                if self.params['chain']:
+                    append_boundaries(boundaries_path(self.output), {
+                        'line': count_lines(self.output), 'label': demo.label,
+                        'segments': recording.segments, 'seed': self.params['seed'],
+                        'parameters': [p.parameters for p in recording.plans]})
+            except OSError as error:  # a full disk: what is written stays, the rest is not made
+                rospy.logfatal(f'demonstrate: could not append demonstration {number} to '
+                               f'{self.output}: {error.strerror or error}; the {number - 1} '
+                               'before it are there; stopping')
+                return 1
             rospy.loginfo(f'demonstration {number}/{len(self.plan)}: {demo.label}, {len(demo)} samples, '
                           f'{demo.times[-1] - demo.times[0]:.1f} s')
         if rospy.is_shutdown():
