@@ -162,8 +162,9 @@ for bag in "$out_dir"/capture_*.bag "$out_dir"/capture_*.bag.active; do
     if [ -n "$disk_full" ]; then
       # rosbag reindex first copies the bag, for which a full disk has no room:
       # rebuild the index in place instead (the broken tail is cut off).
+      # (export_bag reads the rebuilt bag back before it answers)
       if rosrun lfd_actions export_bag --reindex-in-place "$bag" >/dev/null 2>&1 \
-          && mv -f "$bag" "$fixed" && rosrun lfd_actions export_bag --summary "$fixed" >/dev/null 2>&1; then
+          && mv -f "$bag" "$fixed"; then
         echo "$bag was not closed cleanly (the disk is full); reindexed in place into $fixed"
         bag="$fixed"
       else

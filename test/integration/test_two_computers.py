@@ -93,7 +93,37 @@ def test_robot_and_operator_launch_files_on_two_computers(ros_workspace, tmp_pat
         calls('quit')
         pad.say('quit')
     poses, commands = probe.array('pose'), probe.array('command')
+    for side in ('robot', 'operator'):   # each side's lab_check found its names and nodes fine
+        assert 'lab_check: all clear' in (tmp_path / f'{side}.log').read_text(), logs
     assert _travel(poses, cut - 1.0, cut) > 0.02, logs
     assert _travel(poses, cut + 1.5, cut + 3.0) < 0.003, logs
     after_cut = commands[(commands[:, 0] > cut) & (commands[:, 0] < cut + 3.0)]
     assert len(after_cut) and not np.any(after_cut[-1, 1:]), (after_cut[-3:], logs)
+
+
+@pytest.mark.skipif(REASON is not None, reason=REASON or '')
+def test_a_name_only_the_laptop_resolves_is_reported_on_the_robots_side(ros_workspace, tmp_path):
+    """The laptop sets ROS_HOSTNAME to a name in its own /etc/hosts only: its topics do not
+    reach the robot's computer, whose lab_check names the cause."""
+    with two_hosts.TwoHosts() as hosts:
+        hosts_file = f'/etc/netns/{hosts.names[OPERATOR]}/hosts'   # ip netns exec's /etc/hosts
+        os.makedirs(os.path.dirname(hosts_file))
+        try:
+            with open(hosts_file, 'w') as handle:
+                handle.write(f'127.0.0.1 localhost\n{hosts.address[OPERATOR]} laptop.lab\n')
+            hosts.start_master()
+            laptop = {'ROS_HOSTNAME': 'laptop.lab'}
+            # the laptop's lab_check: a node that calls itself laptop.lab
+            laptop_log = open(tmp_path / 'lab_check_operator.log', 'w')
+            hosts.start(OPERATOR, 'rosrun', 'lfd_actions', 'lab_check', '__name:=lab_check_operator',
+                        f'_peer:={hosts.address[ROBOT]}', '_master_on_peer:=true', extra_env=laptop,
+                        stdout=laptop_log, stderr=subprocess.STDOUT)
+            _wait_for(lambda: 'all clear' in (tmp_path / 'lab_check_operator.log').read_text(), 60.0,
+                      'the laptop\'s lab_check to find its own side fine')
+            robot = hosts.run(ROBOT, 'rosrun', 'lfd_actions', 'lab_check', '_period:=0',
+                              f'_peer:={hosts.address[OPERATOR]}')
+        finally:
+            shutil.rmtree(os.path.dirname(hosts_file), ignore_errors=True)
+    said = robot.stdout + robot.stderr
+    assert ('node /lab_check_operator (http://laptop.lab:' in said
+            and 'its computer calls itself laptop.lab, which does not resolve here' in said), said
