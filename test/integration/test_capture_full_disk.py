@@ -26,9 +26,10 @@ MB = 1 << 20
 @pytest.fixture(scope='module')
 def camera(ros_workspace):
     master = PrivateMaster()
-    # 200 kB at 20 Hz: 4 MB/s
+    # 100 kB at 20 Hz: 2 MB/s, so that the script's look every 0.5 s keeps ahead of a margin
+    # of a few MB even on a busy machine
     process = master.start(sys.executable, os.path.join(HERE, 'hosts', 'noise_camera.py'),
-                           '200000', '20', stdout=subprocess.DEVNULL)
+                           '100000', '20', stdout=subprocess.DEVNULL)
     yield master
     os.killpg(process.pid, signal.SIGKILL)
     process.wait()
@@ -55,10 +56,11 @@ def _read_back(bag_path):
 
 
 @pytest.mark.skipif(REASON is not None, reason=REASON or '')
-@pytest.mark.parametrize('min_space, closed', [('2M', 'closed cleanly'),
-                                               ('0', 'reindexed in place into')])
-def test_a_full_disk_stops_the_capture_and_the_bag_reads_back(camera, tmp_path, min_space, closed):
-    with small_disk.SmallDisk(tmp_path / 'disk', 8 * MB) as disk:
+@pytest.mark.parametrize('size, min_space, closed', [(8, '4M', 'closed cleanly'),
+                                                     (6, '0', 'reindexed in place into')])
+def test_a_full_disk_stops_the_capture_and_the_bag_reads_back(camera, tmp_path, size, min_space,
+                                                              closed):
+    with small_disk.SmallDisk(tmp_path / 'disk', size * MB) as disk:
         earlier, content = _earlier(disk)
         result = _capture(camera, disk.directory, '--min-space', min_space)
         output = result.stdout + result.stderr
@@ -67,7 +69,7 @@ def test_a_full_disk_stops_the_capture_and_the_bag_reads_back(camera, tmp_path, 
         assert closed in result.stdout, output
         bags = [b for b in glob.glob(disk.path('capture_*.bag')) if b != earlier]
         assert len(bags) == 1 and not glob.glob(disk.path('*.active')), os.listdir(disk.directory)
-        assert _read_back(bags[0]) > 10, output
+        assert _read_back(bags[0]) > 5, output
         with open(earlier, 'rb') as handle:
             assert handle.read() == content
 

@@ -79,7 +79,7 @@ def test_a_save_on_a_full_disk_is_refused_and_the_demonstration_waits(ros_worksp
                     stdout=open(tmp_path / 'robot.log', 'w'), stderr=subprocess.STDOUT)
         calls = Calls(hosts, OPERATOR)
         assert calls('start')['success']
-        time.sleep(1.5)   # the arm at rest still gives samples: 40 a second
+        time.sleep(2.5)   # the arm at rest still gives samples: 40 a second (20 needed)
         assert calls('stop')['success']
         disk.fill()
         refused = calls('save lift')
