@@ -302,17 +302,26 @@ def append_demonstration(path: str, demo: Demonstration) -> None:
     The new file is written beside the old one, flushed to disk and renamed
     over it, so a reader (or a process killed half-way) only ever sees the old
     file or the new one. A lock file serialises writers of the same dataset.
+    The old file is copied a megabyte at a time, so memory stays flat however
+    large the dataset grows (it needs room on disk for the copy).
     """
     line = (format_demonstration(demo) + '\n').encode('utf-8')
     with _locked(path):
-        try:
-            with open(path, 'rb') as handle:
-                existing = handle.read()
-        except FileNotFoundError:
-            existing = b''
-        if existing and not existing.endswith(b'\n'):
-            existing += b'\n'
-        _replace_atomically(path, existing + line)
+        _replace_atomically(path, line, copy_first=path)
+
+
+def _copy_lines(source: str, target) -> None:
+    """``source`` into ``target``, with the line break its last line may lack; none if missing."""
+    last = b''
+    try:
+        with open(source, 'rb') as handle:
+            for block in iter(lambda: handle.read(1 << 20), b''):
+                target.write(block)
+                last = block[-1:]
+    except FileNotFoundError:
+        return
+    if last and last != b'\n':
+        target.write(b'\n')
 
 
 class _locked:
@@ -336,8 +345,9 @@ class _locked:
         os.close(self.descriptor)
 
 
-def _replace_atomically(path: str, content: bytes) -> None:
-    """Write ``content`` beside ``path``, flush it to disk, rename it over ``path``.
+def _replace_atomically(path: str, content: bytes, copy_first: Optional[str] = None) -> None:
+    """Write ``content`` (after the lines of ``copy_first``) beside ``path``, flush it to
+    disk, rename it over ``path``.
 
     Called with the directory locked, so any temporary file of ours still
     there was left by a writer killed mid-way: it is removed first.
@@ -350,6 +360,8 @@ def _replace_atomically(path: str, content: bytes) -> None:
     descriptor, temporary = tempfile.mkstemp(prefix='.' + os.path.basename(path) + '.', dir=directory)
     try:
         with os.fdopen(descriptor, 'wb') as handle:
+            if copy_first is not None:
+                _copy_lines(copy_first, handle)
             handle.write(content)
             handle.flush()
             os.fsync(handle.fileno())

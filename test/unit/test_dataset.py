@@ -141,6 +141,23 @@ def test_append_keeps_existing_lines_and_adds_a_whole_one(tmp_path):
     assert os.listdir(tmp_path) == ['grow.csv']  # no temporary or lock files left
 
 
+def test_append_copies_a_large_file_without_holding_it_in_memory(tmp_path):
+    """An hour of recording makes a dataset of tens of MB, rewritten by every save: the
+    memory a save takes must not grow with it (bench_soak measured this)."""
+    import tracemalloc
+    path = tmp_path / 'large.csv'
+    line = (line_of(SAMPLE, 'lift') + '\n').encode()
+    with open(path, 'wb') as handle:
+        handle.write(line * (16_000_000 // len(line)))
+    before = path.read_bytes()
+    tracemalloc.start()
+    append_demonstration(str(path), random_demonstration(np.random.default_rng(3), n=4))
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 4_000_000, f'{peak / 1e6:.1f} MB to append to a {len(before) / 1e6:.0f} MB file'
+    assert path.read_bytes().startswith(before)
+
+
 def test_a_killed_writers_temporary_file_is_cleaned_up_by_the_next_write(tmp_path):
     path = tmp_path / 'data.csv'
     path.write_text(line_of(SAMPLE, 'lift') + '\n')
