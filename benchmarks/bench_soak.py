@@ -356,9 +356,12 @@ def main(argv=None) -> int:
     if arguments.output:
         with open(arguments.output, 'w') as handle:
             json.dump(figures, handle, indent=2, sort_keys=True)
-    if not os.environ.get('LFD_SOAK_KEEP'):
+    failed = figures['processes_ended'] or figures['nodes_unregistered']
+    if failed or os.environ.get('LFD_SOAK_KEEP'):
+        print(f'logs kept in {folder}')
+    else:
         shutil.rmtree(folder, ignore_errors=True)
-    return 0 if not (figures['processes_ended'] or figures['nodes_unregistered']) else 1
+    return 1 if failed else 0
 
 
 if __name__ == '__main__':
