@@ -268,6 +268,8 @@ def soak(arguments, folder, log, processes) -> dict:
         'nodes_unregistered': sorted(set(nodes) - registered),
         'live_recognition': bool(LIVE),
         'memory': {name: rss(name) for name in nodes},
+        'memory_series_kb': {name: [(round(t), kb) for t, kb in series]
+                             for name, series in memory.items()},
         'demonstrations_performed': len(recorder.labels), 'saved': recorder.saves,
         'recorded_as_one': recorder.missed, 'arrivals': recorder.arrivals,
         'failed_saves': recorder.failed[:5], 'recorder_drops': recorder.drops,
