@@ -27,8 +27,6 @@ import json
 import os
 import re
 import shutil
-import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -37,6 +35,8 @@ import time
 from typing import Dict, List
 
 import numpy as np
+
+from bench_service import free_port, start, stop  # a private roscore's plumbing, shared
 
 NODES = ['/mico_arm_driver', '/record_demonstration', '/command_guard', '/classify_action',
          '/demonstrator', '/robot_state_publisher', '/rosout']
@@ -47,26 +47,6 @@ LIVE: List[str] = []
 LIVE_NODE = '/recognize_live'
 DROPS = re.compile(r'unpaired: (\d+) joint states, (\d+) tool poses|(\d+) pairs not newer|'
                    r'(\d+) refused \(')
-
-
-def free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(('localhost', 0))
-        return probe.getsockname()[1]
-
-
-def start(command, log):
-    return subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-
-
-def stop(process):
-    if process.poll() is None:
-        os.killpg(process.pid, signal.SIGINT)
-        try:
-            process.wait(20)
-        except subprocess.TimeoutExpired:
-            os.killpg(process.pid, signal.SIGKILL)
-            process.wait()
 
 
 def resident_kb(pid: int) -> int:
