@@ -48,6 +48,7 @@ catkin_install_python(PROGRAMS
   scripts/demonstrate
   scripts/export_bag
   scripts/joy_node
+  scripts/lab_check
   scripts/mico_sim
   scripts/recognize_live
   scripts/perform

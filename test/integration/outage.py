@@ -15,6 +15,7 @@ from the robot's side with the machine's clock, which both sides share.
 """
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -79,6 +80,25 @@ class Pad:
         return pressed
 
 
+class Calls:
+    """hosts/lab_calls.py on one side: the recorder's and classifier's services."""
+
+    def __init__(self, hosts, side):
+        self.process = hosts.start(side, sys.executable, os.path.join(HERE, 'hosts', 'lab_calls.py'),
+                                   stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        line = self.process.stdout.readline().strip()
+        if line != 'ready':
+            raise RuntimeError(f'lab_calls did not start (said {line!r})')
+
+    def __call__(self, request):
+        self.process.stdin.write(request + '\n')
+        self.process.stdin.flush()
+        line = self.process.stdout.readline()
+        if not line:
+            raise RuntimeError(f'lab_calls ended on {request!r} (exit status {self.process.poll()})')
+        return json.loads(line)
+
+
 def _wait_for(predicate, timeout: float, what: str) -> None:
     deadline = time.monotonic() + timeout
     while not predicate():
@@ -98,6 +118,31 @@ def _travel(poses: np.ndarray, start: float, end: float) -> float:
 def _at(rows: np.ndarray, when: float) -> np.ndarray:
     index = min(int(np.searchsorted(rows[:, 0], when)), len(rows) - 1)
     return rows[index, 1:]
+
+
+def run_cut(hosts: TwoHosts, driver: str, logs: str, watch: float = 2.5) -> Dict[str, float]:
+    """The stick held and the link cut, with no guard: the driver's own timeout must stop the arm."""
+    hosts.start_master()
+    hosts.start(ROBOT, 'rosrun', 'lfd_actions', 'mico_sim', f'__name:={NODE[driver]}',
+                f'_driver:={driver}', stdout=open(os.path.join(logs, 'mico_sim.log'), 'w'),
+                stderr=subprocess.STDOUT)
+    probe = Probe(hosts.start(ROBOT, sys.executable, os.path.join(HERE, 'hosts', 'tool_probe.py'),
+                              driver, stdout=subprocess.PIPE, text=True))
+    hosts.start(OPERATOR, 'rosrun', 'lfd_actions', 'xbox_teleop', f'_driver:={driver}',
+                stdout=open(os.path.join(logs, 'xbox_teleop.log'), 'w'), stderr=subprocess.STDOUT)
+    pad = Pad(hosts)
+    _wait_for(lambda: len(probe.array('pose')) > 40, 60.0, 'tool poses from the simulator')
+    pushed = pad.say(f'axis {STICK_AXIS} {STICK}')
+    time.sleep(1.5)
+    cut = time.time()
+    hosts.cut()
+    time.sleep(watch)
+    hosts.restore()   # the nodes unregister from the master as they end
+    pad.say('quit')
+    poses, commands = probe.array('pose'), probe.array('command')
+    return {'travel_before_cut': _travel(poses, pushed, cut),
+            'travel_during_outage': _travel(poses, cut + 1.0, cut + watch),
+            'commands_after_cut': int(np.sum(commands[:, 0] > cut + 0.1))}
 
 
 def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
@@ -155,6 +200,8 @@ def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
     late = commands[(commands[:, 0] >= restored) & (commands[:, 0] < quiet_end)]
     return {
         'travel_before_cut': float(np.linalg.norm(_at(poses, cut) - _at(poses, pushed))),
+        # the stick still held, the link down: the guard's (or the driver's) timeout stopped it
+        'travel_during_outage': _travel(poses, cut + 1.0, restored),
         'travel_after_restore': _travel(poses, restored, quiet_end),
         'late_moving_commands': int(np.sum(np.any(late[:, 1:] != 0.0, axis=1))),
         'fingers_at_cut': float(_at(fingers, cut)[0]),
