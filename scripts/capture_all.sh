@@ -123,24 +123,43 @@ setsid "${record[@]}" >"$log" 2>&1 &
 recorder=$!
 stop() { kill -INT -- "-$recorder" 2>/dev/null || kill -INT "$recorder" 2>/dev/null; }
 trap stop INT TERM
-disk_full=""
-check_disk() {
-  [ -z "$disk_full" ] || return 0
-  free_now="$(free_kb)"
-  if [ -n "$free_now" ] && [ "$free_now" -lt "$min_space_kb" ]; then
-    disk_full="${free_now} kB free on $out_dir, under --min-space $min_space"
+full_note="$(mktemp "${TMPDIR:-/tmp}/capture_all_full.XXXXXX")"
+trap 'rm -f "$marker" "$log" "$full_note"' EXIT
+disk_full_reason() {  # prints why the disk counts as full, or nothing
+  local free
+  free="$(free_kb)"
+  if [ -n "$free" ] && [ "$free" -lt "$min_space_kb" ]; then
+    echo "${free} kB free on $out_dir, under --min-space $min_space"
   elif grep -q -e "Disabling recording" -e "Problem writing" -e "No space left" "$log"; then
-    disk_full="rosbag: $(grep -m1 -o -e "Less than.*" -e "Problem writing.*" -e "No space left.*" "$log" \
+    echo "rosbag: $(grep -m1 -o -e "Less than.*" -e "Problem writing.*" -e "No space left.*" "$log" \
       | sed 's/\x1b\[[0-9;]*m//g')"
   fi
-  [ -z "$disk_full" ] || { echo "capture_all.sh: the disk is full ($disk_full): stopping" >&2; stop; }
 }
+# The disk is watched by a process of its own. This shell only waits (the
+# builtin): bash runs a trap at once during `wait`, but a SIGINT that comes
+# while a foreground command (df, grep) runs is dropped when that command
+# exits normally, and Ctrl-C would then be lost.
+(
+  trap - INT TERM
+  while kill -0 "$recorder" 2>/dev/null; do
+    sleep 0.5
+    reason="$(disk_full_reason)"
+    if [ -n "$reason" ]; then
+      echo "$reason" >"$full_note"
+      echo "capture_all.sh: the disk is full ($reason): stopping" >&2
+      stop
+      break
+    fi
+  done
+) &
+watcher=$!
 while kill -0 "$recorder" 2>/dev/null; do
-  sleep 0.5 & wait $! 2>/dev/null   # a signal ends the wait at once, and the trap runs
-  check_disk
+  wait "$recorder" 2>/dev/null   # a signal ends the wait at once, and the trap runs
 done
-wait "$recorder" 2>/dev/null
-check_disk   # rosbag may have died of a failed write between two looks
+kill "$watcher" 2>/dev/null
+wait "$watcher" 2>/dev/null
+disk_full="$(cat "$full_note" 2>/dev/null)"
+[ -n "$disk_full" ] || disk_full="$(disk_full_reason)"   # rosbag may have died of a failed write
 # The wrapper can exit before its recorder has closed the bag: wait for the
 # whole group (up to a minute: closing a large bag takes a while).
 for _ in $(seq 600); do
