@@ -6,7 +6,7 @@
   <arg name="prefix" default="" doc="the driver's namespace; empty: mico_arm_driver (jaco) or m1n6s200_driver (kinova)"/>
   <arg name="dataset" default="" doc="dataset file compared with (read again when it changes); empty: the embedded default dataset"/>
   <arg name="more_datasets" default="[]" doc="YAML list of further dataset files, read at start"/>
-  <arg name="k" default="3" doc="neighbours that vote"/>
+  <arg name="k" default="0" doc="neighbours that vote; 0: chosen from the dataset, as the classifier's"/>
   <arg name="rate" default="10.0" doc="state updates per second"/>
   <arg name="required" default="false" doc="shut the launch down if the node exits"/>
 

@@ -54,8 +54,9 @@ def load(dataset: str, more: Sequence[str] = ()) -> Loaded:
     return loaded
 
 
-def fitted(demonstrations: Sequence[Demonstration], k: int) -> KNeighborsDTW:
-    """A classifier of the live recogniser's kind (DTW, no band) storing ``demonstrations``."""
+def fitted(demonstrations: Sequence[Demonstration], k: Optional[int]) -> KNeighborsDTW:
+    """A classifier of the live recogniser's kind (DTW, no band) storing ``demonstrations``;
+    ``k`` None: chosen from what is stored, as the classifier's default."""
     return KNeighborsDTW(k=k).fit(list(demonstrations))
 
 

@@ -49,7 +49,8 @@ PARAMETERS = [
               '(give classify_action\'s: confirmed demonstrations count at once); it may not '
               'exist yet; "": the embedded default dataset'),
     Parameter('more_datasets', [], '', 'further dataset files read at start'),
-    Parameter('k', 3, '', 'neighbours that vote', minimum=1),
+    Parameter('k', 0, '', 'neighbours that vote; 0: chosen from the dataset as classify_action\'s '
+              '(3, never more than the smallest label\'s count), again when it changes', minimum=0),
     Parameter('rate', 10.0, 'Hz', 'how often the state is updated and published', minimum=0.1),
     Parameter('slop', 0.01, 's', 'joint states and tool pose pair when this close in time',
               minimum=0.0),
@@ -121,7 +122,7 @@ class RecognizeLive:
         if loaded.missing:
             rospy.logwarn(f'recognize_live: {self.dataset} does not exist yet: idle until it does')
         rospy.loginfo(f'recognize_live: {loaded.summary()}')
-        return fitted(loaded.demonstrations, self.params['k'])
+        return fitted(loaded.demonstrations, self.params['k'] or None)
 
     # -- topics ---------------------------------------------------------------------
     def on_joints(self, message: JointState) -> None:

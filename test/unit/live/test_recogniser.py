@@ -141,6 +141,17 @@ def test_options_are_checked_and_tabled():
     assert {p.name: p.default for p in LIVE_PARAMETERS} == LiveOptions().__dict__
 
 
+def test_docs_document_the_live_settings_with_the_codes_defaults():
+    import os
+    import re
+    from lfd_actions.parameters import readme_table
+    page = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'docs', 'live.md')
+    with open(page) as handle:
+        found = re.search(r'<!-- live-parameters -->\n((?:\|.*\n)+)', handle.read())
+    assert found, 'docs/live.md lacks the "<!-- live-parameters -->" table'
+    assert found.group(1).strip() == readme_table(LIVE_PARAMETERS)
+
+
 def test_a_silent_stream_ends_the_part(classifier, made):
     recogniser = LiveRecogniser(classifier)
     for row in made.demo.samples[:80]:
