@@ -18,8 +18,8 @@ add_message_files(FILES
   Demonstration.msg
   DemonstrationSample.msg
   LiveRecognition.msg
-  SceneObjects.msg
   PrimitiveOutcome.msg
+  SceneObjects.msg
 )
 
 add_service_files(FILES

@@ -1,9 +1,9 @@
 <launch>
   <!-- The operator's laptop in the lab: the pad (joystick driver and xbox_teleop, sending through
-       the robot's command_guard), the ClassifyAction service, RViz optional. The ROS master runs
-       on the robot's computer: set ROS_MASTER_URI to it and ROS_IP (or ROS_HOSTNAME) to this
-       laptop's address first (docs/lab-setup.md); otherwise roslaunch starts a master of its own
-       here, and nothing reaches the arm.
+       the robot's command_guard), the ClassifyAction service, live recognition and RViz optional.
+       The ROS master runs on the robot's computer: set ROS_MASTER_URI to it and ROS_IP (or
+       ROS_HOSTNAME) to this laptop's address first (docs/lab-setup.md); otherwise roslaunch
+       starts a master of its own here, and nothing reaches the arm.
          export ROS_MASTER_URI=http://10.0.0.1:11311 ROS_IP=10.0.0.2
          roslaunch lfd_actions operator.launch robot:=10.0.0.1 dataset:=$HOME/lab.csv rviz:=true
        The robot's computer runs robot.launch operator:=THIS_LAPTOP. -->
@@ -19,6 +19,7 @@
   <arg name="dataset" default="" doc="the classifier's dataset (confirmations are appended); empty: the embedded default one, read-only"/>
   <arg name="classify_on_arrival" default="false" doc="the classifier classifies each finished demonstration at once"/>
   <arg name="rviz" default="false" doc="show the arm in RViz (its TF comes from the robot's computer)"/>
+  <arg name="live" default="false" doc="also name the primitive in progress live (recognize_live.launch), on the classifier's dataset: confirmations count at once"/>
 
   <include file="$(find lfd_actions)/launch/teleop.launch">
     <arg name="driver" value="$(arg driver)"/>
@@ -32,6 +33,13 @@
   <include if="$(arg classifier)" file="$(find lfd_actions)/launch/classifier.launch">
     <arg name="dataset" value="$(arg dataset)"/>
     <arg name="classify_on_arrival" value="$(arg classify_on_arrival)"/>
+  </include>
+
+  <!-- Beside the classifier, since it reads the classifier's dataset file as it grows; it
+       compares the driver's stamps with this laptop's clock, so the clocks must agree (chrony). -->
+  <include if="$(arg live)" file="$(find lfd_actions)/launch/recognize_live.launch">
+    <arg name="driver" value="$(arg driver)"/>
+    <arg name="dataset" value="$(arg dataset)"/>
   </include>
 
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find lfd_actions)/config/mico.rviz"/>

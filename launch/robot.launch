@@ -23,7 +23,6 @@
   <arg name="capture" default="false" doc="also record every arm (and, without sim, camera) topic with capture_all.sh"/>
   <arg name="capture_dir" default="$(env HOME)/.ros/lfd_actions/captures" doc="where capture_all.sh writes its bags"/>
   <arg name="min_space" default="1G" doc="capture_all.sh stops (cleanly) when less than this is free on its disk"/>
-  <arg name="live" default="false" doc="live recognition of what the arm does (issue 15's recognize_live; see the marked include below)"/>
 
   <include if="$(arg sim)" file="$(find lfd_actions)/launch/sim.launch">
     <arg name="driver" value="$(arg driver)"/>
@@ -55,8 +54,8 @@
           args="--driver $(arg driver) --min-space $(arg min_space) -o $(arg capture_dir)"/>
   </group>
 
-  <!-- LIVE RECOGNITION (issue 15): the recognize_live node goes here, started with live:=true,
-       once it has landed. Until then live:=true starts nothing. -->
+  <!-- Live recognition runs on the operator's laptop (operator.launch live:=true), beside the
+       classifier whose dataset it reads. -->
 
   <node if="$(eval operator != '')" pkg="lfd_actions" type="lab_check" name="lab_check_robot" output="screen">
     <param name="peer" value="$(arg operator)"/>
