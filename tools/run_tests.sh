@@ -8,16 +8,10 @@ cd "$root"
 status=0
 summaries=()
 
-echo "== static checks"
-if tools/lint.sh; then summaries+=("lint: passed"); else summaries+=("lint: FAILED"); status=1; fi
-
-echo "== pytest"
-pytest_log="$root/.ws/pytest.log"
-python -m pytest -q -p no:cacheprovider test/unit test/integration 2>&1 | tee "$pytest_log"
-[ "${PIPESTATUS[0]}" -eq 0 ] || status=1
-summaries+=("pytest: $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")
-
-echo "== pytest, pure core under Python 3.8 (ROS Noetic's Python)"
+# The pure core under Python 3.8 runs in the background from the start: on a
+# fresh clone most of its time is numba compiling the kernels for 3.8 (a cache
+# of its own; the 3.11 one was warmed by make build), work for the CPU while
+# the ROS tests below mostly wait on simulated arms and timeouts.
 py38=""
 for candidate in "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.8*/bin/python /usr/bin/python3.8 "$(command -v python3.8 || true)"; do
   # pyenv's shims exist even where they cannot run: try each one
@@ -25,29 +19,45 @@ for candidate in "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.8*/bin/python /usr/bin
     py38="$candidate"; break
   fi
 done
+log38="$root/.ws/pytest38.log"
 if [ -n "$py38" ]; then
-  venv38="$root/.venv38"
-  if [ ! -f "$venv38/.installed" ] || [ requirements-py38.txt -nt "$venv38/.installed" ]; then
-    echo "Setting up .venv38 from $py38"
-    "$py38" -m venv "$venv38" && "$venv38/bin/python" -m pip install -q --disable-pip-version-check \
-      -r requirements-py38.txt 2>&1 | { grep -v "is ignored: it is neither a file nor a directory" || true; }
-    touch "$venv38/.installed"
-  fi
-  log38="$root/.ws/pytest38.log"
-  env -u PYTHONPATH "$venv38/bin/python" -m pytest -q -p no:cacheprovider test/unit 2>&1 | tee "$log38"
-  [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
-  summaries+=("pytest (Python 3.8): $(tail -n 1 "$log38" | sed 's/=//g; s/^ *//; s/ *$//')")
-else
-  summaries+=("pytest (Python 3.8): skipped, no Python 3.8 interpreter on this machine (vermin still checks 3.8)")
+  (
+    venv38="$root/.venv38"
+    if [ ! -f "$venv38/.installed" ] || [ requirements-py38.txt -nt "$venv38/.installed" ]; then
+      echo "Setting up .venv38 from $py38"
+      "$py38" -m venv "$venv38" && "$venv38/bin/python" -m pip install -q --disable-pip-version-check \
+        -r requirements-py38.txt 2>&1 | { grep -v "is ignored: it is neither a file nor a directory" || true; }
+      touch "$venv38/.installed"
+    fi
+    env -u PYTHONPATH "$venv38/bin/python" -m pytest -q -p no:cacheprovider test/unit
+  ) >"$log38" 2>&1 &
+  job38=$!
 fi
+started=$SECONDS
+phase() { echo; echo "== $1 ($(date +%T), $((SECONDS - started)) s in)"; }
 
-echo "== rostest and launch-file checks"
+phase "static checks"
+if tools/lint.sh; then summaries+=("lint: passed"); else summaries+=("lint: FAILED"); status=1; fi
+
+phase "pytest"
+pytest_log="$root/.ws/pytest.log"
+# In parallel (pytest-xdist): most integration tests wait on a private ROS master,
+# a simulated arm or a timeout; the slow ones are collected first.
+python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-3}" test/integration test/unit 2>&1 \
+  | tee "$pytest_log"
+[ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+summaries+=("pytest: $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")
+
+phase "rostest and launch-file checks"
 build="$root/.ws/build"
 rm -rf "$build/test_results/lfd_actions"
 mapfile -t targets < <(make -C "$build" help 2>/dev/null | sed -n 's/^\.\.\. \(run_tests_lfd_actions_[^ ]*\)$/\1/p' \
   | grep -v -e '_pytest' | grep -E '^run_tests_lfd_actions_(rostest|roslaunch-check)$')
 if [ ${#targets[@]} -gt 0 ]; then
-  (cd "$root/.ws" && catkin_make "${targets[@]}") >"$root/.ws/rostest.log" 2>&1 || status=1
+  # Each rostest has a master of its own on a free port, so they can run side by
+  # side; no load limit (catkin_make's default -l stops at a busy machine's load).
+  (cd "$root/.ws" && catkin_make -j"${TEST_WORKERS:-3}" "${targets[@]}") >"$root/.ws/rostest.log" 2>&1 \
+    || status=1
   grep -E '^\[(ROSTEST|ROSUNIT)\]|FAILURE|ERROR:|^SUMMARY|^ \* RESULT' "$root/.ws/rostest.log" | grep -v '^\s*$' | tail -n 60
   result="$(catkin_test_results "$build/test_results/lfd_actions" 2>&1)" || status=1
   echo "$result" | grep -v '^Summary' || true
@@ -56,8 +66,17 @@ else
   summaries+=("rostest: no rostest registered")
 fi
 
-echo
-echo "== summary"
+phase "pytest, pure core under Python 3.8 (ROS Noetic's Python; it ran in the background)"
+if [ -n "$py38" ]; then
+  wait "$job38"; rc38=$?
+  cat "$log38"
+  [ "$rc38" -eq 0 ] || status=1
+  summaries+=("pytest (Python 3.8): $(tail -n 1 "$log38" | sed 's/=//g; s/^ *//; s/ *$//')")
+else
+  summaries+=("pytest (Python 3.8): skipped, no Python 3.8 interpreter on this machine (vermin still checks 3.8)")
+fi
+
+phase "summary"
 printf '%s\n' "${summaries[@]}"
 [ "$status" -eq 0 ] && echo "ALL TESTS PASSED" || echo "SOME TESTS FAILED"
 exit "$status"

@@ -1,5 +1,6 @@
 """The main job end to end: tools/run_demo.sh, as make demo runs it (one of each primitive)."""
 import os
+import re
 import subprocess
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..'))
@@ -24,5 +25,7 @@ def test_demo_classifies_each_primitive_and_learns_a_correction(ros_workspace):
         line = next((line for line in out.splitlines() if line.startswith(f'{primitive:<10} performed')), '')
         assert f'(recognized {primitive})' in line, out[-3000:]
     assert 'everything stopped' in out
-    leftovers = subprocess.run(['pgrep', '-f', 'demo.launch'], capture_output=True, text=True)
+    # Nothing of this demo is left (other tests may run launches of their own meanwhile).
+    port = re.search(r'ROS master on port (\d+)', out).group(1)
+    leftovers = subprocess.run(['pgrep', '-f', f'roslaunch -p {port} '], capture_output=True, text=True)
     assert leftovers.stdout.strip() == ''
