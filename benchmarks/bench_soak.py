@@ -8,8 +8,8 @@ pause. This script records every demonstration with the recorder (stopping
 and saving it, under the demonstrator's label, as each one ends, and
 starting the next at once), and runs four clients calling
 ``/classify_action`` ten times a simulated second (empty requests: the
-latest recorded demonstration). Live recognition at 10 Hz joins when its
-node exists (``LIVE`` below; issue 15).
+latest recorded demonstration), and live recognition at 10 Hz
+(``recognize_live`` on the embedded dataset, ``LIVE`` below).
 
 It reports: no node dies (every process still running, every node still
 registered); the resident memory of each node at five simulated minutes and
@@ -40,10 +40,8 @@ from bench_service import free_port, start, stop  # a private roscore's plumbing
 
 NODES = ['/mico_arm_driver', '/record_demonstration', '/command_guard', '/classify_action',
          '/demonstrator', '/robot_state_publisher', '/rosout']
-# Live recognition (issue 15): the command that starts it at 10 Hz once recognize_live has
-# landed, e.g. ['rosrun', 'lfd_actions', 'recognize_live', '_rate:=10']; its node name then
-# joins NODES. Until then the soak runs without it and says so.
-LIVE: List[str] = []
+# Live recognition at 10 Hz (an empty list leaves it out, and the figures say so).
+LIVE: List[str] = ['rosrun', 'lfd_actions', 'recognize_live', '_rate:=10']
 LIVE_NODE = '/recognize_live'
 DROPS = re.compile(r'unpaired: (\d+) joint states, (\d+) tool poses|(\d+) pairs not newer|'
                    r'(\d+) refused \(')
