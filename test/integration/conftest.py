@@ -5,6 +5,7 @@ sourced; a test that needs something absent skips and says why.
 """
 import os
 import shutil
+import signal
 import subprocess
 import sys
 
@@ -14,6 +15,13 @@ try:
     import lfd_actions  # noqa: F401  (from the workspace inside ./env.sh)
 except ImportError:
     sys.path.insert(0, os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', 'src')))
+
+# pytest-xdist's workers run with SIGINT ignored, and an ignored signal stays
+# ignored in every process started from them: bash cannot even trap it then,
+# so a Ctrl-C sent to capture_all.sh or a launch would do nothing. The
+# processes these tests start must meet Ctrl-C as a person's would.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope='session')

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 
 import rospy
 
@@ -34,6 +35,21 @@ def arguments(argv):
     return parser.parse_args(argv)
 
 
+def wait_for_server(client, seconds: float) -> bool:
+    """Whether the server answered within ``seconds`` of the wall clock.
+
+    actionlib's own wait counts on the ROS clock, which on simulated time
+    starts at 0 until the first /clock arrives: its deadline is then already
+    past, and a server that is up but not yet heard from counts as missing.
+    """
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline and not rospy.is_shutdown():
+        if rospy.get_time() > 0 and client.wait_for_server(rospy.Duration(0.2)):
+            return True
+        time.sleep(0.05)
+    return False
+
+
 def main(argv=None) -> int:
     args = arguments(rospy.myargv(sys.argv if argv is None else argv)[1:])
     try:
@@ -43,7 +59,7 @@ def main(argv=None) -> int:
         return 2
     rospy.init_node('perform', anonymous=True, disable_signals=True)
     client = _OrderedActionClient(args.server, PerformActionAction)
-    if not client.wait_for_server(rospy.Duration(args.timeout)):
+    if not wait_for_server(client, args.timeout):
         print(f'perform: no {args.server} server (is perform.launch running?)', file=sys.stderr)
         return 1
     client.send_goal(PerformActionGoal(primitives=args.labels, speed_scale=speed))
