@@ -6,7 +6,8 @@ shared machine), printed as tables and written as JSON (``--output``):
 
 1. The real-data task: classify test_set_3 + test_set_2 (55) against
    test_set_1 + demo_set (43) with our pruned search, our brute force (both
-   k = 3, the README's defaults), and aeon's and tslearn's
+   with the defaults: k = 3, travel features, mirrored comparison), our
+   pruned search without the mirror, and aeon's and tslearn's
    KNeighborsTimeSeriesClassifier (k = 3, DTW) on the same demonstrations as
    23-channel series (our features, as they are and standardised): accuracy,
    wall time, ratios. Ours is timed end to end (features of each query
@@ -88,9 +89,12 @@ def real_task(repeats: int, peers: bool) -> dict:
     truth = [d.label for d in tests]
     figures = {'train': len(train), 'test': len(tests), 'k': 3, 'repeats': repeats}
     ours = {}
-    for name, searching, jobs in (('pruned', 'pruned', 1), ('brute', 'brute', 1),
-                                  ('pruned, 2 jobs', 'pruned', 2)):
-        classifier = KNeighborsDTW(k=3, search=searching).fit(train)
+    # The mirrored comparison (the default, 'auto') searches the query and its
+    # reflection; 'mirror off' shows what that costs.
+    for name, searching, jobs, mirror in (('pruned', 'pruned', 1, 'auto'), ('brute', 'brute', 1, 'auto'),
+                                          ('pruned, 2 jobs', 'pruned', 2, 'auto'),
+                                          ('pruned, mirror off', 'pruned', 1, 'off')):
+        classifier = KNeighborsDTW(k=3, search=searching, mirror=mirror).fit(train)
         classifier.predict(tests[:2])  # loads the kernels
         seconds, cpu, predicted = best_time(lambda: classifier.predict(tests, jobs=jobs), repeats)
         ours[name] = {'seconds': seconds, 'cpu_seconds': cpu,
