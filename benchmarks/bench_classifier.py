@@ -150,7 +150,13 @@ def warped_copy(demo: Demonstration, rng, length: int, label=None) -> Demonstrat
     joints = slice(1, 25, 3)
     copy[:, joints] += rng.normal(0.0, 0.01, size=(length, 8))              # rad
     copy[:, 2:25:3] += rng.normal(0.0, 0.02, size=(length, 8))              # rad/s
-    copy[:, 25:28] += rng.normal(0.0, 0.002, size=(length, 3)) + rng.normal(0.0, 0.05, 3)
+    # The tool: elsewhere by a few cm, a smooth detour of a few mm, and jitter
+    # of the real recordings' size (their median second difference is 0.3 mm
+    # a sample). Jitter of 2 mm a sample, as before the travel features, made
+    # the tool's velocity (the travel per 10 s) mostly noise: every pair about
+    # equally far, and next to nothing pruned.
+    copy[:, 25:28] += (rng.normal(0.0, 0.0003, size=(length, 3)) + rng.normal(0.0, 0.05, 3)
+                       + np.outer(np.sin(np.pi * u), rng.normal(0.0, 0.005, 3)))
     quaternions = copy[:, 28:32]
     quaternions /= np.linalg.norm(quaternions, axis=1, keepdims=True)
     return Demonstration(copy, label or demo.label, f'{demo.source}~warped')
