@@ -6,7 +6,8 @@ shared machine), printed as tables and written as JSON (``--output``):
 
 1. The real-data task: classify test_set_3 + test_set_2 (55) against
    test_set_1 + demo_set (43) with our pruned search, our brute force (both
-   k = 3, the README's defaults), and aeon's and tslearn's
+   with the defaults: k = 3, travel features, mirrored comparison), our
+   pruned search without the mirror, and aeon's and tslearn's
    KNeighborsTimeSeriesClassifier (k = 3, DTW) on the same demonstrations as
    23-channel series (our features, as they are and standardised): accuracy,
    wall time, ratios. Ours is timed end to end (features of each query
@@ -88,9 +89,12 @@ def real_task(repeats: int, peers: bool) -> dict:
     truth = [d.label for d in tests]
     figures = {'train': len(train), 'test': len(tests), 'k': 3, 'repeats': repeats}
     ours = {}
-    for name, searching, jobs in (('pruned', 'pruned', 1), ('brute', 'brute', 1),
-                                  ('pruned, 2 jobs', 'pruned', 2)):
-        classifier = KNeighborsDTW(k=3, search=searching).fit(train)
+    # The mirrored comparison (the default, 'auto') searches the query and its
+    # reflection; 'mirror off' shows what that costs.
+    for name, searching, jobs, mirror in (('pruned', 'pruned', 1, 'auto'), ('brute', 'brute', 1, 'auto'),
+                                          ('pruned, 2 jobs', 'pruned', 2, 'auto'),
+                                          ('pruned, mirror off', 'pruned', 1, 'off')):
+        classifier = KNeighborsDTW(k=3, search=searching, mirror=mirror).fit(train)
         classifier.predict(tests[:2])  # loads the kernels
         seconds, cpu, predicted = best_time(lambda: classifier.predict(tests, jobs=jobs), repeats)
         ours[name] = {'seconds': seconds, 'cpu_seconds': cpu,
@@ -146,7 +150,13 @@ def warped_copy(demo: Demonstration, rng, length: int, label=None) -> Demonstrat
     joints = slice(1, 25, 3)
     copy[:, joints] += rng.normal(0.0, 0.01, size=(length, 8))              # rad
     copy[:, 2:25:3] += rng.normal(0.0, 0.02, size=(length, 8))              # rad/s
-    copy[:, 25:28] += rng.normal(0.0, 0.002, size=(length, 3)) + rng.normal(0.0, 0.05, 3)
+    # The tool: elsewhere by a few cm, a smooth detour of a few mm, and jitter
+    # of the real recordings' size (their median second difference is 0.3 mm
+    # a sample). Jitter of 2 mm a sample, as before the travel features, made
+    # the tool's velocity (the travel per 10 s) mostly noise: every pair about
+    # equally far, and next to nothing pruned.
+    copy[:, 25:28] += (rng.normal(0.0, 0.0003, size=(length, 3)) + rng.normal(0.0, 0.05, 3)
+                       + np.outer(np.sin(np.pi * u), rng.normal(0.0, 0.005, 3)))
     quaternions = copy[:, 28:32]
     quaternions /= np.linalg.norm(quaternions, axis=1, keepdims=True)
     return Demonstration(copy, label or demo.label, f'{demo.source}~warped')
