@@ -43,7 +43,7 @@ phase "pytest"
 pytest_log="$root/.ws/pytest.log"
 # In parallel (pytest-xdist): most integration tests wait on a private ROS master,
 # a simulated arm or a timeout; the slow ones are collected first.
-python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-3}" test/integration test/unit 2>&1 \
+python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-3}" --durations=25 test/integration test/unit 2>&1 \
   | tee "$pytest_log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 summaries+=("pytest: $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")

@@ -96,6 +96,8 @@ def run(arguments: argparse.Namespace) -> int:
         proxy.close()
     evaluation.k = answered.get('k', arguments.k)
     evaluation.method = answered.get('method', 'dtw')
+    # Without -k the service chose k: automatically when its ~k is 0 (its default).
+    evaluation.automatic_k = not arguments.k and rospy.get_param(f'{name}/k', 0) == 0
     return offline.print_results(evaluation, arguments)
 
 
