@@ -146,7 +146,7 @@ class PartTracker:
 
         current = self._starts[start]
         one_part = current.prefix_costs(self._previous).min()
-        best = (one_part, None, None, -1)
+        best = (one_part, None, None, -1, True)
         for c, alignment in self._starts.items():
             if c == start or alignment.rows == 0:
                 continue
@@ -157,22 +157,24 @@ class PartTracker:
                 whole = whole.copy()
                 if self._previous >= 0:
                     whole[self._previous] = np.inf
-                cost, before = _cut_cost(whole, alignment.prefix_costs())
+                touching = self._touching(end, c)
+                cost, before = _cut_cost(whole, alignment.prefix_costs(), touching)
                 if cost < best[0]:
-                    best = (cost, c, end, before)
+                    best = (cost, c, end, before, touching)
         self.last_weighing = (one_part, best)
-        _, cut, end, before = best
-        if cut is not None and not self._nameable(self._starts[cut], before):
+        _, cut, end, before, touching = best
+        exclude = before if touching else -1   # the label the new part may not have
+        if cut is not None and not self._nameable(self._starts[cut], exclude):
             cut = None  # too little evidence since the cut to tell what it is
         if cut is not None and times[n - 1] - times[cut] >= self.live.commit_after:
             self._finish_part(rows, start, end, before)
             self._start = start = cut
-            self._previous = before
+            self._previous = exclude
             self._starts = {c: a for c, a in self._starts.items() if c >= cut}
             current = self._starts[cut]
             cut = None
         if cut is not None:
-            decision = self._named(self._starts[cut], before)
+            decision = self._named(self._starts[cut], exclude)
         else:
             decision = self._named(current, self._previous)
         decision.moving = moving_now
@@ -229,6 +231,19 @@ class PartTracker:
             ends.append(a)
         shortest = self.options.min_segment - 1e-9
         return [e for e in ends if times[e - 1] - times[start] >= shortest]
+
+    def _touching(self, end: int, cut: int) -> bool:
+        """Whether parts [.., end) and [cut, ..) follow one another with no pause between them.
+
+        Only such neighbours are kept apart in label (one motion is not cut
+        into two of a kind). A pause between two motions, the stream's own
+        ``moving`` saying so, lets the next one be named freely: unlike a
+        recorded chain the stream holds motions that are no stored
+        primitive (the approach to a start pose, homing) and repeats (two
+        pushes), and the label such a motion got must not forbid the next's.
+        """
+        moving = self._moving
+        return end == cut and bool(moving[cut - 1]) and bool(moving[cut])
 
     def _nameable(self, alignment: Alignment, exclude: int) -> bool:
         """Whether a new part has shown enough to be named (its motion, its vote)."""
@@ -296,12 +311,13 @@ def _last_run_start(mask: np.ndarray) -> int:
     return int(different[-1]) + 1 if different.size else 0
 
 
-def _cut_cost(whole: np.ndarray, after: np.ndarray) -> Tuple[float, int]:
-    """Cheapest whole-primitive cost before plus beginning cost after, of different labels."""
+def _cut_cost(whole: np.ndarray, after: np.ndarray, apart: bool = True) -> Tuple[float, int]:
+    """Cheapest whole-primitive cost before plus beginning cost after (of different labels if ``apart``)."""
     best, label = np.inf, -1
     for l1 in np.flatnonzero(np.isfinite(whole)):
         others = after.copy()
-        others[l1] = np.inf
+        if apart:
+            others[l1] = np.inf
         total = whole[l1] + others.min()
         if total < best:
             best, label = float(total), int(l1)

@@ -173,3 +173,17 @@ def test_a_faster_stream_is_thinned_to_the_stored_rate(classifier, made):
     kept = recogniser.samples
     assert 39 <= len(kept) <= 40
     assert np.diff(kept[:, 0]).min() >= 0.9 * 0.1 - 1e-9
+
+
+def test_after_a_pause_the_next_motion_may_take_the_label_the_one_before_was_cut_as(classifier):
+    """A motion no stored primitive matches whole (a third of a sweep, as an approach to a start
+    pose is), a pause too short to end it, then a push: the cut before the push takes the first
+    motion for a whole push, and only parts that touch are kept apart in label."""
+    rng = np.random.default_rng(1)
+    sweep, push = primitive('sweep', rng), primitive('push', rng)
+    approach = Demonstration(sweep.samples[:int(0.4 * len(sweep))].copy(), 'sweep', 'synthetic')
+    made = chain([approach, push], pauses=[1.0])
+    result = replay(LiveRecogniser(classifier), made.demo)
+    scores = score(result.timeline, made.demo, made.labels, made.boundaries)
+    assert [s.label for s in scores] == ['sweep', 'push']
+    assert scores[1].delay < 0.5 * (scores[1].span[1] - scores[1].span[0]), 'the push was not named'
