@@ -312,7 +312,7 @@ def _last_run_start(mask: np.ndarray) -> int:
 
 
 def _cut_cost(whole: np.ndarray, after: np.ndarray, apart: bool = True) -> Tuple[float, int]:
-    """Cheapest whole-primitive cost before plus beginning cost after (of different labels if ``apart``)."""
+    """Cheapest whole-primitive cost before plus beginning cost after (different labels if ``apart``)."""
     best, label = np.inf, -1
     for l1 in np.flatnonzero(np.isfinite(whole)):
         others = after.copy()
