@@ -7,11 +7,13 @@ late finger goal and a late home request, then a fresh operator. Everything
 is judged in the simulation's seconds. Private parameter ``driver``.
 """
 import importlib
+import re
 import threading
 import unittest
 
 import actionlib
 import numpy as np
+
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalID, GoalStatus, GoalStatusArray
@@ -121,6 +123,12 @@ class CommandGuardTest(unittest.TestCase):
         statuses = self.guard_status(since)
         self.assertTrue(statuses and statuses[-1].level == DiagnosticStatus.OK, statuses)
 
+    def assert_age_near(self, text, age):
+        """The refusal names the request's age: each node's simulated clock lags /clock a little."""
+        found = re.search(r'sent (\d+\.\d+) s ago', text)
+        self.assertIsNotNone(found, text)
+        self.assertAlmostEqual(float(found.group(1)), age, delta=0.2, msg=text)
+
     def test_3_a_late_finger_goal_is_rejected_a_fresh_one_runs(self):
         closed = self.finger()
         goal = self.msgs.SetFingersPositionActionGoal()
@@ -140,7 +148,7 @@ class CommandGuardTest(unittest.TestCase):
             rospy.sleep(0.05)
         self.assertIsNotNone(verdict, 'the guard never answered the late finger goal')
         self.assertEqual(verdict.status, GoalStatus.REJECTED, verdict)
-        self.assertIn('sent 3.0', verdict.text)
+        self.assert_age_near(verdict.text, 3.0)
         rospy.sleep(1.0)
         self.assertAlmostEqual(self.finger(), closed, delta=50)   # the late goal did nothing
         fresh = self.msgs.SetFingersPositionGoal()
@@ -155,7 +163,7 @@ class CommandGuardTest(unittest.TestCase):
     def test_4_a_late_home_request_is_refused_a_fresh_one_runs(self):
         late = self.home(rospy.Time.now() - rospy.Duration(3.0))
         self.assertFalse(late.success)
-        self.assertIn('sent 3.0', late.message)
+        self.assert_age_near(late.message, 3.0)
         fresh = self.home(rospy.Time.now())
         self.assertTrue(fresh.success, fresh.message)
         self.assertEqual(fresh.message, self.profile.home_result)
