@@ -219,5 +219,6 @@ def average(primitives: Sequence[Primitive]) -> Primitive:
     merged = Primitive(first.label, f'the mean of {len(primitives)} demonstrations',
                        np.array([0.35, 0.0, 0.3]), _AVERAGE_ROTATION, position, orientation, fingers)
     merged.path = position.rollout(dt=0.01)[:3]
+    merged.moves = tuple((t * duration / first.duration, goal) for t, goal in first.moves)
     return merged
 

@@ -62,6 +62,9 @@ class Primitive:
     orientation: OrientationDMP  # q0^-1 q (the hand's frame)
     fingers: PositionDMP       # finger angles (rad, 2016 convention)
     path: Tuple[np.ndarray, ...] = field(repr=False, default=())  # times, rel. positions, velocities
+    # (time, goal angles) of the recorded fingers: their DMP rings after the hand's quick close
+    # (1.0 -> 0.5 -> 1.0 rad), which as goals opened a grasp on what it held (docs/perform.md)
+    moves: Tuple[Tuple[float, np.ndarray], ...] = field(repr=False, default=())
 
     @property
     def displacement(self) -> np.ndarray:
@@ -99,6 +102,7 @@ def learn(demo: Demonstration) -> Primitive:
                           kin.quaternion_to_matrix(quaternions[0]), position, orientation, finger_dmp)
     rollout = position.rollout(dt=DT)
     primitive.path = rollout[:3]
+    primitive.moves = tuple(finger_moves(times, fingers))
     return primitive
 
 
@@ -218,6 +222,15 @@ def finger_moves(times: np.ndarray, fingers: np.ndarray, threshold: float = FING
     return goals
 
 
+def _finger_goals(primitive: Primitive, fingers: np.ndarray, speed: float) -> List[Tuple[float, np.ndarray]]:
+    """The demonstration's finger goals at its times (over ``speed``); with none, its end if far from here."""
+    moves = [(t / speed, goal.copy()) for t, goal in primitive.moves]
+    end = np.clip(primitive.fingers.goal, kin.FINGER_LOWER, kin.FINGER_UPPER)
+    if not moves and abs(float(np.mean(end)) - float(np.mean(fingers))) > FINGER_MOVE:
+        moves = [(0.0, end)]  # the fingers' angles mean something on their own: go where they were
+    return moves
+
+
 def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, fingers: np.ndarray,
               scale: float = 1.0, goal: Optional[Tuple[np.ndarray, np.ndarray]] = None,
               speed: float = 1.0) -> Plan:
@@ -262,7 +275,7 @@ def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, 
     finger_path = np.clip(finger_path[:n], kin.FINGER_LOWER, kin.FINGER_UPPER)
     plan = Plan(primitive.label, primitive.source, times[:n], position + relative[:n] @ turning.T,
                 velocity[:n] @ turning.T, quaternions, relative_omega[:n] @ rotation.T, finger_path,
-                finger_moves(times[:n], finger_path), scale, speed)
+                _finger_goals(primitive, fingers, speed), scale, speed)
     return plan
 
 

@@ -12,7 +12,7 @@ from typing import Optional
 import numpy as np
 
 from ..arm import kinematics as kin
-from ..arm.driver_profiles import JACO, DriverProfile
+from ..arm.driver_profiles import JACO, DriverProfile, FingerGoal
 from ..record.recording import DemonstrationRecorder
 from .tracking import Arm
 
@@ -26,6 +26,8 @@ class SimulatedArm(Arm):
         self.recorder = DemonstrationRecorder(convention='jaco')
         self.status_every = max(1, int(round(1.0 / (profile.status_rate * sim.time_step))))
         self.steps = 0
+        self._finger_goal: Optional[FingerGoal] = None
+        self._fingers_done = True
         self._report()
 
     def _report(self) -> None:
@@ -37,6 +39,9 @@ class SimulatedArm(Arm):
                                                           state.joint_efforts)
         self.recorder.add(state.time, JACO.joint_names, positions, velocities, efforts,
                           state.tool_position, state.tool_orientation)
+        if self._finger_goal is not None and not self._fingers_done:
+            # judged as mico_sim's fingers action judges it: reached, or stalled (holding an object)
+            self._fingers_done = bool(self._finger_goal.check(state.time, state.finger_angles))
 
     def step(self) -> None:
         self.sim.step()
@@ -61,11 +66,15 @@ class SimulatedArm(Arm):
         self.sim.command_twist(twist[:3], twist[3:])
 
     def send_fingers(self, angles) -> None:
-        self.sim.command_fingers(np.asarray(angles, dtype=np.float64))
+        # the simulation's angles are the 2016 driver's, whatever the profile
+        goal = FingerGoal(JACO, JACO.angle_to_counts(np.asarray(angles, dtype=np.float64)), 0.0,
+                          self.sim.time, self.sim.state.finger_angles)
+        self._finger_goal, self._fingers_done = goal, False
+        self.sim.command_fingers(goal.angles)
 
     def fingers_busy(self) -> bool:
-        goal = self.sim.finger_goal()
-        return bool(np.max(np.abs(self.sim.state.finger_angles - goal)) > 0.02)
+        """Whether the last finger goal is under way: not reached, nor stalled (``STALL_TIME``)."""
+        return not self._fingers_done
 
     def wait_until(self, time: float) -> None:
         while self.sim.time < time - 1e-9:

@@ -1,5 +1,6 @@
 """Primitives learned and planned: the frame turns with the hand, the workspace is kept, fingers become goals."""
 import math
+import os
 
 import numpy as np
 import pytest
@@ -7,7 +8,7 @@ import pytest
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm.plans import HOME_ROTATION, rot_z
 from lfd_actions.classify.synthetic import make_demonstration
-from lfd_actions.dataset import Demonstration
+from lfd_actions.dataset import Demonstration, read_dataset
 from lfd_actions.perform.primitive import (Refused, Workspace, finger_moves, heading_change, learn,
                                            plan_from)
 
@@ -80,3 +81,23 @@ def test_plans_hold_the_last_pose_after_their_end():
     np.testing.assert_allclose(position, plan.positions[-1])
     assert not velocity.any() and not omega.any()
     assert math.isclose(plan.at(0.0)[0][2], 0.3)
+
+
+def test_a_grasp_opens_then_closes_once_and_a_lift_keeps_the_fingers_where_they_were():
+    # The fingers' DMP rings after the hand's quick close; goals taken from it reopened the hand on
+    # what it held. The goals come from the recorded fingers: open, then close, never back.
+    path = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'data', 'default_demonstrations.csv')
+    demos = read_dataset(path).demonstrations
+    position = np.array([0.35, 0.0, 0.05])
+    for grasp in [d for d in demos if d.label == 'grasp'][:3]:
+        primitive = learn(grasp)
+        for fingers in ([0.05, 0.05], [0.75, 0.9], [1.0, 1.0]):
+            plan = plan_from(primitive, position, HOME_ROTATION, np.array(fingers))
+            means = [float(np.mean(goal)) for _, goal in plan.finger_moves]
+            assert len(means) == 2 and means[0] < 0.1 and means[1] > 0.95, means
+            times = [t for t, _ in plan.finger_moves]
+            assert 0.0 <= times[0] < times[1] <= plan.duration
+    lift = learn(next(d for d in demos if d.label == 'lift'))  # demonstrated with closed fingers
+    closed = plan_from(lift, position, HOME_ROTATION, np.array([0.75, 0.9]))  # on a block: squeeze on
+    assert [round(float(np.mean(goal)), 2) for _, goal in closed.finger_moves] == [1.01]
+    assert plan_from(lift, position, HOME_ROTATION, np.array([1.0, 1.0])).finger_moves == []
