@@ -19,7 +19,10 @@ server runs, and a classifier trained only on the real demonstrations
   share whose label sequence is the requested one;
 * one after another: ``--sequence`` random primitives, each from wherever
   the one before left the arm: share refused for reach, by tens, and where
-  the tool was at each refusal.
+  the tool was at each refusal;
+* grasps: ``--grasps`` goals ``[grasp, lift]`` with a block at the hand
+  (pointing down, open, over a block placed as ``study.grasp_trials`` draws
+  it): held when it is in the hand at the end, having risen with it.
 
 The parts run as independent tasks (each its own simulator and seed), in
 ``--jobs`` processes. Run inside the project's environment:
@@ -151,12 +154,61 @@ def sequence(setting, count: int, rng, reach: float, checked: bool) -> dict:
     return {'steps': steps}
 
 
+def grasps(count: int, first_seed: int) -> dict:
+    """A block at the hand (pointing down, open, over it as the grasp trials put it), then ``grasp``
+    and ``lift`` in one goal: held when the block is in the hand at the end, risen with it."""
+    from lfd_actions.arm.scene import connect, disconnect
+    from lfd_actions.arm.simulation import MicoSimulation
+    from lfd_actions.dataset import read_dataset
+    from lfd_actions.perform.library import Library
+    from lfd_actions.perform.performer import Performer, Request
+    from lfd_actions.perform.simulated import SimulatedArm
+    from lfd_actions.study import grasp_trials as trials
+    from lfd_actions.study.motion import GRASP_HEIGHT, SAFE_HEIGHT, down_orientation, grasp_yaw, heading
+    source = os.path.join(ROOT, 'data', 'default_demonstrations.csv')
+    performer = Performer(Library(read_dataset(source).demonstrations, source))
+    rows, sim_seconds = [], 0.0
+    for seed in range(first_seed, first_seed + count):
+        trial = trials.draw_trial(seed)
+        client = connect()
+        try:
+            sim = MicoSimulation(client, os.path.join(ROOT, 'urdf', 'mico.urdf'), scene=trials.grasp_scene(trial),
+                                 seed=seed)
+            hand = trials._Hand(sim)
+            sim.place_object('block_1', (trial.start[0], trial.start[1], sim.scene.table_height + trial.size / 2),
+                             (0.0, 0.0, np.sin(trial.turn / 2), np.cos(trial.turn / 2)))
+            sim.run(0.2)
+            block = sim.object_states()['block_1']
+            down = down_orientation(grasp_yaw(hand.pose()[1], heading(block.orientation)))
+            over = np.array([block.position[0], block.position[1], SAFE_HEIGHT])
+            hand.go(over, down, timeout=30.0)
+            hand.fingers(trials.OPEN, lambda: abs(sim.state.finger_angles - trials.OPEN).max() < 0.01)
+            hand.go(over - np.array([0.0, 0.0, SAFE_HEIGHT - sim.scene.table_height - GRASP_HEIGHT]), down)
+            arm = SimulatedArm(sim)
+            start_z, tool_z = sim.object_pose('block_1')[0][2], hand.pose()[0][2]
+            outcomes = performer.perform(arm, [Request('grasp'), Request('lift')])
+            position = hand.pose()[0]
+            rose = float(sim.object_pose('block_1')[0][2] - start_z)
+            rows.append({'seed': seed, 'performed': [o.success for o in outcomes],
+                         'messages': [o.message for o in outcomes], 'held': sim.held_object == 'block_1',
+                         'block_rose_m': rose, 'tool_rose_m': float(position[2] - tool_z)})
+            sim_seconds += sim.time
+        finally:
+            disconnect(client)
+    return {'rows': rows, 'sim_seconds_own': sim_seconds}
+
+
 def run_task(task) -> dict:
     """One task in a fresh simulator: (kind, name, count, seed list, source)."""
     kind, name, count, seed, source = task
+    started = time.perf_counter()
+    if kind == 'grasps':
+        result = grasps(count, seed)
+        result.update(kind=kind, name=name, sim_seconds=result.pop('sim_seconds_own'),
+                      wall_seconds=time.perf_counter() - started)
+        return result
     rng = np.random.default_rng(seed)
     setting = setting_up(source)
-    started = time.perf_counter()
     if kind == 'singles':
         mode, label = name
         result = singles(setting, label, count, mode, rng)
@@ -185,6 +237,8 @@ def tasks_for(args) -> list:
             tasks.append(('sequence', (reach, True, run), args.sequence, seed, args.source))
         if args.check_off:
             tasks.append(('sequence', (args.reach[0], False, run), args.sequence, seed, args.source))
+    for index, start in enumerate(range(0, args.grasps, 5)):
+        tasks.append(('grasps', index, min(5, args.grasps - start), start, args.source))
     # the longest first, so that the jobs finish together
     return sorted(tasks, key=lambda task: -task[2] * (3 if task[0] == 'chains' else 1))
 
@@ -251,6 +305,10 @@ def merge(results, args) -> dict:
             'refused': float(np.mean([not s['success'] for e in same for s in e['steps']])),
             'performed_error_max_mm': max([s['error_max_mm'] for e in same for s in e['steps'] if s['success']]
                                           or [0.0])})
+    rows = sorted((row for r in results if r['kind'] == 'grasps' for row in r['rows']), key=lambda row: row['seed'])
+    if rows:
+        figures['grasps'] = {'count': len(rows), 'held': sum(row['held'] for row in rows),
+                             'performed': sum(all(row['performed']) for row in rows), 'rows': rows}
     figures['sim_seconds'] = float(sum(r['sim_seconds'] for r in results))
     return figures
 
@@ -297,6 +355,13 @@ def report(figures) -> None:
         print(f'  one after another, reach {total["reach"]:g} m, {check}: {100 * total["refused"]:.1f}% of '
               f'{total["count"]} refused ({total["runs"]} runs); performed ones tracked within '
               f'{total["performed_error_max_mm"]:.1f} mm (max)')
+    if 'grasps' in figures:
+        entry = figures['grasps']
+        print(f'  grasp then lift, a block at the hand: {entry["held"]} of {entry["count"]} held and lifted, '
+              f'{entry["performed"]} of {entry["count"]} goals performed whole')
+        for row in entry['rows']:
+            print(f'    seed {row["seed"]:2d}: held {row["held"]}, block rose {1000 * row["block_rose_m"]:.0f} mm '
+                  f'(tool {1000 * row["tool_rose_m"]:.0f} mm); {" / ".join(m[:60] for m in row["messages"])}')
     print(f'  {figures["sim_seconds"]:.0f} s simulated in {figures["wall_seconds"]:.0f} s wall '
           f'({figures["jobs"]} jobs)')
 
@@ -307,6 +372,8 @@ def main() -> int:
     parser.add_argument('--count-all', type=int, default=10, help='of each, for mode all')
     parser.add_argument('--chains', type=int, default=20)
     parser.add_argument('--sequence', type=int, default=60)
+    parser.add_argument('--grasps', type=int, default=10,
+                        help='grasp-then-lift goals, a block at the hand (the grasp trials\' seeds from 0)')
     parser.add_argument('--seed', type=int, default=1)
     parser.add_argument('--reach', type=float, nargs='+', default=[0.70],
                         help='~reach of each one-after-another run (m; the same requests in each)')
