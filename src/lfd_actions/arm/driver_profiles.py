@@ -143,22 +143,18 @@ class FingerGoal:
         self.angles = profile.counts_to_angle(self.counts)
         self.tolerance = FINGER_TOLERANCE * float(
             profile.counts_to_angle(profile.finger_closed - profile.finger_open))
-        self._progress_at, self._nearest = now, self._away(angles)
-
-    def _away(self, angles: Sequence[float]) -> float:
-        return float(np.max(np.abs(np.asarray(angles, dtype=np.float64) - self.angles)))
+        self._progress_at, self._last = now, np.asarray(angles, dtype=np.float64).copy()
 
     def reached(self, angles: Sequence[float]) -> bool:
         return bool(np.max(np.abs(np.asarray(angles) - self.angles)) <= self.tolerance)
 
     def check(self, now: float, angles: Sequence[float]) -> str:
         """'reached', 'stalled' or '' (still going)."""
+        angles = np.asarray(angles, dtype=np.float64)
         if self.reached(angles):
             return 'reached'
-        # progress is getting nearer the goal: fingers squeezing an object jitter against it
-        away = self._away(angles)
-        if away < self._nearest - 1e-3:
-            self._progress_at, self._nearest = now, away
+        if np.max(np.abs(angles - self._last)) > 1e-3:
+            self._progress_at, self._last = now, angles.copy()
         elif now - self._progress_at > STALL_TIME:
             return 'stalled'
         return ''

@@ -39,13 +39,14 @@ class SimulatedArm(Arm):
                                                           state.joint_efforts)
         self.recorder.add(state.time, JACO.joint_names, positions, velocities, efforts,
                           state.tool_position, state.tool_orientation)
-        if self._finger_goal is not None and not self._fingers_done:
-            # judged as mico_sim's fingers action judges it: reached, or stalled (holding an object)
-            self._fingers_done = bool(self._finger_goal.check(state.time, state.finger_angles))
 
     def step(self) -> None:
         self.sim.step()
         self.steps += 1
+        if self._finger_goal is not None and not self._fingers_done:
+            # judged as mico_sim's fingers action judges it, at every step: reached, or stalled
+            # (holding an object)
+            self._fingers_done = bool(self._finger_goal.check(self.sim.time, self.sim.state.finger_angles))
         if self.steps % self.status_every == 0:
             self._report()
 

@@ -21,6 +21,7 @@ from typing import Callable, List, Optional, Tuple
 import numpy as np
 
 from ..arm import kinematics as kin
+from ..arm.driver_profiles import STALL_TIME
 from ..teleop.config import TeleopSettings
 from ..teleop.shaping import AccelerationLimiter, clamp_norm
 from .library import Limits
@@ -118,6 +119,7 @@ def track(plan: Plan, arm: Arm, limits: Limits = Limits(), gains: Gains = Gains(
     limiter = AccelerationLimiter((settings.max_linear_acceleration,) * 3
                                   + (settings.max_angular_acceleration,) * 3)
     moves = list(plan.finger_moves)
+    sent = None  # the last finger goal sent
     start = arm.now()
     result = Tracking(start)
     tick = 0
@@ -134,7 +136,8 @@ def track(plan: Plan, arm: Arm, limits: Limits = Limits(), gains: Gains = Gains(
             return result
         t = now - start
         while moves and moves[0][0] <= t:
-            arm.send_fingers(moves.pop(0)[1])
+            sent = moves.pop(0)[1]
+            arm.send_fingers(sent)
         stamp, position, rotation = pose
         reference, _, reference_rotation, _ = plan.at(stamp - start)
         error = reference - position
@@ -158,13 +161,25 @@ def track(plan: Plan, arm: Arm, limits: Limits = Limits(), gains: Gains = Gains(
         arm.wait_until(start + tick * period)
     arm.send_twist(ZERO)
     deadline = arm.now() + FINGER_TIMEOUT
+    nearest, since = np.inf, arm.now()
     while moves or arm.fingers_busy():
         reason = should_stop() or ('' if arm.ok() else 'shutting down')
         if reason or arm.now() > deadline:
             result.stopped = reason or 'the fingers did not finish their move'
             break
         if moves:
-            arm.send_fingers(moves.pop(0)[1])
+            sent = moves.pop(0)[1]
+            arm.send_fingers(sent)
+        fingers = arm.fingers()
+        if not moves and sent is not None and fingers is not None:
+            # Squeezing an object the fingers stop short of their goal and jitter against it, and
+            # the fingers action may not call that a stall: no nearer for STALL_TIME is as far as
+            # they go (the grasp holds it).
+            away = float(np.max(np.abs(np.asarray(fingers) - sent)))
+            if away < nearest - 1e-3:
+                nearest, since = away, arm.now()
+            elif arm.now() - since > STALL_TIME:
+                break
         arm.wait_until(arm.now() + period)
     result.end = arm.now()
     return result

@@ -79,10 +79,5 @@ def test_a_finger_goal_is_reached_or_stalls():
     assert blocked.check(1.3, [0.6, 0.6]) == ''  # moving
     assert blocked.check(1.7, [0.6, 0.6]) == ''  # still for 0.4 s
     assert blocked.check(1.9, [0.6, 0.6]) == 'stalled'  # still for 0.6 s: holding something
-    # squeezing a block the fingers jitter against it: moving, but no nearer the goal, is a stall too
-    squeezing = driver_profiles.FingerGoal(jaco, [7200.0, 7200.0], 0.0, 0.0, [0.7, 0.7])
-    for k, jitter in enumerate([0.01, -0.01, 0.005, -0.008, 0.0, 0.01]):
-        outcome = squeezing.check(0.1 * (k + 1), [0.7 + jitter, 0.7 - jitter])
-    assert outcome == 'stalled'
     with pytest.raises(ValueError, match='NaN'):
         driver_profiles.FingerGoal(jaco, [math.nan, 0.0], 0.0, 0.0, [0.0, 0.0])

@@ -9,7 +9,9 @@ from lfd_actions.arm.simulation import MicoSimulation
 from lfd_actions.dataset import read_dataset
 from lfd_actions.perform.library import Library
 from lfd_actions.perform.performer import Performer, Request
+from lfd_actions.perform.primitive import Plan
 from lfd_actions.perform.simulated import SimulatedArm
+from lfd_actions.perform.tracking import FINGER_TIMEOUT, Arm, track
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', '..'))
 
@@ -73,3 +75,50 @@ def test_a_stop_sends_one_zero_and_the_rest_is_not_performed(arm, library):
     arm.wait_until(arm.now() + 0.5)
     assert np.linalg.norm(arm.pose()[1] - settled) < 0.002
     assert np.linalg.norm(settled - position) < 0.02
+
+
+class Squeezing(Arm):
+    """No physics: the tool stays put; the fingers close to 0.7 rad on an object, then jitter against it,
+    and their action never ends (as a fingers action that does not call the jitter a stall)."""
+
+    rate = 40.0
+
+    def __init__(self):
+        self.time, self.goal, self.angle = 0.0, None, 0.0
+
+    def now(self):
+        return self.time
+
+    def pose(self):
+        return self.time, np.array([0.3, 0.0, 0.3]), np.eye(3)
+
+    def fingers(self):
+        jitter = 0.01 * np.sin(40.0 * self.time)
+        return np.array([self.angle + jitter, self.angle - jitter])
+
+    def send_twist(self, twist):
+        pass
+
+    def send_fingers(self, angles):
+        self.goal = np.asarray(angles, dtype=float)
+
+    def fingers_busy(self):
+        return True
+
+    def wait_until(self, time):
+        self.time = max(self.time, time)
+        if self.goal is not None:
+            self.angle = min(0.7, self.angle + 0.05)
+
+
+def test_fingers_squeezing_an_object_end_the_primitive_without_failing():
+    n = 21
+    times = np.arange(n) * 0.01
+    still = np.zeros((n, 3))
+    plan = Plan('grasp', 'test', times, np.tile([0.3, 0.0, 0.3], (n, 1)), still,
+                np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)), still, np.zeros((n, 2)), [(0.0, np.array([1.0, 1.0]))])
+    arm = Squeezing()
+    tracking = track(plan, arm)
+    assert tracking.stopped == ''
+    assert arm.goal is not None and arm.angle == pytest.approx(0.7)
+    assert tracking.end < FINGER_TIMEOUT  # it did not wait out the fingers' timeout
