@@ -223,12 +223,15 @@ def finger_moves(times: np.ndarray, fingers: np.ndarray, threshold: float = FING
 
 
 def _finger_goals(primitive: Primitive, fingers: np.ndarray, speed: float) -> List[Tuple[float, np.ndarray]]:
-    """The demonstration's finger goals at its times (over ``speed``); with none, its end if far from here."""
-    moves = [(t / speed, goal.copy()) for t, goal in primitive.moves]
-    end = np.clip(primitive.fingers.goal, kin.FINGER_LOWER, kin.FINGER_UPPER)
-    if not moves and abs(float(np.mean(end)) - float(np.mean(fingers))) > FINGER_MOVE:
-        moves = [(0.0, end)]  # the fingers' angles mean something on their own: go where they were
-    return moves
+    """The demonstration's finger goals at its times (over ``speed``); none if its fingers never moved.
+
+    A primitive whose fingers stayed put (a lift, a push, a sweep) leaves
+    them as they are, open or closed: in a chain such as grasp, lift, sweep
+    the hand keeps what it holds, and a hand that moves only when the
+    demonstration's did adds no gripper change for the classifier to see
+    (its features count the gripper's closing and opening, not its angle).
+    """
+    return [(t / speed, goal.copy()) for t, goal in primitive.moves]
 
 
 def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, fingers: np.ndarray,

@@ -98,6 +98,5 @@ def test_a_grasp_opens_then_closes_once_and_a_lift_keeps_the_fingers_where_they_
             times = [t for t, _ in plan.finger_moves]
             assert 0.0 <= times[0] < times[1] <= plan.duration
     lift = learn(next(d for d in demos if d.label == 'lift'))  # demonstrated with closed fingers
-    closed = plan_from(lift, position, HOME_ROTATION, np.array([0.75, 0.9]))  # on a block: squeeze on
-    assert [round(float(np.mean(goal)), 2) for _, goal in closed.finger_moves] == [1.01]
-    assert plan_from(lift, position, HOME_ROTATION, np.array([1.0, 1.0])).finger_moves == []
+    for fingers in ([0.75, 0.9], [1.0, 1.0], [0.05, 0.05]):   # on a block, closed, open: left so
+        assert plan_from(lift, position, HOME_ROTATION, np.array(fingers)).finger_moves == []
