@@ -227,9 +227,8 @@ def _finger_goals(primitive: Primitive, fingers: np.ndarray, speed: float) -> Li
 
     A primitive whose fingers stayed put (a lift, a push, a sweep) leaves
     them as they are, open or closed: in a chain such as grasp, lift, sweep
-    the hand keeps what it holds, and a hand that moves only when the
-    demonstration's did adds no gripper change for the classifier to see
-    (its features count the gripper's closing and opening, not its angle).
+    the hand keeps what it holds (the classifier's features count the
+    gripper's closing and opening, not its angle).
     """
     return [(t / speed, goal.copy()) for t, goal in primitive.moves]
 
