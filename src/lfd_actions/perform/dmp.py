@@ -43,8 +43,8 @@ RIDGE = 1e-6  # of the basis functions' Gram matrix's mean diagonal: keeps the f
 # a rollout runs on until it has settled (within SETTLED_DISTANCE of the goal and slower
 # than SETTLED_SPEED), at most SETTLE more of tau.
 SETTLE = 1.0  # of tau
-SETTLED_DISTANCE = 0.0005  # m or rad
-SETTLED_SPEED = 0.002  # m/s or rad/s
+SETTLED_DISTANCE = 0.002  # m or rad: what the tracking counts as arrived (tracking.SETTLED)
+SETTLED_SPEED = 0.005  # m/s or rad/s
 # Displacements shorter than this (m, rad) have no direction to rotate.
 MIN_DIRECTED = 0.01
 

@@ -267,7 +267,10 @@ def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, 
         start_rotation, relative_goal_q, duration, DT, forcing_scale=forcing)
     _, finger_path, _, _ = primitive.fingers.rollout(np.asarray(fingers, float), None, duration, DT,
                                                      scaling='none')
-    n = max(len(times), len(relative_q), len(finger_path))
+    # The fingers do not lengthen the plan: their goals come from the recorded
+    # turning points (within the demonstration's time), and the fingers' DMP
+    # rings on after a quick close.
+    n = max(len(times), len(relative_q))
     times = np.arange(n) * DT
     relative, velocity = _held(relative, n), _held(velocity, n, still=True)
     relative_q, relative_omega = _held(relative_q, n), _held(relative_omega, n, still=True)
