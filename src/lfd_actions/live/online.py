@@ -173,14 +173,11 @@ class PartTracker:
             self._starts = {c: a for c, a in self._starts.items() if c >= cut}
             current = self._starts[cut]
             cut = None
-        if cut is not None:
-            decision = self._named(self._starts[cut], exclude)
-        else:
-            decision = self._named(current, self._previous)
+        shown_as, barred = (self._starts[cut], exclude) if cut is not None else (current, self._previous)
+        decision = self._named(shown_as, barred)
         decision.moving = moving_now
         if decision.label is not None and decision.start not in self._named_starts:
-            if (self._starts[decision.start].travel < self.live.min_travel
-                    or decision.confidence < self.live.first_confidence - 1e-9):
+            if not self._first_name(shown_as, decision, barred):
                 decision = Decision(reason='starting to move', moving=moving_now)
             else:
                 self._named_starts.add(decision.start)
@@ -252,7 +249,28 @@ class PartTracker:
         if alignment.travel < self.live.min_travel:
             return False
         named = self._named(alignment, exclude)
-        return named.label is not None and named.confidence >= self.live.first_confidence - 1e-9
+        return named.label is not None and self._first_name(alignment, named, exclude)
+
+    def _first_name(self, alignment: Alignment, named: Decision, exclude: int) -> bool:
+        """Whether a part not named yet may be named ``named.label``.
+
+        It must have moved ``min_travel``, a ``first_confidence`` share of
+        the votes must agree, and the label's nearest beginning must be
+        ``first_margin`` nearer than every other label's: in the first tenths
+        of a second the part is mostly the rest before it, which begins many
+        stored primitives alike, and a vote between near ties (broken by the
+        stored order) names it at random, to be renamed a moment later.
+        """
+        if alignment.travel < self.live.min_travel \
+                or named.confidence < self.live.first_confidence - 1e-9:
+            return False
+        per_label = self.stored.per_label(alignment.prefix)
+        if exclude >= 0:
+            per_label[exclude] = np.inf
+        mine = self.stored.labels.index(named.label)
+        others = np.delete(per_label, mine)
+        others = others[np.isfinite(others)]
+        return not others.size or per_label[mine] * (1.0 + self.live.first_margin) < others.min()
 
     def _named(self, alignment: Alignment, exclude: int) -> Decision:
         stored = self.stored

@@ -13,6 +13,9 @@ from dataclasses import dataclass, fields
 from ..parameters import Parameter
 
 
+ZERO_ALLOWED = ('confirm', 'first_margin')
+
+
 @dataclass(frozen=True)
 class LiveOptions:
     """The live recogniser's own settings (SI units; see LIVE_PARAMETERS)."""
@@ -26,6 +29,7 @@ class LiveOptions:
     min_travel: float = 0.02      # m
     confirm: float = 0.0          # s
     first_confidence: float = 0.5
+    first_margin: float = 0.02
     stick: float = 0.1
     max_samples: int = 100000
 
@@ -33,7 +37,8 @@ class LiveOptions:
         for item in fields(self):
             value = getattr(self, item.name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or value < 0 or (value == 0 and item.name != 'confirm'):
+                    or not math.isfinite(value) or value < 0 \
+                    or (value == 0 and item.name not in ZERO_ALLOWED):
                 raise ValueError(f'{item.name} must be a finite number > 0, got {value!r}')
         for name in ('max_starts', 'max_samples'):
             if not isinstance(getattr(self, name), int):
@@ -57,6 +62,8 @@ _MEANINGS = {
                      'at once)'),
     'first_confidence': ('', 'a part is first named when this share of the votes agree (later, '
                               'a majority changes its name)'),
+    'first_margin': ('', 'a part is first named when its label\'s nearest match is this fraction '
+                         'nearer than every other label\'s (0 allowed: strictly nearer)'),
     'stick': ('', 'the label on show stays until another\'s nearest match is this fraction '
                    'nearer'),
     'max_samples': ('', 'samples kept for the final partition (a guard against a stream that '

@@ -131,6 +131,29 @@ def test_an_empty_dataset_is_idle_with_the_reason_until_one_is_stored(classifier
     assert labels - {IDLE}
 
 
+def test_a_part_is_first_named_only_when_its_label_leads(classifier):
+    """A near tie between two labels' nearest beginnings (the rest before a motion) names nothing yet."""
+    from types import SimpleNamespace
+
+    from lfd_actions.live.online import Decision
+    tracker = LiveRecogniser(classifier)._tracker
+    stored = tracker.stored
+    lift, push = stored.labels.index('lift'), stored.labels.index('push')
+
+    def part(push_distance, travel=0.05):
+        prefix = np.where(stored.label_of == lift, 1.0,
+                          np.where(stored.label_of == push, push_distance, 2.0))
+        return SimpleNamespace(travel=travel, prefix=prefix)
+
+    named = Decision('lift', 1.0)
+    assert not tracker._first_name(part(1.0), named, -1)       # a tie
+    assert not tracker._first_name(part(1.01), named, -1)      # within first_margin (2%)
+    assert tracker._first_name(part(1.05), named, -1)
+    assert tracker._first_name(part(1.0), named, push)         # the rival may not be its label
+    assert not tracker._first_name(part(1.05, travel=0.01), named, -1)   # moved too little
+    assert not tracker._first_name(part(1.05), Decision('lift', 0.34), -1)
+
+
 def test_options_are_checked_and_tabled():
     with pytest.raises(ValueError, match='max_gap'):
         LiveOptions(max_gap=0.0)
