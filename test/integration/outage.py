@@ -137,12 +137,16 @@ def run_cut(hosts: TwoHosts, driver: str, logs: str, watch: float = 2.5) -> Dict
     cut = time.time()
     hosts.cut()
     time.sleep(watch)
+    restored = time.time()
     hosts.restore()   # the nodes unregister from the master as they end
     pad.say('quit')
     poses, commands = probe.array('pose'), probe.array('command')
+    # What TCP held back during the outage arrives once the link is back (what
+    # command_guard is for, run_outage): only the outage itself counts here.
+    during = (commands[:, 0] > cut + 0.1) & (commands[:, 0] < restored)
     return {'travel_before_cut': _travel(poses, pushed, cut),
             'travel_during_outage': _travel(poses, cut + 1.0, cut + watch),
-            'commands_after_cut': int(np.sum(commands[:, 0] > cut + 0.1))}
+            'commands_after_cut': int(np.sum(during))}
 
 
 def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
