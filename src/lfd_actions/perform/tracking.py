@@ -162,7 +162,9 @@ def track(plan: Plan, arm: Arm, limits: Limits = Limits(), gains: Gains = Gains(
     arm.send_twist(ZERO)
     deadline = arm.now() + FINGER_TIMEOUT
     nearest, since = np.inf, arm.now()
-    while moves or arm.fingers_busy():
+    # Only this primitive's own finger goals are waited for: fingers still
+    # squeezing what an earlier grasp closed on are not a move of this one.
+    while moves or (sent is not None and arm.fingers_busy()):
         reason = should_stop() or ('' if arm.ok() else 'shutting down')
         if reason or arm.now() > deadline:
             result.stopped = reason or 'the fingers did not finish their move'

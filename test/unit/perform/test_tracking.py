@@ -122,3 +122,21 @@ def test_fingers_squeezing_an_object_end_the_primitive_without_failing():
     assert tracking.stopped == ''
     assert arm.goal is not None and arm.angle == pytest.approx(0.7)
     assert tracking.end < FINGER_TIMEOUT  # it did not wait out the fingers' timeout
+
+
+def test_a_primitive_without_finger_moves_does_not_wait_for_fingers_still_squeezing():
+    """After a grasp, the fingers' action may still be squeezing the object: a lift is not held up."""
+    n = 21
+    times = np.arange(n) * 0.01
+    still = np.zeros((n, 3))
+
+    def plan(label, moves):
+        return Plan(label, 'test', times, np.tile([0.3, 0.0, 0.3], (n, 1)), still,
+                    np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)), still, np.zeros((n, 2)), moves)
+
+    arm = Squeezing()
+    assert track(plan('grasp', [(0.0, np.array([1.0, 1.0]))]), arm).stopped == ''
+    assert arm.fingers_busy()        # the action squeezes on
+    lift = track(plan('lift', []), arm)
+    assert lift.stopped == ''
+    assert lift.end - lift.start < 1.0   # the plan's 0.2 s and a settle, not the fingers' 6 s
