@@ -112,8 +112,7 @@ class PerformCheck(unittest.TestCase):
         self.assertGreater(rise, 0.05, 'a lift must rise')
 
     def check_cancel(self):
-        self.client.send_goal(PerformActionGoal(primitives=['sweep']))
-        self.wait_moving()
+        self.start_sweep()
         cancelled = rospy.get_time()
         self.client.cancel_goal()
         self.assertTrue(self.client.wait_for_result(rospy.Duration(30.0)))
@@ -124,8 +123,7 @@ class PerformCheck(unittest.TestCase):
         self.assert_zero_then_still(cancelled, 'cancel')
 
     def check_preempt(self):
-        self.client.send_goal(PerformActionGoal(primitives=['sweep']))
-        self.wait_moving()
+        self.start_sweep()
         second = actionlib.SimpleActionClient('/perform_action', PerformActionAction)
         second.wait_for_server(rospy.Duration(10.0))
         second.send_goal(PerformActionGoal(primitives=['grasp']))
@@ -137,8 +135,7 @@ class PerformCheck(unittest.TestCase):
         self.assertEqual(second.get_state(), GoalStatus.SUCCEEDED)
 
     def check_operator(self):
-        self.client.send_goal(PerformActionGoal(primitives=['sweep']))
-        self.wait_moving()
+        self.start_sweep()
         took_over = rospy.get_time()
         message = TwistStamped()
         message.header.stamp = rospy.Time.now()
@@ -160,12 +157,25 @@ class PerformCheck(unittest.TestCase):
         self.assertFalse(result.success)
         self.assertIn('no driver', result.message)
 
+    def start_sweep(self):
+        """A sweep from home: each check starts from the same pose (not where the last one left it)."""
+        from jaco_msgs.srv import HomeArm
+        home = rospy.ServiceProxy(f'{ARM}/in/home_arm', HomeArm)
+        home.wait_for_service(30.0)
+        home()
+        self.wait_sim(1.0)
+        self.client.send_goal(PerformActionGoal(primitives=['sweep']))
+        self.wait_moving()
+
     def wait_moving(self):
         deadline = rospy.get_time() + 20.0
         while rospy.get_time() < deadline:
             with self.lock:
                 if len(self.poses) > 10 and np.linalg.norm(self.poses[-1][1] - self.poses[-10][1]) > 0.005:
                     return
+            if self.client.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE):
+                result = self.client.get_result()
+                self.fail(f'the goal ended before the arm moved: {result.message if result else "no result"}')
             rospy.sleep(0.02)
         self.fail('the arm did not start moving')
 
