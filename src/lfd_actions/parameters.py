@@ -60,6 +60,16 @@ def resolve(table: Sequence[Parameter], lookup: Callable[[str, Any], Any]) -> Di
     return {p.name: p.check(lookup(p.name, p.default)) for p in table}
 
 
+def resolve_overrides(name: str, table: Sequence[Parameter], overrides: Dict[str, Any]) -> Dict[str, Any]:
+    """``table`` resolved from a dict parameter ``~name`` of overrides; ValueError naming a bad entry."""
+    known = {p.name for p in table}
+    unknown = sorted(set(overrides) - known)
+    if unknown:
+        raise ValueError(f'parameter ~{name}: unknown entries {", ".join(unknown)} '
+                         f'(known: {", ".join(sorted(known))})')
+    return resolve(table, lambda key, default: overrides.get(key, default))
+
+
 def describe(table: Sequence[Parameter], values: Dict[str, Any]) -> str:
     """The values a node ended up with, one ``~name: value unit`` per line, for its log."""
     lines = []

@@ -47,3 +47,13 @@ def test_readme_table_has_a_row_per_parameter():
     assert '| `~rate` | float | `40.0` | Hz | loop rate |' in table
     assert '| `~driver` | str | `"jaco"` | - | driver generation |' in table
     assert '| `~supervised` | bool | `true` | - |' in table
+
+
+def test_overrides_fill_in_a_table_and_unknown_or_bad_entries_are_named():
+    from lfd_actions.parameters import resolve_overrides
+    table = [Parameter('rate', 10.0, 'Hz', 'how often', minimum=0.0), Parameter('count', 3, '', 'how many')]
+    assert resolve_overrides('live', table, {'rate': 20.0}) == {'rate': 20.0, 'count': 3}
+    with pytest.raises(ValueError, match=r'~live: unknown entries colour, size \(known: count, rate\)'):
+        resolve_overrides('live', table, {'size': 1, 'colour': 2})
+    with pytest.raises(ValueError, match='rate'):
+        resolve_overrides('live', table, {'rate': -1.0})

@@ -37,7 +37,7 @@ from lfd_actions.msg import ClassificationResult, ClassifiedSegment
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import demonstration_from_msg
 from lfd_actions.nodes.node_parameters import private_parameters
-from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.parameters import Parameter, describe, resolve_overrides
 from lfd_actions.segment.options import SEGMENTATION_PARAMETERS, SegmentationOptions
 from lfd_actions.service.classification_service import (ClassificationService, ConfirmAnswer,
                                                         check_joint_names, describe_k,
@@ -204,12 +204,7 @@ def make_classifier(values: dict) -> KNeighborsDTW:
 
 def segmentation_options(overrides: dict) -> SegmentationOptions:
     """SegmentationOptions from the ~segmentation dict; ValueError naming a bad entry."""
-    known = {p.name for p in SEGMENTATION_PARAMETERS}
-    unknown = sorted(set(overrides) - known)
-    if unknown:
-        raise ValueError(f'parameter ~segmentation: unknown entries {", ".join(unknown)} '
-                         f'(known: {", ".join(sorted(known))})')
-    values = resolve(SEGMENTATION_PARAMETERS, lambda name, default: overrides.get(name, default))
+    values = resolve_overrides('segmentation', SEGMENTATION_PARAMETERS, overrides)
     return SegmentationOptions.from_parameters(values)
 
 

@@ -36,7 +36,7 @@ from lfd_actions.msg import ClassifiedSegment, LiveRecognition
 from lfd_actions.nodes.classify_action import segmentation_options
 from lfd_actions.nodes.conversions import TOOL_FRAME
 from lfd_actions.nodes.node_parameters import private_parameters
-from lfd_actions.parameters import Parameter, describe, resolve
+from lfd_actions.parameters import Parameter, describe, resolve_overrides
 from lfd_actions.record.recording import JOINT_SUFFIXES, SampleConverter
 from lfd_actions.record.recording_session import check_joint_names
 
@@ -67,12 +67,7 @@ CATCH_UP = 5.0    # s: updates this far behind are given up
 
 def live_options(overrides: dict) -> LiveOptions:
     """LiveOptions from the ~live dict; ValueError naming a bad entry."""
-    known = {p.name for p in LIVE_PARAMETERS}
-    unknown = sorted(set(overrides) - known)
-    if unknown:
-        raise ValueError(f'parameter ~live: unknown entries {", ".join(unknown)} '
-                         f'(known: {", ".join(sorted(known))})')
-    values = resolve(LIVE_PARAMETERS, lambda name, default: overrides.get(name, default))
+    values = resolve_overrides('live', LIVE_PARAMETERS, overrides)
     return LiveOptions(**values)
 
 

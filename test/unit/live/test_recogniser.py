@@ -165,14 +165,9 @@ def test_options_are_checked_and_tabled():
 
 
 def test_docs_document_the_live_settings_with_the_codes_defaults():
-    import os
-    import re
+    from docs_tables import table_in
     from lfd_actions.parameters import readme_table
-    page = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'docs', 'live.md')
-    with open(page) as handle:
-        found = re.search(r'<!-- live-parameters -->\n((?:\|.*\n)+)', handle.read())
-    assert found, 'docs/live.md lacks the "<!-- live-parameters -->" table'
-    assert found.group(1).strip() == readme_table(LIVE_PARAMETERS)
+    assert table_in('live.md', 'live-parameters') == readme_table(LIVE_PARAMETERS)
 
 
 def test_a_silent_stream_ends_the_part(classifier, made):

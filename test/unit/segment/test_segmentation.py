@@ -349,14 +349,9 @@ def test_trim_rest_keeps_the_motion():
 
 
 def test_docs_document_the_parameters_with_the_codes_defaults():
-    import os
-    import re
+    from docs_tables import table_in
     from lfd_actions.parameters import readme_table
-    page = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'docs', 'segmentation.md')
-    with open(page) as handle:
-        found = re.search(r'<!-- segmentation-parameters -->\n((?:\|.*\n)+)', handle.read())
-    assert found, 'docs/segmentation.md lacks the "<!-- segmentation-parameters -->" table'
-    assert found.group(1).strip() == readme_table(SEGMENTATION_PARAMETERS)
+    assert table_in('segmentation.md', 'segmentation-parameters') == readme_table(SEGMENTATION_PARAMETERS)
 
 
 @pytest.mark.parametrize('settings', [{'method': 'bins'}, {'band': 0.3}])
