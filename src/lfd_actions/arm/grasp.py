@@ -16,9 +16,14 @@ So the hand adds a grasp constraint, engaged only while the grip is real:
   holds under the two fingers' squeeze of some 23 N each: 2 N m at a
   contact about 85 mm from the hinge), so an object that hits something
   hard enough is torn away as it would slip;
-* it is released at once when either finger's goal opens, and when either
-  finger has lost contact for ``RELEASE_AFTER`` (a short debounce, as the
-  contact solver may drop a contact for a step).
+* it is released at once when either finger's goal opens (lies more than
+  ``OPEN_MARGIN`` short of where the finger is), and when either finger has
+  lost contact for ``RELEASE_AFTER`` (a short debounce, as the contact solver
+  may drop a contact for a step). Fingers told to stop where they are (a
+  goal cancelled, or replaced by the next one, as the driver's action does)
+  keep holding, as a real hand stopped on an object does: a stopped finger
+  overshoots its goal by up to some 8 mrad, and the smallest opening a
+  driver is asked for (a D-pad step, 600 counts) is 84 mrad.
 
 ``Grasp.update`` runs once per control period of the simulation.
 """
@@ -30,6 +35,7 @@ import numpy as np
 
 SQUEEZE_FORCE = 1.0  # N, normal force each finger must press with
 SQUEEZE_MARGIN = 0.005  # rad, the finger goal beyond the finger: squeezing
+OPEN_MARGIN = 0.03  # rad, the finger goal short of the finger: opening
 HOLD_FORCE = 50.0  # N, most the constraint may pull with
 RELEASE_AFTER = 0.02  # s without contact of one finger: released
 FINGER_FRICTION = 1.0  # the pads' lateral friction (rubber on wood or plastic)
@@ -53,15 +59,16 @@ class Grasp:
         for link in self._fingers:
             pb.changeDynamics(robot, link, lateralFriction=FINGER_FRICTION, physicsClientId=client)
 
-    def update(self, squeezing: Sequence[bool], dt: float) -> Optional[str]:
-        """One check: 'grasped NAME', 'released NAME' or None."""
+    def update(self, squeezing: Sequence[bool], opening: Sequence[bool], dt: float) -> Optional[str]:
+        """One check, given per finger whether it squeezes and whether it opens (the
+        functions below): 'grasped NAME', 'released NAME' or None."""
         if not self.enabled:
             return None
-        touching = [self._pressing(link) for link in self._fingers]
         if self.held is not None:
-            if not all(squeezing):
+            if any(opening):
                 return self.release()
             body = self._body(self.held)
+            touching = [self._pressing(link, 0.0) for link in self._fingers]
             if all(body in found for found in touching):
                 self._lost_for = 0.0
                 return None
@@ -69,6 +76,7 @@ class Grasp:
             return self.release() if self._lost_for >= RELEASE_AFTER - 1e-9 else None
         if not all(squeezing):
             return None
+        touching = [self._pressing(link, SQUEEZE_FORCE) for link in self._fingers]
         both = set.intersection(*touching) if touching else set()
         if not both:
             return None
@@ -87,15 +95,15 @@ class Grasp:
         self._lost_for = 0.0
         return f'released {name}'
 
-    def _pressing(self, link: int) -> Set[int]:
-        """Bodies this finger presses on with at least SQUEEZE_FORCE."""
+    def _pressing(self, link: int, least: float) -> Set[int]:
+        """Bodies this finger touches, pressing on each with at least ``least`` (N)."""
         forces: Dict[int, float] = {}
         for contact in self._pb.getContactPoints(bodyA=self._robot, linkIndexA=link,
                                                  physicsClientId=self._client):
             body = contact[2]
             if body in self._names:
                 forces[body] = forces.get(body, 0.0) + contact[9]
-        return {body for body, force in forces.items() if force >= SQUEEZE_FORCE}
+        return {body for body, force in forces.items() if force >= least}
 
     def _body(self, name: str) -> int:
         return next(body for body, known in self._names.items() if known == name)
@@ -123,3 +131,8 @@ class Grasp:
 def squeezing(goal: np.ndarray, angles: np.ndarray) -> np.ndarray:
     """Per finger: is its goal further closed than the finger is (it pushes on)?"""
     return np.asarray(goal) > np.asarray(angles) + SQUEEZE_MARGIN
+
+
+def opening(goal: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Per finger: is its goal further open than the finger is (it lets go)?"""
+    return np.asarray(goal) < np.asarray(angles) - OPEN_MARGIN

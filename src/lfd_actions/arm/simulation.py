@@ -33,7 +33,7 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import kinematics as kin
-from .grasp import Grasp, squeezing
+from .grasp import Grasp, opening, squeezing
 from .objects import ObjectAccess
 from .scene import Scene, build_world
 
@@ -308,7 +308,9 @@ class MicoSimulation(ObjectAccess):
         finger_step = self.finger_speed * dt
         self._finger_setpoint = self._finger_setpoint + np.clip(
             self._finger_goal - self._finger_setpoint, -finger_step, finger_step)
-        event = self.grasp.update(squeezing(self._finger_goal, self.state.finger_angles), dt)
+        angles = self.state.finger_angles
+        event = self.grasp.update(squeezing(self._finger_goal, angles),
+                                  opening(self._finger_goal, angles), dt)
         if event:
             with self._lock:
                 self._inbox.events.append(f'{self.time:.3f} s: {event}')

@@ -183,7 +183,8 @@ class MicoSimNode:
         self.sim.command_fingers(target.angles)
         while not rospy.is_shutdown():
             if self.fingers.is_preempt_requested():
-                self.sim.command_fingers(self.sim.state.finger_angles)
+                if not self.fingers.is_new_goal_available():  # cancelled: stop where they are
+                    self.sim.command_fingers(self.sim.state.finger_angles)
                 self.fingers.set_preempted(self._finger_result(result), 'preempted')
                 return
             now = self.sim.time
