@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Round-trip latency of the ClassifyAction service.
 
-For datasets of 100 and 1000 demonstrations (perturbed copies, seeded, of
+For datasets of 100 and 1000 demonstrations (time-warped, perturbed copies, seeded, of
 the real demonstrations when ../shared/data/real is there, else of the
 embedded default dataset) it starts a private roscore and the
 classify_action node, then times calls that classify one 300-sample
@@ -33,6 +33,9 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 # The workspace's package (./env.sh), which holds the generated messages too.
 from lfd_actions.dataset import Demonstration, read_dataset, write_dataset  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_classifier import warped_copy  # noqa: E402
+
 REAL = os.environ.get('LFD_REAL_DATA', os.path.join(ROOT, '..', 'shared', 'data', 'real'))
 REAL_FILES = ['test_set_1.csv', 'test_set_2.csv', 'test_set_3.csv', 'demo_set.csv', 'extra_set.csv']
 TARGET_MS = 100.0
@@ -47,28 +50,14 @@ def base_demonstrations():
     return read_dataset(path).demonstrations, 'embedded default dataset (synthetic)'
 
 
-def resampled(demo: Demonstration, n: int) -> np.ndarray:
-    """The samples of ``demo`` linearly resampled to ``n`` (stale first sample dropped)."""
-    samples = demo.samples[1:] if len(demo) > 2 and demo.times[1] - demo.times[0] > 1.0 \
-        else demo.samples
-    old = np.linspace(0.0, 1.0, len(samples))
-    new = np.linspace(0.0, 1.0, n)
-    out = np.empty((n, samples.shape[1]))
-    for column in range(samples.shape[1]):
-        out[:, column] = np.interp(new, old, samples[:, column])
-    quaternions = out[:, 28:32]
-    out[:, 28:32] = quaternions / np.linalg.norm(quaternions, axis=1, keepdims=True)
-    return out
+def copy_of(demo: Demonstration, rng: np.random.Generator, length=None) -> Demonstration:
+    """A time-warped, perturbed copy: ``bench_classifier``'s scale copies, 0.8 to 1.25 times as long.
 
-
-def perturbed(demo: Demonstration, rng: np.random.Generator, n=None) -> Demonstration:
-    """A copy stretched in time (0.8 to 1.25) with small noise on joints and tool."""
-    length = n or max(10, int(round(len(demo) * rng.uniform(0.8, 1.25))))
-    samples = resampled(demo, length)
-    samples[:, 1:25:3] += rng.normal(scale=0.01, size=(length, 8))     # rad
-    samples[:, 2:25:3] += rng.normal(scale=0.005, size=(length, 8))    # rad/s
-    samples[:, 25:28] += rng.normal(scale=0.002, size=(length, 3))     # m
-    return Demonstration(np.round(samples, 6), demo.label, 'perturbed')
+    Their tool noise is the real recordings' (0.3 mm a sample); this
+    benchmark's own copies had 2 mm at every sample, which the travel
+    features' tool velocity turned into noise that nothing could prune.
+    """
+    return warped_copy(demo, rng, length or max(10, int(round(len(demo) * rng.uniform(0.8, 1.25)))))
 
 
 def free_port() -> int:
@@ -152,7 +141,7 @@ def main(argv=None) -> int:
 
     bases, origin = base_demonstrations()
     rng = np.random.default_rng(arguments.seed)
-    query = Demonstration(perturbed(bases[0], rng, arguments.samples).samples, '', 'query')
+    query = Demonstration(copy_of(bases[0], rng, arguments.samples).samples, '', 'query')
     folder = tempfile.mkdtemp(prefix='lfd_bench_service_')
     port = free_port()
     os.environ['ROS_MASTER_URI'] = f'http://localhost:{port}'
@@ -170,7 +159,7 @@ def main(argv=None) -> int:
         rospy.init_node('bench_service', anonymous=True, disable_signals=True)
         for size in arguments.sizes:
             path = os.path.join(folder, f'dataset_{size}.csv')
-            write_dataset(path, [perturbed(bases[i % len(bases)], rng) for i in range(size)])
+            write_dataset(path, [copy_of(bases[i % len(bases)], rng) for i in range(size)])
             results.append(measure(size, path, query, arguments, log))
             row = results[-1]
             print(f'{size:5d} demonstrations: median {row["median_ms"]:8.1f} ms, '
