@@ -2,35 +2,19 @@
 import json
 import re
 
-import numpy as np
 import pytest
 
-from lfd_actions.classify.synthetic import make_demonstration
+from chain_files import write_chain_files
 from lfd_actions.cli import offline
 from lfd_actions.cli.common import EXIT_FAILURE
 from lfd_actions.dataset import Demonstration, write_dataset
-from lfd_actions.segment.chaining import chain
-from lfd_actions.segment.group_evaluation import sidecar_path, write_boundaries
-
-LABELS = ('lift', 'push', 'sweep', 'grasp')
-
-
-def primitive(label, rng):
-    demo = make_demonstration(label, rng)
-    return Demonstration(demo.samples[::4].copy(), label, 'synthetic')
 
 
 @pytest.fixture(scope='module')
 def files(tmp_path_factory):
     folder = tmp_path_factory.mktemp('group')
-    rng = np.random.default_rng(21)
-    train = str(folder / 'train.csv')
-    write_dataset(train, [primitive(label, rng) for label in LABELS * 6])
-    chains = [chain([primitive(label, rng) for label in sequence], pauses=[1.0] * (len(sequence) - 1))
-              for sequence in (('lift', 'grasp'), ('push', 'lift', 'grasp'))]
-    groups = str(folder / 'groups.csv')
-    write_dataset(groups, [c.demo for c in chains])
-    write_boundaries(sidecar_path(groups), [c.boundaries for c in chains])
+    written = write_chain_files(folder, per_label=6)
+    chains = written['chains']
     unlabelled = str(folder / 'unlabelled.csv')
     still = chains[0].demo.samples.copy()
     still[:, 1:] = still[0, 1:]
@@ -39,8 +23,7 @@ def files(tmp_path_factory):
     bad_boundaries = str(folder / 'bad.boundaries')
     with open(bad_boundaries, 'w') as handle:
         handle.write('12:zz\n')
-    return {'train': train, 'groups': groups, 'unlabelled': unlabelled, 'folder': folder,
-            'bad_boundaries': bad_boundaries, 'chains': chains}
+    return {**written, 'unlabelled': unlabelled, 'bad_boundaries': bad_boundaries}
 
 
 def run(capsys, *argv):

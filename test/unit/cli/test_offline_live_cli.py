@@ -1,36 +1,16 @@
 """classify_action -g --online: recordings replayed through the live recogniser and scored."""
 import json
 
-import numpy as np
 import pytest
 
-from lfd_actions.classify.synthetic import make_demonstration
+from chain_files import write_chain_files
 from lfd_actions.cli import offline
 from lfd_actions.cli.common import EXIT_FAILURE
-from lfd_actions.dataset import Demonstration, write_dataset
-from lfd_actions.segment.chaining import chain
-from lfd_actions.segment.group_evaluation import sidecar_path, write_boundaries
-
-LABELS = ('lift', 'push', 'sweep', 'grasp')
-
-
-def primitive(label, rng):
-    demo = make_demonstration(label, rng)
-    return Demonstration(demo.samples[::4].copy(), label, 'synthetic')
 
 
 @pytest.fixture(scope='module')
 def files(tmp_path_factory):
-    folder = tmp_path_factory.mktemp('online')
-    rng = np.random.default_rng(21)
-    train = str(folder / 'train.csv')
-    write_dataset(train, [primitive(label, rng) for label in LABELS * 4])
-    chains = [chain([primitive(label, rng) for label in sequence], pauses=[1.0] * (len(sequence) - 1))
-              for sequence in (('lift', 'grasp'), ('push', 'lift', 'grasp'))]
-    groups = str(folder / 'groups.csv')
-    write_dataset(groups, [c.demo for c in chains])
-    write_boundaries(sidecar_path(groups), [c.boundaries for c in chains])
-    return {'train': train, 'groups': groups, 'folder': folder}
+    return write_chain_files(tmp_path_factory.mktemp('online'), per_label=4)
 
 
 def run(capsys, *argv):
