@@ -132,19 +132,23 @@ def run(arguments: argparse.Namespace) -> int:
     else:
         tests = load_tests(arguments)
 
-    progress = Progress(len(tests))
+    try:
+        evaluation = evaluate(classifier, tests, on_outcome=reporter(len(tests), arguments),
+                              leave_one_out=arguments.cross_validate, jobs=arguments.jobs)
+    except ValueError as error:
+        raise UsageError(f'test file: {error}') from None
+    return print_results(evaluation, arguments)
+
+
+def reporter(count: int, arguments: argparse.Namespace):
+    """What to do with each of ``count`` outcomes: the progress bar, and its neighbours with -v."""
+    progress = Progress(count)
 
     def report(outcome):
         progress.step(outcome.demo.source)
         if arguments.verbose and not arguments.json:
             print(format_neighbours(outcome))
-
-    try:
-        evaluation = evaluate(classifier, tests, on_outcome=report,
-                              leave_one_out=arguments.cross_validate, jobs=arguments.jobs)
-    except ValueError as error:
-        raise UsageError(f'test file: {error}') from None
-    return print_results(evaluation, arguments)
+    return report
 
 
 def load_tests(arguments: argparse.Namespace) -> List[Demonstration]:

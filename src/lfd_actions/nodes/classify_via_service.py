@@ -15,7 +15,7 @@ from typing import List, Optional
 import rospy
 
 from lfd_actions.classify.classifier import Classification, Neighbour
-from lfd_actions.classify.evaluation import Progress, evaluate_with, format_neighbours
+from lfd_actions.classify.evaluation import evaluate_with
 from lfd_actions.cli import offline
 from lfd_actions.cli.common import EXIT_FAILURE, UsageError
 from lfd_actions.dataset import Demonstration
@@ -83,15 +83,9 @@ def run(arguments: argparse.Namespace) -> int:
                           response.neighbour_sources)]
         return Classification(response.label, response.confidence, neighbours)
 
-    progress = Progress(len(tests))
-
-    def report(outcome):
-        progress.step(outcome.demo.source)
-        if arguments.verbose and not arguments.json:
-            print(format_neighbours(outcome))
-
     try:
-        evaluation = evaluate_with(classify, tests, arguments.k, 'dtw', on_outcome=report)
+        evaluation = evaluate_with(classify, tests, arguments.k, 'dtw',
+                                   on_outcome=offline.reporter(len(tests), arguments))
     finally:
         proxy.close()
     evaluation.k = answered.get('k', arguments.k)
