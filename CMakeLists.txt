@@ -86,7 +86,18 @@ if(CATKIN_ENABLE_TESTING)
     roslaunch_add_file_check(${launch_file})
   endforeach()
 
-  file(GLOB rostest_files ${PROJECT_SOURCE_DIR}/test/ros/*.test)
+  # The longest rostests (measured: 20 to 55 s each) are registered first, so
+  # that run side by side (catkin_make -jN) they start first and the run does
+  # not end waiting on one of them; the rest follow in name order.
+  set(long_rostests recognize_live_jaco recognize_live_kinova mico_sim_kinova perform
+    mico_sim_jaco teleop_sim_buttons record_kill command_guard study_trial demonstrate)
+  set(rostest_files)
+  foreach(name ${long_rostests})
+    list(APPEND rostest_files ${PROJECT_SOURCE_DIR}/test/ros/${name}.test)
+  endforeach()
+  file(GLOB other_rostests ${PROJECT_SOURCE_DIR}/test/ros/*.test)
+  list(REMOVE_ITEM other_rostests ${rostest_files})
+  list(APPEND rostest_files ${other_rostests})
   foreach(rostest_file ${rostest_files})
     add_rostest(${rostest_file})
   endforeach()
