@@ -154,6 +154,17 @@ def _box_cost_l1(x, lower, upper, w):
 
 
 @njit(cache=True, nogil=True, inline='always', error_model='numpy')
+def _box_cost_lean(x, lower, upper, w):
+    """``_box_cost_l1`` when sample and box are zero in ``dtw.LEAN_ZEROS``'s
+    columns: their gaps are exact zeros, so this is the same to the bit."""
+    fingers = _gap(x[6], lower[6], upper[6]) + _gap(x[7], lower[7], upper[7])
+    velocities = (_gap(x[8], lower[8], upper[8]) + _gap(x[9], lower[9], upper[9])
+                  + _gap(x[10], lower[10], upper[10]) + _gap(x[11], lower[11], upper[11])
+                  + _gap(x[12], lower[12], upper[12]))
+    return w[1] * fingers + w[2] * velocities
+
+
+@njit(cache=True, nogil=True, inline='always', error_model='numpy')
 def _box_cost_pose(x, lower, upper, w):
     """The position and orientation part of ``_box_cost``."""
     gap_x = _gap(x[16], lower[16], upper[16])
@@ -170,16 +181,22 @@ def _box_cost_pose(x, lower, upper, w):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
-def series_box_costs(columns, first, last, lower, upper, w, out):
+def series_box_costs(columns, first, last, lower, upper, w, out, lean=False):
     """out[i] = bound of d(sample i, box) for i in first..last; the box as tuples.
 
+    ``lean``: series and box are zero in ``dtw.LEAN_ZEROS``'s columns.
     (Feature by feature, in two loops: loops over tuple entries the
     compiler does not unroll, or too long a body, keep it from vectorising.
     Unsigned indices, as in ``dtw.row_costs``: no gathers.)
     """
-    for i in range(first, last + 1):
-        sample = np.uint64(i)
-        out[sample] = _box_cost_l1(load_row(columns, sample), lower, upper, w)
+    if lean:
+        for i in range(first, last + 1):
+            sample = np.uint64(i)
+            out[sample] = _box_cost_lean(load_row(columns, sample), lower, upper, w)
+    else:
+        for i in range(first, last + 1):
+            sample = np.uint64(i)
+            out[sample] = _box_cost_l1(load_row(columns, sample), lower, upper, w)
     for i in range(first, last + 1):
         sample = np.uint64(i)
         out[sample] += _box_cost_pose(load_row(columns, sample), lower, upper, w)
@@ -201,7 +218,7 @@ def kim_bound(a, b, weights):
 
 
 @njit(cache=True, nogil=True)
-def envelope_bound(a, b, lower, upper, weights, scratch):
+def envelope_bound(a, b, lower, upper, weights, scratch, lean=False):
     """Lower bound of DTW(a, b) (series as columns) from the envelope of b.
 
     ``lower``/``upper`` (23 values) hold the envelope, ``scratch`` at least
@@ -213,14 +230,14 @@ def envelope_bound(a, b, lower, upper, weights, scratch):
     if n < 3:
         return total
     series_box_costs(a, np.int64(1), n - 2, load_vector(lower), load_vector(upper),
-                     weight_tuple(weights), scratch)
+                     weight_tuple(weights), scratch, lean)
     for i in range(1, n - 1):
         total += scratch[i]
     return total
 
 
 @njit(cache=True, nogil=True)
-def coarse_bound(a, b, block_lowers, block_uppers, block, weights, radius, future):
+def coarse_bound(a, b, block_lowers, block_uppers, block, weights, radius, future, lean=False):
     """Lower bound of DTW(a, b) from the envelopes of blocks of b.
 
     ``block_lowers``/``block_uppers`` (23, blocks) are the envelopes of b's
@@ -245,7 +262,7 @@ def coarse_bound(a, b, block_lowers, block_uppers, block, weights, radius, futur
     costs = np.empty((blocks, n))
     for number in range(blocks):
         series_box_costs(a, np.int64(0), n - 1, load_row(block_lowers, number),
-                         load_row(block_uppers, number), w, costs[number])
+                         load_row(block_uppers, number), w, costs[number], lean)
     below = np.full(blocks + 1, np.inf)  # cheapest coarse path on from row i+1
     here = np.full(blocks + 1, np.inf)   # ... from row i
     for i in range(n - 1, -1, -1):

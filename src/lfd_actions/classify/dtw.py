@@ -72,6 +72,10 @@ _ASIN = (0.16666666666666669,
          -0.014851887071247207,
          0.028757851367421566)
 
+# The columns the travel features leave at zero (the arm's joint angles and
+# three velocity columns): ``lean`` kernels skip their terms.
+LEAN_ZEROS = (0, 1, 2, 3, 4, 5, 13, 14, 15)
+
 # Columns a row of costs is computed in at a time beyond the part of the
 # row that the row above reaches.
 CHUNK = 8
@@ -191,6 +195,29 @@ def _fast_cost(x, b, j, w):
     return _pose_terms(partial, x, b, j, w), wide
 
 
+@njit(cache=True, nogil=True, inline='always', error_model='numpy')
+def _lean_cost(x, b, j, w):
+    """d(x, b_j) when the columns of ``LEAN_ZEROS`` are zero in both series.
+
+    Those terms each add an exact zero to their sums, so leaving them out
+    changes no bit of the result: this equals ``_fast_cost``'s cost.
+    """
+    fingers = abs(x[6] - b[6, j]) + abs(x[7] - b[7, j])
+    velocities = (abs(x[8] - b[8, j]) + abs(x[9] - b[9, j]) + abs(x[10] - b[10, j])
+                  + abs(x[11] - b[11, j]) + abs(x[12] - b[12, j]))
+    return _pose_terms(w[1] * fingers + w[2] * velocities, x, b, j, w)
+
+
+@njit(cache=True, nogil=True)
+def lean_columns(lower, upper):
+    """Whether a series with this envelope (23 values each) is zero in every
+    column of ``LEAN_ZEROS``: then ``lean`` kernels apply to it."""
+    for c in LEAN_ZEROS:
+        if lower[c] != 0.0 or upper[c] != 0.0:
+            return False
+    return True
+
+
 @njit(cache=True, nogil=True, error_model='numpy')
 def cell_cost(x, b, j, w):
     """The per-sample distance of distance.py between x (a tuple from
@@ -210,12 +237,19 @@ def cell_cost(x, b, j, w):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
-def row_costs(x, b, first, last, w, out):
+def row_costs(x, b, first, last, w, out, lean=False):
     """out[j] = d(x, b_j) for j in first..last (a loop the compiler vectorises).
 
-    Indexed by unsigned integers: numba wraps a negative signed index around
-    the array's end, which would turn every load into a gather.
+    ``lean``: both series are zero in the columns of ``LEAN_ZEROS`` (travel
+    features), whose terms are then skipped. Indexed by unsigned integers:
+    numba wraps a negative signed index around the array's end, which would
+    turn every load into a gather.
     """
+    if lean:
+        for j in range(first, last + 1):
+            column = np.uint64(j)
+            out[column] = _lean_cost(x, b, column, w)
+        return
     wide = 0
     for j in range(first, last + 1):
         column = np.uint64(j)
@@ -233,13 +267,14 @@ def weight_tuple(weights):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
-def dtw_columns(a, b, weights, radius, cutoff, future, block):
+def dtw_columns(a, b, weights, radius, cutoff, future, block, lean=False):
     """Cumulative DTW cost of series ``a`` (23, n) and ``b`` (23, m), stored column by column.
 
     Returns the cost if it is at most ``cutoff``, else infinity.
     ``future[i, j // block]`` (shape (n, ceil(m / block))) is a lower bound
     of what any warping path still costs after its cell (i, j), not counting
-    that cell (0 after the last one); zeros are always valid.
+    that cell (0 after the last one); zeros are always valid. ``lean``: both
+    series are zero in the columns of ``LEAN_ZEROS`` (``lean_columns``).
     """
     n = a.shape[1]
     m = b.shape[1]
@@ -276,7 +311,7 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
             left = np.inf
             tail = max(start, reach + 1)
             if start <= reach:
-                row_costs(x, b, start, reach, w, costs)
+                row_costs(x, b, start, reach, w, costs, lean)
                 first, last, left = _row_from_above(previous, current, costs, start, reach,
                                                     future[i], block, relaxed)
         # The tail: reached from the left only, a few columns at a time.
@@ -285,7 +320,7 @@ def dtw_columns(a, b, weights, radius, cutoff, future, block):
         while j <= stop and left < np.inf:
             chunk_stop = min(stop, j + chunk - 1)
             chunk *= 2
-            row_costs(x, b, j, chunk_stop, w, costs)
+            row_costs(x, b, j, chunk_stop, w, costs, lean)
             column_block = j // block
             next_block = (column_block + 1) * block
             still = future[i, column_block]
@@ -361,8 +396,11 @@ def dtw_kernel(a, b, weights, radius, cutoff):
     Returns the cost if it is at most ``cutoff``, else infinity.
     """
     m = b.shape[0]
+    lean = True
+    for c in LEAN_ZEROS:
+        lean = lean and not (a[:, c].any() or b[:, c].any())
     return dtw_columns(np.ascontiguousarray(a.T), np.ascontiguousarray(b.T), weights, radius,
-                       cutoff, np.zeros((a.shape[0], 1)), max(m, 1))
+                       cutoff, np.zeros((a.shape[0], 1)), max(m, 1), lean)
 
 
 def columns_of(features: np.ndarray) -> np.ndarray:

@@ -41,7 +41,7 @@ import numpy as np
 
 from .._numba import njit
 from .bounds import coarse_bound, envelope, envelope_bound
-from .dtw import band_radius_kernel, columns_of, dtw_columns
+from .dtw import band_radius_kernel, columns_of, dtw_columns, lean_columns
 from .features import N_FEATURES
 from .store import Snapshot
 
@@ -132,17 +132,18 @@ def _stored(arena, starts, lengths, c):
 
 
 @njit(cache=True, nogil=True)
-def _coarse(query, stored, block_lowers, block_uppers, first, block, weights, radius, future):
+def _coarse(query, stored, block_lowers, block_uppers, first, block, weights, radius, future,
+            lean):
     blocks = (stored.shape[1] + block - 1) // block
     return coarse_bound(
         query, stored,
         block_lowers[first:first + N_FEATURES * blocks].reshape((N_FEATURES, blocks)),
         block_uppers[first:first + N_FEATURES * blocks].reshape((N_FEATURES, blocks)),
-        block, weights, radius, future)
+        block, weights, radius, future, lean)
 
 
 @njit(cache=True, nogil=True)
-def _upper_threshold(query, arena, starts, lengths, weights, band, k, keys, items, size):
+def _upper_threshold(query, arena, starts, lengths, weights, band, k, keys, items, size, lean):
     """An upper bound of the k-th distance (inf if fewer than k candidates),
     and how many narrow alignments it took.
 
@@ -173,7 +174,7 @@ def _upper_threshold(query, arena, starts, lengths, weights, band, k, keys, item
         if 0 <= wide < radius:
             radius = wide
         upper[t] = dtw_columns(query, _stored(arena, starts, lengths, c), weights, radius,
-                               np.inf, nothing_after, max(m, 1)) / (n + m)
+                               np.inf, nothing_after, max(m, 1), lean[c]) / (n + m)
         size = _heap_push(keys, items, size, popped_keys[t], c)
     upper.sort()
     return upper[k - 1], taken
@@ -207,15 +208,20 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
             longest = max(longest, lengths[c])
     scratch = np.empty(max(n, longest))
     future = np.empty((n, (longest + block - 1) // block))
+    # Whether query and candidate are both zero where travel features are
+    # (the kernels then skip those terms: the same results, to the bit).
+    lean = np.zeros(count, dtype=np.bool_)
+    query_lean = lean_columns(query_lower, query_upper)
     for c in range(count):
         if excluded[c]:
             continue
         candidates += 1
         m = lengths[c]
-        bounds[c] = envelope_bound(query, _stored(arena, starts, lengths, c),
-                                   lowers[N_FEATURES * c:N_FEATURES * (c + 1)],
-                                   uppers[N_FEATURES * c:N_FEATURES * (c + 1)],
-                                   weights, scratch) / (n + m)
+        lower = lowers[N_FEATURES * c:N_FEATURES * (c + 1)]
+        upper = uppers[N_FEATURES * c:N_FEATURES * (c + 1)]
+        lean[c] = query_lean and lean_columns(lower, upper)
+        bounds[c] = envelope_bound(query, _stored(arena, starts, lengths, c), lower, upper,
+                                   weights, scratch, lean[c]) / (n + m)
     # One heap holds every candidate: c, keyed by its envelope bound, until
     # taken; then count + c, keyed by its coarse bound, if it has to wait.
     keys = np.empty(2 * max(candidates, 1))
@@ -226,7 +232,7 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
             size = _heap_push(keys, items, size, bounds[c], c)
     found = 0
     upper, narrow = _upper_threshold(query, arena, starts, lengths, weights, band, k, keys,
-                                     items, size)
+                                     items, size, lean)
     threshold = upper * (1.0 + SLACK) + SLACK * 1e-3
     visited = 0
     pruned_reverse = 0
@@ -248,11 +254,11 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
         if fresh:
             visited += 1
             if envelope_bound(stored, query, query_lower, query_upper, weights,
-                              scratch) / length > threshold:
+                              scratch, lean[c]) / length > threshold:
                 pruned_reverse += 1
                 continue
         lower_bound = _coarse(query, stored, block_lowers, block_uppers, block_starts[c],
-                              block, weights, radius, future)
+                              block, weights, radius, future, lean[c])
         if lower_bound / length > threshold:
             pruned_coarse += 1
             continue
@@ -267,7 +273,7 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
         while True:
             cutoff = min(guess, limit)
             tried += 1
-            cost = dtw_columns(query, stored, weights, radius, cutoff, future, block)
+            cost = dtw_columns(query, stored, weights, radius, cutoff, future, block, lean[c])
             if cost < np.inf or cutoff >= limit:
                 break
             guess *= GROWTH
