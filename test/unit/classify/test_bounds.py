@@ -175,3 +175,34 @@ def test_wrap_safe_joint_bound_across_a_turn():
     expected = (2 * math.pi - 5.9) + (6.3 - 2 * math.pi)  # the corners; the middle row is inside
     assert bound == pytest.approx(expected, abs=1e-9)
     assert bound <= exact + 1e-9
+
+
+def test_lean_kernels_give_the_full_kernels_bits_on_travel_shaped_series():
+    # Travel features leave the LEAN_ZEROS columns at zero; the lean kernels
+    # skip those terms, which must change no bit of any cost or bound.
+    from lfd_actions.classify.bounds import envelope_bound
+    from lfd_actions.classify.dtw import LEAN_ZEROS, dtw_kernel, lean_columns
+    rng = np.random.default_rng(18)
+    w = DistanceWeights().as_array()
+    for _ in range(5):
+        a, b = awkward_series(rng, 37), awkward_series(rng, 53)
+        a[:, list(LEAN_ZEROS)] = 0.0
+        b[:, list(LEAN_ZEROS)] = 0.0
+        columns_a, columns_b = columns_of(a), columns_of(b)
+        lower, upper = series_envelope(b)
+        assert lean_columns(lower, upper)
+        scratch = np.empty(64)
+        assert (envelope_bound(columns_a, columns_b, lower, upper, w, scratch, True)
+                == envelope_bound(columns_a, columns_b, lower, upper, w, scratch, False))
+        lowers, uppers = series_block_envelopes(b, 8)
+        future_lean, future_full = np.empty((37, 7)), np.empty((37, 7))
+        assert (coarse_bound(columns_a, columns_b, lowers, uppers, 8, w, -1, future_lean, True)
+                == coarse_bound(columns_a, columns_b, lowers, uppers, 8, w, -1, future_full,
+                                False))
+        assert np.array_equal(future_lean, future_full)
+        full = dtw_columns(columns_a, columns_b, w, -1, np.inf, future_full, 8, False)
+        assert dtw_columns(columns_a, columns_b, w, -1, np.inf, future_full, 8, True) == full
+        assert dtw_kernel(a, b, w, -1, np.inf) == full  # it finds the lean case itself
+        assert full == pytest.approx(dtw_reference(a, b), rel=1e-12)
+    b[0, 3] = 0.5  # a joint angle: no longer lean
+    assert not lean_columns(*series_envelope(b))
