@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Every test: static checks, pytest (pure core and built messages), then the
-# rostests and launch-file checks through catkin. Runs inside ./env.sh.
+# Every test: static checks, then pytest (pure core and built messages) beside
+# the rostests and launch-file checks through catkin. Runs inside ./env.sh.
 # Exits non-zero if anything failed; ends with each runner's summary line.
 set -uo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -39,25 +39,33 @@ phase() { echo; echo "== $1 ($(date +%T), $((SECONDS - started)) s in)"; }
 phase "static checks"
 if tools/lint.sh; then summaries+=("lint: passed"); else summaries+=("lint: FAILED"); status=1; fi
 
-phase "pytest"
-pytest_log="$root/.ws/pytest.log"
-# In parallel (pytest-xdist): most integration tests wait on a private ROS master,
-# a simulated arm or a timeout; the slow ones are collected first.
-python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-3}" --durations=25 test/integration test/unit 2>&1 \
-  | tee "$pytest_log"
-[ "${PIPESTATUS[0]}" -eq 0 ] || status=1
-summaries+=("pytest: $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")
-
-phase "rostest and launch-file checks"
+# The rostests and launch-file checks run in the background beside pytest: both
+# mostly wait (simulated arms at real time, timeouts), and one after the other
+# they left a core idle about half the time. Each rostest has a master of its
+# own on a free port; no load limit (catkin_make's default -l stops at a busy
+# machine's load). ROSTEST_WORKERS of them and TEST_WORKERS pytest workers at
+# a time (2 and 2).
 build="$root/.ws/build"
 rm -rf "$build/test_results/lfd_actions"
 mapfile -t targets < <(make -C "$build" help 2>/dev/null | sed -n 's/^\.\.\. \(run_tests_lfd_actions_[^ ]*\)$/\1/p' \
   | grep -v -e '_pytest' | grep -E '^run_tests_lfd_actions_(rostest|roslaunch-check)$')
 if [ ${#targets[@]} -gt 0 ]; then
-  # Each rostest has a master of its own on a free port, so they can run side by
-  # side; no load limit (catkin_make's default -l stops at a busy machine's load).
-  (cd "$root/.ws" && catkin_make -j"${TEST_WORKERS:-3}" "${targets[@]}") >"$root/.ws/rostest.log" 2>&1 \
-    || status=1
+  (cd "$root/.ws" && catkin_make -j"${ROSTEST_WORKERS:-2}" "${targets[@]}") >"$root/.ws/rostest.log" 2>&1 &
+  jobros=$!
+fi
+
+phase "pytest"
+pytest_log="$root/.ws/pytest.log"
+# In parallel (pytest-xdist): most integration tests wait on a private ROS master,
+# a simulated arm or a timeout; the slow ones are collected first.
+python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-2}" --durations=25 test/integration test/unit 2>&1 \
+  | tee "$pytest_log"
+[ "${PIPESTATUS[0]}" -eq 0 ] || status=1
+summaries+=("pytest: $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")
+
+phase "rostest and launch-file checks (they ran beside pytest)"
+if [ ${#targets[@]} -gt 0 ]; then
+  wait "$jobros" || status=1
   grep -E '^\[(ROSTEST|ROSUNIT)\]|FAILURE|ERROR:|^SUMMARY|^ \* RESULT' "$root/.ws/rostest.log" | grep -v '^\s*$' | tail -n 60
   result="$(catkin_test_results "$build/test_results/lfd_actions" 2>&1)" || status=1
   echo "$result" | grep -v '^Summary' || true
