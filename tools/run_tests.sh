@@ -29,7 +29,11 @@ if [ -n "$py38" ]; then
         -r requirements-py38.txt 2>&1 | { grep -v "is ignored: it is neither a file nor a directory" || true; }
       touch "$venv38/.installed"
     fi
-    env -u PYTHONPATH "$venv38/bin/python" -m pytest -q -p no:cacheprovider test/unit
+    # Its kernels first, in one process, then the tests with two workers: two
+    # workers compiling the same kernels would each do the work, and once the
+    # ROS tests are done this run has both cores to itself.
+    env -u PYTHONPATH PYTHONPATH="$root/src" "$venv38/bin/python" tools/warm_kernels.py
+    env -u PYTHONPATH "$venv38/bin/python" -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-2}" test/unit
   ) >"$log38" 2>&1 &
   job38=$!
 fi
