@@ -68,12 +68,11 @@ def main() -> int:
     test = files['test_set_3.csv']
     tasks = {'A': (files['test_set_1.csv'] + files['demo_set.csv'], test, False),
              'B': ([d for name in FILES if name != 'test_set_3.csv' for d in files[name]], test, False),
-             'L': ([d for name in FILES for d in files[name]], None, True)}
+             'L': ([d for name in FILES for d in files[name]],) * 2 + (True,)}
     started = time.process_time()
     print(f'{"setting":<20} {"A":>6} {"B":>6} {"L":>6}')
     for name, keywords in settings():
-        figures = [accuracy(keywords, train, tests if tests is not None else train, loo, arguments.jobs)
-                   for train, tests, loo in tasks.values()]
+        figures = [accuracy(keywords, train, tests, loo, arguments.jobs) for train, tests, loo in tasks.values()]
         print(f'{name:<20} ' + ' '.join(f'{100 * a:5.1f}%' for a in figures), flush=True)
     print(f'{time.process_time() - started:.0f} CPU s in this process')
     return 0

@@ -32,7 +32,7 @@ if [ -n "$py38" ]; then
     # Its kernels first, in one process, then the tests with two workers: two
     # workers compiling the same kernels would each do the work, and once the
     # ROS tests are done this run has both cores to itself.
-    env -u PYTHONPATH PYTHONPATH="$root/src" "$venv38/bin/python" tools/warm_kernels.py
+    env PYTHONPATH="$root/src" "$venv38/bin/python" tools/warm_kernels.py
     env -u PYTHONPATH "$venv38/bin/python" -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-2}" test/unit
   ) >"$log38" 2>&1 &
   job38=$!

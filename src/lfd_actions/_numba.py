@@ -6,10 +6,11 @@ read-only when the package is installed system-wide; unless the user chose a
 directory (``NUMBA_CACHE_DIR``), use ``~/.cache/lfd_actions/numba/<digest>``.
 
 ``PackageCacheLocator`` keeps the cache of a checkout's kernels where any
-checkout of the same sources finds it (below). The digest is of the sources of the package's compiled modules: numba checks
-a cached function against its own file only, so after an upgrade a kernel in
-classify/search.py would otherwise keep calling an old copy of one in
-classify/dtw.py that it was compiled with.
+checkout of the same sources finds it (below). The digest is of the sources
+of the package's compiled modules: numba checks a cached function against
+its own file only, so after an upgrade a kernel in classify/search.py would
+otherwise keep calling an old copy of one in classify/dtw.py that it was
+compiled with.
 """
 from __future__ import annotations
 

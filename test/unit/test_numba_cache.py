@@ -35,8 +35,8 @@ def test_a_fresh_checkout_elsewhere_loads_what_another_compiled(tmp_path):
             os.utime(os.path.join(folder, name), (1e9, 1e9))
     assert probe(first, cache) == (0, 1)  # compiled
     assert probe(second, cache) == (1, 0)  # loaded, though elsewhere and newer
-    assert not any(str(tmp_path) in os.path.join(folder, name)[len(str(cache)):]
-                   for folder, _, names in os.walk(cache) for name in names)
+    # Filed by its place in the package, not by the checkout's path.
+    assert any(name.startswith('dtw.band_limits') for name in os.listdir(cache / 'package' / 'classify'))
 
 
 def test_a_changed_source_is_compiled_again(tmp_path):
