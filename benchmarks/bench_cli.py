@@ -12,7 +12,12 @@ the same way in the same run, the four commands taking turns.
 
 Each is timed by the wall clock and by the CPU time the process used (user
 + system, from the kernel's accounts of children): on a machine other work
-shares, the CPU time moves far less. The best of ``--repeats`` runs counts.
+shares, the CPU time moves far less. A round runs the four commands once;
+what the 49 queries cost is the median over ``--repeats`` rounds of each
+round's difference (a process's start alone varies by a tenth of a second
+from run to run, more than the 49 queries take us: the difference of the
+two fastest processes, as this once took, swung from 0.06 to 0.13 s between
+two runs), with the quartiles of those differences beside it.
 
 Usage: ./env.sh python benchmarks/bench_cli.py [--output results.json] [--repeats N]
 """
@@ -23,6 +28,7 @@ import json
 import os
 import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -61,28 +67,38 @@ def commands(one_query_file: str) -> dict:
             for queries, path in tests.items()}
 
 
+def quartiles(values) -> tuple:
+    ordered = sorted(values)
+    return tuple(statistics.quantiles(ordered, n=4, method='inclusive')) if len(ordered) > 1 \
+        else (ordered[0],) * 3
+
+
 def measure(repeats: int) -> dict:
     with tempfile.TemporaryDirectory() as folder:
         one = os.path.join(folder, 'one_query.csv')
         with open(os.path.join(REAL_DATA, TEST)) as source, open(one, 'w') as target:
             target.write(source.readline())
         runs = commands(one)
-        best = {key: {'wall': float('inf'), 'cpu': float('inf')} for key in runs}
+        times = {key: {'wall': [], 'cpu': []} for key in runs}
+        outputs = {}
         for _ in range(repeats):
             for key, command in runs.items():  # taking turns
                 result = timed(command)
                 for clock in ('wall', 'cpu'):
-                    best[key][clock] = min(best[key][clock], result[clock])
-                best[key]['accuracy'] = result['output']['accuracy']
-                best[key]['total'] = result['output']['total']
-    figures = {'repeats': repeats, 'queries': best[('ours', '50')]['total'] - 1,
+                    times[key][clock].append(result[clock])
+                outputs[key] = result['output']
+    figures = {'repeats': repeats, 'queries': outputs[('ours', '50')]['total'] - 1,
                'command': 'classify_action -d test_set_1.csv -d demo_set.csv -t test_set_3.csv --json'}
     for side in ('ours', 'aeon'):
-        figures[side] = {
-            'process_50': best[(side, '50')], 'process_1': best[(side, '1')],
-            'accuracy': best[(side, '50')]['accuracy'],
-            'queries_wall': best[(side, '50')]['wall'] - best[(side, '1')]['wall'],
-            'queries_cpu': best[(side, '50')]['cpu'] - best[(side, '1')]['cpu']}
+        entry = {'accuracy': outputs[(side, '50')]['accuracy']}
+        for clock in ('wall', 'cpu'):
+            fifty, one = times[(side, '50')][clock], times[(side, '1')][clock]
+            low, middle, high = quartiles([a - b for a, b in zip(fifty, one)])
+            entry[f'process_50_{clock}'] = statistics.median(fifty)
+            entry[f'process_1_{clock}'] = statistics.median(one)
+            entry[f'queries_{clock}'] = middle
+            entry[f'queries_{clock}_quartiles'] = [low, high]
+        figures[side] = entry
     for clock in ('wall', 'cpu'):
         figures[f'ratio_{clock}'] = figures['aeon'][f'queries_{clock}'] / figures['ours'][f'queries_{clock}']
     return figures
@@ -91,15 +107,16 @@ def measure(repeats: int) -> dict:
 def print_table(figures: dict) -> None:
     queries = figures['queries']
     print(f"`{figures['command']}` (50 queries) minus the same with 1 query, whole processes, "
-          f"best of {figures['repeats']}")
+          f"medians of {figures['repeats']} rounds")
     print(f"{'':<22}{'accuracy':>9}{'50 queries':>12}{'1 query':>10}{'difference':>12}"
-          f"{'per query':>11}")
+          f"{'quartiles':>18}{'per query':>11}")
     for side, name in (('ours', 'classify_action'), ('aeon', 'aeon script')):
         entry = figures[side]
         for clock in ('wall', 'cpu'):
+            low, high = entry[f'queries_{clock}_quartiles']
             print(f"{name + ', ' + clock:<22}{100 * entry['accuracy']:>8.1f}%"
-                  f"{entry['process_50'][clock]:>11.2f}s{entry['process_1'][clock]:>9.2f}s"
-                  f"{entry[f'queries_{clock}']:>11.3f}s"
+                  f"{entry[f'process_50_{clock}']:>11.2f}s{entry[f'process_1_{clock}']:>9.2f}s"
+                  f"{entry[f'queries_{clock}']:>11.3f}s{f'{low:.3f}..{high:.3f}s':>18}"
                   f"{1e3 * entry[f'queries_{clock}'] / queries:>9.2f}ms")
     print(f"aeon / ours for the {queries} queries: {figures['ratio_wall']:.1f}x by the wall clock, "
           f"{figures['ratio_cpu']:.1f}x by CPU time")
@@ -108,7 +125,7 @@ def print_table(figures: dict) -> None:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--output', help='write the figures here (JSON)')
-    parser.add_argument('--repeats', type=int, default=5)
+    parser.add_argument('--repeats', type=int, default=15)
     arguments = parser.parse_args(argv)
     if not os.path.isfile(os.path.join(REAL_DATA, TEST)):
         print(f'bench_cli needs the real demonstrations in {REAL_DATA}', file=sys.stderr)

@@ -339,7 +339,10 @@ class KNeighborsDTW:
         if unreflected is not None:
             left_out = set(excluded) | set(unreflected)
             if len(left_out) < snapshot.count:
-                reflected = self._nearest(snapshot, query, True, k, sorted(left_out))
+                # Nothing reflected farther than the k-th found unreflected can
+                # enter the k nearest of the two.
+                beyond = found[k - 1][1] if len(found) == k else np.inf
+                reflected = self._nearest(snapshot, query, True, k, sorted(left_out), beyond)
                 reflected_counters = self.last_counters_
                 found = merge([f[:2] for f in found], reflected, k)
         self.last_counters_, self.last_reflected_counters_ = counters, reflected_counters
@@ -347,12 +350,13 @@ class KNeighborsDTW:
         return [Neighbour(int(i), items[i].demo.label, float(d), items[i].demo.source, bool(m))
                 for i, d, m in found]
 
-    def _nearest(self, snapshot, query, reflected: bool, k: int, excluded):
-        """(index, distance) of the k nearest to the query (or its reflection)."""
+    def _nearest(self, snapshot, query, reflected: bool, k: int, excluded, beyond=np.inf):
+        """(index, distance) of the k nearest to the query (or its reflection);
+        the pruned search may leave out those farther than ``beyond``."""
         if self.method == 'dtw' and self.search == 'pruned':
             features = mirror_features(query.features) if reflected else query.features
             indices, distances, self.last_counters_ = search_snapshot(
-                snapshot, features, k, self._weights_array, self.band, excluded)
+                snapshot, features, k, self._weights_array, self.band, excluded, beyond)
         else:
             indices, distances = self._brute_force(snapshot, query, k, excluded, reflected)
             self.last_counters_ = {}

@@ -183,7 +183,7 @@ def _upper_threshold(query, arena, starts, lengths, weights, band, k, keys, item
 @njit(cache=True, nogil=True)
 def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, uppers,
                block_lowers, block_uppers, block_starts, block, count, excluded, k,
-               weights, band, out_index, out_distance, counters):
+               weights, band, out_index, out_distance, counters, beyond):
     """The k nearest of the first ``count`` stored series; returns how many were found.
 
     ``query`` is (23, n), column by column, with its envelope (23 values).
@@ -192,6 +192,11 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
     block envelopes (23, blocks) at ``block_starts[c]`` of the flat block
     arrays. Distances are DTW costs divided by n + m. ``band`` < 0 means no
     band. ``counters`` receives the figures named in ``COUNTERS``.
+    ``beyond``: only the nearest at most this far are wanted (inf: the k
+    nearest, however far): fewer than k may come back, and the first upper
+    bound of the k-th distance is not needed (the mirrored search of
+    ``classifier.py`` gives the direct one's k-th: nothing farther can
+    enter the k nearest of the two).
 
     Best first: the candidate with the smallest bound known is taken next.
     Taken for the first time, it gets its coarse bound, and is aligned at
@@ -231,8 +236,11 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
         if not excluded[c]:
             size = _heap_push(keys, items, size, bounds[c], c)
     found = 0
-    upper, narrow = _upper_threshold(query, arena, starts, lengths, weights, band, k, keys,
-                                     items, size, lean)
+    if beyond < np.inf:
+        upper, narrow = beyond, 0
+    else:
+        upper, narrow = _upper_threshold(query, arena, starts, lengths, weights, band, k, keys,
+                                         items, size, lean)
     threshold = upper * (1.0 + SLACK) + SLACK * 1e-3
     visited = 0
     pruned_reverse = 0
@@ -299,8 +307,11 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
 
 
 def search(snapshot: Snapshot, query_features: np.ndarray, k: int, weights: np.ndarray, band,
-           exclude: Sequence[int] = ()):
-    """Run ``knn_search`` on a snapshot: (indices, distances, counters dict)."""
+           exclude: Sequence[int] = (), beyond: float = np.inf):
+    """Run ``knn_search`` on a snapshot: (indices, distances, counters dict).
+
+    ``beyond``: leave out what is farther (see ``knn_search``).
+    """
     excluded = np.zeros(snapshot.count, dtype=np.bool_)
     excluded[list(exclude)] = True
     query = columns_of(query_features)
@@ -314,6 +325,7 @@ def search(snapshot: Snapshot, query_features: np.ndarray, k: int, weights: np.n
                        snapshot.lengths, snapshot.lowers, snapshot.uppers,
                        snapshot.block_lowers, snapshot.block_uppers, snapshot.block_starts,
                        snapshot.block, snapshot.count, excluded, k, weights,
-                       -1.0 if band is None else float(band), out_index, out_distance, counters)
+                       -1.0 if band is None else float(band), out_index, out_distance, counters,
+                       float(beyond))
     return (out_index[:found], out_distance[:found],
             dict(zip(COUNTERS, (int(c) for c in counters))))
