@@ -176,7 +176,15 @@ def _upper_threshold(query, arena, starts, lengths, weights, band, k, keys, item
         upper[t] = dtw_columns(query, _stored(arena, starts, lengths, c), weights, radius,
                                np.inf, nothing_after, max(m, 1), lean[c]) / (n + m)
         size = _heap_push(keys, items, size, popped_keys[t], c)
-    upper.sort()
+    # Insertion sort: at most UPPER_CANDIDATES values (numba's sort would add
+    # about two seconds to the first compilation).
+    for t in range(1, taken):
+        value = upper[t]
+        position = t
+        while position > 0 and upper[position - 1] > value:
+            upper[position] = upper[position - 1]
+            position -= 1
+        upper[position] = value
     return upper[k - 1], taken
 
 
@@ -231,11 +239,13 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
     # taken; then count + c, keyed by its coarse bound, if it has to wait.
     keys = np.empty(2 * max(candidates, 1))
     items = np.empty(2 * max(candidates, 1), dtype=np.int64)
-    size = 0
+    # Not a literal 0: numba would compile every function these go to once
+    # more, for the literal (half a second on an empty cache).
+    size = np.int64(0)
     for c in range(count):
         if not excluded[c]:
             size = _heap_push(keys, items, size, bounds[c], c)
-    found = 0
+    found = np.int64(0)
     if beyond < np.inf:
         upper, narrow = beyond, 0
     else:
