@@ -59,6 +59,17 @@ def test_round_trip_of_new_numbers_is_exact(tmp_path):
     assert again.label == 'push'
 
 
+def test_numbers_are_read_as_python_reads_them():
+    # Spellings float() accepts, read to the same bits (numpy reads the line).
+    spellings = [' 1.5', '1_0', '+2', '.5', '1e-41', '-7.14152e+18', '0.1', '\t3 ']
+    fields = SAMPLE[:]
+    fields[1:1 + len(spellings)] = spellings
+    demo = parse_line(line_of(fields, 'lift'))
+    expected = np.array([float(v) for v in fields])
+    assert demo.samples.shape == (1, 32)
+    assert demo.samples[0].tobytes() == expected.tobytes()
+
+
 @pytest.mark.parametrize('text, reason', [
     ('', 'empty line'),
     ('   ', 'empty line'),
@@ -187,12 +198,18 @@ def test_killed_writer_never_leaves_a_half_written_line(tmp_path):
         print('ready', flush=True)
         while True:
             append_demonstration({str(path)!r}, Demonstration(samples, 'push'))
+            print('appended', flush=True)
     ''')
     rng = np.random.default_rng(0)
     for attempt in range(6):
         writer = subprocess.Popen([sys.executable, '-c', script, str(attempt)],
                                   stdout=subprocess.PIPE, text=True)
         assert writer.stdout.readline().strip() == 'ready'
+        if attempt == 0:
+            # One whole demonstration first, however slow the machine (an append
+            # took over 0.6 s beside two CPU burners, and no file was left to
+            # check): the kills below then land in later appends.
+            assert writer.stdout.readline().strip() == 'appended'
         try:
             writer.wait(timeout=rng.uniform(0.05, 0.6))
         except subprocess.TimeoutExpired:

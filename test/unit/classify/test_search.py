@@ -11,6 +11,7 @@ from lfd_actions.classify.distance import DistanceWeights, cost_matrix
 from lfd_actions.classify.dtw import (
     acos_unit, band_radius, band_radius_kernel, cell_cost, columns_of, load_row, row_costs)
 from lfd_actions.classify.evaluation import evaluate
+from lfd_actions.classify.search import search as search_snapshot
 from lfd_actions.classify.store import DemonstrationStore
 from lfd_actions.classify.synthetic import make_demonstration
 from lfd_actions.dataset import Demonstration
@@ -86,6 +87,26 @@ def test_search_reports_its_pruning(stored, queries):
     assert (counters['pruned_by_bound'] + counters['pruned_by_reverse_bound']
             + counters['pruned_by_coarse_bound'] + counters['abandoned']
             + counters['aligned']) == len(stored)
+
+
+def test_a_search_told_how_far_to_look_returns_the_nearest_within(stored, queries):
+    # The mirrored search is told the direct one's k-th distance: what it
+    # returns must be brute force's nearest up to there, and nothing farther.
+    brute = KNeighborsDTW(k=5, search='brute', mirror='off').fit(stored)
+    snapshot = brute._snapshot
+    weights = brute._weights_array
+    for query in queries[:6]:
+        prepared = brute.prepare(query)
+        nearest = [(n.index, n.distance) for n in brute.kneighbors(prepared)]
+        for cut in (1, 3):
+            beyond = nearest[cut][1]  # as far as the (cut + 1)-th: cut + 1 within
+            within = [found for found in nearest if found[1] <= beyond]
+            indices, distances, counters = search_snapshot(
+                snapshot, prepared.features, 5, weights, None, (), beyond)
+            assert list(zip(indices.tolist(), distances.tolist())) == within
+            assert counters['narrow_alignments'] == 0
+        indices, distances, _ = search_snapshot(snapshot, prepared.features, 5, weights, None)
+        assert list(zip(indices.tolist(), distances.tolist())) == nearest
 
 
 def test_jobs_give_the_same_results(stored, queries):
