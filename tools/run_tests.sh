@@ -33,7 +33,7 @@ if [ -n "$py38" ]; then
     # workers compiling the same kernels would each do the work, and once the
     # ROS tests are done this run has both cores to itself.
     env PYTHONPATH="$root/src" "$venv38/bin/python" tools/warm_kernels.py
-    env -u PYTHONPATH "$venv38/bin/python" -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-2}" test/unit
+    env -u PYTHONPATH "$venv38/bin/python" -m pytest -q -p no:cacheprovider -n 2 test/unit
   ) >"$log38" 2>&1 &
   job38=$!
 fi
@@ -48,13 +48,14 @@ if tools/lint.sh; then summaries+=("lint: passed"); else summaries+=("lint: FAIL
 # they left a core idle about half the time. Each rostest has a master of its
 # own on a free port; no load limit (catkin_make's default -l stops at a busy
 # machine's load). ROSTEST_WORKERS of them and TEST_WORKERS pytest workers at
-# a time (2 and 2).
+# a time (4 and 4: with 2 and 2 the CPU was busy 69% of the time, most tests
+# wait on simulated arms and timeouts; 3.8's tests keep 2, off the long path).
 build="$root/.ws/build"
 rm -rf "$build/test_results/lfd_actions"
 mapfile -t targets < <(make -C "$build" help 2>/dev/null | sed -n 's/^\.\.\. \(run_tests_lfd_actions_[^ ]*\)$/\1/p' \
   | grep -v -e '_pytest' | grep -E '^run_tests_lfd_actions_(rostest|roslaunch-check)$')
 if [ ${#targets[@]} -gt 0 ]; then
-  (cd "$root/.ws" && catkin_make -j"${ROSTEST_WORKERS:-2}" "${targets[@]}") >"$root/.ws/rostest.log" 2>&1 &
+  (cd "$root/.ws" && catkin_make -j"${ROSTEST_WORKERS:-4}" "${targets[@]}") >"$root/.ws/rostest.log" 2>&1 &
   jobros=$!
 fi
 
@@ -62,7 +63,7 @@ phase "pytest"
 pytest_log="$root/.ws/pytest.log"
 # In parallel (pytest-xdist): most integration tests wait on a private ROS master,
 # a simulated arm or a timeout; the slow ones are collected first.
-python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-2}" --durations=25 test/integration test/unit 2>&1 \
+python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-4}" --durations=25 test/integration test/unit 2>&1 \
   | tee "$pytest_log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 summaries+=("pytest: $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")
