@@ -17,7 +17,7 @@ from ..classify.features import REPRESENTATIONS, FeatureOptions
 from ..classify.mirror import MIRRORS
 from ..dataset import Demonstration
 from . import few_shot, offline_group
-from .common import EXIT_FAILURE, UsageError, load
+from .common import UsageError, load, run_command
 from .supervision import Supervisor
 
 
@@ -191,13 +191,4 @@ def print_results(evaluation: Evaluation, arguments: argparse.Namespace) -> int:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    parser = build_parser()
-    arguments = parser.parse_args(argv)
-    try:
-        return run(arguments)
-    except UsageError as error:
-        print(f'classify_action: {error}', file=sys.stderr)
-        return EXIT_FAILURE
-    except KeyboardInterrupt:
-        print('classify_action: interrupted', file=sys.stderr)
-        return 130
+    return run_command(run, build_parser().parse_args(argv))

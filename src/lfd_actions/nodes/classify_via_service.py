@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 from typing import List, Optional
 
 import rospy
@@ -17,7 +16,7 @@ import rospy
 from lfd_actions.classify.classifier import Classification, Neighbour
 from lfd_actions.classify.evaluation import evaluate_with
 from lfd_actions.cli import offline
-from lfd_actions.cli.common import EXIT_FAILURE, UsageError
+from lfd_actions.cli.common import UsageError, run_command
 from lfd_actions.dataset import Demonstration
 from lfd_actions.nodes.conversions import demonstration_to_msg
 from lfd_actions.srv import ClassifyAction, ClassifyActionRequest
@@ -96,12 +95,4 @@ def run(arguments: argparse.Namespace) -> int:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    arguments = build_parser().parse_args(argv)
-    try:
-        return run(arguments)
-    except UsageError as error:
-        print(f'classify_action: {error}', file=sys.stderr)
-        return EXIT_FAILURE
-    except KeyboardInterrupt:
-        print('classify_action: interrupted', file=sys.stderr)
-        return 130
+    return run_command(run, build_parser().parse_args(argv))
