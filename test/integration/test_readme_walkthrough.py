@@ -142,9 +142,12 @@ class Session:
                                 capture_output=True, text=True, timeout=COMMAND_TIMEOUT,
                                 stdin=subprocess.DEVNULL)
         self.transcript.append(f'$ {command}\n{result.stdout}{result.stderr}')
-        # `timeout -k` kills what did not end on its SIGINT (rostopic pub, once, on a
-        # busy machine); what the command was for is checked by the steps after it.
-        killed = tokens[0] == 'timeout' and '-k' in tokens and result.returncode == 128 + signal.SIGKILL
+        # `timeout -k` kills what did not end on its SIGINT (rostopic pub, twice, on a
+        # busy machine); what the command was for is checked by the steps after it. The
+        # KILL goes to timeout's process group, timeout with it (bash execs a lone
+        # command): -9, or 137 from a shell that did not exec it.
+        killed = tokens[0] == 'timeout' and '-k' in tokens and result.returncode in (
+            128 + signal.SIGKILL, -signal.SIGKILL)
         if killed:
             self.transcript.append('(it did not end on SIGINT: timeout -k killed it)')
         assert result.returncode == 0 or killed, (f'{command!r} exited {result.returncode}:\n'

@@ -7,6 +7,7 @@ simulator publishes), so a loaded machine slows the run but does not change
 the figures; each check prints what it measured.
 """
 import threading
+import time
 import unittest
 
 import actionlib
@@ -50,6 +51,18 @@ class PerformCheck(unittest.TestCase):
         self.client.send_goal(goal)
         self.assertTrue(self.client.wait_for_result(rospy.Duration(timeout)), 'no result in time')
         return self.client.get_state(), self.client.get_result()
+
+    def wait_for_the_arm(self, span=1.0, timeout=60.0):
+        """Tool poses over ``span`` s of the arm's clock first, as its operator would wait for
+        the arm: until its first pose the server answers every goal "no driver" (on a loaded
+        machine the server came up first, and a bad goal got that answer instead of its own)."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and not rospy.is_shutdown():
+            with self.lock:
+                if self.poses and self.poses[-1][0] - self.poses[0][0] >= span:
+                    return
+            time.sleep(0.05)
+        self.fail(f'no tool poses over {span} s of the arm\'s clock within {timeout} s')
 
     def wait_sim(self, seconds):
         end = rospy.get_time() + seconds
@@ -191,7 +204,10 @@ class PerformCheck(unittest.TestCase):
         self.assert_still_after(moment, what)
 
     def test_perform(self):
-        for name in rospy.get_param('~checks'):
+        checks = rospy.get_param('~checks')
+        if 'no_driver' not in checks:
+            self.wait_for_the_arm()
+        for name in checks:
             getattr(self, 'check_' + name)()
 
 
