@@ -68,9 +68,10 @@ def commands(one_query_file: str) -> dict:
 
 
 def quartiles(values) -> tuple:
-    ordered = sorted(values)
-    return tuple(statistics.quantiles(ordered, n=4, method='inclusive')) if len(ordered) > 1 \
-        else (ordered[0],) * 3
+    """First quartile, median, third quartile (all three the value itself for one round)."""
+    if len(values) < 2:
+        return (values[0],) * 3
+    return tuple(statistics.quantiles(values, n=4, method='inclusive'))
 
 
 def measure(repeats: int) -> dict:
