@@ -33,7 +33,7 @@ if [ -n "$py38" ]; then
     # workers compiling the same kernels would each do the work, and once the
     # ROS tests are done this run has both cores to itself.
     env PYTHONPATH="$root/src" "$venv38/bin/python" tools/warm_kernels.py
-    env -u PYTHONPATH "$venv38/bin/python" -m pytest -q -p no:cacheprovider -n 2 test/unit
+    env -u PYTHONPATH "$venv38/bin/python" -m pytest -q -p no:cacheprovider -n 2 --dist worksteal test/unit
   ) >"$log38" 2>&1 &
   job38=$!
 fi
@@ -62,8 +62,12 @@ fi
 phase "pytest"
 pytest_log="$root/.ws/pytest.log"
 # In parallel (pytest-xdist): most integration tests wait on a private ROS master,
-# a simulated arm or a timeout; the slow ones are collected first.
-python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-4}" --durations=25 test/integration test/unit 2>&1 \
+# a simulated arm or a timeout; the slow ones are collected first. Work stealing:
+# xdist's default hands each worker a quarter of the tests up front, round robin,
+# so the two workers that drew the long integration tests still had a queue of
+# them when the other two ran out of tests (at 74 and 86 s of a 190 s run).
+python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-4}" --dist worksteal --durations=25 \
+  test/integration test/unit 2>&1 \
   | tee "$pytest_log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 summaries+=("pytest: $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")
