@@ -13,7 +13,7 @@ Then the answers must make sense: no service answers ``success: False``; the
 classifier names a demonstration as it was saved; a confirmation adds one line
 to the classifier's dataset file; ``classify_action -g`` gets every labelled
 recording's sequence right, a group recording among them; the recorder's file
-holds what was saved.
+holds what was saved, and the hand rose in each demonstration with a lift.
 """
 import os
 import re
@@ -25,6 +25,7 @@ import time
 import pytest
 import yaml
 
+from lfd_actions.dataset import read_dataset
 from rosmaster import PrivateMaster
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..'))
@@ -35,6 +36,7 @@ FENCE = re.compile(r'^```bash\n(.*?)^```', re.S | re.M)
 WAIT = 120.0
 COMMAND_TIMEOUT = 180.0
 GROUP_COMMAND = r'classify_action .*-g\b'
+RISE = 0.1  # m: 3 s of LT lifts the simulated hand about 0.33 m
 GROUP_LINE = re.compile(r'^(\S+):(\d+): (\S*) +\(true (\S+): (ok|BAD)\)', re.M)
 
 
@@ -142,15 +144,7 @@ class Session:
                                 capture_output=True, text=True, timeout=COMMAND_TIMEOUT,
                                 stdin=subprocess.DEVNULL)
         self.transcript.append(f'$ {command}\n{result.stdout}{result.stderr}')
-        # `timeout -k` kills what did not end on its SIGINT (rostopic pub, twice, on a
-        # busy machine); what the command was for is checked by the steps after it. The
-        # KILL goes to timeout's process group, timeout with it (bash execs a lone
-        # command): -9, or 137 from a shell that did not exec it.
-        killed = tokens[0] == 'timeout' and '-k' in tokens and result.returncode in (
-            128 + signal.SIGKILL, -signal.SIGKILL)
-        if killed:
-            self.transcript.append('(it did not end on SIGINT: timeout -k killed it)')
-        assert result.returncode == 0 or killed, (f'{command!r} exited {result.returncode}:\n'
+        assert result.returncode == 0, (f'{command!r} exited {result.returncode}:\n'
                                         f'{result.stdout}{result.stderr}\n' + self.tails())
         return result.stdout
 
@@ -227,12 +221,18 @@ def test_the_walkthrough_runs_against_the_simulator(ros_workspace, tmp_path):
     with open(path) as handle:
         labels = [line.rstrip('\n').rsplit(',', 1)[-1] for line in handle]
     assert labels == [label for _, label in saved]
+    # "hold LT for 3 s (the hand rises)": each held trigger reached the arm (once,
+    # on a busy machine, a hold timed from rostopic's start delivered nothing).
+    for demo in read_dataset(path):
+        if 'lift' in demo.label.split('|'):
+            rise = demo.tool_positions[-1, 2] - demo.tool_positions[0, 2]
+            assert rise > RISE, f'the {demo.label} demonstration rose {rise:.3f} m, not over {RISE} m'
 
 
 @pytest.mark.parametrize('command, program, subcommand, expected', [
     ('rosservice call /a/b "{}"', 'rosservice', 'call', '/a/b'),
     ('rosservice call --wait /a "{}"', 'rosservice', 'call', '/a'),
-    ("timeout -s INT 3 rostopic pub -r 20 /joy sensor_msgs/Joy '{}'", 'rostopic', 'pub', '/joy'),
+    ("printf '%.0s{}\\n---\\n' {1..60} | rostopic pub -r 20 /joy sensor_msgs/Joy", 'rostopic', 'pub', '/joy'),
     ("rostopic pub -1 /joy sensor_msgs/Joy '{}'", 'rostopic', 'pub', '/joy'),
     ('rostopic echo -n 1 /x', 'rostopic', 'pub', None),
 ])
