@@ -25,6 +25,7 @@ from sensor_msgs.msg import JointState
 
 from lfd_actions.arm import demonstrator, driver_profiles, kinematics, plans
 from lfd_actions.dataset import append_demonstration, write_dataset
+from lfd_actions.nodes.main_thread import work_beside_spin
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.record.recording import (DemonstrationRecorder, append_boundaries, boundaries_path,
@@ -243,4 +244,4 @@ def main() -> int:
         rospy.logfatal(f'demonstrate: {error}')
         return 1
     rospy.loginfo('demonstrate:\n' + describe(PARAMETERS, params))
-    return node.run()
+    return work_beside_spin(node.run, 'demonstrator', interrupted=1)

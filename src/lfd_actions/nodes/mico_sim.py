@@ -37,6 +37,7 @@ from lfd_actions.arm.driver_profiles import FingerGoal
 from lfd_actions.arm.scene import Scene, connect, disconnect
 from lfd_actions.arm.simulation import CommandRejected, MicoSimulation
 from lfd_actions.msg import SceneObjects
+from lfd_actions.nodes.main_thread import work_beside_spin
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.study.tasks import task
@@ -315,4 +316,4 @@ def main() -> None:
         raise SystemExit(1)
     rospy.loginfo(f'mico_sim: simulating the {params["driver"]} driver as {rospy.get_name()}\n'
                   + describe(PARAMETERS, params))
-    node.spin()
+    work_beside_spin(node.spin, 'simulation')
