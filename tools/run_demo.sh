@@ -40,6 +40,9 @@ stop_launch() {
   for _ in $(seq 150); do pgrep -g "$launcher" >/dev/null || break; sleep 0.1; done
   pkill -KILL -g "$launcher" 2>/dev/null
   wait "$launcher" 2>/dev/null
+  # roslaunch starts each node (and the master) in a session of its own: what a killed
+  # roslaunch left behind is found by the log directory every one of them was given.
+  pkill -KILL -f -- "__log:=$ROS_LOG_DIR/" 2>/dev/null
 }
 trap 'stop_launch; exit 130' INT TERM
 rosrun lfd_actions demo_report "_performed:=$work/performed.csv" "_dataset:=$work/dataset.csv" \

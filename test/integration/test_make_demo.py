@@ -29,3 +29,8 @@ def test_demo_classifies_each_primitive_and_learns_a_correction(ros_workspace):
     port = re.search(r'ROS master on port (\d+)', out).group(1)
     leftovers = subprocess.run(['pgrep', '-f', f'roslaunch -p {port} '], capture_output=True, text=True)
     assert leftovers.stdout.strip() == ''
+    # nor any node or master it started (each is given a log under the demo's directory;
+    # once a simulated arm stuck in its shutdown outlived the launch)
+    work = os.path.dirname(re.search(r"the launch's log: (\S+)", out).group(1))
+    nodes = subprocess.run(['pgrep', '-af', f'__log:={work}/log/'], capture_output=True, text=True)
+    assert nodes.stdout.strip() == '', nodes.stdout
