@@ -5,11 +5,11 @@ simulator's subscribers drop their connections while it handles its own
 SIGINT. With the simulation loop on the main thread, rospy's shutdown (run by
 the signal handler on that thread) could wait forever for a lock the
 interrupted ``publish`` held; twice in a busy ``make test`` a simulator
-outlived its launch. The loop now runs beside ``rospy.spin()``
-(``lfd_actions.nodes.main_thread``). The race is narrow: 24 rounds with the
-loop on the main thread passed, so this mostly guards the new way, which must
-end each round with status 0 within the bound (its first version exited 1
-when the shutdown closed a topic under a publish; this test caught that).
+outlived its launch. The loop runs beside ``rospy.spin()``
+(``lfd_actions.nodes.main_thread``). The race is narrow (24 rounds with the
+loop on the main thread passed), so this mostly guards that way: each round
+must end with status 0 within the bound, also when the shutdown closes a
+topic under a publish.
 """
 import random
 import signal
