@@ -79,6 +79,10 @@ if [ ${#targets[@]} -gt 0 ]; then
   result="$(catkin_test_results "$build/test_results/lfd_actions" 2>&1)" || status=1
   echo "$result" | grep -v '^Summary' || true
   summaries+=("rostest: $(echo "$result" | tail -n 1)")
+  # Name the failed ones in the summary too: CI shows only the output's tail.
+  while read -r failed; do
+    summaries+=("  failed: ${failed##*/}")
+  done < <(echo "$result" | grep -v '^Summary' | grep -E '[1-9][0-9]* (errors|failures)' | cut -d: -f1)
 else
   summaries+=("rostest: no rostest registered")
 fi

@@ -49,6 +49,9 @@ class ObjectAccess:
         self._pb.resetBasePositionAndOrientation(body, list(position), list(orientation),
                                                  physicsClientId=self.client)
         self._pb.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
+        # A sleeping object would stay where it was put, even in the air.
+        self._pb.changeDynamics(body, -1, activationState=self._pb.ACTIVATION_STATE_WAKE_UP,
+                                physicsClientId=self.client)
 
     def take_events(self) -> List[str]:
         """What the grasp did since the last call (any thread), oldest first."""

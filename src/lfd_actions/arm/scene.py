@@ -184,6 +184,13 @@ def build_world(pb, client: int, urdf_path: str, scene: Scene, seed: int, time_s
                                       physicsClientId=client)
             pb.changeDynamics(body, -1, lateralFriction=0.5, rollingFriction=1e-4, physicsClientId=client)
             objects[f'sphere_{number + 1}'] = body
+    for name, body in objects.items():
+        if name != 'table':
+            # An object left at rest sleeps (Bullet skips its contacts and
+            # solver rows) until something awake touches it: half the cost
+            # of a step of an arm at rest, and the arm itself never sleeps.
+            pb.changeDynamics(body, -1, activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING,
+                              physicsClientId=client)
     noise = np.random.default_rng(rng.integers(2 ** 32))
     hand_link = arm_indices[-1]
     return World(robot, arm_indices, finger_indices, tool_link, objects, noise, hand_link)

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 import threading
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -71,14 +72,28 @@ class ArmState:
     joint_positions: np.ndarray  # 6 arm joints then 2 fingers (rad)
     joint_velocities: np.ndarray  # rad/s
     joint_efforts: np.ndarray  # N m
-    tool_position: np.ndarray  # m, in mico_link_base
-    tool_orientation: np.ndarray  # quaternion x, y, z, w
     moving: bool  # a twist is being applied
     homing: bool
 
     @property
     def finger_angles(self) -> np.ndarray:
         return self.joint_positions[6:8]
+
+    @property
+    def tool_position(self) -> np.ndarray:
+        """m, in mico_link_base."""
+        return self._tool_pose[0]
+
+    @property
+    def tool_orientation(self) -> np.ndarray:
+        """Quaternion x, y, z, w."""
+        return self._tool_pose[1]
+
+    @cached_property
+    def _tool_pose(self) -> Tuple[np.ndarray, np.ndarray]:
+        # Worked out when first asked for: the arm is measured every physics
+        # step, its tool pose is read at the driver's rate or while moving.
+        return kin.forward_kinematics(self.joint_positions[:6])
 
 
 @dataclass
@@ -381,9 +396,7 @@ class MicoSimulation(ObjectAccess):
         efforts = np.array([s[3] for s in states])
         if self.joint_noise > 0:
             positions = positions + self._noise.normal(0.0, self.joint_noise, positions.shape)
-        tool_position, tool_orientation = kin.forward_kinematics(positions[:6])
-        return ArmState(self.time, positions, velocities, efforts, tool_position, tool_orientation,
-                        moving, self._home_target is not None)
+        return ArmState(self.time, positions, velocities, efforts, moving, self._home_target is not None)
 
     # --- queries -----------------------------------------------------------------
 

@@ -228,6 +228,17 @@ def test_the_scene_holds_table_blocks_and_bowl(client):
     assert 'table' in sim.objects
 
 
+def test_an_object_put_in_the_air_falls_though_it_slept(client):
+    # Objects at rest sleep (Bullet: after 2 s below its motion threshold);
+    # putting one somewhere wakes it, so that it does not stay in the air.
+    sim = make(client)
+    sim.run(3.0)
+    position, _ = sim.object_pose('block_1')
+    sim.place_object('block_1', (position[0], position[1], 0.3))
+    sim.run(1.0)
+    np.testing.assert_allclose(sim.object_pose('block_1')[0], position, atol=0.003)
+
+
 @pytest.mark.parametrize('options, match', [
     ({'scene': None, 'blocks': ((0.1,),)}, 'block 0'),
     ({'scene': None, 'bowl': (0.1, 0.2, 0.3)}, 'bowl'),
