@@ -3,7 +3,8 @@
 
 * core: ``MicoSimulation`` in-process, the arm following a twist that
   changes every 25 ms (as the joystick's does): simulated seconds per CPU
-  second, so the CPU share real time needs and the most it could speed up.
+  second, so the CPU share real time needs and the most it could speed up;
+  and the arm at rest (no command), as most simulators of the tests wait.
 * node: ``rosrun lfd_actions mico_sim`` against a private roscore, for each
   driver generation. At ``real_time_factor`` 1 its CPU use (from /proc) while
   a client sends twists; unthrottled (0, with /clock), how many simulated
@@ -50,7 +51,7 @@ def cpu_seconds(pid: int) -> float:
     return sum(int(v) for v in fields[11:15]) / TICKS
 
 
-def bench_core(seconds: float, task: str = '') -> dict:
+def bench_core(seconds: float, task: str = '', at_rest: bool = False) -> dict:
     import numpy as np
     from lfd_actions.arm.scene import Scene, connect, disconnect
     from lfd_actions.arm.simulation import MicoSimulation
@@ -62,7 +63,8 @@ def bench_core(seconds: float, task: str = '') -> dict:
     steps_per_command = int(round(0.025 / sim.time_step))
     started_wall, started_cpu = time.perf_counter(), time.process_time()
     while sim.time < seconds:
-        sim.command_twist(rng.normal(0.0, 0.03, 3), rng.normal(0.0, 0.05, 3))
+        if not at_rest:
+            sim.command_twist(rng.normal(0.0, 0.03, 3), rng.normal(0.0, 0.05, 3))
         sim.step(steps_per_command)
     wall, cpu = time.perf_counter() - started_wall, time.process_time() - started_cpu
     disconnect(client)
@@ -168,6 +170,7 @@ def main(argv=None) -> int:
     results = {'machine': {'cpus': os.cpu_count(), 'load_average': os.getloadavg(),
                            'python': platform.python_version()}}
     results['core'] = bench_core(60.0)
+    results['core_at_rest'] = bench_core(60.0, at_rest=True)
     for task in ('place_in_bowl', 'stack_three', 'pour'):
         results[f'core_{task}'] = bench_core(30.0, task)
     port = free_port()
@@ -193,6 +196,9 @@ def main(argv=None) -> int:
     core_figures = results['core']
     print(f'core (in-process, twist every 25 ms): {core_figures["cpu_at_real_time_percent"]:.1f}% of a CPU '
           f'at real time, {core_figures["speedup"]:.1f}x real time unthrottled')
+    rest = results['core_at_rest']
+    print(f'core, the arm at rest: {rest["cpu_at_real_time_percent"]:.1f}% of a CPU at real time '
+          f'({rest["cpu_at_real_time_percent"] / core_figures["cpu_at_real_time_percent"]:.2f}x moving)')
     for driver in ('jaco', 'kinova'):
         node = results[f'node_{driver}']
         print(f'node {driver:6s}: {node["cpu_at_real_time_percent"]:.1f}% of a CPU at real time; '
