@@ -109,10 +109,23 @@ def raw_frames(raw_angles: Sequence[float]) -> List[np.ndarray]:
     raw = np.asarray(raw_angles, dtype=np.float64)
     if raw.shape != (N_ARM,):
         raise ValueError(f'expected {N_ARM} raw joint angles, got shape {raw.shape}')
+    # The six dh_transform matrices at once (the simulator asks at every
+    # step): the same numbers as one dh_transform call per joint.
+    theta = _DH_SIGN * raw + _DH_OFFSET
+    ct, st = np.cos(theta), np.sin(theta)
+    links = np.zeros((N_ARM, 4, 4))
+    links[:, 0, 0], links[:, 0, 1], links[:, 0, 2], links[:, 0, 3] = ct, -st * _DH_COS_ALPHA, st * _DH_SIN_ALPHA, _DH_A * ct
+    links[:, 1, 0], links[:, 1, 1], links[:, 1, 2], links[:, 1, 3] = st, ct * _DH_COS_ALPHA, -ct * _DH_SIN_ALPHA, _DH_A * st
+    links[:, 2, 1], links[:, 2, 2], links[:, 2, 3] = _DH_SIN_ALPHA, _DH_COS_ALPHA, _DH_D
+    links[:, 3, 3] = 1.0
     frames = [np.eye(4)]
-    for q, (a, d, alpha, sign, offset) in zip(raw, DH_TABLE):
-        frames.append(frames[-1] @ dh_transform(sign * q + offset, d, a, alpha))
+    for link in links:
+        frames.append(frames[-1] @ link)
     return frames
+
+
+_DH_A, _DH_D, _DH_ALPHA, _DH_SIGN, _DH_OFFSET = (np.array(column) for column in zip(*DH_TABLE))
+_DH_COS_ALPHA, _DH_SIN_ALPHA = np.cos(_DH_ALPHA), np.sin(_DH_ALPHA)
 
 
 def tool_transform(joint_positions: Sequence[float]) -> np.ndarray:

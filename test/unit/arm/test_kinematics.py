@@ -153,3 +153,13 @@ def test_wrap_near_picks_the_nearest_turn():
 def test_bad_raw_angle_count_is_refused():
     with pytest.raises(ValueError, match='expected 6 raw joint angles'):
         kin.raw_frames([0.0] * 5)
+
+
+def test_the_frames_are_the_chain_of_dh_transforms():
+    rng = np.random.default_rng(3)
+    for raw in rng.uniform(-2 * math.pi, 2 * math.pi, (50, 6)):
+        expected = [np.eye(4)]
+        for q, (a, d, alpha, sign, offset) in zip(raw, kin.DH_TABLE):
+            expected.append(expected[-1] @ kin.dh_transform(sign * q + offset, d, a, alpha))
+        for got, want in zip(kin.raw_frames(raw), expected):
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
