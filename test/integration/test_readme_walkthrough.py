@@ -159,6 +159,9 @@ class Session:
             except subprocess.TimeoutExpired:
                 os.killpg(process.pid, signal.SIGKILL)
                 process.wait()
+        # A node that outlived a killed launch (each runs in a session of its
+        # own) is found by its log, under this session's home.
+        subprocess.run(['pkill', '-KILL', '-f', f'__log:={self.home}/.ros/log/'], check=False)
 
 
 def line_count(path):

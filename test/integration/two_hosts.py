@@ -142,6 +142,13 @@ class TwoHosts:
         self.processes = []
         if self._made:
             for side in (ROBOT, OPERATOR):
+                # Whatever outlived its launch (roslaunch gives each node a
+                # session of its own, so the group's KILL does not reach them).
+                for pid in _ip('netns', 'pids', self.names[side], check=False).stdout.split():
+                    try:
+                        os.kill(int(pid), signal.SIGKILL)
+                    except (ProcessLookupError, ValueError):
+                        pass
                 _ip('netns', 'del', self.names[side], check=False)
             self._made = False
 
