@@ -97,6 +97,24 @@ class MicoSimTest(unittest.TestCase):
             message = self.msgs.PoseVelocity(*(list(linear) + list(angular)))
         self.velocity.publish(message)
 
+    def settled_time(self, quiet=0.3, timeout=5.0):
+        """Simulated time once it has stood still for ``quiet`` s of wall time.
+
+        On a busy machine this checker may still be reading /clock ticks the
+        simulator sent before it paused; reading the time at once took one
+        of those for the paused time.
+        """
+        deadline = time.monotonic() + timeout
+        last, since = rospy.get_time(), time.monotonic()
+        while time.monotonic() < deadline:
+            time.sleep(0.05)
+            now = rospy.get_time()
+            if now != last:
+                last, since = now, time.monotonic()
+            elif time.monotonic() - since >= quiet:
+                return now
+        self.fail(f'simulated time still moving {timeout:g} s after the pause (at {last:.3f} s)')
+
     def drive(self, linear, seconds, angular=(0.0, 0.0, 0.0)):
         """Publish a twist at the driver's command rate for ``seconds``; returns the last send time."""
         rate = rospy.Rate(self.profile.command_rate)
@@ -241,7 +259,7 @@ class MicoSimTest(unittest.TestCase):
         from std_srvs.srv import Empty, SetBool
         pause = rospy.ServiceProxy(f'{self.node}/pause', SetBool)
         self.assertTrue(pause(True).success)
-        frozen = rospy.get_time()
+        frozen = self.settled_time()
         time.sleep(0.5)  # wall time: simulated time stands still
         self.assertAlmostEqual(rospy.get_time(), frozen, delta=0.03)
         self.assertTrue(pause(False).success)
