@@ -30,7 +30,7 @@ $(STAMPS)/venv: requirements.txt requirements-dev.txt $(STAMPS)/apt
 		| { grep -v "is ignored: it is neither a file nor a directory" || true; }
 	@touch $@
 
-$(STAMPS)/build: $(STAMPS)/venv tools/build_workspace.sh $(BUILD_INPUTS)
+$(STAMPS)/build: $(STAMPS)/venv tools/build_workspace.sh tools/link_package.sh $(BUILD_INPUTS)
 	@echo "Building the catkin workspace in .ws (log: .ws/build.log)"
 	@tools/build_workspace.sh
 	@touch $@

@@ -10,21 +10,14 @@ mkdir -p "$ws/src"
 # The package in the workspace is a directory of links to the checkout's
 # top-level entries, not a link to the checkout itself: rosrun searches the
 # package directory following links, and must not wander into .ws or .venv.
-package_dir="$ws/src/lfd_actions"
-[ -L "$package_dir" ] && rm -f "$package_dir"
-mkdir -p "$package_dir"
-find "$package_dir" -maxdepth 1 -type l -delete
-for entry in "$root"/* ; do
-  name="$(basename "$entry")"
-  ln -sfn "../../../$name" "$package_dir/$name"
-done
+"$root/tools/link_package.sh" "$root" "$ws/src/lfd_actions"
 for package in jaco_msgs kinova_msgs; do
   # Look for the real package outside this workspace.
   found="$(env -u ROS_PACKAGE_PATH -u CMAKE_PREFIX_PATH rospack find "$package" 2>/dev/null || true)"
   if [ -n "$found" ] && [[ "$found" != "$root"/* ]]; then
     rm -f "$ws/src/$package"
     echo "Using the installed $package at $found"
-  else
+  elif [ "$(readlink "$ws/src/$package" 2>/dev/null)" != "../../compat/$package" ]; then
     ln -sfn "../../compat/$package" "$ws/src/$package"
   fi
 done
