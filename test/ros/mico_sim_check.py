@@ -101,8 +101,8 @@ class MicoSimTest(unittest.TestCase):
         """Simulated time once it has stood still for ``quiet`` s of wall time.
 
         On a busy machine this checker may still be reading /clock ticks the
-        simulator sent before it paused; reading the time at once took one
-        of those for the paused time.
+        simulator sent before it paused; reading the time at once could take
+        one of those for the paused time.
         """
         deadline = time.monotonic() + timeout
         last, since = rospy.get_time(), time.monotonic()

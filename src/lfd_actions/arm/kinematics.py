@@ -48,6 +48,9 @@ DH_TABLE = (
     (0.0, -D6B, np.pi, 1.0, np.pi / 2),
 )
 N_ARM = 6
+# The table's columns, for building all six link transforms at once.
+_DH_A, _DH_D, _DH_ALPHA, _DH_SIGN, _DH_OFFSET = (np.array(column) for column in zip(*DH_TABLE))
+_DH_COS_ALPHA, _DH_SIN_ALPHA = np.cos(_DH_ALPHA), np.sin(_DH_ALPHA)
 
 # The 2016 driver's joint states: j = RAW_TO_JOINT_OFFSET + RAW_TO_JOINT_SIGN * q.
 RAW_TO_JOINT_SIGN = np.array([-1.0, 1.0, -1.0, -1.0, -1.0, -1.0])
@@ -123,9 +126,6 @@ def raw_frames(raw_angles: Sequence[float]) -> List[np.ndarray]:
         frames.append(frames[-1] @ link)
     return frames
 
-
-_DH_A, _DH_D, _DH_ALPHA, _DH_SIGN, _DH_OFFSET = (np.array(column) for column in zip(*DH_TABLE))
-_DH_COS_ALPHA, _DH_SIN_ALPHA = np.cos(_DH_ALPHA), np.sin(_DH_ALPHA)
 
 
 def tool_transform(joint_positions: Sequence[float]) -> np.ndarray:
