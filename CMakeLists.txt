@@ -47,6 +47,7 @@ catkin_install_python(PROGRAMS
   scripts/demo_report
   scripts/demonstrate
   scripts/export_bag
+  scripts/export_dataset
   scripts/joy_node
   scripts/lab_check
   scripts/mico_sim

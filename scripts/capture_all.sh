@@ -12,7 +12,8 @@ usage: rosrun lfd_actions capture_all.sh [-o DIR] [--driver jaco|kinova] [--no-c
        rosrun lfd_actions capture_all.sh --export BAG [-o DIR] [--images] [--clouds]
 
 Records the arm driver's finger position, joint efforts, joint states and tool
-pose, and the camera's point cloud and RGB video, until Ctrl-C or SIGTERM (or
+pose, the commands it receives (Cartesian velocity, finger goals), and the
+camera's point cloud and RGB video, until Ctrl-C or SIGTERM (or
 for --duration, or until the disk is full: exit status 3), into
 DIR/capture_<date>.bag (default DIR:
 ~/.ros/lfd_actions/captures). Topic names follow the driver generation and
@@ -80,12 +81,15 @@ fi
 if [ "$driver" = jaco ]; then
   topics=(mico_arm_driver/out/finger_position mico_arm_driver/out/joint_efforts joint_states
           mico_arm_driver/out/tool_position)
+  commands=(mico_arm_driver/in/cartesian_velocity mico_arm_driver/fingers/finger_positions/goal)
 else
   # kinova_robot.launch leaves the joint states on the driver's out/joint_state
   topics=("$kinova_prefix/out/finger_position" "$kinova_prefix/out/joint_torques"
           "$kinova_prefix/out/joint_state" "$kinova_prefix/out/tool_pose")
+  commands=("$kinova_prefix/in/cartesian_velocity" "$kinova_prefix/fingers_action/finger_positions/goal")
 fi
 [ "$camera" = 1 ] && topics+=("$camera_ns/depth_registered/points" "$camera_ns/rgb/image_raw")
+# What the driver is told (export_dataset's actions): silent while nobody drives, so not expected.
 
 rostopic list >/dev/null 2>&1 || { echo "capture_all.sh: no ROS master at ${ROS_MASTER_URI:-http://localhost:11311}" >&2; exit 1; }
 
@@ -113,10 +117,10 @@ record=(rosbag record --lz4 -o "$out_dir/capture")
 [ -n "$split_size" ] && record+=(--split "--size=$split_size")
 [ -n "$duration" ] && record+=("--duration=$duration")
 # After --, rosbag's wrapper hands arguments to its recorder as they are.
-record+=("${extra[@]}" -- "--min-space=$(echo "$min_space" | tr K k)" "${topics[@]}")
+record+=("${extra[@]}" -- "--min-space=$(echo "$min_space" | tr K k)" "${topics[@]}" "${commands[@]}")
 
-echo "Recording ${#topics[@]} topics into $out_dir (Ctrl-C to stop):"
-printf '  %s\n' "${topics[@]}"
+echo "Recording ${#topics[@]} topics and the driver's commands into $out_dir (Ctrl-C to stop):"
+printf '  %s\n' "${topics[@]}" "${commands[@]}"
 # rosbag runs in its own session, so that a Ctrl-C reaches it exactly once,
 # from us, and we can wait for it to close its bag. `rosbag record` is a
 # wrapper around a recorder process: signal the whole group.

@@ -198,7 +198,7 @@ def export(arguments, read_bag: Optional[BagReader] = None) -> int:
 
 def main(argv: Optional[List[str]] = None, read_bag: Optional[BagReader] = None,
          default_primitives: Optional[str] = None) -> int:
-    arguments = build_parser().parse_args([a for a in (sys.argv[1:] if argv is None else argv) if ':=' not in a])
+    arguments = build_parser().parse_intermixed_args([a for a in (sys.argv[1:] if argv is None else argv) if ':=' not in a])
     if arguments.segment and not arguments.primitives and default_primitives:
         arguments.primitives = [default_primitives]
     return run_command(lambda a: export(a, read_bag), arguments, program='export_dataset')
