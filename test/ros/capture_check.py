@@ -3,7 +3,11 @@
 
 The bag must be closed (no .active left), open with rosbag (which reads its
 index), be lz4-compressed and hold messages of every arm topic of the 2016
-driver: finger position, joint efforts, joint states and tool position.
+driver: finger position, joint efforts, joint states and tool position, and
+the commands sent meanwhile (velocity at 40 Hz, one finger goal). Then
+``rosrun lfd_actions export_dataset BAG --format lerobot`` must give a
+dataset whose every frame is the bag's: the joint state and tool pose paired
+by stamps (nearest within 10 ms), held at 40 fps, and the command in force.
 """
 import glob
 import os
@@ -14,12 +18,17 @@ import tempfile
 import time
 import unittest
 
+import actionlib
+import numpy as np
 import rosbag
 import rospy
 import rostest
+from geometry_msgs.msg import TwistStamped
+from jaco_msgs.msg import SetFingersPositionAction, SetFingersPositionGoal
 
 TOPICS = ('joint_states', 'mico_arm_driver/out/finger_position',
           'mico_arm_driver/out/joint_efforts', 'mico_arm_driver/out/tool_position')
+COMMANDS = ('mico_arm_driver/in/cartesian_velocity', 'mico_arm_driver/fingers/finger_positions/goal')
 
 
 def default_sigint():
@@ -50,7 +59,8 @@ class CaptureTest(unittest.TestCase):
                                    stderr=subprocess.STDOUT, text=True, preexec_fn=default_sigint)
         try:
             self.wait_for_recording()
-            time.sleep(3.0)
+            self.drive(1.5)
+            time.sleep(1.5)
             capture.send_signal(signal.SIGINT)
             output, _ = capture.communicate(timeout=60)
         finally:
@@ -66,10 +76,69 @@ class CaptureTest(unittest.TestCase):
             counts = {topic.lstrip('/'): info[topic].message_count for topic in info}
             self.assertEqual(bag.get_compression_info().compression, 'lz4')
             self.assertGreater(bag.get_end_time() - bag.get_start_time(), 2.0)
-        self.assertEqual(sorted(counts), sorted(TOPICS))
+        self.assertEqual(sorted(counts), sorted(TOPICS + COMMANDS))
         for topic in TOPICS:
             self.assertGreater(counts[topic], 40, f'{topic}: {counts[topic]} messages in 3 s at 40 Hz')
+        self.assertGreater(counts[COMMANDS[0]], 30)
+        self.assertEqual(counts[COMMANDS[1]], 1)
         self.assertNotIn('published nothing', output)
+        self.export_reads_back(bags[0])
+
+    def drive(self, seconds):
+        """Up at 3 cm/s for ``seconds`` at 40 Hz, and the fingers closed half way meanwhile."""
+        fingers = actionlib.SimpleActionClient('/mico_arm_driver/fingers/finger_positions',
+                                               SetFingersPositionAction)
+        self.assertTrue(fingers.wait_for_server(rospy.Duration(10)))
+        publisher = rospy.Publisher('/mico_arm_driver/in/cartesian_velocity', TwistStamped, queue_size=10)
+        rate = rospy.Rate(40)
+        for tick in range(int(seconds * 40)):
+            twist = TwistStamped()
+            twist.header.stamp = rospy.Time.now()
+            twist.twist.linear.z = 0.03
+            publisher.publish(twist)
+            if tick == 10:
+                goal = SetFingersPositionGoal()
+                goal.fingers.finger1 = goal.fingers.finger2 = 3600.0
+                fingers.send_goal(goal)
+            rate.sleep()
+
+    def export_reads_back(self, bag_path):
+        import pyarrow.parquet as pq
+        out = os.path.join(self.directory, 'dataset')
+        done = subprocess.run(['rosrun', 'lfd_actions', 'export_dataset', bag_path, '--format', 'lerobot',
+                               '-o', out, '--task', 'lift'], capture_output=True, text=True, timeout=120)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertIn('action: commands', done.stdout)
+        data = {k: np.array(v) for k, v in
+                pq.read_table(os.path.join(out, 'data', 'chunk-000', 'file-000.parquet')).to_pydict().items()}
+        found = {t: [] for t in TOPICS + COMMANDS}
+        with rosbag.Bag(bag_path) as bag:
+            for topic, message, when in bag.read_messages():
+                found[topic.lstrip('/')].append((when.to_sec(), message))
+        poses = found['mico_arm_driver/out/tool_position']
+        pose_stamps = np.array([m.header.stamp.to_sec() for _, m in poses])
+        samples = []  # (bag time, state) of each joint state with a tool pose within 10 ms of its stamp
+        for when, joint in found['joint_states']:
+            gaps = np.abs(pose_stamps - joint.header.stamp.to_sec())
+            if gaps.min() <= 0.01 and (not samples or when > samples[-1][0]):
+                p = poses[int(np.argmin(gaps))][1].pose
+                samples.append((when, list(joint.position) + [p.position.x, p.position.y, p.position.z,
+                                                              p.orientation.x, p.orientation.y,
+                                                              p.orientation.z, p.orientation.w]))
+        times = [t for t, _ in samples]
+        twists = found[COMMANDS[0]]
+        goal_time, goal = found[COMMANDS[1]][0]
+        for k, j in enumerate(data['sample_index']):
+            at = times[0] + k / 40
+            self.assertEqual(j, max(i for i, t in enumerate(times) if t <= at + 1e-9), k)
+            self.assertTrue(np.array_equal(data['observation.state'][k], np.float32(samples[j][1])), k)
+            last = [m for t, m in twists if t <= at + 1e-9]
+            recent = [t for t, _ in twists if t <= at + 1e-9]
+            linear_z = last[-1].twist.linear.z if last and at - recent[-1] <= 0.25 + 1e-9 else 0.0
+            self.assertEqual(data['action'][k][2], np.float32(linear_z), k)
+            finger = goal.goal.fingers.finger1 * 0.7 / 5000 if at >= goal_time - 1e-9 else samples[j][1][6]
+            self.assertEqual(data['action'][k][6], np.float32(finger), k)
+        self.assertGreater(int(np.sum(data['action'][:, 2] == np.float32(0.03))), 40)
 
 
 if __name__ == '__main__':

@@ -5,6 +5,8 @@ apart from ``lfd_actions.export`` (loops, rotation matrices where the
 exporter uses quaternions), so that a round trip compares the exporter with
 the rules, not with itself.
 """
+import bisect
+
 import numpy as np
 
 from lfd_actions.arm.kinematics import quaternion_to_matrix, rotation_vector
@@ -17,12 +19,11 @@ def frame_samples(times, fps, start=None):
     """The sample each frame holds: frame k at start + k / fps holds the newest sample at or before it."""
     if start is None:
         start = times[0]
+    times = list(times)
     held = []
     k = 0
     while start + k / fps <= times[-1] + 1e-6 / fps:
-        t = start + k / fps
-        j = max(i for i in range(len(times)) if times[i] <= t + 1e-9)
-        held.append(j)
+        held.append(bisect.bisect_right(times, start + k / fps + 1e-9) - 1)
         k += 1
     return held
 
