@@ -6,6 +6,8 @@ received them, the pose 1 ms after the joints), finger positions and
 efforts, the driver's velocity commands and one finger goal, and an RGB
 camera at 15 Hz; ``read_capture`` reads the raw values back for checks.
 """
+import bisect
+
 import numpy as np
 
 JOINTS = [f'mico_joint_{i}' for i in range(1, 7)] + ['mico_joint_finger_1', 'mico_joint_finger_2']
@@ -84,3 +86,59 @@ def read_capture(path):
                 pixels = np.frombuffer(message.data, dtype=np.uint8).reshape(message.height, message.width, 3)
                 entry['values'].append(pixels if message.encoding == 'rgb8' else pixels[..., ::-1])
     return {k: {'times': np.array(v['times']), 'values': v['values']} for k, v in found.items()}
+
+
+def expected_capture(path, fps=40, hold=0.25, slop=0.01):
+    """What export_dataset must make of a jaco capture, worked out from its messages one frame at a time.
+
+    Samples: each joint state with a tool pose stamped within ``slop`` of it
+    (the nearest), timed by when the bag received the joint state; frames
+    from the later of the first sample and the first image, each holding
+    the newest sample (and image) at or before it; the action: the velocity
+    command in force (``hold``) and the last finger goal (counts * 0.7 / 5000).
+    Returns sample_index, state, action, images (or None) per frame.
+    """
+    import rosbag
+    found = {}
+    with rosbag.Bag(path) as bag:
+        for topic, message, when in bag.read_messages():
+            found.setdefault(topic.strip('/').split('/')[-1], []).append((when.to_sec(), message))
+    poses = found['tool_position']
+    stamps = np.array([m.header.stamp.to_sec() for _, m in poses])
+    samples = []
+    for when, joint in found['joint_states']:
+        gaps = np.abs(stamps - joint.header.stamp.to_sec())
+        if gaps.min() <= slop + 1e-12 and (not samples or when > samples[-1][0]):
+            p = poses[int(np.argmin(gaps))][1].pose
+            samples.append((when, list(joint.position) + [p.position.x, p.position.y, p.position.z,
+                                                          p.orientation.x, p.orientation.y, p.orientation.z,
+                                                          p.orientation.w]))
+    times = [t for t, _ in samples]
+    images = found.get('image_raw', [])
+    start = max(times[0], images[0][0]) if images else times[0]
+    twists = [(t, m.twist) for t, m in found.get('cartesian_velocity', [])]
+    goals = [(t, m.goal.fingers) for t, m in found.get('goal', [])]
+    index, state, action, shown = [], [], [], []
+    k = 0
+    while start + k / fps <= times[-1] + 1e-6 / fps:
+        at = start + k / fps
+        j = bisect.bisect_right(times, at + 1e-9) - 1
+        values = np.array(samples[j][1])
+        act = np.zeros(8)
+        before = [(t, w) for t, w in twists if t <= at + 1e-9]
+        if before and at - before[-1][0] <= hold + 1e-9:
+            w = before[-1][1]
+            act[:6] = [w.linear.x, w.linear.y, w.linear.z, w.angular.x, w.angular.y, w.angular.z]
+        act[6:] = values[6:8]
+        given = [f for t, f in goals if t <= at + 1e-9]
+        if given:
+            act[6:] = [given[-1].finger1 * 0.7 / 5000, given[-1].finger2 * 0.7 / 5000]
+        if images:
+            m = [msg for t, msg in images if t <= at + 1e-9][-1]
+            pixels = np.frombuffer(m.data, dtype=np.uint8).reshape(m.height, m.width, 3)
+            shown.append(pixels if m.encoding == 'rgb8' else pixels[..., ::-1])
+        index.append(j)
+        state.append(values)
+        action.append(act)
+        k += 1
+    return np.array(index), np.array(state), np.array(action), (np.array(shown) if images else None)

@@ -4,7 +4,6 @@ Each dataset is read back with pyarrow (and its videos with PyAV) and every
 value compared with its source: the bag's messages, or the dataset file's
 numbers, through the plain reference of test/unit/export_reference.py.
 """
-import bisect
 import json
 import os
 import subprocess
@@ -14,9 +13,9 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'unit'))
-from export_reference import command_action, expected_episode  # noqa: E402
+from export_reference import expected_episode  # noqa: E402
 
-from capture_bags import CAMERA, read_capture, write_capture  # noqa: E402
+from capture_bags import CAMERA, expected_capture, read_capture, write_capture  # noqa: E402
 
 REAL_FILES = ('test_set_1.csv', 'test_set_2.csv', 'test_set_3.csv', 'demo_set.csv', 'extra_set.csv')
 
@@ -44,30 +43,22 @@ def test_a_capture_bag_with_commands_and_a_camera_reads_back_equal(ros_workspace
     assert done.returncode == 0, done.stderr
     assert 'action: commands' in done.stdout and '1 camera(s) as video' in done.stdout
     info, data, episodes = tables(out)
-    raw = read_capture(bag)
-    joints, poses = raw['joint_states'], raw['mico_arm_driver/out/tool_position']
-    twists, goals = raw['mico_arm_driver/in/cartesian_velocity'], raw['mico_arm_driver/fingers/finger_positions/goal']
-    camera = raw[CAMERA]
     assert info['lfd_actions']['action_source'] == 'commands' and episodes[0]['tasks'] == ['lift the block']
-    start = camera['times'][0]  # the episode starts when every stream has begun: the first image
-    held = [bisect.bisect_right(list(joints['times']), start + k / 40 + 1e-9) - 1 for k in range(len(data['index']))]
-    assert data['sample_index'].tolist() == held
-    for k, j in enumerate(held):
-        state = np.concatenate([joints['values'][j], poses['values'][j]])  # pose j was stamped 1 ms after joints j
-        assert np.array_equal(data['observation.state'][k], state.astype(np.float32)), k
-        expected = command_action(start + k / 40, state[6:8], twists['times'], np.array(twists['values']), 0.25,
-                                  goals['times'], np.array(goals['values']) * 0.7 / 5000)
-        assert np.array_equal(data['action'][k], expected.astype(np.float32)), k
+    index, state, action, images = expected_capture(bag)
+    assert data['sample_index'].tolist() == index.tolist()
+    assert np.array_equal(data['observation.state'], state.astype(np.float32))
+    assert np.array_equal(data['action'], action.astype(np.float32))
     assert data['action'][:, 0].max() == np.float32(0.04) and data['action'][-1, 0] == 0  # stopped after 0.25 s
+    assert data['action'][-1, 6] == np.float32(7200 * 0.7 / 5000) != data['action'][0, 6]  # the goal, once sent
     key = 'observation.images.xtion_camera'
     assert info['features'][key]['shape'] == [48, 64, 3] and info['features'][key]['info']['video.fps'] == 40
     video = os.path.join(out, 'videos', key, 'chunk-000', 'file-000.mp4')
     with av.open(video) as container:
         frames = [f.to_ndarray(format='rgb24') for f in container.decode(video=0)]
-    assert len(frames) == len(held) == episodes[0]['length']
-    for k, pixels in enumerate(frames):
-        shown = bisect.bisect_right(list(camera['times']), start + k / 40 + 1e-9) - 1
-        assert np.array_equal(pixels, camera['values'][shown]), k  # lossless: every pixel
+    assert len(frames) == len(index) == episodes[0]['length']
+    assert all(np.array_equal(a, b) for a, b in zip(frames, images))  # lossless: every pixel
+    raw = read_capture(bag)
+    assert images[0].tobytes() == raw[CAMERA]['values'][0].tobytes()  # the episode starts at the first image
     assert check_dataset(out) == []
 
 

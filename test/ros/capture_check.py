@@ -14,6 +14,7 @@ import os
 import shutil
 import signal
 import subprocess
+import sys
 import tempfile
 import time
 import unittest
@@ -25,6 +26,9 @@ import rospy
 import rostest
 from geometry_msgs.msg import TwistStamped
 from jaco_msgs.msg import SetFingersPositionAction, SetFingersPositionGoal
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'integration'))
+from capture_bags import expected_capture  # noqa: E402  (the rules, worked out from the bag's messages)
 
 TOPICS = ('joint_states', 'mico_arm_driver/out/finger_position',
           'mico_arm_driver/out/joint_efforts', 'mico_arm_driver/out/tool_position')
@@ -111,33 +115,10 @@ class CaptureTest(unittest.TestCase):
         self.assertIn('action: commands', done.stdout)
         data = {k: np.array(v) for k, v in
                 pq.read_table(os.path.join(out, 'data', 'chunk-000', 'file-000.parquet')).to_pydict().items()}
-        found = {t: [] for t in TOPICS + COMMANDS}
-        with rosbag.Bag(bag_path) as bag:
-            for topic, message, when in bag.read_messages():
-                found[topic.lstrip('/')].append((when.to_sec(), message))
-        poses = found['mico_arm_driver/out/tool_position']
-        pose_stamps = np.array([m.header.stamp.to_sec() for _, m in poses])
-        samples = []  # (bag time, state) of each joint state with a tool pose within 10 ms of its stamp
-        for when, joint in found['joint_states']:
-            gaps = np.abs(pose_stamps - joint.header.stamp.to_sec())
-            if gaps.min() <= 0.01 and (not samples or when > samples[-1][0]):
-                p = poses[int(np.argmin(gaps))][1].pose
-                samples.append((when, list(joint.position) + [p.position.x, p.position.y, p.position.z,
-                                                              p.orientation.x, p.orientation.y,
-                                                              p.orientation.z, p.orientation.w]))
-        times = [t for t, _ in samples]
-        twists = found[COMMANDS[0]]
-        goal_time, goal = found[COMMANDS[1]][0]
-        for k, j in enumerate(data['sample_index']):
-            at = times[0] + k / 40
-            self.assertEqual(j, max(i for i, t in enumerate(times) if t <= at + 1e-9), k)
-            self.assertTrue(np.array_equal(data['observation.state'][k], np.float32(samples[j][1])), k)
-            last = [m for t, m in twists if t <= at + 1e-9]
-            recent = [t for t, _ in twists if t <= at + 1e-9]
-            linear_z = last[-1].twist.linear.z if last and at - recent[-1] <= 0.25 + 1e-9 else 0.0
-            self.assertEqual(data['action'][k][2], np.float32(linear_z), k)
-            finger = goal.goal.fingers.finger1 * 0.7 / 5000 if at >= goal_time - 1e-9 else samples[j][1][6]
-            self.assertEqual(data['action'][k][6], np.float32(finger), k)
+        index, state, action, _ = expected_capture(bag_path)
+        self.assertEqual(data['sample_index'].tolist(), index.tolist())
+        self.assertTrue(np.array_equal(data['observation.state'], state.astype(np.float32)))
+        self.assertTrue(np.array_equal(data['action'], action.astype(np.float32)))
         self.assertGreater(int(np.sum(data['action'][:, 2] == np.float32(0.03))), 40)
 
 
