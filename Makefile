@@ -61,7 +61,20 @@ $(STAMPS)/bench-venv: requirements-bench.txt $(STAMPS)/venv
 		| { grep -v "is ignored: it is neither a file nor a directory" || true; }
 	@touch $@
 
-bench: build $(STAMPS)/bench-venv
+# LeRobot's reader, which checks what export_dataset writes (benchmarks/bench_export.py),
+# in a venv of its own too: lerobot 0.4.4 pins torch and numpy of its own, and
+# the exporter never imports it. LEROBOT_VENV=DIR uses an existing one.
+LEROBOT_VENV ?= $(ROOT)/.venv-lerobot
+export LEROBOT_VENV
+
+$(STAMPS)/lerobot-venv: requirements-lerobot.txt $(STAMPS)/venv
+	@test -x $(LEROBOT_VENV)/bin/python || /usr/bin/python3 -m venv $(LEROBOT_VENV)
+	@echo "Installing LeRobot's reader (requirements-lerobot.txt) into $(LEROBOT_VENV)"
+	@$(LEROBOT_VENV)/bin/python -m pip install -q --disable-pip-version-check -r requirements-lerobot.txt 2>&1 \
+		| { grep -v "is ignored: it is neither a file nor a directory" || true; }
+	@touch $@
+
+bench: build $(STAMPS)/bench-venv $(STAMPS)/lerobot-venv
 	@./env.sh tools/run_bench.sh
 
 clean:
