@@ -18,8 +18,13 @@ server runs, and a classifier trained only on the real demonstrations
   recorded as one recording and segmented as ``classify_action -g`` does:
   share whose label sequence is the requested one;
 * one after another: ``--sequence`` random primitives, each from wherever
-  the one before left the arm: share refused for reach, by tens, and where
-  the tool was at each refusal;
+  the one before left the arm: share refused, by tens, and where the tool
+  was at each refusal; share of the performed ones the classifier names as
+  requested (each primitive's own part of the recording, its repositioning
+  left out); how many were performed after a repositioning, how far the
+  hand moved, and the tracking of the primitives and of the moves. Each
+  ``--max-reposition`` (m; 0: never) runs the same requests from the same
+  start, side by side;
 * grasps: ``--grasps`` goals ``[grasp, lift]`` with a block at the hand
   (pointing down, open, over a block placed as ``study.grasp_trials`` draws
   it): held when it is in the hand at the end, having risen with it.
@@ -115,15 +120,15 @@ def chains(setting, count: int, rng) -> dict:
     return {'examples': examples}
 
 
-def sequence(setting, count: int, rng, reach: float, checked: bool) -> dict:
+def sequence(setting, count: int, rng, reach: float, checked: bool, max_reposition: float) -> dict:
     """``count`` random primitives one after another; with ``checked`` false the kinematic check
     only says what it would refuse, and the plan is performed anyway (how far off it ends)."""
     from lfd_actions.arm import demonstrator, plans
     from lfd_actions.perform import library as library_module
     from lfd_actions.perform.performer import Options, Performer, Request
     from lfd_actions.perform.primitive import Workspace, kinematic_check
-    _, library, arm, view = setting
-    performer = Performer(library, Options(workspace=Workspace(reach=reach)))
+    classifier, library, arm, view = setting
+    performer = Performer(library, Options(workspace=Workspace(reach=reach), max_reposition=max_reposition))
     verdicts = []
 
     def unchecked(plan, joints):
@@ -139,12 +144,26 @@ def sequence(setting, count: int, rng, reach: float, checked: bool) -> dict:
             label = str(rng.choice(LABELS))
             _, position, _ = arm.pose()
             verdicts.clear()
+            arm.recorder.start()
             outcome = performer.perform(arm, [Request(label)])[0]
+            arm.wait_until(arm.now() + 0.1)
+            recognized = ''
+            if outcome.success:
+                demo = arm.recorder.finish(label)
+                part = demo.sliced(int(np.searchsorted(demo.times, outcome.start, 'left')),
+                                   int(np.searchsorted(demo.times, outcome.end, 'right')), label)
+                recognized = str(classifier.predict([part])[0])
+            else:
+                arm.recorder.stop()
+            moved = outcome.reposition
             step = {'label': label, 'success': outcome.success, 'message': outcome.message,
-                    'scale': outcome.plan.scale if outcome.plan else 0.0,
+                    'recognized': recognized, 'scale': outcome.plan.scale if outcome.plan else 0.0,
                     'z': float(position[2]), 'radius': float(np.hypot(position[0], position[1])),
                     'from_shoulder': float(np.linalg.norm(position - plans.SHOULDER)),
-                    'error_max_mm': 1000 * outcome.tracking_error_max}
+                    'error_max_mm': 1000 * outcome.tracking_error_max,
+                    'repositioned': moved is not None, 'reposition_m': outcome.reposition_distance,
+                    'reposition_error_max_mm': 1000 * moved.max if moved is not None else 0.0,
+                    'reposition_seconds': max(0.0, moved.end - moved.start) if moved is not None else 0.0}
             if verdicts and verdicts[-1] and outcome.plan is not None:
                 step['check_would_refuse'] = True
                 step['end_off_mm'] = 1000 * float(np.linalg.norm(outcome.plan.positions[-1] - arm.pose()[1]))
@@ -215,7 +234,7 @@ def run_task(task) -> dict:
     elif kind == 'chains':
         result = chains(setting, count, rng)
     else:
-        result = sequence(setting, count, rng, *name[:2])
+        result = sequence(setting, count, rng, name[0], name[1], name[3])
     result.update(kind=kind, name=name, sim_seconds=setting[2].now(),
                   wall_seconds=time.perf_counter() - started)
     return result
@@ -234,9 +253,11 @@ def tasks_for(args) -> list:
     for run in range(args.runs if args.sequence else 0):  # each reach: the same requests from the same start
         seed = [args.seed, 3] + ([run] if run else [])
         for reach in args.reach:
-            tasks.append(('sequence', (reach, True, run), args.sequence, seed, args.source))
+            for moving in args.max_reposition:
+                tasks.append(('sequence', (reach, True, run, moving), args.sequence, seed, args.source))
         if args.check_off:
-            tasks.append(('sequence', (args.reach[0], False, run), args.sequence, seed, args.source))
+            tasks.append(('sequence', (args.reach[0], False, run, args.max_reposition[0]), args.sequence, seed,
+                          args.source))
     for index, start in enumerate(range(0, args.grasps, 5)):
         tasks.append(('grasps', index, min(5, args.grasps - start), start, args.source))
     # the longest first, so that the jobs finish together
@@ -282,10 +303,10 @@ def merge(results, args) -> dict:
             'refused': sum(not p for e in examples for p in e['performed']) / requested,
             'examples': examples}
     runs = [r for r in results if r['kind'] == 'sequence']
-    for run in sorted(runs, key=lambda r: (not r['name'][1], r['name'][0], r['name'][2])):
-        steps, (reach, checked, number) = run['steps'], run['name']
+    for run in sorted(runs, key=lambda r: (not r['name'][1], r['name'][0], -r['name'][3], r['name'][2])):
+        steps, (reach, checked, number, moving) = run['steps'], run['name']
         refused = [not s['success'] for s in steps]
-        entry = {'reach': reach, 'checked': checked, 'run': number, 'count': len(steps),
+        entry = {'reach': reach, 'checked': checked, 'run': number, 'max_reposition': moving, 'count': len(steps),
                  'refused': float(np.mean(refused)),
                  'scaled': float(np.mean([s['success'] and s['scale'] < 1.0 for s in steps])),
                  'refused_by_tens': [float(np.mean(refused[k:k + 10])) for k in range(0, len(steps), 10)],
@@ -298,19 +319,32 @@ def merge(results, args) -> dict:
             entry['others_error_max_mm'] = max([s['error_max_mm'] for s in steps
                                                 if s['success'] and not s.get('check_would_refuse')] or [0.0])
         figures.setdefault('sequence', []).append(entry)
-    for reach, checked in sorted({(e['reach'], e['checked']) for e in figures.get('sequence', [])}):
-        same = [e for e in figures['sequence'] if (e['reach'], e['checked']) == (reach, checked)]
-        figures.setdefault('sequence_totals', []).append({
-            'reach': reach, 'checked': checked, 'runs': len(same), 'count': sum(e['count'] for e in same),
-            'refused': float(np.mean([not s['success'] for e in same for s in e['steps']])),
-            'performed_error_max_mm': max([s['error_max_mm'] for e in same for s in e['steps'] if s['success']]
-                                          or [0.0])})
+    kinds = {(e['reach'], e['checked'], e['max_reposition']) for e in figures.get('sequence', [])}
+    for reach, checked, moving in sorted(kinds, key=lambda kind: (not kind[1], kind[0], -kind[2])):
+        same = [e for e in figures['sequence'] if (e['reach'], e['checked'], e['max_reposition']) == (reach, checked, moving)]
+        figures.setdefault('sequence_totals', []).append(sequence_total(same, reach, checked, moving))
     rows = sorted((row for r in results if r['kind'] == 'grasps' for row in r['rows']), key=lambda row: row['seed'])
     if rows:
         figures['grasps'] = {'count': len(rows), 'held': sum(row['held'] for row in rows),
                              'performed': sum(all(row['performed']) for row in rows), 'rows': rows}
     figures['sim_seconds'] = float(sum(r['sim_seconds'] for r in results))
     return figures
+
+
+def sequence_total(same, reach, checked, moving) -> dict:
+    steps = [s for e in same for s in e['steps']]
+    performed = [s for s in steps if s['success']]
+    moved = [s for s in steps if s['repositioned']]
+    return {'reach': reach, 'checked': checked, 'max_reposition': moving, 'runs': len(same), 'count': len(steps),
+            'refused': float(np.mean([not s['success'] for s in steps])),
+            'scaled': float(np.mean([s['success'] and s['scale'] < 1.0 for s in steps])),
+            'recognised': float(np.mean([s['recognized'] == s['label'] for s in performed])) if performed else 0.0,
+            'performed_error_max_mm': max([s['error_max_mm'] for s in performed] or [0.0]),
+            'repositioned': len(moved), 'repositioned_performed': sum(s['success'] for s in moved),
+            'reposition_m_median': float(np.median([s['reposition_m'] for s in moved])) if moved else 0.0,
+            'reposition_m_max': max([s['reposition_m'] for s in moved] or [0.0]),
+            'reposition_error_max_mm': max([s['reposition_error_max_mm'] for s in moved] or [0.0]),
+            'reposition_seconds_median': float(np.median([s['reposition_seconds'] for s in moved])) if moved else 0.0}
 
 
 def report(figures) -> None:
@@ -338,9 +372,11 @@ def report(figures) -> None:
     for entry in figures.get('sequence', []):
         tens = ', '.join(f'{100 * share:.0f}%' for share in entry['refused_by_tens'])
         check = 'kinematic check' if entry['checked'] else 'kinematic check OFF'
-        print(f'  one after another (reach {entry["reach"]:g} m, {check}, run {entry["run"] + 1}): '
-              f'{100 * entry["refused"]:.1f}% refused for reach, {100 * entry["scaled"]:.1f}% scaled down '
-              f'({entry["count"]}); refused by tens: {tens}')
+        moves = sum(s['repositioned'] for s in entry['steps'])
+        print(f'  one after another (reach {entry["reach"]:g} m, {check}, repositioning up to '
+              f'{entry["max_reposition"]:g} m, run {entry["run"] + 1}): {100 * entry["refused"]:.1f}% refused, '
+              f'{100 * entry["scaled"]:.1f}% scaled down, {moves} repositioned ({entry["count"]}); refused by '
+              f'tens: {tens}')
         if not entry['checked']:
             ends = ', '.join(f'{value:.0f}' for value in entry['would_refuse_end_off_mm'])
             print(f'    the check would have refused {entry["check_would_refuse"]}; performed anyway they ended '
@@ -352,9 +388,16 @@ def report(figures) -> None:
                       f'{step["from_shoulder"]:.2f} m from the shoulder: {step["message"][:90]}')
     for total in figures.get('sequence_totals', []):
         check = 'kinematic check' if total['checked'] else 'kinematic check OFF'
-        print(f'  one after another, reach {total["reach"]:g} m, {check}: {100 * total["refused"]:.1f}% of '
-              f'{total["count"]} refused ({total["runs"]} runs); performed ones tracked within '
-              f'{total["performed_error_max_mm"]:.1f} mm (max)')
+        print(f'  one after another, reach {total["reach"]:g} m, {check}, repositioning up to '
+              f'{total["max_reposition"]:g} m: {100 * total["refused"]:.1f}% of {total["count"]} refused '
+              f'({total["runs"]} runs), {100 * total["scaled"]:.1f}% scaled down; performed ones recognised as '
+              f'requested {100 * total["recognised"]:.1f}%, tracked within {total["performed_error_max_mm"]:.1f} mm '
+              f'(max)')
+        if total['repositioned']:
+            print(f'    {total["repositioned"]} repositioning moves ({total["repositioned_performed"]} then performed): '
+                  f'{100 * total["reposition_m_median"]:.0f} cm median, {100 * total["reposition_m_max"]:.0f} cm max, '
+                  f'{total["reposition_seconds_median"]:.1f} s median, tracked within '
+                  f'{total["reposition_error_max_mm"]:.1f} mm')
     if 'grasps' in figures:
         entry = figures['grasps']
         print(f'  grasp then lift, a block at the hand: {entry["held"]} of {entry["count"]} held and lifted, '
@@ -378,6 +421,8 @@ def main() -> int:
     parser.add_argument('--reach', type=float, nargs='+', default=[0.70],
                         help='~reach of each one-after-another run (m; the same requests in each)')
     parser.add_argument('--runs', type=int, default=1, help='one-after-another runs at each reach (own seeds)')
+    parser.add_argument('--max-reposition', type=float, nargs='+', default=[0.40],
+                        help='~max_reposition of each one-after-another run (m; 0: never; the same requests)')
     parser.add_argument('--check-off', action='store_true',
                         help='one more run at the first reach: the kinematic check says, but does not refuse')
     parser.add_argument('--jobs', type=int, default=1, help='processes running the tasks')

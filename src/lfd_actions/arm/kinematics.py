@@ -225,6 +225,73 @@ def resolve_twist(joint_positions: Sequence[float], twist: Sequence[float], dt: 
     return rates * scale, scale
 
 
+# --- many poses at once (the kinematic model following many plans: perform.model) --------
+
+def jacobians(joint_positions: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Tool frames (m, 4, 4) and geometric Jacobians (m, 6, 6) of ``m`` poses (m, 6), as ``tool_transform``
+    and ``jacobian`` give them one pose at a time."""
+    raw = joint_to_raw(np.asarray(joint_positions, dtype=np.float64))
+    count = len(raw)
+    theta = _DH_SIGN * raw + _DH_OFFSET
+    ct, st = np.cos(theta), np.sin(theta)
+    links = np.zeros((count, N_ARM, 4, 4))
+    links[..., 0, 0], links[..., 0, 1], links[..., 0, 2], links[..., 0, 3] = ct, -st * _DH_COS_ALPHA, st * _DH_SIN_ALPHA, _DH_A * ct
+    links[..., 1, 0], links[..., 1, 1], links[..., 1, 2], links[..., 1, 3] = st, ct * _DH_COS_ALPHA, -ct * _DH_SIN_ALPHA, _DH_A * st
+    links[..., 2, 1], links[..., 2, 2], links[..., 2, 3] = _DH_SIN_ALPHA, _DH_COS_ALPHA, _DH_D
+    links[..., 3, 3] = 1.0
+    frames = np.empty((count, N_ARM + 1, 4, 4))
+    frames[:, 0] = np.eye(4)
+    for k in range(N_ARM):
+        frames[:, k + 1] = frames[:, k] @ links[:, k]
+    tool = frames[:, -1, :3, 3]
+    axes = frames[:, :N_ARM, :3, 2]
+    arms = tool[:, None, :] - frames[:, :N_ARM, :3, 3]
+    linear = np.cross(axes, arms) * _JACOBIAN_SIGNS[None, :, None]
+    return frames[:, -1], np.concatenate([linear.transpose(0, 2, 1),
+                                          (axes * _JACOBIAN_SIGNS[None, :, None]).transpose(0, 2, 1)], axis=1)
+
+
+def resolve_twists(joint_positions: np.ndarray, twists: np.ndarray, dt: float,
+                   jacs: Optional[np.ndarray] = None) -> np.ndarray:
+    """``resolve_twist`` for ``m`` poses (m, 6) and twists (m, 6) at once: the rates (m, 6).
+
+    The damped least squares of all at once; a pose whose rates would take a
+    joint within the margin of a limit is resolved alone by ``resolve_twist``
+    (which locks the joint), the same numbers either way.
+    """
+    positions = np.asarray(joint_positions, dtype=np.float64)[:, :N_ARM]
+    wanted = np.asarray(twists, dtype=np.float64)
+    jacs = jacobians(positions)[1] if jacs is None else jacs
+    u, singular, vt = np.linalg.svd(jacs, full_matrices=False)
+    smallest = singular[:, -1]
+    threshold, max_damping = 0.02, 0.04
+    damping_sq = np.where(smallest < threshold, (1.0 - (smallest / threshold) ** 2) * max_damping ** 2, 0.0)
+    gains = singular / (singular ** 2 + damping_sq[:, None])
+    rates = np.einsum('mji,mj->mi', vt, gains * np.einsum('mji,mj->mi', u, wanted))
+    after = positions + rates * dt
+    margin = 0.02
+    hitting = (((after < JOINT_LOWER + margin) & (rates < 0)) | ((after > JOINT_UPPER - margin) & (rates > 0))).any(1)
+    peak = np.max(np.abs(rates) / MAX_JOINT_SPEED, axis=1)
+    rates = rates * np.where(peak > 1.0, 1.0 / np.maximum(peak, 1e-300), 1.0)[:, None]
+    for row in np.flatnonzero(hitting):
+        rates[row] = resolve_twist(positions[row], wanted[row], dt)[0]
+    return rates
+
+
+def rotation_vectors(rotations: np.ndarray) -> np.ndarray:
+    """``rotation_vector`` of ``m`` rotation matrices (m, 3, 3) at once: (m, 3)."""
+    cosine = (np.trace(rotations, axis1=1, axis2=2) - 1.0) / 2.0
+    angle = np.arccos(np.clip(cosine, -1.0, 1.0))
+    skew = np.stack([rotations[:, 2, 1] - rotations[:, 1, 2], rotations[:, 0, 2] - rotations[:, 2, 0],
+                     rotations[:, 1, 0] - rotations[:, 0, 1]], axis=1)
+    small = angle < 1e-9
+    factor = np.where(small, 0.5, angle / (2.0 * np.sin(np.where(small, 1.0, angle))))
+    vectors = factor[:, None] * skew
+    for row in np.flatnonzero(np.pi - angle < 1e-6):
+        vectors[row] = rotation_vector(rotations[row])
+    return vectors
+
+
 def manipulability_floor(joint_positions: Sequence[float]) -> float:
     """The smallest singular value of the Jacobian: near 0 at a singularity."""
     return float(np.linalg.svd(jacobian(joint_positions), compute_uv=False)[-1])
@@ -262,6 +329,17 @@ def quaternion_to_matrix(quaternion: Sequence[float]) -> np.ndarray:
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
     ])
+
+
+def quaternions_to_matrices(quaternions: np.ndarray) -> np.ndarray:
+    """``quaternion_to_matrix`` of (n, 4) quaternions at once: (n, 3, 3)."""
+    q = np.asarray(quaternions, dtype=np.float64)
+    x, y, z, w = (q / np.linalg.norm(q, axis=1, keepdims=True)).T
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], axis=1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], axis=1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=1),
+    ], axis=1)
 
 
 def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:

@@ -77,7 +77,7 @@ def main(argv=None) -> int:
         return 1
     outcomes = [{'label': o.label, 'success': o.success, 'message': o.message, 'recognized': o.recognized,
                  'tracking_error_rms': o.tracking_error_rms, 'tracking_error_max': o.tracking_error_max,
-                 'seconds': o.seconds} for o in result.outcomes]
+                 'seconds': o.seconds, 'reposition_distance': o.reposition_distance} for o in result.outcomes]
     if not outcomes:
         outcomes = [{'label': label, 'success': False, 'message': result.message, 'recognized': '',
                      'tracking_error_rms': 0.0, 'tracking_error_max': 0.0, 'seconds': 0.0}

@@ -41,7 +41,7 @@ from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.nodes.perform_classify import Namer
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.perform.library import MODES, Library, Limits
-from lfd_actions.perform.performer import Options, Performer, Request
+from lfd_actions.perform.performer import Options, Performer, Request, stretches
 from lfd_actions.perform.primitive import Workspace
 from lfd_actions.perform.tracking import POSE_TIMEOUT, Arm, Gains
 from lfd_actions.record.recording import KINOVA_TO_JACO_FINGER, DemonstrationRecorder, joint_order
@@ -63,6 +63,8 @@ PARAMETERS = [
     Parameter('reach', 0.70, 'm', 'the tool stays this close to the shoulder (then the kinematic check)',
               minimum=0.1),
     Parameter('floor', 0.02, 'm', 'the tool stays this high above the table (z in mico_link_base)'),
+    Parameter('max_reposition', 0.40, 'm', 'farthest the hand first moves to a start from which a primitive '
+              'fits (0: never)', minimum=0.0),
     Parameter('classify', True, '', 'have classify_action (if running) name what was performed'),
     Parameter('slop', 0.01, 's', 'joint states and tool pose pair when this close in time', minimum=0.0),
 ]
@@ -168,7 +170,8 @@ class PerformActionNode:
         self.library = Library(dataset.demonstrations, path)
         options = Options(Workspace(params['reach'], params['floor']),
                           Limits(params['max_linear_speed'], params['max_angular_speed']),
-                          Gains(params['position_gain'], params['orientation_gain']), params['mode'])
+                          Gains(params['position_gain'], params['orientation_gain']), params['mode'],
+                          params['max_reposition'])
         self.performer = Performer(self.library, options)
         arm = params['arm'] or '/' + self.profile.node_name
         self.arm = RosArm(self.profile, arm)
@@ -244,8 +247,8 @@ class PerformActionNode:
         self.recorder.start()
         outcomes = self.performer.perform(
             self.arm, requests, speed, self.should_stop,
-            lambda index, progress, error: self.server.publish_feedback(
-                PerformActionFeedback(index, requests[index].label, progress, error)),
+            lambda index, progress, error, moving: self.server.publish_feedback(
+                PerformActionFeedback(index, requests[index].label, progress, error, moving)),
             lambda index, label, time: self.recorder.mark(label, time))
         self.wait_for_samples(max((o.end for o in outcomes), default=0.0))
         self.finish(result, outcomes)
@@ -282,31 +285,51 @@ class PerformActionNode:
             recording = None
         errors, performed = [], []
         for outcome in outcomes:
+            moved = outcome.reposition
             entry = PrimitiveOutcome(label=outcome.label, success=outcome.success, message=outcome.message,
                                      tracking_error_rms=outcome.tracking_error_rms,
                                      tracking_error_max=outcome.tracking_error_max, seconds=outcome.seconds,
-                                     scale=outcome.plan.scale if outcome.plan else 0.0)
+                                     scale=outcome.plan.scale if outcome.plan else 0.0, repositioned=moved is not None,
+                                     reposition_distance=outcome.reposition_distance,
+                                     reposition_seconds=max(0.0, moved.end - moved.start) if moved else 0.0)
             if outcome.tracking is not None:
                 errors.extend(outcome.tracking.errors)
             if recording is not None and outcome.plan is not None:
                 entry.start_index = int(np.searchsorted(recording.times, outcome.start, 'left'))
                 entry.end_index = int(np.searchsorted(recording.times, outcome.end, 'right'))
+                if moved is not None:
+                    entry.reposition_start_index = int(np.searchsorted(recording.times, moved.start, 'left'))
+                    entry.reposition_end_index = min(entry.start_index, int(np.searchsorted(recording.times,
+                                                                                            moved.end, 'right')))
                 if entry.end_index - entry.start_index >= 2:
                     performed.append((entry, recording.sliced(entry.start_index, entry.end_index)))
             result.outcomes.append(entry)
         if recording is not None and performed:
-            first, last = performed[0][0].start_index, performed[-1][0].end_index
+            # the whole: from the first part (or the move to its start) to the last part's end
+            first = performed[0][0].reposition_start_index if performed[0][0].repositioned else \
+                performed[0][0].start_index
+            last = performed[-1][0].end_index
             whole = recording.sliced(first, last, '|'.join(entry.label for entry, _ in performed))
             for entry, _ in performed:
                 entry.start_index, entry.end_index = entry.start_index - first, entry.end_index - first
+                if entry.repositioned:
+                    entry.reposition_start_index -= first
+                    entry.reposition_end_index -= first
             result.performed = demonstration_to_msg(whole)
             if self.namer is not None:
-                result.recognized = self.namer.name(whole, [(entry, part) for entry, part in performed])
+                runs = [[performed[k] for k in run] for run in stretches([e.repositioned for e, _ in performed])]
+                result.recognized = self.namer.name(
+                    [(entry, part) for entry, part in performed],
+                    [whole.sliced(run[0][0].start_index, run[-1][0].end_index) for run in runs],
+                    [len(run) for run in runs])
         result.tracking_error_rms = float(np.sqrt(np.mean(np.square(errors)))) if errors else 0.0
         result.tracking_error_max = float(np.max(errors)) if errors else 0.0
         failed = [o for o in outcomes if not o.success]
         result.success = bool(outcomes) and not failed
-        result.message = 'performed ' + ', '.join(o.label for o in outcomes) if not failed else \
+        moves = [f'{o.label} after repositioning {100 * o.reposition_distance:.0f} cm' for o in outcomes
+                 if o.success and o.reposition is not None]
+        result.message = ('performed ' + ', '.join(o.label for o in outcomes) +
+                          (f' ({"; ".join(moves)})' if moves else '')) if not failed else \
             '; '.join(f'{o.label}: {o.message}' for o in failed)
 
 

@@ -37,15 +37,25 @@ class Namer:
             return None
         return answer if answer.success else None
 
-    def name(self, whole, parts) -> str:
-        """Fill in each part's ``recognized``; the whole's label (segmented into a|b|c when several)."""
+    def name(self, parts, stretches, counts) -> str:
+        """Fill in each part's ``recognized``; the whole's label, a|b|c.
+
+        ``stretches`` are the recording's runs of parts unbroken by a
+        repositioning (``counts`` parts each): each is segmented on its own
+        when it holds several, so that no move between them is named.
+        """
         self.missing = False
         for entry, part in parts:
             answer = self.classify(part)
             entry.recognized = answer.label if answer is not None else ''
-        if len(parts) == 1:
-            return parts[0][0].recognized
-        answer = self.classify(whole, segment=True)
-        if answer is None:
-            return ''
-        return '|'.join(segment.label for segment in answer.segments) or answer.label
+        labels, first = [], 0
+        for stretch, count in zip(stretches, counts):
+            if count == 1:
+                labels.append(parts[first][0].recognized)
+            else:
+                answer = self.classify(stretch, segment=True)
+                if answer is None:
+                    return ''
+                labels.append('|'.join(segment.label for segment in answer.segments) or answer.label)
+            first += count
+        return '|'.join(labels) if all(labels) else ''

@@ -5,8 +5,11 @@ for it. ``choose`` plans one of them from the current pose:
 
 * ``nearest`` (the default, by measurement: docs/perform.md): the
   demonstration whose start is nearest the current pose among those whose
-  motion fits the workspace whole; if none does, the one that fits at the
-  largest scale (not below ``MIN_SCALE``); otherwise refused;
+  motion fits the workspace whole; if none does (or the joints cannot follow
+  it), the hand is first moved to the nearest start from which one does
+  (``start.find_start``, within ``max_reposition``); failing that, the one
+  that fits from here at the largest scale (not below ``MIN_SCALE``);
+  otherwise refused, with the reasons;
 * ``all``: the DMPs of all the label's demonstrations averaged in the
   frame of where each hand pointed, played like one demonstration.
 
@@ -27,6 +30,7 @@ from ..dataset import GROUP_SEPARATOR, Demonstration
 from .dmp import quaternion_exp, quaternion_log
 from .primitive import (Plan, Primitive, Refused, Workspace, heading, heading_change, kinematic_check,
                         learn, plan_from, start_distance)
+from .start import MAX_DISTANCE, find_start
 
 MODES = ('nearest', 'all')
 SCALES = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
@@ -90,8 +94,14 @@ class Limits:
 def choose(primitives: Sequence[Primitive], position: np.ndarray, rotation: np.ndarray,
            fingers: np.ndarray, joints: Optional[np.ndarray], workspace: Workspace = Workspace(),
            mode: str = 'nearest', speed: float = 1.0, limits: Limits = Limits(),
-           goal: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> Plan:
-    """The plan of one of ``primitives`` (one label's) from the current pose; Refused if none fits."""
+           goal: Optional[Tuple[np.ndarray, np.ndarray]] = None,
+           max_reposition: float = MAX_DISTANCE) -> Plan:
+    """The plan of one of ``primitives`` (one label's) from the current pose; Refused if none fits.
+
+    Whole from here first; then whole from the nearest start that fits
+    (``plan.reposition`` the move there; ``max_reposition`` 0: never); then
+    scaled down from here.
+    """
     if mode not in MODES:
         raise ValueError(f'mode must be one of {", ".join(MODES)}, got {mode!r}')
     if not primitives:
@@ -101,15 +111,21 @@ def choose(primitives: Sequence[Primitive], position: np.ndarray, rotation: np.n
     ranked = sorted(primitives, key=lambda p: start_distance(p, position, rotation))
     if goal is not None:
         return _towards_goal(ranked[0], position, rotation, fingers, joints, workspace, speed, limits, goal)
+    planned: Dict[Tuple[int, float], Plan] = {}
+
+    def plan_at(primitive: Primitive, scale: float) -> Plan:
+        key = (id(primitive), scale)
+        if key not in planned:
+            planned[key] = _within_limits(primitive, position, rotation, fingers, scale, speed, limits)
+        return planned[key]
+
     fitting = []
-    reason = ''
+    reason = whole_reason = ''
     for order, primitive in enumerate(ranked):
         scales, why = fit_scales(primitive, position, rotation, workspace)
         reason = reason or why
+        whole_reason = whole_reason or (why if 1.0 not in scales else '')
         fitting.extend((-scale, order, primitive) for scale in scales)
-    if not fitting:
-        raise Refused(f'it would go {reason} even at {MIN_SCALE:g} of its size '
-                      f'(nearest demonstration: {ranked[0].source})')
     # Whole before scaled, then nearest first; the joints have the last word:
     # the nearest few at each scale, from the whole down.
     fitting.sort(key=lambda entry: entry[:2])
@@ -119,17 +135,57 @@ def choose(primitives: Sequence[Primitive], position: np.ndarray, rotation: np.n
         per_scale[entry[0]] = per_scale.get(entry[0], 0) + 1
         if per_scale[entry[0]] <= PER_SCALE:
             tries.append(entry)
-    fitting = tries
+    whole = [entry for entry in tries if entry[0] == -1.0]
+    plan, problem = _followable(whole, plan_at, joints)
+    if plan is not None:
+        return plan
+    here = (f'from where it was, {problem}' if problem else
+            f'from where it was, it would go {whole_reason or reason}')
+    moved = ''
+    if max_reposition > 0:
+        try:
+            return find_start(ranked, position, rotation, fingers, joints, workspace,
+                              lambda primitive: plan_at(primitive, 1.0), limits.linear, max_reposition, here)
+        except Refused as error:
+            moved = f'; {error}'
+    scaled = [entry for entry in tries if entry[0] != -1.0]
+    plan, scaled_problem = _followable(scaled[:KINEMATIC_TRIES], plan_at, joints)
+    if plan is not None:
+        plan.notes.append(f'scaled to {plan.scale:g} of the demonstrated displacement to '
+                          'stay inside the workspace')
+        return plan
+    if scaled_problem or (problem and not reason):
+        raise Refused((scaled_problem or problem) + moved)
+    raise Refused(f'it would go {reason} even at {MIN_SCALE:g} of its size '
+                  f'(nearest demonstration: {ranked[0].source}){moved}')
+
+
+def _followable(entries, plan_at, joints) -> Tuple[Optional[Plan], str]:
+    """The first of ``entries`` (-scale, order, primitive) the joints can follow, or None and why not."""
     problem = ''
-    for negative_scale, _, primitive in fitting[:KINEMATIC_TRIES]:
-        plan = _within_limits(primitive, position, rotation, fingers, -negative_scale, speed, limits)
+    for negative_scale, _, primitive in entries:
+        plan = plan_at(primitive, -negative_scale)
         problem = kinematic_check(plan, joints) if joints is not None else ''
         if not problem:
-            if plan.scale < 1.0:
-                plan.notes.append(f'scaled to {plan.scale:g} of the demonstrated displacement to '
-                                  'stay inside the workspace')
-            return plan
-    raise Refused(problem)
+            return plan, ''
+    return None, problem
+
+
+def replan(plan: Plan, position: np.ndarray, rotation: np.ndarray, fingers: np.ndarray,
+           joints: Optional[np.ndarray], workspace: Workspace = Workspace()) -> Plan:
+    """``plan``'s primitive planned again, as it was, from where the arm now is (after a repositioning).
+
+    Refused when, from here, it leaves the workspace or the joints cannot follow it.
+    """
+    again = plan_from(plan.primitive, position, rotation, fingers, plan.scale, None, plan.speed)
+    again.notes = list(plan.notes)
+    why = workspace.violation(again.positions)
+    if why:
+        raise Refused(f'after repositioning it would go {why}')
+    problem = kinematic_check(again, joints) if joints is not None else ''
+    if problem:
+        raise Refused(f'after repositioning, {problem}')
+    return again
 
 
 def fit_scales(primitive: Primitive, position: np.ndarray, rotation: np.ndarray,

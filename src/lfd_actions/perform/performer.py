@@ -3,7 +3,11 @@
 ``Performer.perform`` takes a list of requests (a label, or a demonstration
 to perform instead, and an optional goal pose), plans each from the pose the
 arm is in when its turn comes (``library.choose``) and follows it
-(``tracking.track``). A refused or failed primitive does not stop the rest;
+(``tracking.track``). When it fits only from another start, the hand is
+first moved there (the plan's ``reposition``, tracked as a plan is, with the
+same limits and stop rules), and the primitive planned again from where that
+move ended; the move is the outcome's ``reposition``, apart from the
+primitive's ``start``..``end``. A refused or failed primitive does not stop the rest;
 a stop (cancel, the operator taking over, the driver gone) ends the whole
 list, the primitives not yet begun answered as not performed.
 """
@@ -15,8 +19,9 @@ from typing import Callable, List, Optional, Sequence, Tuple
 import numpy as np
 
 from ..dataset import Demonstration
-from .library import Library, Limits, choose
+from .library import Library, Limits, choose, replan
 from .primitive import Plan, Refused, Workspace, learn
+from .start import MAX_DISTANCE
 from .tracking import Arm, Gains, Tracking, track
 
 MAX_SPEED_SCALE = 3.0
@@ -43,6 +48,16 @@ class Outcome:
     plan: Optional[Plan] = field(default=None, repr=False)
     tracking: Optional[Tracking] = field(default=None, repr=False)
     recognized: str = ''
+    reposition: Optional[Tracking] = field(default=None, repr=False)  # the move to the start, if any
+    reposition_distance: float = 0.0  # m
+
+    @property
+    def stopped(self) -> str:
+        """Why it was stopped (cancel, operator, driver gone), during the move or the primitive, or ''."""
+        for tracking in (self.reposition, self.tracking):
+            if tracking is not None and tracking.stopped:
+                return tracking.stopped
+        return ''
 
     @property
     def seconds(self) -> float:
@@ -63,6 +78,7 @@ class Options:
     limits: Limits = Limits()
     gains: Gains = Gains()
     mode: str = 'nearest'
+    max_reposition: float = MAX_DISTANCE  # m: the farthest the hand moves to a start that fits (0: never)
 
 
 class Performer:
@@ -74,10 +90,14 @@ class Performer:
 
     def perform(self, arm: Arm, requests: Sequence[Request], speed: float = 1.0,
                 should_stop: Callable[[], str] = lambda: '',
-                feedback: Callable[[int, float, float], None] = lambda index, progress, error: None,
+                feedback: Callable[[int, float, float, bool], None] = lambda index, progress, error, moving: None,
                 on_start: Callable[[int, str, float], None] = lambda index, label, time: None
                 ) -> List[Outcome]:
-        """Perform ``requests`` in order; one ``Outcome`` per request."""
+        """Perform ``requests`` in order; one ``Outcome`` per request.
+
+        ``feedback(index, progress, error, repositioning)`` at each tick: of
+        the primitive's plan, or (``repositioning`` true) of the move to its start.
+        """
         if not (speed > 0 and speed <= MAX_SPEED_SCALE):
             raise ValueError(f'speed_scale must be in (0, {MAX_SPEED_SCALE:g}], got {speed!r}')
         outcomes: List[Outcome] = []
@@ -89,8 +109,8 @@ class Performer:
                 continue
             outcome = self._one(arm, index, request, speed, should_stop, feedback, on_start)
             outcomes.append(outcome)
-            if outcome.tracking is not None and outcome.tracking.stopped:
-                stopped = outcome.tracking.stopped
+            if outcome.stopped:
+                stopped = outcome.stopped
             elif should_stop():
                 stopped = should_stop()
         return outcomes
@@ -107,16 +127,56 @@ class Performer:
             else:
                 primitives = self.library.primitives(request.label)
             plan = choose(primitives, position, rotation, fingers, arm.joints(), self.options.workspace,
-                          self.options.mode, speed, self.options.limits, request.goal)
+                          self.options.mode, speed, self.options.limits, request.goal,
+                          self.options.max_reposition)
         except Refused as error:
             return Outcome(request.label, False, f'refused: {error}', now, now)
+        moved, distance = None, 0.0
+        if plan.reposition is not None:
+            distance = float(np.linalg.norm(plan.reposition.positions[-1] - plan.reposition.positions[0]))
+            moved = track(plan.reposition, arm, self.options.limits, self.options.gains, should_stop,
+                          lambda progress, error: feedback(index, progress, error, True))
+            if moved.stopped:
+                return Outcome(request.label, False, f'stopped while repositioning: {moved.stopped}', moved.start,
+                               moved.end, None, None, reposition=moved, reposition_distance=distance)
+            try:
+                plan = self._again(arm, plan, primitives, speed)
+            except Refused as error:
+                return Outcome(request.label, False, f'refused: {error}', arm.now(), arm.now(),
+                               reposition=moved, reposition_distance=distance)
         on_start(index, request.label, arm.now())
         tracking = track(plan, arm, self.options.limits, self.options.gains, should_stop,
-                         lambda progress, error: feedback(index, progress, error))
+                         lambda progress, error: feedback(index, progress, error, False))
         if tracking.stopped:
             message = f'stopped: {tracking.stopped}'
             success = False
         else:
             message = 'performed' + ''.join(f'; {note}' for note in plan.notes)
             success = True
-        return Outcome(request.label, success, message, tracking.start, tracking.end, plan, tracking)
+        return Outcome(request.label, success, message, tracking.start, tracking.end, plan, tracking,
+                       reposition=moved, reposition_distance=distance)
+
+    def _again(self, arm, plan: Plan, primitives, speed: float) -> Plan:
+        """``plan`` from where the move to its start ended; otherwise chosen afresh there, not moving again."""
+        pose, fingers = arm.pose(), arm.fingers()
+        if pose is None or fingers is None:
+            raise Refused('no driver: no tool pose or finger angles after repositioning')
+        _, position, rotation = pose
+        try:
+            return replan(plan, position, rotation, fingers, arm.joints(), self.options.workspace)
+        except Refused as error:
+            again = choose(primitives, position, rotation, fingers, arm.joints(), self.options.workspace,
+                           self.options.mode, speed, self.options.limits, None, 0.0)
+            again.notes.insert(0, f'{plan.notes[0]}, but {error}: chosen again from there')
+            return again
+
+
+def stretches(repositioned: Sequence[bool]) -> List[List[int]]:
+    """The performed parts (their indices) in runs unbroken by a repositioning: each run is one motion to
+    segment, the moves between them left out (``[False, True, False]`` gives ``[[0], [1, 2]]``)."""
+    runs: List[List[int]] = []
+    for index, moved in enumerate(repositioned):
+        if moved or not runs:
+            runs.append([])
+        runs[-1].append(index)
+    return runs

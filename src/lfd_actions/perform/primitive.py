@@ -29,6 +29,7 @@ from ..classify.features import (clean_samples, normalise_quaternions, quaternio
                                  quaternion_multiply)
 from ..dataset import (JOINT_POSITIONS, TOOL_ORIENTATION, TOOL_POSITION, Demonstration,
                        check_finite)
+from . import model
 from .dmp import OrientationDMP, PositionDMP, quaternion_log
 
 DT = 0.01  # s, the plan's grid
@@ -146,6 +147,17 @@ class Workspace:
             return f'{near:.2f} m from the base\'s axis (at least {self.min_radius:.2f} m)'
         return ''
 
+    def clearance(self, paths: np.ndarray) -> np.ndarray:
+        """How far inside each of ``paths`` (..., n, 3) stays at its nearest to a bound (m; < 0: it leaves)."""
+        reach = self.reach - np.linalg.norm(paths - SHOULDER, axis=-1)
+        floor = paths[..., 2] - self.floor
+        radius = np.hypot(paths[..., 0], paths[..., 1]) - self.min_radius
+        return np.min(np.minimum(np.minimum(reach, floor), radius), axis=-1)
+
+    def shrunk(self, margin: float) -> 'Workspace':
+        """The workspace ``margin`` (m) inside every bound."""
+        return Workspace(self.reach - margin, self.floor + margin, self.min_radius + margin)
+
 
 # --- plans ----------------------------------------------------------------------------
 
@@ -165,6 +177,10 @@ class Plan:
     scale: float = 1.0         # of the demonstrated displacement
     speed: float = 1.0         # of the demonstrated speed
     notes: List[str] = field(default_factory=list)
+    # the move to this plan's start from where the arm is, when the plan does not fit from there
+    # (``start.find_start``), and the primitive it plays (to plan it again from where the move ended)
+    reposition: Optional['Plan'] = field(default=None, repr=False)
+    primitive: Optional[Primitive] = field(default=None, repr=False)
 
     @property
     def duration(self) -> float:
@@ -183,6 +199,18 @@ class Plan:
         if t >= self.duration:
             velocity, omega = np.zeros(3), np.zeros(3)
         return position, velocity, kin.quaternion_to_matrix(q), omega
+
+    def sample(self, times: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``at`` for many times at once: positions, velocities, rotation matrices (n, 3, 3), angular velocities."""
+        t = np.clip(np.asarray(times, dtype=np.float64), 0.0, self.duration)
+        k = np.minimum((t / DT).astype(int), len(self.times) - 2)
+        a = np.clip((t - self.times[k]) / (self.times[k + 1] - self.times[k]), 0.0, 1.0)[:, None]
+        position = (1 - a) * self.positions[k] + a * self.positions[k + 1]
+        moving = (t < self.duration)[:, None]
+        velocity = ((1 - a) * self.velocities[k] + a * self.velocities[k + 1]) * moving
+        q = (1 - a) * self.quaternions[k] + a * self.quaternions[k + 1]
+        omega = ((1 - a) * self.angular_velocities[k] + a * self.angular_velocities[k + 1]) * moving
+        return position, velocity, kin.quaternions_to_matrices(q), omega
 
     def peak_speeds(self) -> Tuple[float, float]:
         return (float(np.max(np.linalg.norm(self.velocities, axis=1))),
@@ -280,7 +308,7 @@ def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, 
     finger_path = np.clip(finger_path[:n], kin.FINGER_LOWER, kin.FINGER_UPPER)
     plan = Plan(primitive.label, primitive.source, times[:n], position + relative[:n] @ turning.T,
                 velocity[:n] @ turning.T, quaternions, relative_omega[:n] @ rotation.T, finger_path,
-                _finger_goals(primitive, fingers, speed), scale, speed)
+                _finger_goals(primitive, fingers, speed), scale, speed, primitive=primitive)
     return plan
 
 
@@ -305,25 +333,25 @@ def start_distance(primitive: Primitive, position: np.ndarray, rotation: np.ndar
                  + 0.1 * kin.rotation_angle(primitive.start_rotation, rotation))
 
 
-def kinematic_check(plan: Plan, joints: Sequence[float], rate: float = 25.0, tolerance: float = 0.006) -> str:
-    """Why the arm could not follow ``plan`` from ``joints`` (joint limits, singularities), or ''.
+def kinematic_check(plan: Plan, joints: Sequence[float], rate: float = model.RATE,
+                    tolerance: float = model.TOLERANCE) -> str:
+    """Why the arm could not follow ``plan`` from ``joints`` (joint limits, singularities), or ''."""
+    return kinematic_follow(plan, joints, rate, tolerance)[0]
 
-    The plan is followed on the kinematic model alone: joint rates resolved
-    from the planned twist plus feedback on the error, as the firmware does.
-    """
-    q = np.asarray(joints, dtype=np.float64)[:6].copy()
-    dt = 1.0 / rate
-    worst = 0.0
-    for t in np.arange(0.0, plan.duration + dt, dt):
-        position, velocity, rotation, omega = plan.at(float(t))
-        reached, reached_q = kin.forward_kinematics(q)
-        error = position - reached
-        worst = max(worst, float(np.linalg.norm(error)))
-        if worst > tolerance:
-            return (f'the arm cannot follow it: {1000 * worst:.0f} mm off the plan after {t:.1f} s '
-                    '(a joint limit or a singularity)')
-        rotation_error = kin.rotation_vector(rotation @ kin.quaternion_to_matrix(reached_q).T)
-        twist = np.concatenate([velocity + 2.0 * error / 0.5, omega + 2.0 * rotation_error / 0.5])
-        rates, _ = kin.resolve_twist(q, twist, dt)
-        q = q + rates * dt
-    return ''
+
+def kinematic_follow(plan: Plan, joints: Sequence[float], rate: float = model.RATE,
+                     tolerance: float = model.TOLERANCE) -> Tuple[str, np.ndarray]:
+    """``plan`` followed on the kinematic model from ``joints`` (``model.follow``): why the arm could not,
+    or '', and the joints where it ended."""
+    times = np.arange(0.0, plan.duration + 1.0 / rate, 1.0 / rate)
+    positions, velocities, rotations, omegas = plan.sample(times)
+    one = np.ones(1, dtype=bool)
+
+    def reference(step, rows):
+        return (positions[step][None], velocities[step][None], rotations[step][None], omegas[step][None], one)
+
+    failed_at, worst, reached = model.follow(reference, np.asarray(joints, dtype=np.float64)[None, :6], len(times),
+                                             rate, tolerance)
+    if failed_at[0] >= 0:
+        return model.problem(float(worst[0]), float(times[failed_at[0]])), reached[0]
+    return '', reached[0]

@@ -4,7 +4,8 @@ from __future__ import annotations
 import json
 from typing import Dict, List, Sequence
 
-FIELDS = ('label', 'success', 'message', 'recognized', 'tracking_error_rms', 'tracking_error_max', 'seconds')
+FIELDS = ('label', 'success', 'message', 'recognized', 'tracking_error_rms', 'tracking_error_max', 'seconds',
+          'reposition_distance')
 
 
 def outcome_line(outcome: Dict) -> str:
@@ -18,8 +19,9 @@ def outcome_line(outcome: Dict) -> str:
 
 
 def json_report(outcomes: Sequence[Dict]) -> str:
-    """``{"primitives": [{"label", "success", "message", "recognized", "tracking_error_rms", ...}, ...]}``."""
-    primitives: List[Dict] = [{name: outcome[name] for name in FIELDS} for outcome in outcomes]
+    """``{"primitives": [{"label", "success", "message", "recognized", "tracking_error_rms", ...}, ...]}``;
+    ``reposition_distance`` (m the hand moved to the primitive's start first) is 0 when absent."""
+    primitives: List[Dict] = [{name: outcome.get(name, 0.0) for name in FIELDS} for outcome in outcomes]
     return json.dumps({'primitives': primitives}, sort_keys=False)
 
 

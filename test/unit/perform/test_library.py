@@ -41,20 +41,22 @@ def test_the_nearest_fitting_demonstration_is_performed_whole(library):
     assert plan.positions[-1][2] > position[2] + 0.1
 
 
-def test_near_the_top_of_the_reach_a_lift_is_scaled_down_then_refused(library):
+def test_near_the_top_of_the_reach_a_lift_is_scaled_down_then_refused_when_it_may_not_move_first(library):
     workspace = Workspace(reach=0.62)
     lifts = library.primitives('lift')
     low = min(lift.displacement[2] for lift in lifts)
     top = 0.2755 + 0.62
     position = np.array([0.0, -0.3, 0.0])
     position[2] = 0.2755 + np.sqrt(0.62 ** 2 - 0.3 ** 2) - 0.7 * low
-    plan = choose(lifts, position, HOME_ROTATION, FINGERS, None, workspace)
+    plan = choose(lifts, position, HOME_ROTATION, FINGERS, None, workspace, max_reposition=0.0)
     assert 0.5 <= plan.scale < 1.0
     assert any('scaled' in note for note in plan.notes)
     assert plan.positions[:, 2].max() < top
     position[2] = 0.2755 + np.sqrt(0.62 ** 2 - 0.3 ** 2) - 0.2 * low
     with pytest.raises(Refused, match='beyond the reach of 0.62 m even at 0.5'):
-        choose(lifts, position, HOME_ROTATION, FINGERS, None, workspace)
+        choose(lifts, position, HOME_ROTATION, FINGERS, None, workspace, max_reposition=0.0)
+    moved = choose(lifts, position, HOME_ROTATION, FINGERS, None, workspace)  # the first choice: move, then whole
+    assert moved.scale == 1.0 and moved.reposition is not None and moved.positions[0][2] < position[2]
 
 
 def test_a_goal_pose_out_of_reach_is_refused(library):
@@ -101,10 +103,10 @@ def test_when_the_joints_cannot_follow_a_plan_the_next_nearest_is_tried_at_the_s
         return 'the arm cannot follow it' if len(tried) == 1 else ''
 
     monkeypatch.setattr(library_module, 'kinematic_check', check)
-    plan = choose(lifts, position, HOME_ROTATION, FINGERS, kin.HOME_JOINTS, workspace)
+    plan = choose(lifts, position, HOME_ROTATION, FINGERS, kin.HOME_JOINTS, workspace, max_reposition=0.0)
     assert 0.5 <= tried[0][1] < 1.0, 'only scaled lifts fit up here'
     assert len(tried) == 2 and tried[1][1] == tried[0][1] and tried[1][0] != tried[0][0]
     assert (plan.source, plan.scale) == tried[1]
     monkeypatch.setattr(library_module, 'kinematic_check', lambda plan, joints: 'the arm cannot follow it')
     with pytest.raises(Refused, match='the arm cannot follow it'):
-        choose(lifts, position, HOME_ROTATION, FINGERS, kin.HOME_JOINTS, workspace)
+        choose(lifts, position, HOME_ROTATION, FINGERS, kin.HOME_JOINTS, workspace, max_reposition=0.0)

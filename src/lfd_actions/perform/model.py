@@ -1,0 +1,70 @@
+"""Plans followed on the arm's kinematic model, one or many at once (no ROS here).
+
+What ``primitive.kinematic_check`` asks of one plan and ``start.find_start``
+of a hundred candidate starts: whether the joints can follow the tool
+path, joint rates resolved from the planned twist plus feedback on the error
+(as the firmware does: damped least squares, the joints' limits and speed
+limits), at ``RATE``. A row fails when its tool comes more than
+``tolerance`` off its reference; failed rows are dropped as they fail, so
+the rows that can be followed cost the most.
+"""
+from __future__ import annotations
+
+from typing import Callable, Tuple
+
+import numpy as np
+
+from ..arm import kinematics as kin
+
+RATE = 25.0        # Hz of the model's steps
+TOLERANCE = 0.006  # m off the plan: the arm cannot follow it
+GAIN = 2.0 / 0.5   # 1/s of feedback on the pose error
+
+# reference(step, rows) -> positions (r, 3), velocities (r, 3), rotations (r, 3, 3), angular
+# velocities (r, 3) of those rows at that step, and whether each row is still under way (r,)
+Reference = Callable[[int, np.ndarray], Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
+
+
+def follow(reference: Reference, joints: np.ndarray, steps: int, rate: float = RATE,
+           tolerance: float = TOLERANCE) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rows of references followed from ``joints`` (m, 6) over ``steps`` steps.
+
+    Returns, per row, the step at which it failed (-1: followed), the worst
+    error up to then (m), and the joints where it ended (at the failure for a
+    failed row).
+    """
+    q = np.array(joints, dtype=np.float64)[:, :6]
+    count = len(q)
+    failed_at = np.full(count, -1)
+    worst = np.zeros(count)
+    rows = np.arange(count)
+    dt = 1.0 / rate
+    for step in range(steps):
+        if not len(rows):
+            break
+        positions, velocities, rotations, omegas, active = reference(step, rows)
+        if not active.any():
+            break
+        rows, positions, velocities = rows[active], positions[active], velocities[active]
+        rotations, omegas = rotations[active], omegas[active]
+        tools, jacs = kin.jacobians(q[rows])
+        error = positions - tools[:, :3, 3]
+        worst[rows] = np.maximum(worst[rows], np.linalg.norm(error, axis=1))
+        off = worst[rows] > tolerance
+        if off.any():
+            failed_at[rows[off]] = step
+            keep = ~off
+            rows, error, velocities, omegas = rows[keep], error[keep], velocities[keep], omegas[keep]
+            rotations, tools, jacs = rotations[keep], tools[keep], jacs[keep]
+            if not len(rows):
+                break
+        rotation_error = kin.rotation_vectors(rotations @ tools[:, :3, :3].transpose(0, 2, 1))
+        twists = np.concatenate([velocities + GAIN * error, omegas + GAIN * rotation_error], axis=1)
+        q[rows] = q[rows] + kin.resolve_twists(q[rows], twists, dt, jacs) * dt
+    return failed_at, worst, q
+
+
+def problem(worst: float, seconds: float) -> str:
+    """What a failed row means."""
+    return (f'the arm cannot follow it: {1000 * worst:.0f} mm off the plan after {seconds:.1f} s '
+            '(a joint limit or a singularity)')
