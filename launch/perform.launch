@@ -10,6 +10,7 @@
   <arg name="mode" default="nearest" doc="which demonstrations: nearest (start nearest the arm's pose) or all"/>
   <arg name="max_linear_speed" default="0.2" doc="tool speed limit, m/s (at most the teleop's 0.6)"/>
   <arg name="max_angular_speed" default="0.6" doc="tool turn rate limit, rad/s (at most the teleop's 0.6)"/>
+  <arg name="max_reposition" default="0.4" doc="m the hand may first move to a start from which a primitive fits; 0: never"/>
   <arg name="classifier" default="$(arg sim)" doc="also start classify_action to name what was performed"/>
   <arg name="classifier_dataset" default="" doc="the classifier's dataset (read-only here); empty: the embedded default"/>
   <arg name="gui" default="false" doc="with sim: open the PyBullet window"/>
@@ -37,5 +38,6 @@
     <param name="mode" value="$(arg mode)"/>
     <param name="max_linear_speed" value="$(arg max_linear_speed)"/>
     <param name="max_angular_speed" value="$(arg max_angular_speed)"/>
+    <param name="max_reposition" value="$(arg max_reposition)"/>
   </node>
 </launch>

@@ -1,27 +1,39 @@
-"""The main job end to end: tools/run_demo.sh, as make demo runs it (one of each primitive)."""
+"""The main job end to end: ``make demo`` as a new lab member runs it (its defaults: two of each primitive,
+seed 7), and with another demonstrator seed (``DEMO_SEED``; ``benchmarks/bench_demo.py`` runs seeds 1 to 5)."""
 import os
 import re
 import subprocess
 
+import pytest
+
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..'))
+PRIMITIVES = ('lift', 'push', 'sweep', 'grasp')
 
 
-def test_demo_classifies_each_primitive_and_learns_a_correction(ros_workspace):
-    result = subprocess.run([os.path.join(ROOT, 'tools', 'run_demo.sh')], capture_output=True,
-                            text=True, timeout=600, env=dict(os.environ, DEMO_COUNT='1'))
+def make_demo(seed=None):
+    """``make demo`` (``DEMO_SEED=seed make demo``), nothing else of the caller's demo settings passed on."""
+    env = {name: value for name, value in os.environ.items() if not name.startswith('DEMO_')}
+    if seed is not None:
+        env['DEMO_SEED'] = str(seed)
+    return subprocess.run(['make', '-s', '-C', ROOT, 'demo'], capture_output=True, text=True, timeout=900, env=env)
+
+
+def check_demo(result, count=2):
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     out = result.stdout
-    for primitive in ('lift', 'push', 'sweep', 'grasp'):
+    assert f'the scripted demonstrator ({count} of each primitive)' in out
+    for primitive in PRIMITIVES:
         assert f'  {primitive:<10}' in out
-    assert 'of 4 classified as performed' in out
+    assert f'of {4 * count} classified as performed' in out
     with open(os.path.join(ROOT, 'data', 'default_demonstrations.csv'), 'rb') as handle:
         stored = sum(1 for _ in handle)
     assert f'{stored} -> {stored + 1} lines' in out
     assert 'Classified again with k = 1: nudge' in out
     assert 'Live recognition while the demonstrator performs a chain' in out
     assert 'Final partition: ' in out and 'Performed (on the times above' in out
-    # the last step: each primitive performed back from where the arm was, and named as asked
-    for primitive in ('lift', 'push', 'sweep', 'grasp'):
+    # the last step: each primitive performed back from wherever the demonstrator left the arm, and named as
+    # asked (a primitive that does not fit from there is performed after a move to where it does)
+    for primitive in PRIMITIVES:
         line = next((line for line in out.splitlines() if line.startswith(f'{primitive:<10} performed')), '')
         assert f'(recognized {primitive})' in line, out[-3000:]
     assert 'everything stopped' in out
@@ -34,3 +46,13 @@ def test_demo_classifies_each_primitive_and_learns_a_correction(ros_workspace):
     work = os.path.dirname(re.search(r"the launch's log: (\S+)", out).group(1))
     nodes = subprocess.run(['pgrep', '-af', f'__log:={work}/log/'], capture_output=True, text=True)
     assert nodes.stdout.strip() == '', nodes.stdout
+    return out
+
+
+def test_make_demo_with_its_defaults_classifies_learns_a_correction_and_performs_each_primitive(ros_workspace):
+    check_demo(make_demo())
+
+
+@pytest.mark.parametrize('seed', [3])
+def test_make_demo_with_another_demonstrator_seed(ros_workspace, seed):
+    check_demo(make_demo(seed))

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""rostest: perform_action against the simulated arm (perform.test) or with no arm at all (perform_no_driver.test).
+"""rostest: perform_action against the simulated arm (perform.test, perform_reposition.test) or with no arm at
+all (perform_no_driver.test).
 
 Private parameters: ``checks``, which of the checks below to run, in that
 order. Everything is timed on the simulation's clock (the stamps of what the
@@ -30,6 +31,7 @@ class PerformCheck(unittest.TestCase):
         self.lock = threading.Lock()
         self.poses = []       # (stamp, position)
         self.commands = []    # (receive time, callerid, twist values)
+        self.feedback = []    # (receive time, index, repositioning, progress)
         rospy.Subscriber(f'{ARM}/out/tool_position', PoseStamped, self.on_pose)
         rospy.Subscriber(f'{ARM}/in/cartesian_velocity', TwistStamped, self.on_command)
         self.operator = rospy.Publisher(f'{ARM}/in/cartesian_velocity', TwistStamped, queue_size=1)
@@ -47,8 +49,12 @@ class PerformCheck(unittest.TestCase):
             self.commands.append((rospy.get_time(), message._connection_header.get('callerid', ''),
                                   (t.x, t.y, t.z, a.x, a.y, a.z)))
 
+    def on_feedback(self, feedback):
+        with self.lock:
+            self.feedback.append((rospy.get_time(), feedback.index, feedback.repositioning, feedback.progress))
+
     def run_goal(self, goal, timeout=120.0):
-        self.client.send_goal(goal)
+        self.client.send_goal(goal, feedback_cb=self.on_feedback)
         self.assertTrue(self.client.wait_for_result(rospy.Duration(timeout)), 'no result in time')
         return self.client.get_state(), self.client.get_result()
 
@@ -164,6 +170,75 @@ class PerformCheck(unittest.TestCase):
         self.operator.publish(zero)  # the operator lets go
         self.assert_zero_then_still(took_over, 'operator')
 
+    def check_reposition(self):
+        """Lifts one after another from home: the hand soon reaches the top of the reach, and a lift is
+        performed after a move to where it fits, reported as such, named lift by the classifier."""
+        self.home()
+        state, result = self.run_goal(PerformActionGoal(primitives=['lift', 'lift', 'lift']), timeout=180.0)
+        for outcome in result.outcomes:
+            print(f'{outcome.label}: {outcome.message} (recognized {outcome.recognized}); repositioned '
+                  f'{outcome.repositioned}, {100 * outcome.reposition_distance:.0f} cm in {outcome.reposition_seconds:.1f} s')
+        print(f'result: {result.message}; recognized {result.recognized}')
+        self.assertEqual(state, GoalStatus.SUCCEEDED, result.message)
+        moved = [k for k, outcome in enumerate(result.outcomes) if outcome.repositioned]
+        self.assertTrue(moved, 'no lift needed a repositioning')
+        self.assertIn('after repositioning', result.message)
+        samples = result.performed.samples
+        for k, outcome in enumerate(result.outcomes):
+            self.assertEqual(outcome.recognized, 'lift', f'lift {k + 1}: {outcome.message}')
+            self.assertLess(outcome.tracking_error_max, 0.005)
+        self.assertEqual(result.recognized, 'lift|lift|lift')
+        for k in moved:
+            outcome = result.outcomes[k]
+            self.assertIn('repositioned first', outcome.message)
+            self.assertGreater(outcome.reposition_distance, 0.015)
+            self.assertGreater(outcome.reposition_seconds, 0.5)
+            # its samples are apart from the primitive's: they end where the primitive's begin
+            self.assertLess(outcome.reposition_start_index, outcome.reposition_end_index)
+            self.assertLessEqual(outcome.reposition_end_index, outcome.start_index)
+            if k:
+                self.assertLessEqual(result.outcomes[k - 1].end_index, outcome.reposition_start_index)
+            before = samples[outcome.reposition_start_index].tool_pose.position
+            after = samples[outcome.start_index].tool_pose.position
+            travel = np.linalg.norm([after.x - before.x, after.y - before.y, after.z - before.z])
+            self.assertAlmostEqual(travel, outcome.reposition_distance, delta=0.01)
+            with self.lock:
+                flags = [moving for _, index, moving, _ in self.feedback if index == k]
+            self.assertTrue(flags and flags[0] and not flags[-1], 'feedback: repositioning, then the lift')
+
+    def check_reposition_cancel(self):
+        """A cancel while the hand moves to a primitive's start: a zero at once, the arm still."""
+        self.home()
+        with self.lock:
+            self.feedback.clear()
+        self.client.send_goal(PerformActionGoal(primitives=['lift', 'lift', 'lift']), feedback_cb=self.on_feedback)
+        deadline = time.monotonic() + 120.0
+        while time.monotonic() < deadline and not rospy.is_shutdown():
+            with self.lock:
+                moving = [p for _, _, flag, p in self.feedback if flag]
+            if len(moving) > 5 and moving[-1] > 0.1:
+                break
+            if self.client.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE):
+                self.fail(f'the goal ended before a repositioning: {self.client.get_result().message}')
+            time.sleep(0.01)
+        else:
+            self.fail('no repositioning under way')
+        cancelled = rospy.get_time()
+        self.client.cancel_goal()
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(30.0)))
+        result = self.client.get_result()
+        print(f'cancel while repositioning: state {self.client.get_state()}, {result.message}')
+        self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED)
+        self.assertIn('stopped while repositioning: cancelled', result.message)
+        self.assert_zero_then_still(cancelled, 'cancel while repositioning')
+
+    def home(self):
+        from jaco_msgs.srv import HomeArm
+        home = rospy.ServiceProxy(f'{ARM}/in/home_arm', HomeArm)
+        home.wait_for_service(30.0)
+        home()
+        self.wait_sim(1.0)
+
     def check_no_driver(self):
         _, result = self.run_goal(PerformActionGoal(primitives=['lift']), timeout=30.0)
         print(f'no driver: {result.message}')
@@ -172,11 +247,7 @@ class PerformCheck(unittest.TestCase):
 
     def start_sweep(self):
         """A sweep from home: each check starts from the same pose (not where the last one left it)."""
-        from jaco_msgs.srv import HomeArm
-        home = rospy.ServiceProxy(f'{ARM}/in/home_arm', HomeArm)
-        home.wait_for_service(30.0)
-        home()
-        self.wait_sim(1.0)
+        self.home()
         self.client.send_goal(PerformActionGoal(primitives=['sweep']))
         self.wait_moving()
 

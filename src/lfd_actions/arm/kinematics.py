@@ -252,8 +252,9 @@ def jacobians(joint_positions: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
 
 
 def resolve_twists(joint_positions: np.ndarray, twists: np.ndarray, dt: float,
-                   jacs: Optional[np.ndarray] = None) -> np.ndarray:
-    """``resolve_twist`` for ``m`` poses (m, 6) and twists (m, 6) at once: the rates (m, 6).
+                   jacs: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """``resolve_twist`` for ``m`` poses (m, 6) and twists (m, 6) at once: the rates (m, 6), and each
+    Jacobian's smallest singular value (``manipulability_floor``, m,).
 
     The damped least squares of all at once; a pose whose rates would take a
     joint within the margin of a limit is resolved alone by ``resolve_twist``
@@ -275,7 +276,7 @@ def resolve_twists(joint_positions: np.ndarray, twists: np.ndarray, dt: float,
     rates = rates * np.where(peak > 1.0, 1.0 / np.maximum(peak, 1e-300), 1.0)[:, None]
     for row in np.flatnonzero(hitting):
         rates[row] = resolve_twist(positions[row], wanted[row], dt)[0]
-    return rates
+    return rates, smallest
 
 
 def rotation_vectors(rotations: np.ndarray) -> np.ndarray:
@@ -329,6 +330,18 @@ def quaternion_to_matrix(quaternion: Sequence[float]) -> np.ndarray:
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
     ])
+
+
+def rotation_matrices(rotation_vectors: np.ndarray) -> np.ndarray:
+    """``rotation_matrix`` of (n, 3) axis-angle vectors at once: (n, 3, 3)."""
+    vectors = np.asarray(rotation_vectors, dtype=np.float64)
+    angle = np.linalg.norm(vectors, axis=1)
+    axis = vectors / np.where(angle < 1e-12, 1.0, angle)[:, None]
+    skew = np.zeros((len(vectors), 3, 3))
+    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -axis[:, 2], axis[:, 1], -axis[:, 0]
+    skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = axis[:, 2], -axis[:, 1], axis[:, 0]
+    return (np.eye(3)[None] + np.sin(angle)[:, None, None] * skew
+            + (1 - np.cos(angle))[:, None, None] * skew @ skew)
 
 
 def quaternions_to_matrices(quaternions: np.ndarray) -> np.ndarray:

@@ -145,7 +145,8 @@ def choose(primitives: Sequence[Primitive], position: np.ndarray, rotation: np.n
     if max_reposition > 0:
         try:
             return find_start(ranked, position, rotation, fingers, joints, workspace,
-                              lambda primitive: plan_at(primitive, 1.0), limits.linear, max_reposition, here)
+                              lambda primitive: plan_at(primitive, 1.0), (limits.linear, limits.angular),
+                              max_reposition, here)
         except Refused as error:
             moved = f'; {error}'
     scaled = [entry for entry in tries if entry[0] != -1.0]

@@ -350,8 +350,8 @@ def kinematic_follow(plan: Plan, joints: Sequence[float], rate: float = model.RA
     def reference(step, rows):
         return (positions[step][None], velocities[step][None], rotations[step][None], omegas[step][None], one)
 
-    failed_at, worst, reached = model.follow(reference, np.asarray(joints, dtype=np.float64)[None, :6], len(times),
-                                             rate, tolerance)
+    failed_at, worst, reached, singular = model.follow(reference, np.asarray(joints, dtype=np.float64)[None, :6],
+                                                       len(times), rate, tolerance)
     if failed_at[0] >= 0:
-        return model.problem(float(worst[0]), float(times[failed_at[0]])), reached[0]
+        return model.problem(float(worst[0]), float(times[failed_at[0]]), bool(singular[0])), reached[0]
     return '', reached[0]

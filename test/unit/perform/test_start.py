@@ -9,11 +9,12 @@ from lfd_actions.dataset import read_dataset
 from lfd_actions.perform import model
 from lfd_actions.perform.library import Library, _within_limits, choose, Limits
 from lfd_actions.perform.primitive import Refused, Workspace, kinematic_follow, plan_from
-from lfd_actions.perform.start import (MARGIN, Candidates, candidate_starts, find_start, move_plan, shifted,
-                                       turn_at)
+from lfd_actions.perform.start import (MARGIN, Candidates, candidate_starts, find_start, home_move, home_shape,
+                                       move_plan, shifted, turn_at)
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', '..'))
 FINGERS = np.array([1.0, 1.0])
+LIMITS = (0.2, 0.6)  # m/s, rad/s
 HOME_POSITION, _Q = kin.forward_kinematics(kin.HOME_JOINTS)
 HOME_ROTATION = kin.quaternion_to_matrix(_Q)
 OUT = np.array([HOME_POSITION[0], HOME_POSITION[1], 0.0]) / np.hypot(HOME_POSITION[0], HOME_POSITION[1])
@@ -30,8 +31,8 @@ def lifts():
 @pytest.fixture(scope='module')
 def high_joints():
     """The joints with the tool at HIGH (home's orientation), reached on the kinematic model."""
-    problem, joints = kinematic_follow(move_plan(HOME_POSITION, HIGH, HOME_ROTATION, FINGERS, 'x', 0.2),
-                                       kin.HOME_JOINTS)
+    problem, joints = kinematic_follow(move_plan(HOME_POSITION, HOME_ROTATION, HIGH, HOME_ROTATION, FINGERS, 'x',
+                                                 LIMITS), kin.HOME_JOINTS)
     assert problem == ''
     position, _ = kin.forward_kinematics(joints)
     np.testing.assert_allclose(position, HIGH, atol=0.002)
@@ -58,16 +59,19 @@ def test_where_it_does_not_fit_the_hand_first_moves_to_the_nearest_start_that_fi
     distance = np.linalg.norm(plan.positions[0] - position)
     assert 0.02 <= distance <= 0.40 + 1e-9
     # the primitive whole from there, as planned from there, inside the workspace with the margin
-    again = plan_from(plan.primitive, plan.positions[0], rotation, FINGERS, 1.0, None, plan.speed)
+    start_rotation = kin.quaternion_to_matrix(plan.quaternions[0])
+    again = plan_from(plan.primitive, plan.positions[0], start_rotation, FINGERS, 1.0, None, plan.speed)
     np.testing.assert_allclose(plan.positions, again.positions, atol=1e-9)
     np.testing.assert_allclose(plan.quaternions, again.quaternions, atol=1e-9)
     assert Workspace().shrunk(MARGIN).violation(plan.positions) == ''
-    # a plain move: straight, orientation and fingers kept, within the speed limits, at rest at both ends
+    # a plain move: straight, the fingers kept, within the speed limits, at rest at both ends, ending
+    # with the hand as the primitive begins
     sideways = np.cross(move.positions - position, plan.positions[0] - position)
-    assert np.max(np.linalg.norm(sideways, axis=1)) < 1e-9
-    assert np.all(move.quaternions == move.quaternions[0]) and np.all(move.fingers == FINGERS)
-    assert move.peak_speeds()[0] <= 0.12 + 1e-9 and move.peak_speeds()[1] == 0.0
+    assert np.max(np.linalg.norm(sideways, axis=1)) < 1e-9 and np.all(move.fingers == FINGERS)
+    np.testing.assert_allclose(np.abs(move.quaternions[-1] @ plan.quaternions[0]), 1.0, atol=1e-9)
+    assert move.peak_speeds()[0] <= 0.12 + 1e-9 and move.peak_speeds()[1] <= 0.3 + 1e-9
     assert np.linalg.norm(move.velocities[0]) < 1e-9 and np.linalg.norm(move.velocities[-1]) < 1e-9
+    assert np.linalg.norm(move.angular_velocities[-1]) < 1e-9
     assert move.finger_moves == []
     # the joints follow the move from where they are, then the primitive from where the move left them
     problem, reached = kinematic_follow(move, high_joints)
@@ -79,20 +83,26 @@ def test_no_start_nearer_than_the_chosen_one_keeps_the_primitive_inside(lifts):
     """Workspace only (no joints): every candidate nearer than the chosen start leaves the workspace."""
     lift = sorted(lifts, key=lambda p: np.linalg.norm(p.start_position - HIGH))[0]
     base = _within_limits(lift, HIGH, HOME_ROTATION, FINGERS, 1.0, 1.0, Limits())
-    plan = find_start([lift], HIGH, HOME_ROTATION, FINGERS, None, Workspace(), lambda primitive: base, 0.2)
+    plan = find_start([lift], HIGH, HOME_ROTATION, FINGERS, None, Workspace(), lambda primitive: base, LIMITS)
     distance = np.linalg.norm(plan.positions[0] - HIGH)
-    starts, distances = candidate_starts(HIGH, base.positions[-1] - HIGH, 0.40)
-    nearer = starts[distances < distance - 1e-9]
-    assert len(nearer) > 20
-    for start in nearer:
-        assert Workspace().shrunk(MARGIN).violation(shifted(base, HIGH, start, 0.0).positions)
+    starts, rotations, costs = candidate_starts(HIGH, HOME_ROTATION, base.positions[-1] - HIGH, 0.40)
+    nearer = costs < distance - 1e-9
+    assert nearer.sum() >= 10
+    turns = turn_at(lift, starts, rotations) - turn_at(lift, HIGH[None], HOME_ROTATION[None])[0]
+    for start, rotation, turn in zip(starts[nearer], rotations[nearer], turns[nearer]):
+        moved = shifted(base, HIGH, HOME_ROTATION, start, rotation, turn)
+        assert Workspace().shrunk(MARGIN).violation(moved.positions)
+        if kin.rotation_angle(rotation, HOME_ROTATION) > 0.05:  # planned from there as it would be
+            again = plan_from(lift, start, rotation, FINGERS)
+            np.testing.assert_allclose(moved.positions, again.positions, atol=1e-9)
+            np.testing.assert_allclose(np.abs(np.sum(moved.quaternions * again.quaternions, axis=1)), 1.0, atol=1e-9)
 
 
 def test_when_no_start_within_reach_fits_it_is_scaled_down_then_refused(lifts, high_joints):
     """The workspace alone here (no joints): the kinematic model's part is the tests' above."""
     with pytest.raises(Refused, match='no start within 0.02 m'):
         find_start(lifts, HIGH, HOME_ROTATION, FINGERS, None, Workspace(),
-                   lambda primitive: plan_from(primitive, HIGH, HOME_ROTATION, FINGERS), 0.2, max_distance=0.02)
+                   lambda primitive: plan_from(primitive, HIGH, HOME_ROTATION, FINGERS), LIMITS, max_distance=0.02)
     plan = choose(lifts, HIGH, HOME_ROTATION, FINGERS, None, max_reposition=0.02)
     assert plan.reposition is None and 0.5 <= plan.scale < 1.0
     assert any('scaled' in note for note in plan.notes)
@@ -100,26 +110,29 @@ def test_when_no_start_within_reach_fits_it_is_scaled_down_then_refused(lifts, h
     with pytest.raises(Refused, match=r'even at 0.5 of its size .*; no start within 0.10 m'):
         choose(lifts, HIGH, HOME_ROTATION, FINGERS, None, Workspace(reach=0.6), max_reposition=0.1)
     with pytest.raises(Refused, match='repositioning is off'):
-        find_start(lifts, HIGH, HOME_ROTATION, FINGERS, high_joints, Workspace(), None, 0.2, max_distance=0.0)
+        find_start(lifts, HIGH, HOME_ROTATION, FINGERS, high_joints, Workspace(), None, LIMITS, max_distance=0.0)
 
 
 def test_the_kinematic_model_follows_many_candidates_as_it_follows_each(lifts):
     lift = lifts[0]
     base = _within_limits(lift, HOME_POSITION, HOME_ROTATION, FINGERS, 1.0, 1.0, Limits())
-    starts, _ = candidate_starts(HOME_POSITION, base.positions[-1] - HOME_POSITION, 0.40, step=0.1)
-    starts = starts[::9]
-    turns = turn_at(lift, starts, HOME_ROTATION) - turn_at(lift, HOME_POSITION[None], HOME_ROTATION)[0]
-    group = Candidates(base, HOME_POSITION, HOME_ROTATION, starts, turns, 0.2)
+    starts, rotations, _ = candidate_starts(HOME_POSITION, HOME_ROTATION, base.positions[-1] - HOME_POSITION, 0.40,
+                                            step=0.03)
+    starts, rotations = starts[::13], rotations[::13]
+    turns = turn_at(lift, starts, rotations) - turn_at(lift, HOME_POSITION[None], HOME_ROTATION[None])[0]
+    group = Candidates(base, HOME_POSITION, HOME_ROTATION, starts, rotations, turns, LIMITS)
     rows = np.arange(len(starts))
-    failed_at, _, _ = model.follow(group.reference(rows), np.repeat(kin.HOME_JOINTS[None], len(rows), 0),
-                                   group.steps(rows))
+    failed_at, _, _, _ = model.follow(group.reference(rows), np.repeat(kin.HOME_JOINTS[None], len(rows), 0),
+                                      group.steps(rows))
     verdicts = []
-    for start, turn in zip(starts, turns):
-        move = move_plan(HOME_POSITION, start, HOME_ROTATION, FINGERS, 'x', 0.2)
+    for start, rotation, turn in zip(starts, rotations, turns):
+        move = move_plan(HOME_POSITION, HOME_ROTATION, start, rotation, FINGERS, 'x', LIMITS)
         problem, reached = kinematic_follow(move, kin.HOME_JOINTS)
-        verdicts.append(problem == '' and kinematic_follow(shifted(base, HOME_POSITION, start, turn), reached)[0] == '')
+        moved = shifted(base, HOME_POSITION, HOME_ROTATION, start, rotation, turn)
+        verdicts.append(problem == '' and kinematic_follow(moved, reached)[0] == '')
     assert list(failed_at < 0) == verdicts
     assert 0 < sum(verdicts) < len(verdicts), 'some followed, some not'
+    assert any(kin.rotation_angle(rotation, HOME_ROTATION) > 0.05 for rotation in rotations), 'turned ones too'
 
 
 def test_many_poses_at_once_are_the_poses_one_at_a_time():
@@ -129,12 +142,52 @@ def test_many_poses_at_once_are_the_poses_one_at_a_time():
     twists = rng.normal(0.0, 0.3, (20, 6))
     twists[4] = kin.jacobian(joints[4])[:, 1] * 0.5
     tools, jacobians = kin.jacobians(joints)
-    rates = kin.resolve_twists(joints, twists, 0.04)
-    rotations = np.array([kin.rotation_matrix(v) for v in rng.normal(0.0, 1.0, (20, 3))])
+    rates, smallest = kin.resolve_twists(joints, twists, 0.04)
+    vectors = rng.normal(0.0, 1.0, (20, 3))
+    rotations = np.array([kin.rotation_matrix(v) for v in vectors])
+    np.testing.assert_allclose(kin.rotation_matrices(vectors), rotations, atol=1e-12)
     rotations[0] = kin.rotation_matrix(np.array([np.pi, 0.0, 0.0]))
     for k in range(20):
         np.testing.assert_allclose(tools[k], kin.tool_transform(joints[k]), atol=1e-12)
         np.testing.assert_allclose(jacobians[k], kin.jacobian(joints[k]), atol=1e-12)
         np.testing.assert_allclose(rates[k], kin.resolve_twist(joints[k], twists[k], 0.04)[0], atol=1e-9)
+        np.testing.assert_allclose(smallest[k], kin.manipulability_floor(joints[k]), atol=1e-12)
         np.testing.assert_allclose(kin.rotation_vectors(rotations)[k], kin.rotation_vector(rotations[k]), atol=1e-9)
     assert rates[4][1] <= 0.0
+
+
+def test_the_way_home_ends_in_home_shape_turned_to_the_hand_within_the_joints_speed():
+    joints = kin.HOME_JOINTS + np.radians([30.0, 10.0, -15.0, 40.0, 20.0, -30.0])
+    position, _ = kin.forward_kinematics(joints)
+    move = home_move(joints, position, FINGERS, 'x', LIMITS)
+    target = home_shape(joints, position)
+    np.testing.assert_allclose(move.positions[-1], kin.forward_kinematics(target)[0], atol=1e-9)
+    np.testing.assert_allclose(move.positions[0], position, atol=1e-9)
+    np.testing.assert_allclose(np.arctan2(move.positions[-1][1], move.positions[-1][0]),
+                               np.arctan2(position[1], position[0]), atol=1e-9)  # joint 1 turned to the hand
+    assert np.max(np.abs(target - joints) - np.pi) < 0, 'each joint the nearest way round'
+    assert 1.875 * np.max(np.abs(target - joints) / kin.MAX_JOINT_SPEED) / move.duration <= 0.5 + 1e-9
+    assert move.peak_speeds()[0] <= 0.12 + 1e-9 and move.peak_speeds()[1] <= 0.3 + 1e-9
+    stepped = np.diff(move.positions, axis=0) / np.diff(move.times)[:, None]
+    np.testing.assert_allclose(stepped, (move.velocities[1:] + move.velocities[:-1]) / 2, atol=2e-4)
+    assert kinematic_follow(move, joints)[0] == ''
+
+
+def test_a_path_through_a_singularity_is_refused_before_the_arm_gets_there():
+    joints = kin.HOME_JOINTS.copy()
+    joints[4] -= np.radians(170.0)  # home's wrist is singular 89 degrees along the way back
+    position, _ = kin.forward_kinematics(joints)
+    move = home_move(joints, position, FINGERS, 'x', LIMITS)
+    problem, _ = kinematic_follow(move, joints)
+    assert 'singularity' in problem, problem
+    times = np.arange(0.0, move.duration + 0.04, 0.04)
+    positions, velocities, rotations, omegas = move.sample(times)
+
+    def reference(step, rows):
+        return positions[step][None], velocities[step][None], rotations[step][None], omegas[step][None], np.ones(1, bool)
+
+    with_floor = model.follow(reference, joints[None], len(times))
+    without = model.follow(reference, joints[None], len(times), floor=0.0)
+    assert with_floor[3][0] and not without[3][0]
+    assert 0 < with_floor[0][0] < without[0][0], 'refused as it nears the singularity, before the error shows'
+    assert with_floor[1][0] < 0.002

@@ -1,0 +1,112 @@
+"""Requests performed on the simulated arm in-process: one that does not fit from here is performed after a
+repositioning, kept apart from the primitive; a stop during the move stops the arm at once."""
+import os
+
+import numpy as np
+import pytest
+
+from lfd_actions.arm import demonstrator
+from lfd_actions.arm import kinematics as kin
+from lfd_actions.arm.scene import connect, disconnect
+from lfd_actions.arm.simulation import MicoSimulation
+from lfd_actions.dataset import TOOL_POSITION, read_dataset
+from lfd_actions.perform.library import Library
+from lfd_actions.perform.performer import Performer, Request, stretches
+from lfd_actions.perform.primitive import Workspace, plan_from
+from lfd_actions.perform.simulated import DemonstratorView, SimulatedArm
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', '..'))
+HOME_POSITION, _Q = kin.forward_kinematics(kin.HOME_JOINTS)
+HOME_ROTATION = kin.quaternion_to_matrix(_Q)
+OUT = np.array([HOME_POSITION[0], HOME_POSITION[1], 0.0]) / np.hypot(HOME_POSITION[0], HOME_POSITION[1])
+HIGH = HOME_POSITION + np.array([0.0, 0.0, 0.30]) + 0.05 * OUT  # no lift fits from here: each leaves the reach
+
+
+class Watched(SimulatedArm):
+    """The simulated arm, keeping every twist sent (time, twist)."""
+
+    def __init__(self, sim):
+        super().__init__(sim)
+        self.sent = []
+
+    def send_twist(self, twist):
+        self.sent.append((self.now(), np.asarray(twist, dtype=float).copy()))
+        super().send_twist(twist)
+
+
+@pytest.fixture()
+def arm():
+    client = connect()
+    arm = Watched(MicoSimulation(client, os.path.join(ROOT, 'urdf', 'mico.urdf')))
+    assert demonstrator.approach(DemonstratorView(arm), HIGH, HOME_ROTATION)
+    arm.sent.clear()
+    yield arm
+    disconnect(client)
+
+
+@pytest.fixture(scope='module')
+def library():
+    demos = read_dataset(os.path.join(ROOT, 'data', 'default_demonstrations.csv')).demonstrations
+    return Library([demo for demo in demos if demo.label in ('lift', 'grasp')][:12], 'the default dataset')
+
+
+def test_a_lift_that_does_not_fit_is_performed_after_a_repositioning_kept_apart(arm, library):
+    _, position, rotation = arm.pose()
+    assert all(Workspace().violation(plan_from(lift, position, rotation, arm.fingers()).positions)
+               for lift in library.primitives('lift')), 'no lift fits from here'
+    arm.recorder.start()
+    seen, starts = [], []
+    outcome = Performer(library).perform(
+        arm, [Request('lift')], feedback=lambda index, progress, error, moving: seen.append((arm.now(), moving)),
+        on_start=lambda index, label, time: starts.append(time))[0]
+    arm.wait_until(arm.now() + 0.1)
+    recording = arm.recorder.finish('lift')
+    assert outcome.success, outcome.message
+    assert outcome.message.startswith('performed; repositioned first: the hand moved')
+    moved = outcome.reposition
+    assert moved is not None and not moved.stopped and moved.max < 0.005
+    assert 0.02 <= outcome.reposition_distance <= 0.40
+    # the move comes first and is reported as such; the primitive starts when it has ended
+    assert seen[0][1] and not seen[-1][1]
+    assert max(t for t, moving in seen if moving) <= moved.end <= starts[0] <= outcome.start
+    # the primitive's own samples begin where the move left the hand, its plan from there
+    times = recording.times
+    part = recording.samples[np.searchsorted(times, outcome.start):np.searchsorted(times, outcome.end, 'right')]
+    first = part[0, TOOL_POSITION]
+    assert np.linalg.norm(first - outcome.plan.positions[0]) < 0.005
+    assert np.linalg.norm(first - position) > 0.015
+    assert outcome.plan.reposition is None  # planned again from where the move ended
+    assert outcome.tracking_error_max < 0.005
+    assert part[-1, TOOL_POSITION][2] - first[2] > 0.1, 'a lift rises'
+    speeds = [np.linalg.norm(twist[:3]) for _, twist in arm.sent]
+    assert max(speeds) <= 0.2 + 1e-9
+
+
+def test_a_stop_during_the_repositioning_stops_the_arm_at_once(arm, library):
+    moving_ticks, starts = [], []
+
+    def stop_during_the_move():
+        return 'cancelled' if len(moving_ticks) > 20 else ''
+
+    outcomes = Performer(library).perform(
+        arm, [Request('lift'), Request('grasp')], should_stop=stop_during_the_move,
+        feedback=lambda index, progress, error, moving: moving_ticks.append(progress) if moving else None,
+        on_start=lambda index, label, time: starts.append(label))
+    assert outcomes[0].message == 'stopped while repositioning: cancelled'
+    assert not outcomes[0].success and outcomes[0].reposition.stopped == 'cancelled'
+    assert outcomes[1].message == 'not performed: cancelled'
+    assert starts == [], 'no primitive began'
+    assert 0 < moving_ticks[-1] < 1, 'stopped part way'
+    moment = arm.sent[-1][0]
+    assert np.all(arm.sent[-1][1] == 0.0) and all(t <= moment for t, _ in arm.sent)
+    arm.wait_until(arm.now() + 0.3)
+    settled = arm.pose()[1].copy()
+    arm.wait_until(arm.now() + 0.5)
+    assert np.linalg.norm(arm.pose()[1] - settled) < 0.002
+
+
+def test_parts_are_segmented_in_runs_unbroken_by_a_repositioning():
+    assert stretches([]) == []
+    assert stretches([False, False]) == [[0, 1]]
+    assert stretches([False, True, False]) == [[0], [1, 2]]
+    assert stretches([True, True]) == [[0], [1]]
