@@ -2,7 +2,10 @@
 
 Serves ``perform_action`` (lfd_actions/PerformAction): each goal's
 primitives are planned from the label's stored demonstrations
-(``lfd_actions.perform``) and followed in closed loop through the driver's
+(``lfd_actions.perform``; one that does not fit from where the arm is is
+performed after a move to the nearest start from which it does, reported
+in the feedback and the outcome, its samples apart from the primitive's)
+and followed in closed loop through the driver's
 Cartesian velocity topic at its command rate, the fingers through its
 fingers action, both driver generations. What the driver publishes
 (``joint_states`` paired with the tool pose) is recorded as the recorder
