@@ -15,8 +15,10 @@ server runs, and a classifier trained only on the real demonstrations
   against the plan at each driver report: median, max), for ``nearest``
   and, on ``--count-all`` starts, for ``all``;
 * chains: ``--chains`` goals of 3 different primitives in random order,
-  recorded as one recording and segmented as ``classify_action -g`` does:
-  share whose label sequence is the requested one;
+  recorded as one recording and segmented as ``classify_action -g`` does,
+  each run of primitives between repositionings on its own, as
+  ``perform_action`` names a goal (and, beside it, the whole recording with
+  the moves left in): share whose label sequence is the requested one;
 * one after another: ``--sequence`` random primitives, each from wherever
   the one before left the arm: share refused, by tens, and where the tool
   was at each refusal; share of the performed ones the classifier names as
@@ -27,7 +29,8 @@ server runs, and a classifier trained only on the real demonstrations
   start, side by side;
 * grasps: ``--grasps`` goals ``[grasp, lift]`` with a block at the hand
   (pointing down, open, over a block placed as ``study.grasp_trials`` draws
-  it): held when it is in the hand at the end, having risen with it.
+  it; ``perform_grasps.py``): held when it is in the hand at the end, having
+  risen with it.
 
 The parts run as independent tasks (each its own simulator and seed), in
 ``--jobs`` processes. Run inside the project's environment:
@@ -104,8 +107,10 @@ def singles(setting, label: str, count: int, mode: str, rng) -> dict:
 
 
 def chains(setting, count: int, rng) -> dict:
+    """Chains of 3 in one goal, segmented as ``perform_action`` names a goal: each run of primitives between
+    repositionings on its own (``performed``, the moves left out); and the whole recording, moves and all."""
     from lfd_actions.arm import demonstrator, plans
-    from lfd_actions.perform.performer import Performer
+    from lfd_actions.perform.performer import Performer, stretches
     from lfd_actions.segment.segmentation import segment_and_classify
     classifier, library, arm, view = setting
     performer = Performer(library)
@@ -114,9 +119,17 @@ def chains(setting, count: int, rng) -> dict:
         labels = [str(label) for label in rng.permutation(LABELS)[:3]]
         demonstrator.get_ready(view, *plans.plan_start(labels, rng))
         outcomes, demo = perform_recorded(performer, arm, labels)
-        found = segment_and_classify(classifier, demo).labels if demo is not None else []
-        examples.append({'requested': labels, 'segmented': list(found),
-                         'performed': [o.success for o in outcomes]})
+        done = [o for o in outcomes if o.success]
+        found, whole = [], []
+        if demo is not None and done:
+            for run in stretches([o.reposition is not None for o in done]):
+                begin = int(np.searchsorted(demo.times, done[run[0]].start, 'left'))
+                end = int(np.searchsorted(demo.times, done[run[-1]].end, 'right'))
+                found.extend(segment_and_classify(classifier, demo.sliced(begin, end)).labels)
+            whole = list(segment_and_classify(classifier, demo).labels)
+        examples.append({'requested': labels, 'segmented': found, 'whole': whole,
+                         'performed': [o.success for o in outcomes],
+                         'repositioned': [o.reposition is not None for o in outcomes]})
     return {'examples': examples}
 
 
@@ -173,56 +186,13 @@ def sequence(setting, count: int, rng, reach: float, checked: bool, max_repositi
     return {'steps': steps}
 
 
-def grasps(count: int, first_seed: int) -> dict:
-    """A block at the hand (pointing down, open, over it as the grasp trials put it), then ``grasp``
-    and ``lift`` in one goal: held when the block is in the hand at the end, risen with it."""
-    from lfd_actions.arm.scene import connect, disconnect
-    from lfd_actions.arm.simulation import MicoSimulation
-    from lfd_actions.dataset import read_dataset
-    from lfd_actions.perform.library import Library
-    from lfd_actions.perform.performer import Performer, Request
-    from lfd_actions.perform.simulated import SimulatedArm
-    from lfd_actions.study import grasp_trials as trials
-    from lfd_actions.study.motion import GRASP_HEIGHT, SAFE_HEIGHT, down_orientation, grasp_yaw, heading
-    source = os.path.join(ROOT, 'data', 'default_demonstrations.csv')
-    performer = Performer(Library(read_dataset(source).demonstrations, source))
-    rows, sim_seconds = [], 0.0
-    for seed in range(first_seed, first_seed + count):
-        trial = trials.draw_trial(seed)
-        client = connect()
-        try:
-            sim = MicoSimulation(client, os.path.join(ROOT, 'urdf', 'mico.urdf'), scene=trials.grasp_scene(trial),
-                                 seed=seed)
-            hand = trials._Hand(sim)
-            sim.place_object('block_1', (trial.start[0], trial.start[1], sim.scene.table_height + trial.size / 2),
-                             (0.0, 0.0, np.sin(trial.turn / 2), np.cos(trial.turn / 2)))
-            sim.run(0.2)
-            block = sim.object_states()['block_1']
-            down = down_orientation(grasp_yaw(hand.pose()[1], heading(block.orientation)))
-            over = np.array([block.position[0], block.position[1], SAFE_HEIGHT])
-            hand.go(over, down, timeout=30.0)
-            hand.fingers(trials.OPEN, lambda: abs(sim.state.finger_angles - trials.OPEN).max() < 0.01)
-            hand.go(over - np.array([0.0, 0.0, SAFE_HEIGHT - sim.scene.table_height - GRASP_HEIGHT]), down)
-            arm = SimulatedArm(sim)
-            start_z, tool_z = sim.object_pose('block_1')[0][2], hand.pose()[0][2]
-            outcomes = performer.perform(arm, [Request('grasp'), Request('lift')])
-            position = hand.pose()[0]
-            rose = float(sim.object_pose('block_1')[0][2] - start_z)
-            rows.append({'seed': seed, 'performed': [o.success for o in outcomes],
-                         'messages': [o.message for o in outcomes], 'held': sim.held_object == 'block_1',
-                         'block_rose_m': rose, 'tool_rose_m': float(position[2] - tool_z)})
-            sim_seconds += sim.time
-        finally:
-            disconnect(client)
-    return {'rows': rows, 'sim_seconds_own': sim_seconds}
-
-
 def run_task(task) -> dict:
     """One task in a fresh simulator: (kind, name, count, seed list, source)."""
     kind, name, count, seed, source = task
     started = time.perf_counter()
     if kind == 'grasps':
-        result = grasps(count, seed)
+        from perform_grasps import grasps
+        result = grasps(count, seed, ROOT)
         result.update(kind=kind, name=name, sim_seconds=result.pop('sim_seconds_own'),
                       wall_seconds=time.perf_counter() - started)
         return result
@@ -300,6 +270,8 @@ def merge(results, args) -> dict:
         figures['chains'] = {
             'count': len(examples),
             'sequence_right': sum(e['segmented'] == e['requested'] for e in examples) / len(examples),
+            'whole_right': sum(e['whole'] == e['requested'] for e in examples) / len(examples),
+            'repositioned': sum(sum(e['repositioned']) for e in examples),
             'refused': sum(not p for e in examples for p in e['performed']) / requested,
             'examples': examples}
     runs = [r for r in results if r['kind'] == 'sequence']
@@ -364,11 +336,14 @@ def report(figures) -> None:
     if 'chains' in figures:
         entry = figures['chains']
         print(f'  chains of 3: {100 * entry["sequence_right"]:.0f}% segmented as requested '
-              f'({entry["count"]}), {100 * entry["refused"]:.1f}% of their primitives refused')
+              f'({entry["count"]}; the runs between repositionings, as perform_action names a goal), '
+              f'{100 * entry["whole_right"]:.0f}% with the moves left in; {100 * entry["refused"]:.1f}% of their '
+              f'primitives refused, {entry["repositioned"]} repositioned')
         for example in entry['examples']:
-            if example['segmented'] != example['requested']:
-                print(f'    {"|".join(example["requested"])} -> {"|".join(example["segmented"]) or "-"}'
-                      f'  performed {example["performed"]}')
+            if example['segmented'] != example['requested'] or example['whole'] != example['requested']:
+                print(f'    {"|".join(example["requested"])} -> {"|".join(example["segmented"]) or "-"} (moves left '
+                      f'in: {"|".join(example["whole"]) or "-"})  performed {example["performed"]}, repositioned '
+                      f'{example["repositioned"]}')
     for entry in figures.get('sequence', []):
         tens = ', '.join(f'{100 * share:.0f}%' for share in entry['refused_by_tens'])
         check = 'kinematic check' if entry['checked'] else 'kinematic check OFF'
