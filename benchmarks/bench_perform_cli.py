@@ -59,6 +59,12 @@ def session(seed: int, goals: int, launch_args) -> dict:
     rng = np.random.default_rng(seed)
     rows = []
     try:
+        # as a user waits for the arm to come up: its first tool pose (perform waits only for the server)
+        try:
+            subprocess.run(['rostopic', 'echo', '-n', '1', '/mico_arm_driver/out/tool_position'], env=env,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=120)
+        except subprocess.TimeoutExpired:
+            pass  # the goals will say what is missing
         for number in range(goals):
             labels = [str(label) for label in rng.permutation(LABELS * 2)]
             started = time.perf_counter()

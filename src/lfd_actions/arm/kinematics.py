@@ -303,9 +303,10 @@ def resolve_twists(joint_positions: np.ndarray, twists: np.ndarray, dt: float,
     """``resolve_twist`` for ``m`` poses (m, 6) and twists (m, 6) at once: the rates (m, 6), and each
     Jacobian's smallest singular value (``manipulability_floor``, m,).
 
-    The damped least squares of all at once; a pose whose rates would take a
-    joint within the margin of a limit is resolved alone by ``resolve_twist``
-    (which locks the joint), the same numbers either way.
+    The least squares of all at once; a pose whose rates would take a joint
+    within the margin of a limit, or that is damped near a singularity, is
+    resolved alone by ``resolve_twist`` (which locks the joint and keeps the
+    tool on its line), the same numbers either way.
     """
     positions = np.asarray(joint_positions, dtype=np.float64)[:, :N_ARM]
     wanted = np.asarray(twists, dtype=np.float64)
@@ -321,7 +322,7 @@ def resolve_twists(joint_positions: np.ndarray, twists: np.ndarray, dt: float,
     hitting = (((after < JOINT_LOWER + margin) & (rates < 0)) | ((after > JOINT_UPPER - margin) & (rates > 0))).any(1)
     peak = np.max(np.abs(rates) / MAX_JOINT_SPEED, axis=1)
     rates = rates * np.where(peak > 1.0, 1.0 / np.maximum(peak, 1e-300), 1.0)[:, None]
-    for row in np.flatnonzero(hitting):
+    for row in np.flatnonzero(hitting | (damping_sq > 0)):
         rates[row] = resolve_twist(positions[row], wanted[row], dt)[0]
     return rates, smallest
 

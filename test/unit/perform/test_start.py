@@ -189,5 +189,6 @@ def test_a_path_through_a_singularity_is_refused_before_the_arm_gets_there():
     with_floor = model.follow(reference, joints[None], len(times))
     without = model.follow(reference, joints[None], len(times), floor=0.0)
     assert with_floor[3][0] and not without[3][0]
-    assert 0 < with_floor[0][0] < without[0][0], 'refused as it nears the singularity, before the error shows'
+    assert without[0][0] == -1 and without[1][0] < model.TOLERANCE, 'without the floor the model lets it through'
+    assert with_floor[0][0] > 0, 'refused as it nears the singularity'
     assert with_floor[1][0] < 0.002
