@@ -65,7 +65,8 @@ def main(argv=None) -> int:
                                                  outcome.success, {'operator': operator, 'seed': seed}))
     table = {}
     for name, layout_name, operator, _ in runs:
-        mine = [t for t in results['trials'] if (t['task'], t['layout'], t['operator']) == (name, layout_name, operator)]
+        mine = [t for t in results['trials']
+                if (t['task'], t['layout'], t['operator']) == (name, layout_name, operator)]
         done = [t for t in mine if t['success']]
         key = f'{name}/{layout_name}/{operator}'
         table[key] = {'done': len(done), 'trials': len(mine),

@@ -8,13 +8,12 @@ a full disk: test_capture_full_disk.py.)
 """
 import os
 import subprocess
-import sys
 import time
 
 import pytest
 
 import small_disk
-from outage import HERE, STICK, STICK_AXIS, Calls, Pad, Probe, _wait_for
+from outage import HERE, Calls
 from two_hosts import OPERATOR, ROBOT, OneHost
 
 REASON = small_disk.unavailable()

@@ -5,7 +5,6 @@ The targets are the issue's: the 2016 tool reached 82% and 74%.
 import json
 import os
 
-import pytest
 
 from lfd_actions.cli import offline
 

@@ -10,7 +10,6 @@ takes them from here) and checks that ~state came at its rate of simulated
 time and that each primitive was named.
 """
 import json
-import os
 import time
 import unittest
 
@@ -54,7 +53,7 @@ class RecognizeLiveTest(unittest.TestCase):
         stamps = np.array([m.header.stamp.to_sec() for _, m in received])
         labels = [m.label for _, m in received]
         keep = np.concatenate([[True], np.diff(stamps) > 0])  # one state per new sample time
-        timeline = Timeline(stamps[keep], [l for l, k in zip(labels, keep) if k])
+        timeline = Timeline(stamps[keep], [label for label, k in zip(labels, keep) if k])
         truth = read_boundaries(boundaries_path(path))
         summary = LiveSummary(update_seconds=[m.update_duration for _, m in received])
         for number, demo in enumerate(read_dataset(path, strict=True), start=1):

@@ -13,7 +13,6 @@ import os
 import time
 import unittest
 
-import numpy as np
 import rospkg
 import rospy
 import rostest

@@ -122,8 +122,10 @@ def raw_frames(raw_angles: Sequence[float]) -> List[np.ndarray]:
     theta = _DH_SIGN * raw + _DH_OFFSET
     ct, st = np.cos(theta), np.sin(theta)
     links = np.zeros((N_ARM, 4, 4))
-    links[:, 0, 0], links[:, 0, 1], links[:, 0, 2], links[:, 0, 3] = ct, -st * _DH_COS_ALPHA, st * _DH_SIN_ALPHA, _DH_A * ct
-    links[:, 1, 0], links[:, 1, 1], links[:, 1, 2], links[:, 1, 3] = st, ct * _DH_COS_ALPHA, -ct * _DH_SIN_ALPHA, _DH_A * st
+    links[:, 0, 0], links[:, 0, 1], links[:, 0, 2], links[:, 0, 3] = (
+        ct, -st * _DH_COS_ALPHA, st * _DH_SIN_ALPHA, _DH_A * ct)
+    links[:, 1, 0], links[:, 1, 1], links[:, 1, 2], links[:, 1, 3] = (
+        st, ct * _DH_COS_ALPHA, -ct * _DH_SIN_ALPHA, _DH_A * st)
     links[:, 2, 1], links[:, 2, 2], links[:, 2, 3] = _DH_SIN_ALPHA, _DH_COS_ALPHA, _DH_D
     links[:, 3, 3] = 1.0
     frames = [np.eye(4)]

@@ -2,8 +2,9 @@
 
 The arm (``urdf/mico.urdf``) stands at the origin of the world, which is the
 driver's ``mico_link_base`` frame, beside a table with a few blocks, a
-bowl and, for the study's pouring task, a cup of small spheres (``Scene``). ``build_world`` loads them into a physics client and looks
-the arm's joints up by name; ``simulation.MicoSimulation`` moves the arm.
+bowl and, for the study's pouring task, a cup of small spheres (``Scene``).
+``build_world`` loads them into a physics client and looks the arm's joints
+up by name; ``simulation.MicoSimulation`` moves the arm.
 The client is created once by the caller (``connect``) and passed in, never
 held globally, so tests can run several simulations side by side.
 """

@@ -2,9 +2,10 @@
 
 It made the embedded default dataset until the simulator's scripted
 demonstrator (``lfd_actions.arm.demonstrator``) replaced it. The tool moves
-along a minimum-jerk profile (as a person easing a joystick in and out does), between rests, at 40 Hz; the joints follow the
-tool through a fixed linear map (not real kinematics), so joint angles and
-velocities look plausible but are not those of a MICO.
+along a minimum-jerk profile (as a person easing a joystick in and out
+does), between rests, at 40 Hz; the joints follow the tool through a fixed
+linear map (not real kinematics), so joint angles and velocities look
+plausible but are not those of a MICO.
 
 * lift: the closed hand rises 0.15-0.40 m;
 * push: the hand moves forward, away from the base along where the arm

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..classify.classifier import Neighbour, vote
 from ..dataset import Demonstration
-from ..segment.motion import analyse_motion, hysteresis, runs
+from ..segment.motion import analyse_motion, hysteresis
 from ..segment.options import SegmentationOptions
 from .alignments import Alignment, StoredSet, nearest
 from .options import LiveOptions

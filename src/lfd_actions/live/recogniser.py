@@ -20,13 +20,11 @@ another label after it, in the raw DTW costs the segmentation's search uses.
 """
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, replace
-from typing import List, Optional, Tuple
+from dataclasses import dataclass, replace
+from typing import Optional, Tuple
 
 import numpy as np
 
-from ..classify.classifier import Neighbour, vote
 from ..classify.features import stale_first_sample
 from ..dataset import VALUES_PER_SAMPLE, Demonstration
 from ..segment.options import SegmentationOptions

@@ -72,7 +72,8 @@ def check_own_address(name: str, source: str, master_is_remote: bool, resolve: R
                         'which is this computer\'s: nodes here cannot listen there (a stale ROS_IP?)')]
     findings = [Finding(OK, subject, f'{name} is this computer ({", ".join(addresses)})')]
     if source.startswith('the host name') and master_is_remote:
-        findings.append(Finding(WARN, f'the name of this computer ({name})', f'other computers must resolve the name {name}; '
+        findings.append(Finding(WARN, f'the name of this computer ({name})',
+                                f'other computers must resolve the name {name}; '
                                 'set ROS_IP (or ROS_HOSTNAME to a name both resolve)'))
     return findings
 

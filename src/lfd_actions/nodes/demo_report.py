@@ -12,7 +12,6 @@ demonstration is classified again to show it now has the new label. Writes
 from __future__ import annotations
 
 import json
-import os
 import sys
 import time
 

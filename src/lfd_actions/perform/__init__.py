@@ -1,4 +1,4 @@
-"""Performing what was demonstrated: movement primitives learned from a label's demonstrations, played from wherever the arm is.
+"""Performing what was demonstrated: primitives learned from a label's demonstrations, played from wherever the arm is.
 
 ``dmp`` holds the dynamic movement primitives (position, orientation),
 ``primitive`` learns a label's primitives and plans one from the current

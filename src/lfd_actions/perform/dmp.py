@@ -1,4 +1,4 @@
-"""Dynamic movement primitives in plain numpy: position after Ijspeert et al. (2013), orientation after Ude et al. (2014).
+"""Dynamic movement primitives in plain numpy: position (Ijspeert et al. 2013), orientation (Ude et al. 2014).
 
 A DMP is a critically damped spring pulling the state to its goal, plus a
 forcing term learned from one demonstration that fades with a phase ``x``
@@ -213,7 +213,10 @@ def unwrap_quaternions(q: np.ndarray) -> np.ndarray:
 
 @dataclass
 class OrientationDMP:
-    """Ude et al.'s quaternion DMP: the spring acts on ``2 log(g * conj(q))``, the angular velocity integrates on the sphere."""
+    """Ude et al.'s quaternion DMP.
+
+    The spring acts on ``2 log(g * conj(q))``, the angular velocity integrates on the sphere.
+    """
 
     weights: np.ndarray  # (count, 3)
     duration: float

@@ -15,7 +15,6 @@ among the candidates.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import List, Tuple
 

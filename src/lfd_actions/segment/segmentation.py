@@ -272,7 +272,7 @@ def _best_partition(classifier, demo: Demonstration, motion: Motion, first: int,
         labels, table = _label_costs(classifier, demo, nodes, options, stretch)
         parts = _cheapest(nodes, labels, table, gap_from, set(motion.pause_candidates), options)
         if parts:
-            return [(a, b, labels[l]) for a, b, l in parts]
+            return [(a, b, labels[label]) for a, b, label in parts]
     return [(first, last, None)]
 
 
@@ -285,7 +285,7 @@ def _cheapest(nodes, labels, table, gap_from, at_pause, options) -> List[Tuple[i
     count = len(nodes)
     n_labels = len(labels)
     limit = options.max_segments
-    # ending[e, k, l]: cheapest k+1 parts covering up to node e, the last labelled l.
+    # ending[e, k, label]: cheapest k+1 parts covering up to node e, the last labelled labels[label].
     ending = np.full((count, limit, n_labels), np.inf)
     back: Dict[Tuple[int, int, int], Tuple[int, int, int]] = {}
     for e in range(1, count):
@@ -297,8 +297,8 @@ def _cheapest(nodes, labels, table, gap_from, at_pause, options) -> List[Tuple[i
             if s == 0:
                 better = cost < ending[e, 0]
                 ending[e, 0] = np.where(better, cost, ending[e, 0])
-                for l in np.flatnonzero(better):
-                    back[(e, 0, int(l))] = (-1, s, -1)
+                for label in np.flatnonzero(better):
+                    back[(e, 0, int(label))] = (-1, s, -1)
                 continue
             # The previous part ends at s, or at a node before s with rest in between.
             for a in [s] + gap_from[s]:
@@ -309,27 +309,27 @@ def _cheapest(nodes, labels, table, gap_from, at_pause, options) -> List[Tuple[i
                     previous = ending[a, k - 1]
                     if not np.isfinite(previous).any():
                         continue
-                    for l in range(n_labels):
-                        if not np.isfinite(cost[l]):
+                    for label in range(n_labels):
+                        if not np.isfinite(cost[label]):
                             continue
                         allowed = previous.copy()
                         if not repeat:
-                            allowed[l] = np.inf
+                            allowed[label] = np.inf
                         p = int(np.argmin(allowed))
-                        total = allowed[p] + cost[l]
-                        if total < ending[e, k, l]:
-                            ending[e, k, l] = total
-                            back[(e, k, l)] = (a, s, p)
+                        total = allowed[p] + cost[label]
+                        if total < ending[e, k, label]:
+                            ending[e, k, label] = total
+                            back[(e, k, label)] = (a, s, p)
     final = ending[count - 1]
     if not np.isfinite(final).any():
         return []
-    k, l = (int(v) for v in np.unravel_index(int(np.argmin(final)), final.shape))
+    k, label = (int(v) for v in np.unravel_index(int(np.argmin(final)), final.shape))
     parts = []
     e = count - 1
     while True:
-        a, s, p = back[(e, k, l)]
-        parts.append((nodes[s], nodes[e], l))
+        a, s, p = back[(e, k, label)]
+        parts.append((nodes[s], nodes[e], label))
         if a < 0:
             break
-        e, k, l = a, k - 1, p
+        e, k, label = a, k - 1, p
     return parts[::-1]
