@@ -119,6 +119,7 @@ def sequence(setting, count: int, rng, reach: float, checked: bool) -> dict:
     """``count`` random primitives one after another; with ``checked`` false the kinematic check
     only says what it would refuse, and the plan is performed anyway (how far off it ends)."""
     from lfd_actions.arm import demonstrator, plans
+    from lfd_actions.arm import kinematics as kin
     from lfd_actions.perform import library as library_module
     from lfd_actions.perform.performer import Options, Performer, Request
     from lfd_actions.perform.primitive import Workspace, kinematic_check
@@ -143,7 +144,7 @@ def sequence(setting, count: int, rng, reach: float, checked: bool) -> dict:
             step = {'label': label, 'success': outcome.success, 'message': outcome.message,
                     'scale': outcome.plan.scale if outcome.plan else 0.0,
                     'z': float(position[2]), 'radius': float(np.hypot(position[0], position[1])),
-                    'from_shoulder': float(np.linalg.norm(position - plans.SHOULDER)),
+                    'from_shoulder': float(np.linalg.norm(position - kin.SHOULDER)),
                     'error_max_mm': 1000 * outcome.tracking_error_max}
             if verdicts and verdicts[-1] and outcome.plan is not None:
                 step['check_would_refuse'] = True

@@ -18,25 +18,15 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 sys.path.insert(0, os.path.join(ROOT, 'src'))
 
 from lfd_actions.classify.features import (FINGER_OPENING, LATERAL, ORIENTATION,  # noqa: E402
-                                           TOOL_VELOCITY, mirror_features, normalise_quaternions,
-                                           quaternion_conjugate, quaternion_multiply, travel_features)
+                                           TOOL_VELOCITY, mirror_features, travel_features)
 from lfd_actions.classify.features import FeatureOptions, features_from_samples  # noqa: E402
 from lfd_actions.dataset import Demonstration  # noqa: E402
+from lfd_actions.rotations import (normalise_quaternions, quaternion_conjugate,  # noqa: E402
+                                   quaternion_multiply, quaternion_to_matrix, z_turn)
 
 ARM = slice(1, 19, 3)
 FINGERS = slice(19, 25, 3)
 JOINT_VELOCITIES = slice(2, 26, 3)
-
-
-def _z_turn(angle):
-    return np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
-
-
-def _rotation_matrix(q):
-    x, y, z, w = q
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
 def _in_frame(samples, angle):
@@ -48,7 +38,7 @@ def _in_frame(samples, angle):
     rotation = np.array([[c, -s], [s, c]])
     for columns in (slice(16, 18), slice(TOOL_VELOCITY.start, TOOL_VELOCITY.start + 2)):
         features[:, columns] = features[:, columns] @ rotation.T
-    quarter = _z_turn(turn)
+    quarter = z_turn(turn)
     features[:, ORIENTATION] = quaternion_multiply(quaternion_multiply(quarter, features[:, ORIENTATION]),
                                                    quaternion_conjugate(quarter))
     return features
@@ -59,7 +49,7 @@ def base_frame(samples):
 
 
 def hand_frame(samples):
-    axis = _rotation_matrix(normalise_quaternions(samples[:1, 28:32])[0])[:, 2]
+    axis = quaternion_to_matrix(normalise_quaternions(samples[:1, 28:32])[0])[:, 2]
     return _in_frame(samples, float(np.arctan2(axis[1], axis[0])))
 
 
@@ -140,7 +130,7 @@ def _about_base(demo, angle=np.radians(40.0)):
     samples = demo.samples.copy()
     c, s = np.cos(angle), np.sin(angle)
     samples[:, 25:28] = demo.samples[:, 25:28] @ np.array([[c, s, 0], [-s, c, 0], [0, 0, 1.0]])
-    samples[:, 28:32] = quaternion_multiply(_z_turn(angle), normalise_quaternions(demo.samples[:, 28:32]))
+    samples[:, 28:32] = quaternion_multiply(z_turn(angle), normalise_quaternions(demo.samples[:, 28:32]))
     samples[:, 1] += angle
     return _with(demo, samples)
 
@@ -148,7 +138,7 @@ def _about_base(demo, angle=np.radians(40.0)):
 def _hand_turned(demo, angle=np.radians(90.0)):
     samples = demo.samples.copy()
     samples[:, 28:32] = quaternion_multiply(normalise_quaternions(demo.samples[:, 28:32]),
-                                            _z_turn(angle))
+                                            z_turn(angle))
     samples[:, 16] += angle  # the last joint turns the hand about its axis
     return _with(demo, samples)
 

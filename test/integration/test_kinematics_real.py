@@ -17,6 +17,7 @@ import os
 import numpy as np
 import pytest
 
+from lfd_actions.rotations import quaternion_to_matrix, rotation_angle
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.classify.features import stale_first_sample
 from lfd_actions.dataset import read_dataset
@@ -40,7 +41,7 @@ def real_samples(real_data):
 
 def errors(positions, rotations, recorded_positions, recorded_quaternions):
     position_errors = np.linalg.norm(positions - recorded_positions, axis=1)
-    angle_errors = np.array([kin.rotation_angle(r, kin.quaternion_to_matrix(q))
+    angle_errors = np.array([rotation_angle(r, quaternion_to_matrix(q))
                              for r, q in zip(rotations, recorded_quaternions)])
     return position_errors, angle_errors
 
@@ -89,7 +90,7 @@ def test_urdf_in_pybullet_reproduces_the_recorded_tool_pose(real_samples):
                 pybullet.resetJointState(robot, joint, float(angle), physicsClientId=client)
             link = pybullet.getLinkState(robot, tool, computeForwardKinematics=True, physicsClientId=client)
             positions.append(link[4])
-            rotations.append(kin.quaternion_to_matrix(link[5]))
+            rotations.append(quaternion_to_matrix(link[5]))
     finally:
         pybullet.disconnect(physicsClientId=client)
     summary = check(*errors(np.array(positions), rotations, recorded_positions, recorded_quaternions))

@@ -17,7 +17,7 @@ import numpy as np
 import rospy
 import rostest
 
-from lfd_actions.arm import kinematics
+from lfd_actions import rotations
 from lfd_actions.classify.features import stale_first_sample
 from lfd_actions.dataset import read_dataset
 from lfd_actions.record.recording import boundaries_path
@@ -46,7 +46,7 @@ class Shape:
         self.travel = self.positions[-1] - self.positions[0]
         azimuths = np.unwrap(np.arctan2(self.positions[:, 1], self.positions[:, 0]))
         self.turn = azimuths[-1] - azimuths[0]
-        rotation = kinematics.quaternion_to_matrix(samples[0, 28:32])
+        rotation = rotations.quaternion_to_matrix(samples[0, 28:32])
         pointing = rotation[:, 2].copy()
         pointing[2] = 0.0
         self.pointing = pointing / np.linalg.norm(pointing)

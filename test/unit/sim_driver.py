@@ -1,7 +1,7 @@
 """A demonstrator Driver that steps a MicoSimulation in-process (tests only, no ROS)."""
 import numpy as np
 
-from lfd_actions.arm import kinematics as kin
+from lfd_actions import rotations
 from lfd_actions.arm.demonstrator import Driver
 from lfd_actions.arm.driver_profiles import JACO
 from lfd_actions.record.recording import DemonstrationRecorder
@@ -21,7 +21,7 @@ class SimDriver(Driver):
 
     def pose(self):
         state = self.sim.state
-        return state.tool_position.copy(), kin.quaternion_to_matrix(state.tool_orientation)
+        return state.tool_position.copy(), rotations.quaternion_to_matrix(state.tool_orientation)
 
     def send_twist(self, twist):
         self.sim.command_twist(twist[:3], twist[3:])

@@ -17,6 +17,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from ..dataset import TOOL_POSITION
+from ..rotations import rotation_vector
 from . import kinematics as kin
 from . import plans
 from .plans import Fingers, PrimitivePlan, Rest, draw_chain, lead_and_ceiling, plan_primitive, start_sides
@@ -37,7 +38,7 @@ def approach_twist(position: np.ndarray, rotation: np.ndarray, target_position: 
         omega = float(np.clip(2.0 * turn, -0.5, 0.5))
         return np.array([-omega * position[1], omega * position[0], 0.0, 0.0, 0.0, omega]), False
     error = target_position - position
-    rotation_error = kin.rotation_vector(target_rotation @ rotation.T)
+    rotation_error = rotation_vector(target_rotation @ rotation.T)
     done = np.linalg.norm(error) < 0.004 and np.linalg.norm(rotation_error) < 0.03
     linear = 3.0 * error
     if np.linalg.norm(linear) > 0.12:

@@ -25,10 +25,14 @@ share it.
 """
 from __future__ import annotations
 
-import math
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
+
+from ..rotations import matrix_to_quaternion
+# Read here by perform/tracking.py and nodes/perform_action.py until they import rotations
+# themselves (another branch is changing them now).
+from ..rotations import quaternion_to_matrix, rotation_vector  # noqa: F401
 
 # Kinova's DH parameters of the MICO (m, rad).
 D1, D2, D3, D4, D5, D6, E2 = 0.2755, 0.29, 0.1233, 0.0741, 0.0741, 0.160, 0.0070
@@ -48,6 +52,8 @@ DH_TABLE = (
     (0.0, -D6B, np.pi, 1.0, np.pi / 2),
 )
 N_ARM = 6
+# The shoulder: where joint 2 turns, on the base's vertical axis (m, mico_link_base).
+SHOULDER = np.array([0.0, 0.0, D1])
 # The table's columns, for building all six link transforms at once.
 _DH_A, _DH_D, _DH_ALPHA, _DH_SIGN, _DH_OFFSET = (np.array(column) for column in zip(*DH_TABLE))
 _DH_COS_ALPHA, _DH_SIN_ALPHA = np.cos(_DH_ALPHA), np.sin(_DH_ALPHA)
@@ -279,71 +285,9 @@ def manipulability_floor(joint_positions: Sequence[float]) -> float:
     return float(np.linalg.svd(jacobian(joint_positions), compute_uv=False)[-1])
 
 
-def matrix_to_quaternion(rotation: np.ndarray) -> np.ndarray:
-    """Unit quaternion (x, y, z, w), w >= 0, of a 3x3 rotation matrix (Shepperd's method)."""
-    m = np.asarray(rotation, dtype=np.float64)
-    trace = m[0, 0] + m[1, 1] + m[2, 2]
-    if trace > 0:
-        s = 2.0 * np.sqrt(trace + 1.0)
-        q = np.array([(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s,
-                      (m[1, 0] - m[0, 1]) / s, 0.25 * s])
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        q = np.array([0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s,
-                      (m[2, 1] - m[1, 2]) / s])
-    elif m[1, 1] > m[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        q = np.array([(m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s,
-                      (m[0, 2] - m[2, 0]) / s])
-    else:
-        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        q = np.array([(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s,
-                      (m[1, 0] - m[0, 1]) / s])
-    q /= np.linalg.norm(q)
-    return -q if q[3] < 0 else q
-
-
-def quaternion_to_matrix(quaternion: Sequence[float]) -> np.ndarray:
-    """3x3 rotation matrix of a quaternion (x, y, z, w); it need not be normalised."""
-    x, y, z, w = np.asarray(quaternion, dtype=np.float64) / np.linalg.norm(quaternion)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
-
-
-def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
-    """Angle (rad) of the rotation between two 3x3 rotation matrices."""
-    cosine = (np.trace(np.asarray(a).T @ np.asarray(b)) - 1.0) / 2.0
-    return float(np.arccos(np.clip(cosine, -1.0, 1.0)))
-
-
-def rotation_vector(rotation: np.ndarray) -> np.ndarray:
-    """Axis times angle (rad) of a 3x3 rotation matrix (the log map)."""
-    angle = rotation_angle(np.eye(3), rotation)
-    skew = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
-                     rotation[1, 0] - rotation[0, 1]])
-    if angle < 1e-9:
-        return 0.5 * skew
-    if np.pi - angle < 1e-6:
-        # Near half a turn the skew part vanishes: take the axis from the diagonal.
-        axis = np.sqrt(np.maximum((np.diag(rotation) + 1.0) / 2.0, 0.0))
-        k = int(np.argmax(axis))
-        axis[[i for i in range(3) if i != k]] *= np.sign(
-            [rotation[k, i] + rotation[i, k] for i in range(3) if i != k])
-        return angle * axis / np.linalg.norm(axis)
-    return angle / (2.0 * np.sin(angle)) * skew
-
-
-def rotation_matrix(rotation_vector: np.ndarray) -> np.ndarray:
-    """The 3x3 rotation matrix of an axis-angle vector (the exp map, Rodrigues' formula)."""
-    angle = float(np.linalg.norm(rotation_vector))
-    if angle < 1e-12:
-        return np.eye(3)
-    axis = rotation_vector / angle
-    skew = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + math.sin(angle) * skew + (1 - math.cos(angle)) * skew @ skew
+def approach_axis(rotation: np.ndarray) -> np.ndarray:
+    """Where the hand points: the tool frame's z axis (from the wrist through the fingers)."""
+    return rotation[:, 2]
 
 
 def wrap_near(angles: np.ndarray, reference: np.ndarray) -> np.ndarray:

@@ -41,18 +41,13 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import kinematics as kin
+from ..rotations import quaternion_to_matrix, rot_z, rotation_matrix
 
 PRIMITIVES = ('lift', 'push', 'sweep', 'grasp')
-SHOULDER = np.array([0.0, 0.0, kin.D1])
 REACH = 0.62  # m from the shoulder: the hand stays inside it (the arm spans 0.69 m)
 HOME_POSITION, _HOME_QUATERNION = kin.forward_kinematics(kin.HOME_JOINTS)
-HOME_ROTATION = kin.quaternion_to_matrix(_HOME_QUATERNION)
+HOME_ROTATION = quaternion_to_matrix(_HOME_QUATERNION)
 HOME_AZIMUTH = math.atan2(HOME_POSITION[1], HOME_POSITION[0])
-
-
-def rot_z(angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def envelope(t: float, duration: float, ramp: float) -> float:
@@ -145,16 +140,11 @@ class PrimitivePlan:
 
 def _room_along(position: np.ndarray, direction: np.ndarray, reach: float = REACH) -> float:
     """How far the hand can go from ``position`` along unit ``direction`` inside the reach sphere."""
-    offset = position - SHOULDER
+    offset = position - kin.SHOULDER
     b = float(offset @ direction)
     c = float(offset @ offset) - reach ** 2
     disc = b * b - c
     return max(0.0, -b + math.sqrt(disc)) if disc > 0 else 0.0
-
-
-def approach_axis(rotation: np.ndarray) -> np.ndarray:
-    """Where the hand points: the tool frame's z axis (from the wrist through the fingers)."""
-    return rotation[:, 2]
 
 
 def plan_primitive(label: str, rng: np.random.Generator, position: np.ndarray, rotation: np.ndarray,
@@ -188,7 +178,7 @@ def plan_primitive(label: str, rng: np.random.Generator, position: np.ndarray, r
         parameters = {'distance': distance, 'speed': speed}
     elif label == 'push':
         speed = float(rng.uniform(0.08, 0.14))
-        pointing = approach_axis(rotation).copy()
+        pointing = kin.approach_axis(rotation).copy()
         pointing[2] = 0.0
         if np.linalg.norm(pointing) < 0.3:  # hand pointing up or down: push outwards instead
             pointing = np.array([position[0], position[1], 0.0])
@@ -289,7 +279,7 @@ def plan_start(labels, rng: np.random.Generator, left: Optional[bool] = None) ->
     azimuth = HOME_AZIMUTH + turn
     position = np.array([radius * math.cos(azimuth), radius * math.sin(azimuth), height])
     tilt = rng.normal(0.0, 0.04, 3)
-    rotation = kin.rotation_matrix(tilt) @ rot_z(turn) @ HOME_ROTATION
+    rotation = rotation_matrix(tilt) @ rot_z(turn) @ HOME_ROTATION
     return position, rotation
 
 

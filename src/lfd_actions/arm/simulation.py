@@ -33,6 +33,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..rotations import quaternion_to_matrix, rotation_matrix, rotation_vector
 from . import kinematics as kin
 from .grasp import Grasp, opening, squeezing
 from .objects import ObjectAccess
@@ -349,7 +350,7 @@ class MicoSimulation(ObjectAccess):
         return remaining * (speed / farthest)
 
     def _twist_rates(self, twist: np.ndarray, dt: float) -> np.ndarray:
-        position, orientation = self.state.tool_position, kin.quaternion_to_matrix(self.state.tool_orientation)
+        position, orientation = self.state.tool_position, quaternion_to_matrix(self.state.tool_orientation)
         if self._reference is None:
             self._reference = (position.copy(), orientation.copy())
         ref_position, ref_orientation = self._reference
@@ -358,11 +359,11 @@ class MicoSimulation(ObjectAccess):
         if lag > MAX_POSITION_LAG:
             position_error *= MAX_POSITION_LAG / lag
             ref_position = position + position_error
-        orientation_error = kin.rotation_vector(ref_orientation @ orientation.T)
+        orientation_error = rotation_vector(ref_orientation @ orientation.T)
         turn = np.linalg.norm(orientation_error)
         if turn > MAX_ORIENTATION_LAG:
             orientation_error *= MAX_ORIENTATION_LAG / turn
-            ref_orientation = kin.rotation_matrix(orientation_error) @ orientation
+            ref_orientation = rotation_matrix(orientation_error) @ orientation
         wanted = twist + np.concatenate([POSITION_GAIN * position_error, ORIENTATION_GAIN * orientation_error])
         rates, scale = kin.resolve_twist(self.state.joint_positions[:6], wanted, dt)
         self.last_twist_scale = scale
@@ -370,7 +371,7 @@ class MicoSimulation(ObjectAccess):
         # slowed-down arm is not chased by a reference running away from it.
         achieved = twist * scale
         self._reference = (ref_position + achieved[:3] * dt,
-                           kin.rotation_matrix(achieved[3:] * dt) @ ref_orientation)
+                           rotation_matrix(achieved[3:] * dt) @ ref_orientation)
         return rates
 
     def _apply_motors(self) -> None:

@@ -29,6 +29,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..rotations import rot_x, rot_y, rot_z
 from . import kinematics as kin
 
 GENERATIONS = ('jaco', 'kinova')
@@ -215,21 +216,6 @@ def rpy_from_matrix(rotation: np.ndarray) -> np.ndarray:
     return np.array([roll, pitch, yaw])
 
 
-def _rot_z(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _rot_x(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def _rot_y(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
 def _origin(xyz: Sequence[float], rotation: np.ndarray) -> str:
     return f'<origin xyz="{_vec(xyz)}" rpy="{_vec(rpy_from_matrix(rotation))}"/>'
 
@@ -293,7 +279,7 @@ def generate_urdf(generation: str = 'jaco') -> str:
     lines += _link(names[0], solids[0], LINK_MASSES[0], 'ring')
     previous_constant = np.eye(4)  # DH constant part of the previous row, in its link frame
     for i in range(kin.N_ARM):
-        turn = _rot_z(conv.joint_offset[i])
+        turn = rot_z(conv.joint_offset[i])
         placement = previous_constant[:3, :3] @ turn
         continuous = not np.isfinite(conv.lower[i])
         lines += _joint(conv.joint_name(i + 1), 'continuous' if continuous else 'revolute',
@@ -305,7 +291,7 @@ def generate_urdf(generation: str = 'jaco') -> str:
                        'carbon')
         a, d, alpha = kin.DH_TABLE[i][:3]
         previous_constant = np.eye(4)
-        previous_constant[:3, :3] = _rot_x(alpha)
+        previous_constant[:3, :3] = rot_x(alpha)
         previous_constant[:3, 3] = (a, 0.0, d)
     # The tool frame is DH frame 6: the constant part of the last row.
     lines += _joint(f'{conv.prefix}joint_end_effector', 'fixed', names[6], names[7],
@@ -332,9 +318,9 @@ def _fingers(conv: Convention, hand: str) -> List[str]:
         # Finger 1 sits on +x and turns about +y to close (its tip moves to -x);
         # finger 2 mirrors it. At angle 0 each is splayed outward.
         hinge = depth * approach + np.array([side * FINGER_HINGE_OFFSET, 0.0, 0.0])
-        splay = _rot_y(-side * FINGER_SPLAY)
+        splay = rot_y(-side * FINGER_SPLAY)
         # The distal phalanx, bent inward, in the frame at the end of the proximal one.
-        bend = _rot_y(side * FINGER_TIP_BEND)
+        bend = rot_y(side * FINGER_TIP_BEND)
         tip_box = Solid('box', (FINGER_THICKNESS, FINGER_WIDTH, FINGER_TIP_LENGTH),
                         bend @ np.array([0.0, 0.0, -FINGER_TIP_LENGTH / 2]), bend)
         link = f'{conv.prefix}link_finger_{number}'

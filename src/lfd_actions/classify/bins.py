@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from .distance import DistanceWeights, cost_matrix
-from .features import ORIENTATION, normalise_quaternions
+from ..rotations import normalise_quaternions
+from .features import ORIENTATION
 
 DEFAULT_BINS = 10
 

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dataset import Demonstration, N_JOINTS
+from ..rotations import normalise_quaternions, quaternion_conjugate, quaternion_multiply, rot_z, z_turn
 
 N_ARM_JOINTS = 6
 N_FINGERS = N_JOINTS - N_ARM_JOINTS
@@ -138,30 +139,6 @@ def clean_samples(samples: np.ndarray, options: FeatureOptions = FeatureOptions(
     return samples
 
 
-def quaternion_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product of (x, y, z, w) quaternions, broadcasting over rows."""
-    a = np.asarray(a, dtype=np.float64)
-    b = np.asarray(b, dtype=np.float64)
-    ax, ay, az, aw = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
-    bx, by, bz, bw = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
-    product = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    product[..., 0] = aw * bx + ax * bw + ay * bz - az * by
-    product[..., 1] = aw * by - ax * bz + ay * bw + az * bx
-    product[..., 2] = aw * bz + ax * by - ay * bx + az * bw
-    product[..., 3] = aw * bw - ax * bx - ay * by - az * bz
-    return product
-
-
-def quaternion_conjugate(q: np.ndarray) -> np.ndarray:
-    return q * np.array([-1.0, -1.0, -1.0, 1.0])
-
-
-def normalise_quaternions(q: np.ndarray) -> np.ndarray:
-    norms = np.linalg.norm(q, axis=-1, keepdims=True)
-    norms[norms == 0] = 1.0
-    return q / norms
-
-
 def features_from_samples(samples: np.ndarray, options: FeatureOptions = FeatureOptions()) -> np.ndarray:
     """Feature rows (n, 23), C-contiguous float64, from raw samples (n, 32).
 
@@ -219,11 +196,6 @@ def time_derivative(values: np.ndarray, times: np.ndarray) -> np.ndarray:
     return np.concatenate([rates[:1], rates])
 
 
-def _z_turn(angle: float) -> np.ndarray:
-    """The quaternion of a turn by ``angle`` about the vertical."""
-    return np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
-
-
 def travel_features(samples: np.ndarray) -> np.ndarray:
     """The ``travel`` representation of clean samples (n, 32): rows (n, 23).
 
@@ -242,9 +214,8 @@ def travel_features(samples: np.ndarray) -> np.ndarray:
     position = samples[:, 25:28]
     orientation = normalise_quaternions(samples[:, 28:32])
     angle = start_frame_angle(position[0])
-    cosine, sine = np.cos(angle), np.sin(angle)
     # Rows are vectors: v @ turn expresses a base-frame vector in the start frame.
-    turn = np.array([[cosine, -sine, 0.0], [sine, cosine, 0.0], [0.0, 0.0, 1.0]])
+    turn = rot_z(angle)
     travel = (position - position[0]) @ turn
     features[:, FINGER_ANGLES] = fingers - np.minimum.accumulate(fingers, axis=0)
     features[:, FINGER_OPENING] = np.maximum.accumulate(fingers, axis=0) - fingers
@@ -254,7 +225,7 @@ def travel_features(samples: np.ndarray) -> np.ndarray:
     # start frame: the same for a motion made elsewhere or with the hand
     # turned, and reflected left for right by negating x and z.
     rotation = quaternion_multiply(orientation, quaternion_conjugate(orientation[0]))
-    frame = _z_turn(angle)
+    frame = z_turn(angle)
     features[:, ORIENTATION] = normalise_quaternions(quaternion_multiply(
         quaternion_multiply(quaternion_conjugate(frame), rotation), frame))
     return np.ascontiguousarray(features)

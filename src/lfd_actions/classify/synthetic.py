@@ -25,7 +25,7 @@ from typing import List, Optional
 import numpy as np
 
 from ..dataset import Demonstration, write_dataset
-from .features import quaternion_multiply
+from ..rotations import quaternion_multiply
 
 PRIMITIVES = ('lift', 'push', 'sweep', 'grasp')
 RATE = 40.0

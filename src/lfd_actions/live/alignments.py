@@ -24,8 +24,8 @@ import numpy as np
 
 from ..classify.features import (FINGER_ANGLES, FINGER_OPENING, MINIMUM_STEP, N_FEATURES,
                                  ORIENTATION, POSITION, TOOL_VELOCITY, TRAVEL_VELOCITY_SECONDS,
-                                 normalise_quaternions, quaternion_conjugate, quaternion_multiply,
                                  start_frame_angle)
+from ..rotations import normalise_quaternions, quaternion_conjugate, quaternion_multiply, rot_z, z_turn
 from ..segment.open_dtw import extend_columns, stack_features
 
 
@@ -101,9 +101,7 @@ def carried_end(start: np.ndarray, end_position: np.ndarray, end_rotation: np.nd
     if options.kind != 'travel':
         return position + end_position, quaternion_multiply(orientation, end_rotation)
     angle = start_frame_angle(position)
-    cosine, sine = np.cos(angle), np.sin(angle)
-    turn = np.array([[cosine, -sine, 0.0], [sine, cosine, 0.0], [0.0, 0.0, 1.0]])
-    frame = np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
+    turn, frame = rot_z(angle), z_turn(angle)
     rotation = quaternion_multiply(quaternion_multiply(frame, end_rotation), quaternion_conjugate(frame))
     return position + turn @ end_position, quaternion_multiply(rotation, orientation)
 
@@ -166,9 +164,7 @@ class StartTravel:
     def __init__(self, first: np.ndarray):
         self.position0 = first[25:28].copy()
         angle = start_frame_angle(self.position0)
-        cosine, sine = np.cos(angle), np.sin(angle)
-        self.turn = np.array([[cosine, -sine, 0.0], [sine, cosine, 0.0], [0.0, 0.0, 1.0]])
-        self.frame = np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
+        self.turn, self.frame = rot_z(angle), z_turn(angle)
         self.conjugate0 = quaternion_conjugate(normalise_quaternions(first[28:32][None, :].copy())[0])
         self.most_closed = None
         self.most_open = None

@@ -31,6 +31,7 @@ from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.record.recording import (DemonstrationRecorder, append_boundaries, boundaries_path,
                                           count_lines, joint_order)
+from lfd_actions.rotations import quaternion_to_matrix
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=('jaco', 'kinova')),
@@ -110,7 +111,7 @@ class RosDriver(demonstrator.Driver):
 
     def on_pose(self, message: PoseStamped) -> None:
         p, q = message.pose.position, message.pose.orientation
-        self.latest_pose = (np.array([p.x, p.y, p.z]), kinematics.quaternion_to_matrix([q.x, q.y, q.z, q.w]))
+        self.latest_pose = (np.array([p.x, p.y, p.z]), quaternion_to_matrix([q.x, q.y, q.z, q.w]))
 
     def on_joints(self, message: JointState) -> None:
         try:

@@ -18,12 +18,13 @@ from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import Joy
 from std_msgs.msg import String
 
-from lfd_actions.arm import driver_profiles, kinematics
+from lfd_actions.arm import driver_profiles
 from lfd_actions.msg import SceneObjects
 from lfd_actions.nodes.driver_messages import driver_types
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.nodes.study_messages import config_dir, objects_from_msg
 from lfd_actions.parameters import Parameter, describe
+from lfd_actions.rotations import quaternion_to_matrix
 from lfd_actions.study.operator import Observation, ScriptedOperator
 from lfd_actions.study.tasks import TASK_NAMES, task
 from lfd_actions.teleop.joy_layout import layout_path, load_layout
@@ -61,7 +62,7 @@ class ScriptedOperatorNode:
     def on_pose(self, message):
         p, q = message.pose.position, message.pose.orientation
         with self.lock:
-            self.pose = ((p.x, p.y, p.z), kinematics.quaternion_to_matrix((q.x, q.y, q.z, q.w)))
+            self.pose = ((p.x, p.y, p.z), quaternion_to_matrix((q.x, q.y, q.z, q.w)))
 
     def on_fingers(self, message):
         with self.lock:

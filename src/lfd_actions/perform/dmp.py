@@ -31,7 +31,10 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from ..classify.features import normalise_quaternions, quaternion_conjugate, quaternion_multiply
+from ..rotations import (axis_angle_matrix, half_turn, normalise_quaternions, quaternion_conjugate,
+                         quaternion_log, quaternion_multiply, unwrap_quaternions)
+# Read here by perform/library.py until it imports rotations itself (another branch is changing it now).
+from ..rotations import quaternion_exp  # noqa: F401
 
 ALPHA_Z = 25.0
 BETA_Z = ALPHA_Z / 4.0  # critically damped
@@ -90,20 +93,10 @@ def similarity(demonstrated: np.ndarray, wanted: np.ndarray) -> np.ndarray:
     axis = np.cross(a, b)
     sine, cosine = float(np.linalg.norm(axis)), float(a @ b)
     if sine < 1e-9:
-        rotation = np.eye(3) if cosine > 0 else _half_turn(a)
+        rotation = np.eye(3) if cosine > 0 else half_turn(a)
     else:
-        k = axis / sine
-        skew = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-        angle = math.atan2(sine, cosine)
-        rotation = np.eye(3) + math.sin(angle) * skew + (1 - math.cos(angle)) * skew @ skew
+        rotation = axis_angle_matrix(axis / sine, math.atan2(sine, cosine))
     return (new_length / length) * rotation
-
-
-def _half_turn(direction: np.ndarray) -> np.ndarray:
-    helper = np.array([1.0, 0.0, 0.0]) if abs(direction[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    axis = np.cross(direction, helper)
-    axis /= np.linalg.norm(axis)
-    return 2.0 * np.outer(axis, axis) - np.eye(3)
 
 
 @dataclass
@@ -181,35 +174,6 @@ def _integrate_spring(start, goal, forcing, tau, dt):
 
 
 # --- orientation ------------------------------------------------------------------------
-
-def quaternion_log(q: np.ndarray) -> np.ndarray:
-    """Rotation vectors (axis times angle, rad) of unit quaternions (x, y, z, w): ``2 log q``."""
-    q = np.asarray(q, dtype=np.float64)
-    q = np.where(q[..., 3:4] < 0, -q, q)  # the shorter way round
-    vector = q[..., :3]
-    sine = np.linalg.norm(vector, axis=-1, keepdims=True)
-    angle = 2.0 * np.arctan2(sine, q[..., 3:4])
-    factor = np.where(sine > 1e-12, angle / np.maximum(sine, 1e-300), 2.0)
-    return vector * factor
-
-
-def quaternion_exp(rotation_vector: np.ndarray) -> np.ndarray:
-    """Unit quaternions (x, y, z, w) of rotation vectors: ``exp(v / 2)``."""
-    v = np.asarray(rotation_vector, dtype=np.float64)
-    angle = np.linalg.norm(v, axis=-1, keepdims=True)
-    half = 0.5 * angle
-    factor = np.where(angle > 1e-12, np.sin(half) / np.maximum(angle, 1e-300), 0.5)
-    return np.concatenate([v * factor, np.cos(half)], axis=-1)
-
-
-def unwrap_quaternions(q: np.ndarray) -> np.ndarray:
-    """Flip signs so that neighbouring quaternions lie on the same side (q and -q are one rotation)."""
-    q = normalise_quaternions(np.array(q, dtype=np.float64))
-    for k in range(1, len(q)):
-        if q[k] @ q[k - 1] < 0:
-            q[k] = -q[k]
-    return q
-
 
 @dataclass
 class OrientationDMP:

@@ -24,12 +24,13 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 
 from ..arm import kinematics as kin
-from ..arm.plans import SHOULDER, approach_axis, rot_z
-from ..classify.features import (clean_samples, normalise_quaternions, quaternion_conjugate,
-                                 quaternion_multiply)
+from ..classify.features import clean_samples
 from ..dataset import (JOINT_POSITIONS, TOOL_ORIENTATION, TOOL_POSITION, Demonstration,
                        check_finite)
-from .dmp import OrientationDMP, PositionDMP, quaternion_log
+from ..rotations import (matrix_to_quaternion, normalise_quaternions, quaternion_conjugate, quaternion_exp,
+                         quaternion_log, quaternion_multiply, quaternion_to_matrix, rot_z, rotation_angle,
+                         rotation_vector)
+from .dmp import OrientationDMP, PositionDMP
 
 DT = 0.01  # s, the plan's grid
 MIN_SAMPLES = 4
@@ -99,7 +100,7 @@ def learn(demo: Demonstration) -> Primitive:
     except ValueError as error:
         raise Refused(f'demonstration {demo.source!r}: {error}') from None
     primitive = Primitive(demo.label, demo.source, positions[0].copy(),
-                          kin.quaternion_to_matrix(quaternions[0]), position, orientation, finger_dmp)
+                          quaternion_to_matrix(quaternions[0]), position, orientation, finger_dmp)
     rollout = position.rollout(dt=DT)
     primitive.path = rollout[:3]
     primitive.moves = tuple(finger_moves(times, fingers))
@@ -108,7 +109,7 @@ def learn(demo: Demonstration) -> Primitive:
 
 def heading(position: np.ndarray, rotation: np.ndarray) -> Optional[float]:
     """Where the hand points about the base's vertical axis (rad), or None when it points up or down."""
-    pointing = approach_axis(rotation)
+    pointing = kin.approach_axis(rotation)
     if math.hypot(pointing[0], pointing[1]) < MIN_POINTING:
         return None
     return math.atan2(pointing[1], pointing[0])
@@ -135,7 +136,7 @@ class Workspace:
 
     def violation(self, positions: np.ndarray) -> str:
         """Why ``positions`` (n, 3) leave the workspace, or ''."""
-        far = float(np.max(np.linalg.norm(positions - SHOULDER, axis=1)))
+        far = float(np.max(np.linalg.norm(positions - kin.SHOULDER, axis=1)))
         if far > self.reach:
             return f'{far:.2f} m from the shoulder, beyond the reach of {self.reach:.2f} m'
         low = float(np.min(positions[:, 2]))
@@ -182,7 +183,7 @@ class Plan:
         omega = (1 - a) * self.angular_velocities[k] + a * self.angular_velocities[k + 1]
         if t >= self.duration:
             velocity, omega = np.zeros(3), np.zeros(3)
-        return position, velocity, kin.quaternion_to_matrix(q), omega
+        return position, velocity, quaternion_to_matrix(q), omega
 
     def peak_speeds(self) -> Tuple[float, float]:
         return (float(np.max(np.linalg.norm(self.velocities, axis=1))),
@@ -247,7 +248,7 @@ def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, 
     orientation_goal = None
     if goal is not None:
         relative_goal = turning.T @ (np.asarray(goal[0], float) - position)
-        current = kin.matrix_to_quaternion(rotation)
+        current = matrix_to_quaternion(rotation)
         orientation_goal = quaternion_multiply(quaternion_conjugate(current), normalise_quaternions(
             np.asarray(goal[1], float)))
         times, relative, velocity, _ = primitive.position.rollout(np.zeros(3), relative_goal, duration, DT)
@@ -262,7 +263,7 @@ def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, 
     relative_goal_q = orientation_goal
     if relative_goal_q is None and scale != 1.0:
         log_goal = quaternion_log(primitive.orientation.goal)
-        relative_goal_q = _exp(scale * log_goal)
+        relative_goal_q = quaternion_exp(scale * log_goal)
     _, relative_q, relative_omega, _ = primitive.orientation.rollout(
         start_rotation, relative_goal_q, duration, DT, forcing_scale=forcing)
     _, finger_path, _, _ = primitive.fingers.rollout(np.asarray(fingers, float), None, duration, DT,
@@ -275,7 +276,7 @@ def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, 
     relative, velocity = _held(relative, n), _held(velocity, n, still=True)
     relative_q, relative_omega = _held(relative_q, n), _held(relative_omega, n, still=True)
     finger_path = _held(finger_path, n)
-    current_q = kin.matrix_to_quaternion(rotation)
+    current_q = matrix_to_quaternion(rotation)
     quaternions = quaternion_multiply(current_q[None, :], relative_q[:n])
     finger_path = np.clip(finger_path[:n], kin.FINGER_LOWER, kin.FINGER_UPPER)
     plan = Plan(primitive.label, primitive.source, times[:n], position + relative[:n] @ turning.T,
@@ -292,17 +293,10 @@ def _held(values: np.ndarray, n: int, still: bool = False) -> np.ndarray:
     return np.concatenate([values, tail])
 
 
-def _exp(rotation_vector: np.ndarray) -> np.ndarray:
-    angle = float(np.linalg.norm(rotation_vector))
-    if angle < 1e-12:
-        return np.array([0.0, 0.0, 0.0, 1.0])
-    return np.concatenate([np.sin(angle / 2) * rotation_vector / angle, [np.cos(angle / 2)]])
-
-
 def start_distance(primitive: Primitive, position: np.ndarray, rotation: np.ndarray) -> float:
     """How far a demonstration's start is from the current pose: metres plus 0.1 m per radian."""
     return float(np.linalg.norm(primitive.start_position - position)
-                 + 0.1 * kin.rotation_angle(primitive.start_rotation, rotation))
+                 + 0.1 * rotation_angle(primitive.start_rotation, rotation))
 
 
 def kinematic_check(plan: Plan, joints: Sequence[float], rate: float = 25.0, tolerance: float = 0.006) -> str:
@@ -322,7 +316,7 @@ def kinematic_check(plan: Plan, joints: Sequence[float], rate: float = 25.0, tol
         if worst > tolerance:
             return (f'the arm cannot follow it: {1000 * worst:.0f} mm off the plan after {t:.1f} s '
                     '(a joint limit or a singularity)')
-        rotation_error = kin.rotation_vector(rotation @ kin.quaternion_to_matrix(reached_q).T)
+        rotation_error = rotation_vector(rotation @ quaternion_to_matrix(reached_q).T)
         twist = np.concatenate([velocity + 2.0 * error / 0.5, omega + 2.0 * rotation_error / 0.5])
         rates, _ = kin.resolve_twist(q, twist, dt)
         q = q + rates * dt

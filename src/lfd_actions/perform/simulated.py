@@ -14,6 +14,7 @@ import numpy as np
 from ..arm import kinematics as kin
 from ..arm.driver_profiles import JACO, DriverProfile, FingerGoal
 from ..record.recording import DemonstrationRecorder
+from ..rotations import quaternion_to_matrix
 from .tracking import Arm
 
 
@@ -32,7 +33,7 @@ class SimulatedArm(Arm):
 
     def _report(self) -> None:
         state = self.sim.state
-        self._pose = (state.time, state.tool_position.copy(), kin.quaternion_to_matrix(state.tool_orientation))
+        self._pose = (state.time, state.tool_position.copy(), quaternion_to_matrix(state.tool_orientation))
         self._joints = state.joint_positions[:6].copy()
         self._fingers = state.finger_angles.copy()
         positions, velocities, efforts = JACO.joint_state(state.joint_positions, state.joint_velocities,

@@ -33,9 +33,9 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..classify.features import (FeatureOptions, clean_samples, normalise_quaternions,
-                                 quaternion_conjugate, quaternion_multiply, start_frame_angle)
+from ..classify.features import FeatureOptions, clean_samples, start_frame_angle
 from ..dataset import Demonstration, GROUP_SEPARATOR
+from ..rotations import normalise_quaternions, quaternion_conjugate, quaternion_multiply, rot_z, z_turn
 from .motion import analyse_motion
 from .options import SegmentationOptions
 
@@ -144,12 +144,10 @@ def _shifted(samples: np.ndarray, anchor: np.ndarray, interval: float) -> np.nda
     moved = samples.copy()
     moved[:, 0] = samples[:, 0] - samples[0, 0] + anchor[0] + interval
     angle = start_frame_angle(anchor[TOOL]) - start_frame_angle(samples[0, TOOL])
-    cosine, sine = np.cos(angle), np.sin(angle)
-    about_base = np.array([[cosine, -sine, 0.0], [sine, cosine, 0.0], [0.0, 0.0, 1.0]])
-    turned = samples[:, TOOL] @ about_base.T
+    turned = samples[:, TOOL] @ rot_z(angle).T
     moved[:, TOOL] = turned + (anchor[TOOL] - turned[0])
     moved[:, ARM] += anchor[ARM] - samples[0, ARM]
-    base_turn = np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
+    base_turn = z_turn(angle)
     orientations = quaternion_multiply(base_turn[None, :], normalise_quaternions(samples[:, ORIENTATION]))
     target = normalise_quaternions(anchor[ORIENTATION][None, :])[0]
     # The hand's own turn (on the right) that makes the orientation carry on.

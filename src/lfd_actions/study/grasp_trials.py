@@ -24,6 +24,7 @@ import numpy as np
 
 from ..arm import kinematics as kin
 from ..arm.scene import Scene
+from ..rotations import quaternion_to_matrix
 from .motion import GRASP_HEIGHT, SAFE_HEIGHT, down_orientation, grasp_yaw, heading, reached, twist_towards
 
 COMMAND_PERIOD = 0.025  # s, the pad's 40 Hz
@@ -88,7 +89,7 @@ class _Hand:
 
     def pose(self):
         state = self.sim.state
-        return state.tool_position.copy(), kin.quaternion_to_matrix(state.tool_orientation)
+        return state.tool_position.copy(), quaternion_to_matrix(state.tool_orientation)
 
     def send(self, linear, angular) -> None:
         self.sim.command_twist(linear, angular)

@@ -12,7 +12,7 @@ from typing import Tuple
 
 import numpy as np
 
-from ..arm import kinematics as kin
+from ..rotations import rotation_vector
 
 # The tool point this high over the table for a grasp: the closed fingertips
 # reach 38 mm past it, and meet the sides of a 4-6 cm block above the table.
@@ -48,7 +48,7 @@ def pose_error(position: np.ndarray, rotation: np.ndarray, target_position: np.n
                target_rotation: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """Position error (m) and rotation vector (rad) from the tool to the target, base frame."""
     return (np.asarray(target_position, float) - position,
-            kin.rotation_vector(np.asarray(target_rotation) @ np.asarray(rotation).T))
+            rotation_vector(np.asarray(target_rotation) @ np.asarray(rotation).T))
 
 
 def twist_towards(position: np.ndarray, rotation: np.ndarray, target_position: np.ndarray,

@@ -15,9 +15,9 @@ from typing import List, Optional
 
 import numpy as np
 
-from ..arm import kinematics as kin
 from ..arm.driver_profiles import JACO
 from ..arm.simulation import MicoSimulation
+from ..rotations import quaternion_to_matrix
 from ..teleop.config import TeleopSettings
 from ..teleop.core import TeleopCore
 from ..teleop.joy_layout import Layout
@@ -69,7 +69,7 @@ def run_session(client: int, urdf: str, task: Task, layout: Layout, operator: st
         core.set_finger_position(counts)
         if tick % JOY_EVERY == 0:
             objects = sim.object_states()
-            seen = Observation(sim.time, state.tool_position, kin.quaternion_to_matrix(state.tool_orientation),
+            seen = Observation(sim.time, state.tool_position, quaternion_to_matrix(state.tool_orientation),
                                counts, objects, core.control_mode)
             axes, buttons = player.observe(seen)
             core.on_joy(axes, buttons, sim.time)

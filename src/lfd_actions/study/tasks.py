@@ -29,9 +29,9 @@ from typing import Callable, Dict, Mapping, Optional, Tuple
 
 import numpy as np
 
-from ..arm import kinematics as kin
 from ..arm.scene import (BOWL_BASE, BOWL_HEIGHT, BOWL_RADIUS, CUP_HEIGHT, CUP_RADIUS,
                          SPHERE_RADIUS, ObjectState, Scene)
+from ..rotations import quaternion_to_matrix
 
 HOLD = 1.0  # s the check must pass without a break
 REST_SPEED = 0.02  # m/s: an object slower than this is at rest
@@ -63,7 +63,7 @@ def resting(state: ObjectState) -> bool:
 
 def lean(block: ObjectState) -> float:
     """How far a cube leans from resting on a face, whichever face (rad)."""
-    rotation = kin.quaternion_to_matrix(block.orientation)
+    rotation = quaternion_to_matrix(block.orientation)
     return float(np.arccos(np.clip(np.max(np.abs(rotation[2, :])), -1.0, 1.0)))
 
 
@@ -127,7 +127,7 @@ def stack_three(states: States, scene: Scene) -> Verdict:
 
 def in_cup(position: np.ndarray, cup: ObjectState) -> bool:
     """Inside the cup's wall and below its rim, however the cup stands."""
-    rotation = kin.quaternion_to_matrix(cup.orientation)
+    rotation = quaternion_to_matrix(cup.orientation)
     local = rotation.T @ (position - cup.position)
     return float(np.hypot(local[0], local[1])) < CUP_RADIUS and -0.002 <= local[2] <= CUP_HEIGHT
 

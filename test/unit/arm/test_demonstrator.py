@@ -5,8 +5,8 @@ import os
 import numpy as np
 import pytest
 
+from lfd_actions import rotations
 from lfd_actions.arm import demonstrator as demo
-from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm import plans as planning
 from lfd_actions.arm.scene import connect, disconnect
 from lfd_actions.arm.simulation import MicoSimulation
@@ -17,9 +17,9 @@ URDF = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'urdf', 'mico.u
 
 
 def test_approach_swings_about_the_base_first():
-    target = planning.rot_z(1.5) @ planning.HOME_POSITION
+    target = rotations.rot_z(1.5) @ planning.HOME_POSITION
     twist, done = demo.approach_twist(planning.HOME_POSITION, planning.HOME_ROTATION, target,
-                                      planning.rot_z(1.5) @ planning.HOME_ROTATION)
+                                      rotations.rot_z(1.5) @ planning.HOME_ROTATION)
     assert not done and twist[5] > 0 and np.allclose(twist[3:5], 0.0)
     np.testing.assert_allclose(twist[:3], np.cross([0, 0, twist[5]], planning.HOME_POSITION), atol=1e-12)
     _, done = demo.approach_twist(planning.HOME_POSITION, planning.HOME_ROTATION, planning.HOME_POSITION,
@@ -52,8 +52,8 @@ def test_performed_primitives_do_what_they_say(driver, label):
     elif label == 'sweep':
         azimuths = np.unwrap(np.arctan2(recorded.tool_positions[:, 1], recorded.tool_positions[:, 0]))
         assert azimuths[-1] - azimuths[0] == pytest.approx(plan.parameters['angle'], rel=0.15)
-        turned = kin.rotation_vector(kin.quaternion_to_matrix(recorded.tool_orientations[-1]) @
-                                     kin.quaternion_to_matrix(recorded.tool_orientations[0]).T)
+        turned = rotations.rotation_vector(rotations.quaternion_to_matrix(recorded.tool_orientations[-1]) @
+                                     rotations.quaternion_to_matrix(recorded.tool_orientations[0]).T)
         assert turned[2] == pytest.approx(plan.parameters['angle'], rel=0.15)  # the hand turns with the arc
     else:
         fingers = recorded.joint_positions[:, 6]
@@ -66,7 +66,7 @@ def test_get_ready_reaches_a_start_pose(driver):
     assert demo.get_ready(driver, position, rotation)
     reached, turned = driver.pose()
     assert np.linalg.norm(reached - position) < 0.01
-    assert kin.rotation_angle(turned, rotation) < 0.05
+    assert rotations.rotation_angle(turned, rotation) < 0.05
 
 
 def test_make_demonstrations_records_singles_and_chains(driver):

@@ -4,7 +4,7 @@ import os
 import numpy as np
 import pytest
 
-from lfd_actions.arm import kinematics as kin
+from lfd_actions import rotations
 from lfd_actions.arm.scene import Scene, connect, disconnect
 from lfd_actions.arm.simulation import MicoSimulation
 from lfd_actions.study.grasp_trials import CLOSED, OPEN
@@ -41,7 +41,7 @@ def sim(simulation):
 
 
 def _rotation(sim):
-    return kin.quaternion_to_matrix(sim.state.tool_orientation)
+    return rotations.quaternion_to_matrix(sim.state.tool_orientation)
 
 
 def lift(sim, seconds=1.0):

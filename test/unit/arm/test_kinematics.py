@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
+from lfd_actions import rotations
 from lfd_actions.arm import kinematics as kin
 
 RNG = np.random.default_rng(4)
@@ -58,7 +59,7 @@ def test_forward_kinematics_is_the_documented_dh_table(joints):
         expected = expected @ _dh(*row)
     position, quaternion = kin.forward_kinematics(joints)
     np.testing.assert_allclose(position, expected[:3, 3], atol=1e-12)
-    np.testing.assert_allclose(kin.quaternion_to_matrix(quaternion), expected[:3, :3], atol=1e-12)
+    np.testing.assert_allclose(rotations.quaternion_to_matrix(quaternion), expected[:3, :3], atol=1e-12)
 
 
 @pytest.mark.parametrize('joints', random_joints(5))
@@ -69,16 +70,16 @@ def test_jacobian_matches_finite_differences(joints):
     for i in range(6):
         moved = kin.tool_transform(joints + step * np.eye(6)[i])
         numeric[:3, i] = (moved[:3, 3] - base[:3, 3]) / step
-        numeric[3:, i] = kin.rotation_vector(moved[:3, :3] @ base[:3, :3].T) / step
+        numeric[3:, i] = rotations.rotation_vector(moved[:3, :3] @ base[:3, :3].T) / step
     np.testing.assert_allclose(kin.jacobian(joints), numeric, atol=1e-5)
 
 
 @pytest.mark.parametrize('joints', random_joints(4))
 def test_quaternions_round_trip(joints):
     rotation = kin.tool_transform(joints)[:3, :3]
-    quaternion = kin.matrix_to_quaternion(rotation)
+    quaternion = rotations.matrix_to_quaternion(rotation)
     assert quaternion[3] >= 0 and abs(np.linalg.norm(quaternion) - 1) < 1e-12
-    np.testing.assert_allclose(kin.quaternion_to_matrix(quaternion), rotation, atol=1e-12)
+    np.testing.assert_allclose(rotations.quaternion_to_matrix(quaternion), rotation, atol=1e-12)
 
 
 def test_rotation_vector_inverts_rotation_angle():
@@ -87,18 +88,18 @@ def test_rotation_vector_inverts_rotation_angle():
         axis /= np.linalg.norm(axis)
         skew = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
         rotation = np.eye(3) + math.sin(angle) * skew + (1 - math.cos(angle)) * skew @ skew
-        np.testing.assert_allclose(kin.rotation_vector(rotation), angle * axis, atol=1e-6)
+        np.testing.assert_allclose(rotations.rotation_vector(rotation), angle * axis, atol=1e-6)
 
 
 def test_rotation_matrix_is_the_inverse_of_rotation_vector():
-    assert np.array_equal(kin.rotation_matrix(np.zeros(3)), np.eye(3))
+    assert np.array_equal(rotations.rotation_matrix(np.zeros(3)), np.eye(3))
     for angle in (1e-4, 0.3, 2.0, math.pi - 1e-3):
         axis = RNG.normal(size=3)
         vector = angle * axis / np.linalg.norm(axis)
-        rotation = kin.rotation_matrix(vector)
+        rotation = rotations.rotation_matrix(vector)
         np.testing.assert_allclose(rotation @ rotation.T, np.eye(3), atol=1e-12)
         assert np.linalg.det(rotation) == pytest.approx(1.0)
-        np.testing.assert_allclose(kin.rotation_vector(rotation), vector, atol=1e-6)
+        np.testing.assert_allclose(rotations.rotation_vector(rotation), vector, atol=1e-6)
 
 
 def test_damped_least_squares_is_exact_away_from_singularities():

@@ -4,6 +4,8 @@ import math
 import numpy as np
 import pytest
 
+from lfd_actions import rotations
+from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm import plans as planning
 
 
@@ -47,7 +49,7 @@ def test_plans_keep_to_the_real_ranges():
         lift = planning.plan_primitive('lift', rng, planning.HOME_POSITION, planning.HOME_ROTATION, 40.0)
         assert 0.16 <= lift.parameters['distance'] <= 0.40 and 0.075 <= lift.parameters['speed'] <= 0.12
         push = planning.plan_primitive('push', rng, planning.HOME_POSITION, planning.HOME_ROTATION, 40.0)
-        hand = planning.approach_axis(planning.HOME_ROTATION)
+        hand = kin.approach_axis(planning.HOME_ROTATION)
         assert abs(push.parameters['heading'] - math.atan2(hand[1], hand[0])) < 1.0
         sweep = planning.plan_primitive('sweep', rng, planning.HOME_POSITION, planning.HOME_ROTATION, 40.0)
         assert sweep.parameters['omega'] > 0  # from the right side, across to the left
@@ -62,7 +64,7 @@ def test_the_reach_limits_a_lift():
     high = np.array([0.3, 0.0, 0.7])
     lift = planning.plan_primitive('lift', np.random.default_rng(0), high, planning.HOME_ROTATION, 40.0)
     end = high + np.array([0.0, 0.0, lift.parameters['distance']])
-    assert np.linalg.norm(end - planning.SHOULDER) <= planning.REACH
+    assert np.linalg.norm(end - kin.SHOULDER) <= planning.REACH
 
 
 def test_start_poses_near_the_real_ones():
@@ -98,7 +100,7 @@ def test_planned_end_follows_each_primitive():
     assert turned == pytest.approx(math.copysign(sweep.parameters['angle'], sweep.parameters['omega']))
     assert math.hypot(end[0], end[1]) == pytest.approx(math.hypot(start[0], start[1])
                                                        - sweep.parameters['inwards'])
-    assert rotation == pytest.approx(planning.rot_z(turned) @ planning.HOME_ROTATION)
+    assert rotation == pytest.approx(rotations.rot_z(turned) @ planning.HOME_ROTATION)
 
 
 def test_a_chain_without_room_for_its_lift_is_drawn_again():

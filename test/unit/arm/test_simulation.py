@@ -9,6 +9,7 @@ import os
 import numpy as np
 import pytest
 
+from lfd_actions import rotations
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm.scene import Scene, connect, disconnect
 from lfd_actions.arm.simulation import CommandRejected, MicoSimulation
@@ -52,17 +53,17 @@ def test_a_constant_twist_moves_the_tool_at_that_velocity(client, direction):
     after = drive(sim, velocity, 1.5)
     measured = (after.tool_position - before) / (sim.time - t0)
     np.testing.assert_allclose(measured, velocity, atol=0.003)
-    rotation = kin.rotation_angle(kin.quaternion_to_matrix(after.tool_orientation),
+    rotation = rotations.rotation_angle(rotations.quaternion_to_matrix(after.tool_orientation),
                                   kin.tool_transform(kin.HOME_JOINTS)[:3, :3])
     assert rotation < 0.01  # a linear twist keeps the orientation
 
 
 def test_an_angular_twist_turns_the_tool_about_that_axis(client):
     sim = make(client)
-    start = kin.quaternion_to_matrix(sim.state.tool_orientation)
+    start = rotations.quaternion_to_matrix(sim.state.tool_orientation)
     position = sim.state.tool_position.copy()
     after = drive(sim, (0.0, 0.0, 0.0), 1.0, angular=(0.0, 0.0, 0.3))
-    turned = kin.rotation_vector(kin.quaternion_to_matrix(after.tool_orientation) @ start.T)
+    turned = rotations.rotation_vector(rotations.quaternion_to_matrix(after.tool_orientation) @ start.T)
     np.testing.assert_allclose(turned, [0.0, 0.0, 0.3 * 1.0], atol=0.03)
     assert np.linalg.norm(after.tool_position - position) < 0.005
 
@@ -214,8 +215,8 @@ def test_the_tool_pose_is_the_urdf_tool_frame(client):
     drive(sim, (0.05, 0.0, 0.05), 0.5)
     position, quaternion = sim.urdf_tool_pose()
     np.testing.assert_allclose(position, sim.state.tool_position, atol=1e-6)
-    assert kin.rotation_angle(kin.quaternion_to_matrix(quaternion),
-                              kin.quaternion_to_matrix(sim.state.tool_orientation)) < 1e-5
+    assert rotations.rotation_angle(rotations.quaternion_to_matrix(quaternion),
+                              rotations.quaternion_to_matrix(sim.state.tool_orientation)) < 1e-5
 
 
 def test_the_scene_holds_table_blocks_and_bowl(client):

@@ -6,7 +6,8 @@ from helpers import random_demonstration
 from lfd_actions.classify.features import (
     ARM_ANGLES, FINGER_ANGLES, FINGER_OPENING, ORIENTATION, POSITION, TOOL_VELOCITY,
     TRAVEL_VELOCITY_SECONDS, VELOCITIES, FeatureOptions, demonstration_features,
-    features_from_samples, mirror_features, quaternion_multiply, stale_first_sample)
+    features_from_samples, mirror_features, stale_first_sample)
+from lfd_actions.rotations import quaternion_multiply
 
 JOINTS = FeatureOptions(representation='joints')
 

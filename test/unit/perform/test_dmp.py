@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from lfd_actions.classify.synthetic import minimum_jerk
-from lfd_actions.perform.dmp import (OrientationDMP, PositionDMP, quaternion_exp, quaternion_log,
-                                     similarity)
+from lfd_actions.perform.dmp import OrientationDMP, PositionDMP, similarity
+from lfd_actions.rotations import quaternion_exp, quaternion_log
 
 
 def curve(n=120, rate=40.0):

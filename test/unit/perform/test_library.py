@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from lfd_actions import rotations
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm.plans import HOME_ROTATION
 from lfd_actions.classify.synthetic import make_dataset
@@ -58,14 +59,14 @@ def test_near_the_top_of_the_reach_a_lift_is_scaled_down_then_refused(library):
 
 
 def test_a_goal_pose_out_of_reach_is_refused(library):
-    goal = (np.array([1.5, 0.0, 0.3]), kin.matrix_to_quaternion(HOME_ROTATION))
+    goal = (np.array([1.5, 0.0, 0.3]), rotations.matrix_to_quaternion(HOME_ROTATION))
     with pytest.raises(Refused, match='goal pose out of reach'):
         choose(library.primitives('push'), np.array([0.3, -0.2, 0.3]), HOME_ROTATION, FINGERS, None, goal=goal)
 
 
 def test_a_goal_pose_in_reach_is_where_the_plan_ends(library):
     start = np.array([0.3, -0.2, 0.3])
-    goal = (start + np.array([0.1, 0.05, 0.0]), kin.matrix_to_quaternion(HOME_ROTATION))
+    goal = (start + np.array([0.1, 0.05, 0.0]), rotations.matrix_to_quaternion(HOME_ROTATION))
     plan = choose(library.primitives('push'), start, HOME_ROTATION, FINGERS, None, goal=goal)
     np.testing.assert_allclose(plan.positions[-1], goal[0], atol=0.003)
 

@@ -5,8 +5,8 @@ import os
 import numpy as np
 import pytest
 
-from lfd_actions.arm import kinematics as kin
-from lfd_actions.arm.plans import HOME_ROTATION, rot_z
+from lfd_actions import rotations
+from lfd_actions.arm.plans import HOME_ROTATION
 from lfd_actions.classify.synthetic import make_demonstration
 from lfd_actions.dataset import Demonstration, read_dataset
 from lfd_actions.perform.primitive import (Refused, Workspace, finger_moves, heading_change, learn,
@@ -28,7 +28,7 @@ def test_learning_refuses_empty_short_and_nan_demonstrations():
 
 def test_a_lift_planned_from_elsewhere_still_rises_by_the_demonstrated_height():
     lift = learn(demo('lift'))
-    position, rotation = np.array([0.1, -0.35, 0.3]), rot_z(-0.9) @ HOME_ROTATION
+    position, rotation = np.array([0.1, -0.35, 0.3]), rotations.rot_z(-0.9) @ HOME_ROTATION
     plan = plan_from(lift, position, rotation, np.array([1.0, 1.0]))
     np.testing.assert_allclose(plan.positions[0], position, atol=1e-9)
     rise = plan.positions[-1] - position
@@ -40,10 +40,10 @@ def test_a_lift_planned_from_elsewhere_still_rises_by_the_demonstrated_height():
 def test_a_push_goes_where_the_hand_now_points():
     push = learn(demo('push'))
     turn = 0.8
-    rotation = rot_z(turn) @ push.start_rotation
+    rotation = rotations.rot_z(turn) @ push.start_rotation
     plan = plan_from(push, push.start_position, rotation, np.array([1.0, 1.0]))
     travel = plan.positions[-1] - plan.positions[0]
-    expected = rot_z(turn) @ push.path[1][-1]
+    expected = rotations.rot_z(turn) @ push.path[1][-1]
     np.testing.assert_allclose(travel, expected, atol=0.005)
     assert heading_change(push.start_position, push.start_rotation, push.start_position, rotation) == \
         pytest.approx(turn)
@@ -51,9 +51,9 @@ def test_a_push_goes_where_the_hand_now_points():
 
 def test_the_orientation_is_relative_to_the_hand():
     sweep = learn(demo('sweep'))
-    rotation = rot_z(0.3) @ sweep.start_rotation
+    rotation = rotations.rot_z(0.3) @ sweep.start_rotation
     plan = plan_from(sweep, sweep.start_position, rotation, np.array([1.0, 1.0]))
-    np.testing.assert_allclose(np.abs(plan.quaternions[0] @ kin.matrix_to_quaternion(rotation)), 1.0, atol=1e-9)
+    np.testing.assert_allclose(np.abs(plan.quaternions[0] @ rotations.matrix_to_quaternion(rotation)), 1.0, atol=1e-9)
 
 
 def test_the_workspace_names_what_is_wrong():
