@@ -31,10 +31,8 @@ import sys
 import threading
 import time
 
-DRIVERS = {
-    'jaco': {'topic': '/mico_arm_driver/in/cartesian_velocity', 'rate': 40.0},
-    'kinova': {'topic': '/m1n6s200_driver/in/cartesian_velocity', 'rate': 100.0},
-}
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'src'))
+from lfd_actions.drivers import DRIVERS  # noqa: E402
 NEUTRAL = ([0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0] * 11)
 PUSHED = ([0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0] * 11)   # left stick up: +x
 
@@ -106,16 +104,14 @@ class Probe:
 
 
 def measure_driver(rospy, driver, seconds, trials, rng):
-    spec = DRIVERS[driver]
-    if driver == 'kinova':
-        from kinova_msgs.msg import PoseVelocity as message_type
-    else:
-        from geometry_msgs.msg import TwistStamped as message_type
+    from lfd_actions.nodes.driver_messages import message_type
+    facts = DRIVERS[driver]
+    rate = facts.command_rate
     node = subprocess.Popen(['rosrun', 'lfd_actions', 'xbox_teleop', f'__name:=bench_{driver}',
                              f'_driver:={driver}'], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     try:
-        probe = Probe(rospy, spec['topic'], message_type)
+        probe = Probe(rospy, f'/{facts.node_name}/{facts.velocity_topic}', message_type(facts.velocity_message))
         deadline = time.monotonic() + 30
         while probe.joy.get_num_connections() == 0 and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -128,10 +124,10 @@ def measure_driver(rospy, driver, seconds, trials, rng):
         with probe.lock:
             held = [c for c in probe.commands if c[0] > start + 0.5]
         arrivals = [c[0] for c in held]
-        result = {'nominal_rate_hz': spec['rate'],
-                  'arrival': interval_stats(arrivals, 1.0 / spec['rate'])}
+        result = {'nominal_rate_hz': rate,
+                  'arrival': interval_stats(arrivals, 1.0 / rate)}
         if held and held[0][1] is not None:
-            result['stamps'] = interval_stats([c[1] for c in held], 1.0 / spec['rate'])
+            result['stamps'] = interval_stats([c[1] for c in held], 1.0 / rate)
         # latency: push, then release, at random phases
         push, release, missed = [], [], 0
         for _ in range(trials):
@@ -156,7 +152,6 @@ def measure_driver(rospy, driver, seconds, trials, rng):
 
 
 def core_tick_cost():
-    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'src'))
     from lfd_actions.teleop.joy_layout import load_layout
     from lfd_actions.teleop.config import TeleopSettings
     from lfd_actions.teleop.core import TeleopCore

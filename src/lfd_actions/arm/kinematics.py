@@ -29,6 +29,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..drivers import JACO
 from ..rotations import matrix_to_quaternion
 # Read here by perform/tracking.py and nodes/perform_action.py until they import rotations
 # themselves (another branch is changing them now).
@@ -77,11 +78,10 @@ FINGER_LOWER, FINGER_UPPER = 0.0, 1.51  # rad, finger joints
 # A home pose in raw angles (rad), as MoveIt's MICO configuration names it.
 HOME_RAW = np.array([4.80469, 2.92482, 1.002, 4.20319, 1.4458, 1.3233])
 
-# Finger units: raw counts of each driver and the angle each publishes.
-JACO_FINGER_OPEN, JACO_FINGER_CLOSED = 100.0, 7200.0
-JACO_RAD_PER_COUNT = 0.7 / 5000.0
-KINOVA_FINGER_OPEN, KINOVA_FINGER_CLOSED = 0.0, 6800.0
-KINOVA_RAD_PER_COUNT = np.radians(80.0 / 6800.0)
+# Finger units are the drivers' facts (lfd_actions.drivers). These names stay for
+# nodes/perform_action.py until it reads them there (another branch is changing it now).
+JACO_FINGER_OPEN, JACO_FINGER_CLOSED = JACO.finger_open, JACO.finger_closed
+JACO_RAD_PER_COUNT = JACO.rad_per_count
 
 
 def joint_to_raw(joint_positions: Sequence[float]) -> np.ndarray:

@@ -33,6 +33,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..drivers import JACO
 from ..rotations import quaternion_to_matrix, rotation_matrix, rotation_vector
 from . import kinematics as kin
 from .grasp import Grasp, opening, squeezing
@@ -136,13 +137,13 @@ class MicoSimulation(ObjectAccess):
     """
 
     def __init__(self, client: int, urdf_path: str, *, initial_joints: Sequence[float] = tuple(kin.HOME_JOINTS),
-                 initial_fingers: float = kin.JACO_FINGER_CLOSED * kin.JACO_RAD_PER_COUNT,
+                 initial_fingers: float = JACO.closed_angle,
                  scene: Scene = Scene(), seed: int = 0, time_step: float = 0.005,
                  control_period: float = 0.005, command_timeout: float = 0.25,
                  max_linear_speed: float = 0.2, max_angular_speed: float = 1.0,
                  finger_speed: float = 0.85, home_speed: float = math.radians(20.0),
                  joint_noise: float = 0.0,
-                 home_fingers: float = kin.JACO_FINGER_OPEN * kin.JACO_RAD_PER_COUNT,
+                 home_fingers: float = JACO.open_angle,
                  grasp_constraint: bool = True):
         import pybullet
         self._pb = pybullet

@@ -19,18 +19,19 @@ from actionlib_msgs.msg import GoalStatus
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import TwistStamped
 
-from lfd_actions.teleop.guard import CommandGuard, GuardSettings
+from lfd_actions.drivers import GENERATIONS
+from lfd_actions.drivers import driver_facts
 from lfd_actions.nodes.driver_messages import driver_types, twist_values, velocity_message
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.srv import StampedHome, StampedHomeResponse
-from lfd_actions.teleop import DRIVERS, FINGER_POSITION_TOPIC, HOME_SERVICE, VELOCITY_TOPIC
+from lfd_actions.teleop.guard import CommandGuard, GuardSettings
 
 REPORT_FOR = 2.0  # s a refusal stays in the diagnostics after the last one
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation: `jaco` (TwistStamped) or `kinova` '
-              '(PoseVelocity)', choices=('jaco', 'kinova')),
+              '(PoseVelocity)', choices=GENERATIONS),
     Parameter('prefix', '', '', 'the driver\'s namespace; "" = `mico_arm_driver` (jaco) or '
               '`m1n6s200_driver` (kinova)'),
     Parameter('max_age', 0.2, 's', 'a command, finger goal or home request stamped more than '
@@ -60,16 +61,16 @@ class GuardNode:
         self.core = CommandGuard(GuardSettings(**{name: values[name] for name in (
             'max_age', 'check_stamps', 'check_pace', 'silence', 'resume_span', 'timeout',
             'clock_window')}))
-        driver = DRIVERS[values['driver']]
-        prefix = (values['prefix'] or driver.prefix).rstrip('/')
-        self.types = driver_types(driver.name)
+        driver = driver_facts(values['driver'])
+        prefix = (values['prefix'] or driver.node_name).rstrip('/')
+        self.types = driver_types(driver)
         self.wait = rospy.Duration(values['service_timeout'] or 0.001)
         self.lock = threading.Lock()
         self.last_problem, self.last_refusal = '', 0.0
-        self.driver_pub = rospy.Publisher(f'{prefix}/{VELOCITY_TOPIC}', self.types.velocity,
+        self.driver_pub = rospy.Publisher(f'{prefix}/{driver.velocity_topic}', self.types.velocity,
                                           queue_size=10)
         self.diagnostics = rospy.Publisher('diagnostics', DiagnosticArray, queue_size=10)
-        self.home_name = rospy.resolve_name(f'{prefix}/{HOME_SERVICE}')
+        self.home_name = rospy.resolve_name(f'{prefix}/{driver.home_service}')
         self.fingers = actionlib.ActionClient(f'{prefix}/{driver.fingers_action}',
                                               self.types.fingers_action)
         self.relayed = {}
@@ -89,7 +90,7 @@ class GuardNode:
                       'home -> %s (driver position topic %s)', describe(PARAMETERS, values),
                       rospy.resolve_name('~cartesian_velocity'), self.driver_pub.resolved_name,
                       rospy.resolve_name(f'{prefix}/{driver.fingers_action}'), self.home_name,
-                      rospy.resolve_name(f'{prefix}/{FINGER_POSITION_TOPIC}'))
+                      rospy.resolve_name(f'{prefix}/{driver.finger_topic}'))
 
     # -- velocity ---------------------------------------------------------------
     def on_command(self, message: TwistStamped) -> None:

@@ -13,7 +13,6 @@ boundaries go to ``OUTPUT.boundaries.jsonl``. Run it on simulated time with
 """
 from __future__ import annotations
 
-import importlib
 import os
 import threading
 
@@ -21,11 +20,13 @@ import actionlib
 import message_filters
 import numpy as np
 import rospy
-from geometry_msgs.msg import PoseStamped, TwistStamped
+from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
 from lfd_actions.arm import demonstrator, driver_profiles, kinematics, plans
 from lfd_actions.dataset import append_demonstration, write_dataset
+from lfd_actions.drivers import GENERATIONS
+from lfd_actions.nodes.driver_messages import driver_types, velocity_message
 from lfd_actions.nodes.main_thread import work_beside_spin
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
@@ -34,7 +35,7 @@ from lfd_actions.record.recording import (DemonstrationRecorder, append_boundari
 from lfd_actions.rotations import quaternion_to_matrix
 
 PARAMETERS = [
-    Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=('jaco', 'kinova')),
+    Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=GENERATIONS),
     Parameter('arm', '', '', 'the driver node\'s namespace; empty: /mico_arm_driver or /m1n6s200_driver'),
     Parameter('output', '', '', 'dataset file to append to (required)'),
     Parameter('overwrite', False, '', 'start ~output afresh instead of appending'),
@@ -80,14 +81,11 @@ class RosDriver(demonstrator.Driver):
 
     def __init__(self, profile, arm: str, rate: float):
         self.profile, self.rate = profile, rate
-        package = 'jaco_msgs' if profile.generation == 'jaco' else 'kinova_msgs'
-        self.msgs = importlib.import_module(package + '.msg')
-        srvs = importlib.import_module(package + '.srv')
-        self.velocity_type = TwistStamped if profile.generation == 'jaco' else self.msgs.PoseVelocity
-        self.velocity = rospy.Publisher(f'{arm}/{profile.velocity_topic}', self.velocity_type, queue_size=1)
+        self.types = driver_types(profile)
+        self.velocity = rospy.Publisher(f'{arm}/{profile.velocity_topic}', self.types.velocity, queue_size=1)
         self.finger_client = _OrderedActionClient(f'{arm}/{profile.fingers_action}',
-                                                          self.msgs.SetFingersPositionAction)
-        self.home_service = rospy.ServiceProxy(f'{arm}/{profile.home_service}', srvs.HomeArm)
+                                                          self.types.fingers_action)
+        self.home_service = rospy.ServiceProxy(f'{arm}/{profile.home_service}', self.types.home)
         self.home_name = f'{arm}/{profile.home_service}'
         self.latest_pose = None
         self.latest_joints = None
@@ -120,7 +118,7 @@ class RosDriver(demonstrator.Driver):
             return
         arm = np.array([message.position[i] for i in order[:6]])
         self.latest_fingers = np.array([message.position[i] for i in order[6:8]])
-        self.latest_joints = arm if self.profile.generation == 'jaco' else kinematics.raw_to_joint(arm)
+        self.latest_joints = kinematics.raw_to_joint(arm) if self.profile.raw_arm_angles else arm
         self.joints_stamp = message.header.stamp.to_sec()
 
     def joints(self):
@@ -133,14 +131,7 @@ class RosDriver(demonstrator.Driver):
         return self.latest_pose
 
     def send_twist(self, twist) -> None:
-        if self.profile.generation == 'jaco':
-            message = TwistStamped()
-            message.header.stamp = rospy.Time.now()
-            (message.twist.linear.x, message.twist.linear.y, message.twist.linear.z,
-             message.twist.angular.x, message.twist.angular.y, message.twist.angular.z) = twist.tolist()
-        else:
-            message = self.msgs.PoseVelocity(*twist.tolist())
-        self.velocity.publish(message)
+        self.velocity.publish(velocity_message(self.types.velocity, twist.tolist()))
 
     def wait_until(self, time: float) -> None:
         remaining = time - rospy.get_time()
@@ -155,7 +146,7 @@ class RosDriver(demonstrator.Driver):
             rospy.sleep(0.5 / self.profile.status_rate)
         if np.max(np.abs(self.latest_fingers - self.profile.counts_to_angle(counts))) < 0.01 * span:
             return True  # already there (and no goal that the server would finish at once)
-        request = self.msgs.SetFingersPositionGoal()
+        request = self.types.fingers_goal()
         request.fingers.finger1 = request.fingers.finger2 = counts
         self.finger_client.send_goal(request)
         if not self.finger_client.wait_for_result(rospy.Duration(15.0)):

@@ -22,7 +22,6 @@ stamps everything with simulated time (run the others with
 """
 from __future__ import annotations
 
-import importlib
 import math
 import os
 import threading
@@ -31,7 +30,7 @@ import time
 import actionlib
 import rospkg
 import rospy
-from geometry_msgs.msg import Point, Pose, PoseStamped, TransformStamped, Twist, TwistStamped
+from geometry_msgs.msg import Point, Pose, PoseStamped, TransformStamped, Twist
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
@@ -45,14 +44,16 @@ from lfd_actions.arm.scene import Scene, connect, disconnect
 from lfd_actions.arm.scene_markers import scene_markers
 from lfd_actions.arm.simulation import CommandRejected, MicoSimulation
 from lfd_actions.arm.window import Window
+from lfd_actions.drivers import GENERATIONS
 from lfd_actions.msg import SceneObjects
+from lfd_actions.nodes.driver_messages import driver_types, velocity_values
 from lfd_actions.nodes.main_thread import work_beside_spin
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.study.tasks import task
 
 PARAMETERS = [
-    Parameter('driver', 'jaco', '', 'driver generation whose interface to offer', choices=('jaco', 'kinova')),
+    Parameter('driver', 'jaco', '', 'driver generation whose interface to offer', choices=GENERATIONS),
     Parameter('gui', False, '', 'open the PyBullet window (needs a display; its own process, the '
               'physics stays headless)'),
     Parameter('urdf', '', '', 'arm model in the 2016 naming and angles (both interfaces use it); '
@@ -104,9 +105,7 @@ class MicoSimNode:
     def __init__(self, params: dict):
         self.params = params
         profile = self.profile = driver_profiles.profile(params['driver'])
-        package = 'jaco_msgs' if profile.generation == 'jaco' else 'kinova_msgs'
-        self.msgs = importlib.import_module(f'{package}.msg')
-        srvs = importlib.import_module(f'{package}.srv')
+        types = self.types = driver_types(profile)
         urdf = params['urdf'] or os.path.join(rospkg.RosPack().get_path('lfd_actions'), 'urdf', 'mico.urdf')
         if params['task']:
             scene = task(params['task']).scene
@@ -139,41 +138,31 @@ class MicoSimNode:
         self.paused = False
         self.joint_state_pub = rospy.Publisher('~' + profile.joint_state_topic, JointState, queue_size=10)
         self.tool_pub = rospy.Publisher('~' + profile.tool_pose_topic, PoseStamped, queue_size=10)
-        self.finger_pub = rospy.Publisher('~' + profile.finger_topic, self.msgs.FingerPosition, queue_size=10)
-        if profile.generation == 'jaco':
-            self.effort_pub = rospy.Publisher('~' + profile.effort_topic, JointState, queue_size=10)
-            rospy.Subscriber('~' + profile.velocity_topic, TwistStamped, self.on_twist, queue_size=1)
-        else:
-            self.effort_pub = rospy.Publisher('~' + profile.effort_topic, self.msgs.JointAngles, queue_size=10)
-            self.angles_pub = rospy.Publisher('~out/joint_angles', self.msgs.JointAngles, queue_size=10)
-            rospy.Subscriber('~' + profile.velocity_topic, self.msgs.PoseVelocity, self.on_pose_velocity,
-                             queue_size=1)
+        self.finger_pub = rospy.Publisher('~' + profile.finger_topic, types.finger_position, queue_size=10)
+        self.effort_pub = rospy.Publisher('~' + profile.effort_topic, types.effort, queue_size=10)
+        self.angles_pub = (rospy.Publisher('~' + profile.joint_angles_topic, types.joint_angles, queue_size=10)
+                           if types.joint_angles else None)
+        rospy.Subscriber('~' + profile.velocity_topic, types.velocity, self.on_velocity, queue_size=1)
         self.clock_pub = rospy.Publisher('/clock', Clock, queue_size=10) if params['publish_clock'] else None
         self.objects_pub = rospy.Publisher('~objects', SceneObjects, queue_size=2)
         self.markers_pub = rospy.Publisher('~markers', MarkerArray, queue_size=2)
         self.tf_pub = rospy.Publisher('/tf', TFMessage, queue_size=10)
-        self.home_response = srvs.HomeArmResponse
-        rospy.Service('~' + profile.home_service, srvs.HomeArm, self.on_home)
+        self.home_response = types.home_response
+        rospy.Service('~' + profile.home_service, types.home, self.on_home)
         rospy.Service('~reset', Empty, self.on_reset)
         rospy.Service('~pause', SetBool, self.on_pause)
         self.fingers = actionlib.SimpleActionServer('~' + profile.fingers_action,
-                                                    self.msgs.SetFingersPositionAction,
+                                                    types.fingers_action,
                                                     execute_cb=self.on_fingers, auto_start=False)
         self.fingers.start()
 
     # --- inputs ----------------------------------------------------------------------
 
-    def on_twist(self, message: TwistStamped) -> None:
-        linear, angular = message.twist.linear, message.twist.angular
-        self._command((linear.x, linear.y, linear.z), (angular.x, angular.y, angular.z))
-
-    def on_pose_velocity(self, message) -> None:
-        self._command((message.twist_linear_x, message.twist_linear_y, message.twist_linear_z),
-                      (message.twist_angular_x, message.twist_angular_y, message.twist_angular_z))
-
-    def _command(self, linear, angular) -> None:
+    def on_velocity(self, message) -> None:
+        """A command in the driver's type (TwistStamped or PoseVelocity)."""
+        values = velocity_values(message)
         try:
-            self.sim.command_twist(linear, angular)
+            self.sim.command_twist(values[:3], values[3:])
         except CommandRejected as error:
             rospy.logwarn_throttle(2.0, f'{error}; the arm holds')
 
@@ -195,7 +184,7 @@ class MicoSimNode:
         return SetBoolResponse(True, 'paused' if self.paused else 'running')
 
     def on_fingers(self, goal) -> None:
-        result, wanted = self.msgs.SetFingersPositionResult(), (goal.fingers.finger1, goal.fingers.finger2)
+        result, wanted = self.types.fingers_result(), (goal.fingers.finger1, goal.fingers.finger2)
         try:
             target = FingerGoal(self.profile, wanted, goal.fingers.finger3, self.sim.time,
                                 self.sim.state.finger_angles, self.finger_tolerance)
@@ -206,7 +195,7 @@ class MicoSimNode:
         if target.notes:
             rospy.logwarn(f'finger goal {wanted}: {"; ".join(target.notes)}')
         self.sim.command_fingers(target.angles)
-        feedback, next_feedback = self.msgs.SetFingersPositionFeedback(), self.sim.time
+        feedback, next_feedback = self.types.fingers_feedback(), self.sim.time
         while not rospy.is_shutdown():
             if self.fingers.is_preempt_requested():
                 if not self.fingers.is_new_goal_available():  # cancelled: stop where they are
@@ -365,15 +354,16 @@ class MicoSimNode:
         (pose.pose.orientation.x, pose.pose.orientation.y, pose.pose.orientation.z,
          pose.pose.orientation.w) = state.tool_orientation.tolist()
         self.tool_pub.publish(pose)
-        self.finger_pub.publish(self.msgs.FingerPosition(*profile.finger_counts(state.finger_angles)))
-        if profile.generation == 'jaco':
+        self.finger_pub.publish(self.types.finger_position(*profile.finger_counts(state.finger_angles)))
+        if self.types.effort is JointState:
             effort = JointState(name=profile.joint_names, effort=efforts)
             effort.header.stamp = stamp
             self.effort_pub.publish(effort)
-        else:
-            self.effort_pub.publish(self.msgs.JointAngles(*(efforts[:6] + [0.0])))
+        else:  # kinova-ros: the torques of the six joints (and a seventh)
+            self.effort_pub.publish(self.types.effort(*(efforts[:6] + [0.0])))
+        if self.angles_pub is not None:
             raw_degrees = [math.degrees(v) for v in kinematics.joint_to_raw(state.joint_positions[:6])]
-            self.angles_pub.publish(self.msgs.JointAngles(*(raw_degrees + [0.0])))
+            self.angles_pub.publish(self.types.joint_angles(*(raw_degrees + [0.0])))
 
 
 def main() -> None:

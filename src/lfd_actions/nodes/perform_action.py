@@ -74,7 +74,7 @@ class RosArm(Arm):
 
     def __init__(self, profile, arm: str):
         self.profile, self.rate = profile, profile.command_rate
-        self.types = driver_types(profile.generation)
+        self.types = driver_types(profile)
         self.velocity = rospy.Publisher(f'{arm}/{profile.velocity_topic}', self.types.velocity, queue_size=1)
         self.finger_client = _OrderedActionClient(f'{arm}/{profile.fingers_action}',
                                                           self.types.fingers_action)

@@ -30,6 +30,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from lfd_actions.arm import driver_profiles
 from lfd_actions.dataset import DatasetError
+from lfd_actions.drivers import GENERATIONS
 from lfd_actions.live.options import LIVE_PARAMETERS, LiveOptions
 from lfd_actions.live.recogniser import EMPTY_DATASET, LiveRecogniser, LiveState, warm_up
 from lfd_actions.live.stored import FileWatch, fitted, load
@@ -43,7 +44,7 @@ from lfd_actions.record.recording_session import check_joint_names
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation: its tool pose topic and joint state '
-              'convention (as record_demonstration\'s)', choices=('jaco', 'kinova')),
+              'convention (as record_demonstration\'s)', choices=GENERATIONS),
     Parameter('prefix', '', '', 'the driver\'s namespace; "" = `mico_arm_driver` (jaco) or '
               '`m1n6s200_driver` (kinova)'),
     Parameter('dataset', '', '', 'dataset file compared with, read again whenever it changes '

@@ -30,6 +30,7 @@ from sensor_msgs.msg import JointState, Joy
 from std_srvs.srv import Trigger, TriggerResponse
 
 from lfd_actions.arm import driver_profiles
+from lfd_actions.drivers import GENERATIONS
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import TOOL_FRAME, demonstration_to_msg
 from lfd_actions.nodes.node_parameters import private_parameters
@@ -43,7 +44,7 @@ from lfd_actions.srv import SaveDemonstration, SaveDemonstrationResponse
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation: its tool pose topic and joint state '
               'convention (kinova\'s raw angles are converted to the 2016 ones)',
-              choices=('jaco', 'kinova')),
+              choices=GENERATIONS),
     Parameter('prefix', '', '', 'the driver\'s namespace (relative, so remappable); "" = '
               '`mico_arm_driver` (jaco) or `m1n6s200_driver` (kinova)'),
     Parameter('dataset', '', '', 'dataset file saved demonstrations are appended to (created if '

@@ -19,6 +19,7 @@ from sensor_msgs.msg import Joy
 from std_msgs.msg import String
 
 from lfd_actions.arm import driver_profiles
+from lfd_actions.drivers import GENERATIONS
 from lfd_actions.msg import SceneObjects
 from lfd_actions.nodes.driver_messages import driver_types
 from lfd_actions.nodes.node_parameters import private_parameters
@@ -32,7 +33,7 @@ from lfd_actions.teleop.joy_layout import layout_path, load_layout
 PARAMETERS = [
     Parameter('task', 'place_in_bowl', '', 'the task to do', choices=TASK_NAMES),
     Parameter('layout', 'xbox360', '', 'the layout to play, `config/NAME.config.yaml` (the teleop\'s)'),
-    Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=('jaco', 'kinova')),
+    Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=GENERATIONS),
     Parameter('arm', '', '', 'the driver node\'s namespace; empty: mico_arm_driver or m1n6s200_driver'),
     Parameter('rate', 20.0, 'Hz', 'Joy rate (the joy node\'s autorepeat)', minimum=1.0, maximum=100.0),
     Parameter('scale', 0.6, 'm/s or rad/s', 'the teleop\'s ~scale', minimum=0.01),
@@ -53,7 +54,7 @@ class ScriptedOperatorNode:
         self.logged = 0
         self.joy_pub = rospy.Publisher('joy', Joy, queue_size=1)
         rospy.Subscriber(f'{arm}/{profile.tool_pose_topic}', PoseStamped, self.on_pose, queue_size=1)
-        rospy.Subscriber(f'{arm}/{profile.finger_topic}', driver_types(params['driver']).finger_position,
+        rospy.Subscriber(f'{arm}/{profile.finger_topic}', driver_types(profile).finger_position,
                          self.on_fingers, queue_size=1)
         rospy.Subscriber(f'{arm}/objects', SceneObjects, self.on_objects, queue_size=1)
         rospy.Subscriber('xbox_teleop/control_mode', String, self.on_mode, queue_size=1)

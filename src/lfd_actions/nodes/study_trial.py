@@ -23,6 +23,7 @@ from sensor_msgs.msg import Joy
 from std_msgs.msg import String
 
 from lfd_actions.arm import driver_profiles
+from lfd_actions.drivers import GENERATIONS
 from lfd_actions.msg import SceneObjects
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.nodes.study_messages import config_dir, objects_from_msg
@@ -44,7 +45,7 @@ PARAMETERS = [
     Parameter('seed', 0, '', 'the scene\'s seed (recorded in the row)'),
     Parameter('time_limit', DEFAULT_TIME_LIMIT, 's', 'a trial not done this long after the first input '
               'fails', minimum=1.0),
-    Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=('jaco', 'kinova')),
+    Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=GENERATIONS),
     Parameter('arm', '', '', 'the driver node\'s namespace; empty: mico_arm_driver or m1n6s200_driver'),
 ]
 

@@ -27,6 +27,7 @@ from geometry_msgs.msg import Twist, TwistStamped
 from sensor_msgs.msg import Joy
 from std_msgs.msg import String
 
+from lfd_actions.drivers import GENERATIONS
 from lfd_actions.nodes.driver_messages import driver_types, velocity_message
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
@@ -36,7 +37,7 @@ from lfd_actions.teleop.joy_layout import layout_from_dict, layout_path, load_la
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation: `jaco` (2016 lab driver, TwistStamped) '
-              'or `kinova` (kinova-ros, PoseVelocity)', choices=('jaco', 'kinova')),
+              'or `kinova` (kinova-ros, PoseVelocity)', choices=GENERATIONS),
     Parameter('prefix', '', '', 'the driver\'s namespace (relative, so remappable); "" = '
               '`mico_arm_driver` (jaco) or `m1n6s200_driver` (kinova)'),
     Parameter('rate', 0.0, 'Hz', 'command rate; 0 = the driver\'s: 40 (jaco), 100 (kinova, '
@@ -102,7 +103,7 @@ class XboxTeleop:
         values = private_parameters(PARAMETERS)
         self.config = configure(values)
         layout = _load_layout(values)
-        types = driver_types(self.config.driver.name)
+        types = driver_types(self.config.driver)
         self.finger_type, self.goal_type = types.finger_position, types.fingers_goal
         # Through a guard: always stamped (kinova's PoseVelocity has no header), and a home
         # request that carries its time.
@@ -127,7 +128,7 @@ class XboxTeleop:
         self.home_thread = None
         rospy.loginfo('xbox_teleop parameters:\n%s', describe(PARAMETERS, values))
         rospy.loginfo('xbox_teleop: %s driver, %s at %g Hz, fingers action %s, home service %s; '
-                      'mapping from %s:\n%s', self.config.driver.name,
+                      'mapping from %s:\n%s', self.config.driver.generation,
                       rospy.resolve_name(self.config.velocity_topic), self.config.settings.rate,
                       rospy.resolve_name(self.config.fingers_action),
                       rospy.resolve_name(self.config.home_service), layout.source, layout.describe())

@@ -11,7 +11,6 @@ from typing import Optional
 
 import numpy as np
 
-from ..arm import kinematics as kin
 from ..arm.driver_profiles import JACO, DriverProfile, FingerGoal
 from ..record.recording import DemonstrationRecorder
 from ..rotations import quaternion_to_matrix
@@ -107,8 +106,7 @@ class DemonstratorView:
         self.arm.wait_until(time)
 
     def fingers(self, goal: str) -> bool:
-        angle = kin.JACO_FINGER_OPEN * kin.JACO_RAD_PER_COUNT if goal == 'open' else \
-            kin.JACO_FINGER_CLOSED * kin.JACO_RAD_PER_COUNT
+        angle = JACO.open_angle if goal == 'open' else JACO.closed_angle
         self.arm.send_fingers(np.array([angle, angle]))
         deadline = self.arm.now() + 5.0
         while self.arm.fingers_busy() and self.arm.now() < deadline:

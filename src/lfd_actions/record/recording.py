@@ -30,13 +30,12 @@ import numpy as np
 
 from ..arm import kinematics as kin
 from ..dataset import JOINT_NAMES, N_JOINTS, Demonstration, validate_label
+from ..drivers import KINOVA, driver_facts
 
 JOINT_SUFFIXES = tuple(name[len('mico_'):] for name in JOINT_NAMES)  # joint_1 .. joint_finger_2
-CONVENTIONS = ('jaco', 'kinova')
-# Closed fingers read 7200 * 0.7 / 5000 rad from the 2016 driver and 6800 counts
-# * 80/6800 deg from Kinova's: the scale between the two finger angles.
-KINOVA_TO_JACO_FINGER = (kin.JACO_FINGER_CLOSED * kin.JACO_RAD_PER_COUNT) / \
-    (kin.KINOVA_FINGER_CLOSED * kin.KINOVA_RAD_PER_COUNT)
+# Read here by nodes/perform_action.py until it converts fingers through the driver link
+# (another branch is changing it now): the drivers' fingers_to_2016 is the home.
+KINOVA_TO_JACO_FINGER = float(KINOVA.fingers_to_2016(1.0))
 
 
 def joint_order(names: Sequence[str]) -> List[int]:
@@ -70,15 +69,14 @@ class SampleConverter:
 
     Joints are matched by name suffix (``joint_order``; the order is
     remembered while the names stay the same); with ``convention='kinova'``
-    the raw angles and finger counts are converted to the 2016 ones.
+    the raw angles and finger angles are converted to the 2016 ones.
     ``row`` raises ValueError for a sample that cannot be one: missing
     joints, mismatched lengths, NaN values. The recorder and the live
     recogniser's node both use it, so they read the driver alike.
     """
 
     def __init__(self, convention: str = 'jaco'):
-        if convention not in CONVENTIONS:
-            raise ValueError(f'convention must be one of {", ".join(CONVENTIONS)}, got {convention!r}')
+        self.driver = driver_facts(convention, 'convention')
         self.convention = convention
         self._order: Optional[List[int]] = None
         self._names: Optional[Tuple[str, ...]] = None
@@ -105,11 +103,10 @@ class SampleConverter:
         if not (math.isfinite(stamp) and np.all(np.isfinite(values['positions'])) and
                 np.all(np.isfinite(values['velocities'])) and np.all(np.isfinite(pose))):
             raise ValueError('sample holds NaN or infinite values')
-        positions8, velocities8 = values['positions'], values['velocities']
-        if self.convention == 'kinova':
-            positions8 = positions8.copy()
+        positions8, velocities8 = values['positions'].copy(), values['velocities']
+        if self.driver.raw_arm_angles:
             positions8[:6] = kin.raw_to_joint(positions8[:6])
-            positions8[6:] *= KINOVA_TO_JACO_FINGER
+        positions8[6:] = self.driver.fingers_to_2016(positions8[6:])
         row = np.empty(1 + 3 * N_JOINTS + 7)
         row[0] = stamp
         row[1:25:3] = positions8
@@ -136,8 +133,7 @@ class DemonstrationRecorder:
 
     def __init__(self, convention: str = 'jaco', max_samples: int = 100000):
         self._lock = threading.RLock()
-        if convention not in CONVENTIONS:
-            raise ValueError(f'convention must be one of {", ".join(CONVENTIONS)}, got {convention!r}')
+        driver_facts(convention, 'convention')
         self.convention = convention
         self.max_samples = max_samples
         self.recording = False

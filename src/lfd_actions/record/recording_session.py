@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Deque, List, Optional, Sequence, Tuple
 
 from ..dataset import JOINT_NAMES, Demonstration, append_demonstration, validate_label
+from ..drivers import driver_facts
 from .recording import DemonstrationRecorder, joint_order
 
 _RECENT = 64  # message stamps kept per topic: more than a synchroniser queue holds
@@ -305,12 +306,15 @@ def check_joint_names(names: Sequence[str], convention: str) -> str:
     except ValueError as error:
         return str(error)
     matched = tuple(names[i] for i in order)
-    if convention == 'jaco' and matched != JOINT_NAMES:
+    # The 2016 driver's names are its own: the raw angles of another driver under them
+    # would be read in the wrong convention, and the other way round.
+    if driver_facts(convention, 'convention').raw_arm_angles:
+        if matched == JOINT_NAMES:
+            return ('these are the 2016 driver\'s joint names, whose angles are not kinova\'s raw '
+                    'ones: is it the 2016 driver (driver: jaco)?')
+    elif matched != JOINT_NAMES:
         return (f'the 2016 driver names its joints {", ".join(JOINT_NAMES)}, these are '
                 f'{", ".join(names)}: is it kinova\'s driver (driver: kinova)?')
-    if convention == 'kinova' and matched == JOINT_NAMES:
-        return ('these are the 2016 driver\'s joint names, whose angles are not kinova\'s raw '
-                'ones: is it the 2016 driver (driver: jaco)?')
     return ''
 
 

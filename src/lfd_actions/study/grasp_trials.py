@@ -22,8 +22,8 @@ from typing import List, Tuple
 
 import numpy as np
 
-from ..arm import kinematics as kin
 from ..arm.scene import Scene
+from ..drivers import JACO
 from ..rotations import quaternion_to_matrix
 from .motion import GRASP_HEIGHT, SAFE_HEIGHT, down_orientation, grasp_yaw, heading, reached, twist_towards
 
@@ -32,7 +32,7 @@ FULL_SPEED = 0.2  # m/s, the arm's Cartesian limit
 MAX_SLIP = 0.01  # m the block may move in the hand during the carry
 PLACE_TOLERANCE = 0.02  # m from the place
 LIFT, PUSH, SWEEP = 0.18, 0.12, 0.8  # m up, m level, rad about the base: the carry
-OPEN, CLOSED = kin.JACO_FINGER_OPEN * kin.JACO_RAD_PER_COUNT, kin.JACO_FINGER_CLOSED * kin.JACO_RAD_PER_COUNT
+OPEN, CLOSED = JACO.open_angle, JACO.closed_angle
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ from typing import Callable, Dict, List, Mapping, Optional, Set, Tuple
 import numpy as np
 
 from ..arm.scene import BOWL_BASE, ObjectState
+from ..drivers import JACO
 from ..teleop.joy_layout import Layout
 from .motion import GRASP_HEIGHT, SAFE_HEIGHT, down_orientation, grasp_yaw, heading, pose_error, twist_towards
 from .pad import PadPlayer, Reading
@@ -36,7 +37,7 @@ TURN_SPEED = 0.6  # rad/s
 PHASE_TIMEOUT = 20.0  # s in one phase before starting the move again
 ATTEMPTS = 3
 TOLERANCE, TURN_TOLERANCE = 0.004, 0.05  # m, rad: close enough to a waypoint
-FINGERS_OPEN, FINGERS_CLOSED = 100.0, 7200.0  # counts (the 2016 driver's; kinova: 0 .. 6800)
+FINGERS_OPEN, FINGERS_CLOSED = JACO.finger_open, JACO.finger_closed  # counts (the 2016 driver's by default)
 HANG = 0.06  # m: a held block's bottom is about this far below the tool point
 
 

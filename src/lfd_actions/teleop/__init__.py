@@ -13,8 +13,7 @@ The names below are imported from their modules when first used.
 from .._exports import lazy_exports
 
 __getattr__, __dir__, __all__ = lazy_exports(__name__, {
-    'config': ('BASE_TOPIC', 'DRIVERS', 'FINGER_POSITION_TOPIC', 'HOME_SERVICE', 'VELOCITY_TOPIC',
-               'Configuration', 'DriverSpec', 'TeleopSettings', 'configure'),
+    'config': ('BASE_TOPIC', 'Configuration', 'TeleopSettings', 'configure'),
     'core': ('ARM_ZERO', 'BASE_ZERO', 'Commands', 'TeleopCore'),
     'guard': ('CommandGuard', 'GuardSettings', 'Verdict'),
     'joy_layout': ('Entry', 'Layout', 'layout_from_dict', 'load_layout'),

@@ -2,16 +2,16 @@
 
 ``configure`` turns the ``xbox_teleop`` node's parameter values into a
 ``Configuration``: the driver generation's topics, fingers action and home
-service under its prefix, and the ``TeleopSettings`` that ``core`` uses.
+service under its namespace (the facts of ``lfd_actions.drivers``), and the
+``TeleopSettings`` that ``core`` uses.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Dict, Tuple
 
-VELOCITY_TOPIC = 'in/cartesian_velocity'
-HOME_SERVICE = 'in/home_arm'
-FINGER_POSITION_TOPIC = 'out/finger_position'
+from ..drivers import JACO, DriverFacts, driver_facts
+
 BASE_TOPIC = 'cmd_vel'
 # What command_guard offers under its node name (the robot side of a remote operator).
 GUARD_VELOCITY_TOPIC = 'cartesian_velocity'
@@ -20,33 +20,10 @@ GUARD_HOME_SERVICE = 'home_arm'
 
 
 @dataclass(frozen=True)
-class DriverSpec:
-    """What one generation of the arm driver wants (see docs: mico_interfaces)."""
-
-    name: str
-    prefix: str
-    rate: float
-    fingers_action: str
-    finger_open: float
-    finger_closed: float
-
-
-DRIVERS: Dict[str, DriverSpec] = {
-    # The 2016 lab driver resends the last command every 10 ms and stops 0.25 s
-    # after the last one; the lab's joystick published at 40 Hz.
-    'jaco': DriverSpec('jaco', 'mico_arm_driver', 40.0, 'fingers/finger_positions', 100.0, 7200.0),
-    # kinova-ros queues commands for its 10 ms control loop: anything faster
-    # than 100 Hz fills its buffer and the arm keeps moving after you stop.
-    'kinova': DriverSpec('kinova', 'm1n6s200_driver', 100.0, 'fingers_action/finger_positions',
-                         0.0, 6800.0),
-}
-
-
-@dataclass(frozen=True)
 class TeleopSettings:
     """Gains and limits of the teleop (SI units; fingers in the driver's raw counts)."""
 
-    rate: float = 40.0
+    rate: float = JACO.command_rate
     scale: float = 0.6
     deadzone: float = 0.2
     max_linear_speed: float = 0.6
@@ -57,8 +34,8 @@ class TeleopSettings:
     mode_hold: float = 1.0
     base_speed: float = 0.4
     base_turn: float = 0.4
-    finger_open: float = 100.0
-    finger_closed: float = 7200.0
+    finger_open: float = JACO.finger_open
+    finger_closed: float = JACO.finger_closed
     finger_step: float = 600.0
     finger_step_interval: float = 0.2
 
@@ -80,7 +57,7 @@ class Configuration:
     """Everything the node needs, resolved from its parameters."""
 
     settings: TeleopSettings
-    driver: DriverSpec
+    driver: DriverFacts
     velocity_topic: str
     fingers_action: str
     home_service: str
@@ -98,13 +75,13 @@ def configure(values: Dict[str, object]) -> Configuration:
     goals and home requests instead of the driver; the finger position is
     still read from the driver.
     """
-    driver = DRIVERS[values['driver']]
-    prefix = str(values['prefix']) or driver.prefix
-    rate = float(values['rate']) or driver.rate
+    driver = driver_facts(values['driver'])
+    prefix = str(values['prefix']) or driver.node_name
+    rate = float(values['rate']) or driver.command_rate
     warnings = []
-    if driver.name == 'kinova' and rate != driver.rate:
-        warnings.append(f'~rate is {rate:g} Hz, but the kinova driver needs exactly '
-                        f'{driver.rate:g} Hz: faster fills its command buffer (the arm keeps '
+    if driver.exact_command_rate and rate != driver.command_rate:
+        warnings.append(f'~rate is {rate:g} Hz, but the {driver.generation} driver needs exactly '
+                        f'{driver.command_rate:g} Hz: faster fills its command buffer (the arm keeps '
                         'moving after you stop), slower makes it stutter')
     finger_open = float(values['finger_open'])
     finger_closed = float(values['finger_closed'])
@@ -122,9 +99,9 @@ def configure(values: Dict[str, object]) -> Configuration:
         targets = (f'{guard}/{GUARD_VELOCITY_TOPIC}', f'{guard}/{GUARD_FINGERS_ACTION}',
                    f'{guard}/{GUARD_HOME_SERVICE}')
     else:
-        targets = (f'{prefix}/{VELOCITY_TOPIC}', f'{prefix}/{driver.fingers_action}',
-                   f'{prefix}/{HOME_SERVICE}')
+        targets = (f'{prefix}/{driver.velocity_topic}', f'{prefix}/{driver.fingers_action}',
+                   f'{prefix}/{driver.home_service}')
     return Configuration(settings=settings, driver=driver, velocity_topic=targets[0],
                          fingers_action=targets[1], home_service=targets[2],
-                         finger_position_topic=f'{prefix}/{FINGER_POSITION_TOPIC}',
+                         finger_position_topic=f'{prefix}/{driver.finger_topic}',
                          warnings=tuple(warnings), guarded=bool(guard))

@@ -7,8 +7,9 @@ import pytest
 
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.dataset import JOINT_NAMES
-from lfd_actions.record.recording import (KINOVA_TO_JACO_FINGER, DemonstrationRecorder, SampleConverter,
-                                          append_boundaries, boundaries_path, count_lines, joint_order)
+from lfd_actions.drivers import JACO, KINOVA
+from lfd_actions.record.recording import (DemonstrationRecorder, SampleConverter, append_boundaries,
+                                          boundaries_path, count_lines, joint_order)
 
 KINOVA_NAMES = [f'm1n6s200_joint_{i}' for i in range(1, 7)] + [
     'm1n6s200_joint_finger_1', 'm1n6s200_joint_finger_2', 'm1n6s200_joint_finger_tip_1',
@@ -90,14 +91,14 @@ def test_the_guard_against_endless_recordings():
 def test_kinova_samples_are_stored_in_the_2016_convention():
     recorder = DemonstrationRecorder(convention='kinova')
     recorder.start()
-    closed = kin.KINOVA_FINGER_CLOSED * kin.KINOVA_RAD_PER_COUNT
+    closed = KINOVA.closed_angle
     positions = list(kin.HOME_RAW) + [closed, 0.0, 0.0, 0.0]
     for t in (1.0, 1.01):
         recorder.add(t, KINOVA_NAMES, positions, np.zeros(10), np.zeros(10), *POSE)
     demo = recorder.finish('grasp')
     np.testing.assert_allclose(demo.joint_positions[0, :6], kin.HOME_JOINTS, atol=1e-12)
-    assert demo.joint_positions[0, 6] == pytest.approx(kin.JACO_FINGER_CLOSED * kin.JACO_RAD_PER_COUNT)
-    assert KINOVA_TO_JACO_FINGER == pytest.approx(1.008 / math.radians(80))
+    assert demo.joint_positions[0, 6] == pytest.approx(JACO.closed_angle)
+    assert KINOVA.fingers_to_2016(1.0) == pytest.approx(1.008 / math.radians(80))
     with pytest.raises(ValueError, match='convention'):
         DemonstrationRecorder(convention='gen3')
 
