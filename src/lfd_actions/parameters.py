@@ -2,9 +2,10 @@
 
 A node lists its parameters once, as ``Parameter`` rows; ``resolve`` reads
 them through any lookup (``rospy.get_param`` in a node, a dict in a test),
-checks each value and returns them all. The README documents the same table
-between ``<!-- parameters: NODE -->`` markers, and a test checks that the two
-agree, so the README's defaults are the code's.
+checks each value and returns them all. One page of ``docs/`` documents the
+same table between ``<!-- parameters: NODE -->`` markers (the README holds
+none), and a test checks that the two agree, so the documented defaults are
+the code's.
 """
 from __future__ import annotations
 

@@ -29,7 +29,7 @@ import math
 import threading
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -37,8 +37,8 @@ from ..drivers import JACO
 from ..rotations import quaternion_to_matrix, rotation_matrix, rotation_vector
 from . import kinematics as kin
 from .grasp import Grasp, opening, squeezing
-from .objects import ObjectAccess
-from .scene import Scene, build_world
+from .objects import SceneObjects
+from .scene import ObjectState, Scene, build_world
 
 # Commands faster than this (the lab joystick tops out near 1 m/s) are
 # nonsense (a unit mix-up, a corrupted message): refused, not clamped.
@@ -110,7 +110,7 @@ class _Inbox:
     events: List[str] = field(default_factory=list)  # what the grasp did, for the node's log
 
 
-class MicoSimulation(ObjectAccess):
+class MicoSimulation:
     """The simulated arm and its world, stepped explicitly.
 
     Parameters
@@ -183,6 +183,28 @@ class MicoSimulation(ObjectAccess):
         self.tool_link = world.tool_link
         self.grasp = Grasp(self._pb, self.client, self.robot, world.hand_link, self.finger_indices,
                            self.objects, enabled=self.grasp_constraint)
+        self.scene_objects = SceneObjects(self._pb, self.client, self.objects, self.grasp)
+
+    # The scene's objects, as the simulation's own (see objects.SceneObjects).
+
+    def object_pose(self, name: str) -> Tuple[np.ndarray, np.ndarray]:
+        return self.scene_objects.pose(name)
+
+    @property
+    def held_object(self) -> Optional[str]:
+        return self.scene_objects.held
+
+    def object_states(self) -> Dict[str, ObjectState]:
+        return self.scene_objects.states()
+
+    def place_object(self, name: str, position: Sequence[float], orientation=(0.0, 0.0, 0.0, 1.0)) -> None:
+        self.scene_objects.place(name, position, orientation)
+
+    def take_events(self) -> List[str]:
+        """What the grasp did since the last call (any thread), oldest first."""
+        with self._lock:
+            events, self._inbox.events = self._inbox.events, []
+        return events
 
     def _reset_state(self) -> None:
         pb, client = self._pb, self.client

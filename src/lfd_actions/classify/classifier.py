@@ -39,7 +39,7 @@ from .features import FeatureOptions, clean_samples, features_from_samples, mirr
 from .mirror import MIRRORS, merge, never_reflected
 from .search import search as search_snapshot
 from .store import DemonstrationStore, Snapshot, StoredView
-from .voting import Classification, Neighbour, vote  # noqa: F401  (their home until 2026-12)
+from .voting import Classification, Neighbour, vote
 
 METHODS = ('dtw', 'bins')
 SEARCHES = ('pruned', 'brute')

@@ -6,7 +6,8 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional, Sequence
 
 from ..dataset import Demonstration
-from .classifier import Classification, KNeighborsDTW
+from .classifier import KNeighborsDTW
+from .voting import Classification
 
 
 @dataclass

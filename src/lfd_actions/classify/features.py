@@ -44,7 +44,6 @@ from ..dataset import Demonstration, N_JOINTS
 from ..rotations import normalise_quaternions, quaternion_conjugate, quaternion_multiply, rot_z, z_turn
 
 N_ARM_JOINTS = 6
-N_FINGERS = N_JOINTS - N_ARM_JOINTS
 
 # Columns of a feature row.
 ARM_ANGLES = slice(0, 6)

@@ -23,7 +23,7 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from ..classify.classifier import Neighbour, vote
+from ..classify.voting import Neighbour, vote
 from ..dataset import Demonstration
 from ..segment.motion import analyse_motion, hysteresis
 from ..segment.options import SegmentationOptions

@@ -13,7 +13,7 @@ from typing import List, Optional
 
 import rospy
 
-from lfd_actions.classify.classifier import Classification, Neighbour
+from lfd_actions.classify.voting import Classification, Neighbour
 from lfd_actions.classify.evaluation import evaluate_with
 from lfd_actions.cli import offline
 from lfd_actions.cli.common import UsageError, run_command

@@ -40,7 +40,7 @@ from lfd_actions.nodes.conversions import TOOL_FRAME
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe, resolve_overrides
 from lfd_actions.record.recording import JOINT_SUFFIXES, SampleConverter
-from lfd_actions.record.recording_session import check_joint_names
+from lfd_actions.record.recording_session import joint_names_problem
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation: its tool pose topic and joint state '
@@ -127,7 +127,7 @@ class RecognizeLive:
         names = tuple(message.name)
         if names != self._names:
             self._names = names
-            self._names_problem = check_joint_names(names, self.convention)
+            self._names_problem = joint_names_problem(names, self.convention)
             if not self._names_problem and not self.joint_names <= set(names):
                 self._names_problem = (f'joint names other than the MICO\'s ({", ".join(names)}; '
                                        f'expected {", ".join(sorted(self.joint_names))})')

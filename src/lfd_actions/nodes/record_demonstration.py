@@ -37,7 +37,7 @@ from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.record.recording import DemonstrationRecorder
 from lfd_actions.record.recording_session import (ButtonToggle, RecordingSession, bag_file_name,
-                                                  check_joint_names, default_bag_directory,
+                                                  default_bag_directory, joint_names_problem,
                                                   keyboard_command, keyboard_prompt)
 from lfd_actions.srv import SaveDemonstration, SaveDemonstrationResponse
 
@@ -114,7 +114,7 @@ class RecordDemonstration:
         names = tuple(message.name)
         if names != self._checked_names:
             self._checked_names = names
-            self._names_problem = check_joint_names(names, self.convention)
+            self._names_problem = joint_names_problem(names, self.convention)
         if self._names_problem:
             rospy.logwarn_throttle(10, f'record_demonstration: {self._names_problem}')
 

@@ -33,8 +33,10 @@ from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.srv import StampedHome
 from lfd_actions.teleop import BASE_TOPIC, TeleopCore, configure
+from lfd_actions.teleop.config import MAX_DEADZONE, TeleopSettings
 from lfd_actions.teleop.joy_layout import layout_from_dict, layout_path, load_layout
 
+DEFAULTS = TeleopSettings()  # the teleop's defaults are its settings'
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation: `jaco` (2016 lab driver, TwistStamped) '
               'or `kinova` (kinova-ros, PoseVelocity)', choices=GENERATIONS),
@@ -42,34 +44,36 @@ PARAMETERS = [
               '`mico_arm_driver` (jaco) or `m1n6s200_driver` (kinova)'),
     Parameter('rate', 0.0, 'Hz', 'command rate; 0 = the driver\'s: 40 (jaco), 100 (kinova, '
               'which needs exactly 100)', minimum=0.0, maximum=1000.0),
-    Parameter('scale', 0.6, 'm/s or rad/s', 'speed of a fully deflected stick axis (a layout '
+    Parameter('scale', DEFAULTS.scale, 'm/s or rad/s', 'speed of a fully deflected stick axis (a layout '
               'entry of value 1)', minimum=0.0),
-    Parameter('deadzone', 0.2, '', 'axis values below this count as 0; motion starts smoothly '
-              'from its edge', minimum=0.0, maximum=0.95),
-    Parameter('max_linear_speed', 0.6, 'm/s', 'clamp on the norm of the linear velocity',
+    Parameter('deadzone', DEFAULTS.deadzone, '', 'axis values below this count as 0; motion starts smoothly '
+              'from its edge', minimum=0.0, maximum=MAX_DEADZONE),
+    Parameter('max_linear_speed', DEFAULTS.max_linear_speed, 'm/s', 'clamp on the norm of the linear velocity',
               minimum=0.001),
-    Parameter('max_angular_speed', 0.6, 'rad/s', 'clamp on the norm of the angular velocity',
+    Parameter('max_angular_speed', DEFAULTS.max_angular_speed, 'rad/s', 'clamp on the norm of the angular velocity',
               minimum=0.001),
-    Parameter('max_linear_acceleration', 1.5, 'm/s^2', 'how fast a linear component may speed '
-              'up (slowing down is immediate); 0 = no limit', minimum=0.0),
-    Parameter('max_angular_acceleration', 1.5, 'rad/s^2', 'how fast an angular component may '
-              'speed up (slowing down is immediate); 0 = no limit', minimum=0.0),
-    Parameter('joy_timeout', 0.25, 's', 'no Joy message for this long (by arrival time): '
+    Parameter('max_linear_acceleration', DEFAULTS.max_linear_acceleration, 'm/s^2',
+              'how fast a linear component may speed up (slowing down is immediate); 0 = no limit',
+              minimum=0.0),
+    Parameter('max_angular_acceleration', DEFAULTS.max_angular_acceleration, 'rad/s^2',
+              'how fast an angular component may speed up (slowing down is immediate); 0 = no limit',
+              minimum=0.0),
+    Parameter('joy_timeout', DEFAULTS.joy_timeout, 's', 'no Joy message for this long (by arrival time): '
               'command zero until fresh input', minimum=0.01),
-    Parameter('mode_hold', 1.0, 's', 'how long Back+Start must be held to toggle arm/base mode',
+    Parameter('mode_hold', DEFAULTS.mode_hold, 's', 'how long Back+Start must be held to toggle arm/base mode',
               minimum=0.0),
-    Parameter('base_speed', 0.4, 'm/s', 'base speed (cmd_vel linear x) at full deflection',
+    Parameter('base_speed', DEFAULTS.base_speed, 'm/s', 'base speed (cmd_vel linear x) at full deflection',
               minimum=0.0),
-    Parameter('base_turn', 0.4, 'rad/s', 'base turn rate (cmd_vel angular z) at full deflection',
+    Parameter('base_turn', DEFAULTS.base_turn, 'rad/s', 'base turn rate (cmd_vel angular z) at full deflection',
               minimum=0.0),
     Parameter('finger_open', -1.0, 'count', 'finger goal of D-pad up, raw driver units; < 0 = '
               'the driver\'s: 100 (jaco), 0 (kinova)'),
     Parameter('finger_closed', -1.0, 'count', 'finger goal of D-pad down, raw driver units; '
               '< 0 = the driver\'s: 7200 (jaco), 6800 (kinova)'),
-    Parameter('finger_step', 600.0, 'count', 'finger step of D-pad left (close) and right (open)',
+    Parameter('finger_step', DEFAULTS.finger_step, 'count', 'finger step of D-pad left (close) and right (open)',
               minimum=0.0),
-    Parameter('finger_step_interval', 0.2, 's', 'a held D-pad left/right steps again after this',
-              minimum=0.01),
+    Parameter('finger_step_interval', DEFAULTS.finger_step_interval, 's',
+              'a held D-pad left/right steps again after this', minimum=0.01),
     Parameter('service_timeout', 1.0, 's', 'how long a Guide press or finger goal waits for the '
               'driver\'s home service or fingers action to appear', minimum=0.0),
     Parameter('mapping', [], '', 'the layout entries (`config/*.config.yaml`, loaded by '

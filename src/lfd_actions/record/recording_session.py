@@ -299,7 +299,7 @@ class RecordingSession:
                           path=self.dataset_path, extra_path=extra_path)
 
 
-def check_joint_names(names: Sequence[str], convention: str) -> str:
+def joint_names_problem(names: Sequence[str], convention: str) -> str:
     """Why joint states named ``names`` cannot be recorded as ``convention`` says; '' if they can."""
     try:
         order = joint_order(names)

@@ -106,7 +106,6 @@ def _rates(samples: np.ndarray, columns, angles: bool = False, span: int = 3) ->
 
 
 ARM = slice(1, 19, 3)          # arm joint positions (6)
-ARM_VELOCITY = slice(2, 20, 3)
 FINGERS = slice(19, 25, 3)     # finger positions (2)
 VELOCITIES = slice(2, 26, 3)
 TOOL = slice(25, 28)

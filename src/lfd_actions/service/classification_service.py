@@ -10,9 +10,9 @@ Never a torn dataset: the classifier is never modified once a classification
 may read it. Each answer reads the current ``Model`` (a frozen value holding
 a fitted classifier) once, in one attribute read, and uses it for the whole
 call. A confirmation builds a new classifier (a shallow copy of the current
-one, to which the new demonstration is added: ``KNeighborsDTW.add`` rebinds
-its stored list rather than appending to it, so the copy's addition never
-shows in the original), appends the demonstration to the dataset file, and
+one, to which the new demonstration is added: ``KNeighborsDTW.add`` appends
+it to the stored arena and gives the copy a new snapshot, while the original
+goes on reading its own, so the copy's addition never shows in it), appends the demonstration to the dataset file, and
 only then swaps in the new ``Model``. So a call that overlaps an update sees
 the old dataset or the new one, and a failed append changes nothing.
 """
@@ -27,7 +27,8 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..classify.classifier import DEFAULT_K, KNeighborsDTW, Neighbour
+from ..classify.classifier import DEFAULT_K, KNeighborsDTW
+from ..classify.voting import Neighbour
 from ..dataset import (GROUP_SEPARATOR, JOINT_NAMES, DatasetError, Demonstration,
                        append_demonstration, read_dataset, validate_label)
 from ..segment.options import SegmentationOptions

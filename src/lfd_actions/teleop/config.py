@@ -17,6 +17,9 @@ BASE_TOPIC = 'cmd_vel'
 GUARD_VELOCITY_TOPIC = 'cartesian_velocity'
 GUARD_FINGERS_ACTION = 'finger_positions'
 GUARD_HOME_SERVICE = 'home_arm'
+# The node's bound on ~deadzone: above it a stick would move the arm in its last 5 % only.
+# TeleopSettings itself needs only deadzone < 1 (the shaping rescales by 1 - deadzone).
+MAX_DEADZONE = 0.95
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from helpers import random_demonstration
-from lfd_actions.classify.classifier import KNeighborsDTW, Neighbour, vote
+from lfd_actions.classify.classifier import KNeighborsDTW
+from lfd_actions.classify.voting import Neighbour, vote
 from lfd_actions.classify.synthetic import make_demonstration
 from lfd_actions.dataset import Demonstration
 

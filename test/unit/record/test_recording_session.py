@@ -8,7 +8,7 @@ import pytest
 from lfd_actions.dataset import JOINT_NAMES, read_dataset
 from lfd_actions.record.recording import DemonstrationRecorder
 from lfd_actions.record.recording_session import (ButtonToggle, RecordingSession, Statistics,
-                                                  bag_file_name, check_joint_names, default_bag_directory,
+                                                  bag_file_name, default_bag_directory, joint_names_problem,
                                                   keyboard_command, keyboard_prompt)
 
 POSE = ((0.2, -0.2, 0.4), (0.0, 0.0, 0.0, 1.0))
@@ -248,7 +248,7 @@ def test_threads_adding_while_others_stop_and_save(session):
     (list(JOINT_NAMES), 'kinova', 'driver: jaco'),
 ])
 def test_joint_names_are_checked_against_the_driver(names, convention, problem):
-    found = check_joint_names(names, convention)
+    found = joint_names_problem(names, convention)
     assert (problem in found) if problem else found == ''
 
 
