@@ -35,7 +35,7 @@ The series come from a ``store.Snapshot``.
 """
 from __future__ import annotations
 
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -60,6 +60,55 @@ UPPER_CANDIDATES = 8
 COUNTERS = ('candidates', 'pruned_by_bound', 'pruned_by_reverse_bound',
             'pruned_by_coarse_bound', 'abandoned', 'aligned', 'alignments_tried',
             'narrow_alignments')
+(CANDIDATES, PRUNED_BY_BOUND, PRUNED_BY_REVERSE_BOUND, PRUNED_BY_COARSE_BOUND, ABANDONED, ALIGNED, TRIED,
+ NARROW) = range(len(COUNTERS))
+
+
+class Query(NamedTuple):
+    """The query as the kernels read it."""
+
+    columns: np.ndarray  # (23, n), column by column
+    lower: np.ndarray    # its envelope: 23 values
+    upper: np.ndarray
+
+
+class Stored(NamedTuple):
+    """A snapshot's series as the kernels read them (``store.Snapshot`` without its Python parts)."""
+
+    arena: np.ndarray
+    starts: np.ndarray
+    lengths: np.ndarray
+    lowers: np.ndarray
+    uppers: np.ndarray
+    block_lowers: np.ndarray
+    block_uppers: np.ndarray
+    block_starts: np.ndarray
+    block: int
+    count: int
+
+    @classmethod
+    def of(cls, snapshot: Snapshot) -> 'Stored':
+        return cls(snapshot.arena, snapshot.starts, snapshot.lengths, snapshot.lowers, snapshot.uppers,
+                   snapshot.block_lowers, snapshot.block_uppers, snapshot.block_starts, snapshot.block,
+                   snapshot.count)
+
+
+class SearchOptions(NamedTuple):
+    """What a search is asked for."""
+
+    k: int
+    weights: np.ndarray   # of the per-sample distance's terms
+    band: float           # Sakoe-Chiba band, a fraction of the length; < 0: none
+    beyond: float         # only the nearest at most this far (inf: the k nearest, however far)
+    excluded: np.ndarray  # bool per stored series: left out
+
+
+class Found(NamedTuple):
+    """Where the search writes the k nearest, in order, and its counters."""
+
+    index: np.ndarray     # (k,) int64
+    distance: np.ndarray  # (k,)
+    counters: np.ndarray  # (len(COUNTERS),) int64
 
 
 @njit(cache=True, nogil=True)
@@ -143,7 +192,7 @@ def _coarse(query, stored, block_lowers, block_uppers, first, block, weights, ra
 
 
 @njit(cache=True, nogil=True)
-def _upper_threshold(query, arena, starts, lengths, weights, band, k, keys, items, size, lean):
+def _upper_threshold(query, stored, options, keys, items, size, lean):
     """An upper bound of the k-th distance (inf if fewer than k candidates),
     and how many narrow alignments it took.
 
@@ -154,9 +203,9 @@ def _upper_threshold(query, arena, starts, lengths, weights, band, k, keys, item
     is the same sums, minimised over fewer of them), and the k-th smallest
     is at least the k-th distance.
     """
-    n = query.shape[1]
+    n = query.columns.shape[1]
     taken = min(size, UPPER_CANDIDATES)
-    if taken < k:
+    if taken < options.k:
         return np.inf, 0
     popped_keys = np.empty(taken)
     popped_items = np.empty(taken, dtype=np.int64)
@@ -168,13 +217,13 @@ def _upper_threshold(query, arena, starts, lengths, weights, band, k, keys, item
         size = _heap_pop(keys, items, size)
     for t in range(taken):
         c = popped_items[t]
-        m = lengths[c]
+        m = stored.lengths[c]
         radius = band_radius_kernel(n, m, 0.0)
-        wide = band_radius_kernel(n, m, band)
+        wide = band_radius_kernel(n, m, options.band)
         if 0 <= wide < radius:
             radius = wide
-        upper[t] = dtw_columns(query, _stored(arena, starts, lengths, c), weights, radius,
-                               np.inf, nothing_after, max(m, 1), lean[c]) / (n + m)
+        upper[t] = dtw_columns(query.columns, _stored(stored.arena, stored.starts, stored.lengths, c),
+                               options.weights, radius, np.inf, nothing_after, max(m, 1), lean[c]) / (n + m)
         size = _heap_push(keys, items, size, popped_keys[t], c)
     # Insertion sort: at most UPPER_CANDIDATES values (numba's sort would add
     # about two seconds to the first compilation).
@@ -185,26 +234,100 @@ def _upper_threshold(query, arena, starts, lengths, weights, band, k, keys, item
             upper[position] = upper[position - 1]
             position -= 1
         upper[position] = value
-    return upper[k - 1], taken
+    return upper[options.k - 1], taken
 
 
 @njit(cache=True, nogil=True)
-def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, uppers,
-               block_lowers, block_uppers, block_starts, block, count, excluded, k,
-               weights, band, out_index, out_distance, counters, beyond):
-    """The k nearest of the first ``count`` stored series; returns how many were found.
+def _longest(stored, excluded):
+    """The longest candidate's length (at least 1)."""
+    longest = 1
+    for c in range(stored.count):
+        if not excluded[c]:
+            longest = max(longest, stored.lengths[c])
+    return longest
 
-    ``query`` is (23, n), column by column, with its envelope (23 values).
-    Stored series c is ``arena[starts[c]:][:23 * lengths[c]]`` as (23, m),
-    its envelope ``lowers``/``uppers[23 c:][:23]``, its
-    block envelopes (23, blocks) at ``block_starts[c]`` of the flat block
-    arrays. Distances are DTW costs divided by n + m. ``band`` < 0 means no
-    band. ``counters`` receives the figures named in ``COUNTERS``.
-    ``beyond``: only the nearest at most this far are wanted (inf: the k
-    nearest, however far): fewer than k may come back, and the first upper
-    bound of the k-th distance is not needed (the mirrored search of
-    ``classifier.py`` gives the direct one's k-th: nothing farther can
-    enter the k nearest of the two).
+
+@njit(cache=True, nogil=True)
+def _envelope_bounds(query, stored, options, scratch):
+    """Step 1: every candidate's envelope bound (divided by n + m), whether it is lean, and how many there are.
+
+    Lean: query and candidate are both zero where travel features are (the
+    kernels then skip those terms: the same results, to the bit).
+    """
+    n = query.columns.shape[1]
+    bounds = np.empty(stored.count)
+    lean = np.zeros(stored.count, dtype=np.bool_)
+    query_lean = lean_columns(query.lower, query.upper)
+    candidates = 0
+    for c in range(stored.count):
+        if options.excluded[c]:
+            continue
+        candidates += 1
+        lower = stored.lowers[N_FEATURES * c:N_FEATURES * (c + 1)]
+        upper = stored.uppers[N_FEATURES * c:N_FEATURES * (c + 1)]
+        lean[c] = query_lean and lean_columns(lower, upper)
+        bounds[c] = envelope_bound(query.columns, _stored(stored.arena, stored.starts, stored.lengths, c),
+                                   lower, upper, options.weights, scratch, lean[c]) / (n + stored.lengths[c])
+    return bounds, lean, candidates
+
+
+@njit(cache=True, nogil=True)
+def _candidate_heap(bounds, excluded, candidates):
+    """One heap for every candidate: c, keyed by its envelope bound, until taken;
+    then count + c, keyed by its coarse bound, if it has to wait."""
+    keys = np.empty(2 * max(candidates, 1))
+    items = np.empty(2 * max(candidates, 1), dtype=np.int64)
+    # Not a literal 0: numba would compile every function these go to once
+    # more, for the literal (half a second on an empty cache).
+    size = np.int64(0)
+    for c in range(len(bounds)):
+        if not excluded[c]:
+            size = _heap_push(keys, items, size, bounds[c], c)
+    return keys, items, size
+
+
+@njit(cache=True, nogil=True)
+def _with_slack(distance):
+    """A distance raised by the relative slack: what still counts as a tie."""
+    return distance * (1.0 + SLACK) + SLACK * 1e-3
+
+
+@njit(cache=True, nogil=True)
+def _align_under_cutoff(query_columns, series, weights, radius, limit, lower_bound, future, block, lean,
+                        counters):
+    """Step 4's alignment: the DTW cost if under ``limit`` (inf otherwise).
+
+    Under a cutoff a little above the bound first (when no better cutoff is
+    known), raised after each miss: a tight cutoff prunes most cells, and the
+    cost is exact whenever it comes in under the cutoff.
+    """
+    guess = lower_bound * FIRST_GUESS if lower_bound > 0.0 and limit == np.inf else limit
+    while True:
+        cutoff = min(guess, limit)
+        counters[TRIED] += 1
+        cost = dtw_columns(query_columns, series, weights, radius, cutoff, future, block, lean)
+        if cost < np.inf or cutoff >= limit:
+            return cost
+        guess *= GROWTH
+
+
+@njit(cache=True, nogil=True)
+def knn_search(query, stored, options, found):
+    """The k nearest of the stored series; returns how many were found.
+
+    ``query`` (a ``Query``) is (23, n), column by column, with its envelope
+    (23 values). ``stored`` (a ``Stored``) holds series c as
+    ``arena[starts[c]:][:23 * lengths[c]]`` (23, m), its envelope
+    ``lowers``/``uppers[23 c:][:23]``, its block envelopes (23, blocks) at
+    ``block_starts[c]`` of the flat block arrays. ``options`` (a
+    ``SearchOptions``): ``k``, the ``weights``, the ``band`` (< 0: none),
+    the series ``excluded``, and ``beyond``: only the nearest at most this
+    far are wanted (inf: the k nearest, however far): fewer than k may come
+    back, and the first upper bound of the k-th distance is not needed (the
+    mirrored search of ``classifier.py`` gives the direct one's k-th:
+    nothing farther can enter the k nearest of the two). Distances are DTW
+    costs divided by n + m; ``found`` (a ``Found``) receives the nearest, in
+    order, and the figures named in ``COUNTERS``.
 
     Best first: the candidate with the smallest bound known is taken next.
     Taken for the first time, it gets its coarse bound, and is aligned at
@@ -212,52 +335,24 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
     From the start, an upper bound of the k-th distance (``_upper_threshold``)
     prunes and cuts off as the k-th best will once known.
     """
-    n = query.shape[1]
-    bounds = np.empty(count)
-    longest = 1
-    candidates = 0
-    for c in range(count):
-        if not excluded[c]:
-            longest = max(longest, lengths[c])
+    n = query.columns.shape[1]
+    count, block, k = stored.count, stored.block, options.k
+    longest = _longest(stored, options.excluded)
     scratch = np.empty(max(n, longest))
     future = np.empty((n, (longest + block - 1) // block))
-    # Whether query and candidate are both zero where travel features are
-    # (the kernels then skip those terms: the same results, to the bit).
-    lean = np.zeros(count, dtype=np.bool_)
-    query_lean = lean_columns(query_lower, query_upper)
-    for c in range(count):
-        if excluded[c]:
-            continue
-        candidates += 1
-        m = lengths[c]
-        lower = lowers[N_FEATURES * c:N_FEATURES * (c + 1)]
-        upper = uppers[N_FEATURES * c:N_FEATURES * (c + 1)]
-        lean[c] = query_lean and lean_columns(lower, upper)
-        bounds[c] = envelope_bound(query, _stored(arena, starts, lengths, c), lower, upper,
-                                   weights, scratch, lean[c]) / (n + m)
-    # One heap holds every candidate: c, keyed by its envelope bound, until
-    # taken; then count + c, keyed by its coarse bound, if it has to wait.
-    keys = np.empty(2 * max(candidates, 1))
-    items = np.empty(2 * max(candidates, 1), dtype=np.int64)
-    # Not a literal 0: numba would compile every function these go to once
-    # more, for the literal (half a second on an empty cache).
-    size = np.int64(0)
-    for c in range(count):
-        if not excluded[c]:
-            size = _heap_push(keys, items, size, bounds[c], c)
-    found = np.int64(0)
-    if beyond < np.inf:
-        upper, narrow = beyond, 0
+    bounds, lean, candidates = _envelope_bounds(query, stored, options, scratch)
+    keys, items, size = _candidate_heap(bounds, options.excluded, candidates)
+    counters = found.counters
+    counters[:] = 0
+    counters[CANDIDATES] = candidates
+    counters[PRUNED_BY_BOUND] = candidates  # less each one visited
+    if options.beyond < np.inf:
+        upper, narrow = options.beyond, 0
     else:
-        upper, narrow = _upper_threshold(query, arena, starts, lengths, weights, band, k, keys,
-                                         items, size, lean)
-    threshold = upper * (1.0 + SLACK) + SLACK * 1e-3
-    visited = 0
-    pruned_reverse = 0
-    pruned_coarse = 0
-    abandoned = 0
-    aligned = 0
-    tried = 0
+        upper, narrow = _upper_threshold(query, stored, options, keys, items, size, lean)
+    counters[NARROW] = narrow
+    threshold = _with_slack(upper)
+    nearest = np.int64(0)
     while size > 0 and keys[0] <= threshold:
         # The smallest bound known; every other is at least as large.
         c = items[0]
@@ -265,55 +360,37 @@ def knn_search(query, query_lower, query_upper, arena, starts, lengths, lowers, 
         fresh = c < count
         if not fresh:
             c -= count
-        m = lengths[c]
+        m = stored.lengths[c]
         length = n + m
-        stored = _stored(arena, starts, lengths, c)
-        radius = band_radius_kernel(n, m, band)
+        series = _stored(stored.arena, stored.starts, stored.lengths, c)
+        radius = band_radius_kernel(n, m, options.band)
         if fresh:
-            visited += 1
-            if envelope_bound(stored, query, query_lower, query_upper, weights,
+            counters[PRUNED_BY_BOUND] -= 1
+            if envelope_bound(series, query.columns, query.lower, query.upper, options.weights,
                               scratch, lean[c]) / length > threshold:
-                pruned_reverse += 1
+                counters[PRUNED_BY_REVERSE_BOUND] += 1
                 continue
-        lower_bound = _coarse(query, stored, block_lowers, block_uppers, block_starts[c],
-                              block, weights, radius, future, lean[c])
+        lower_bound = _coarse(query.columns, series, stored.block_lowers, stored.block_uppers,
+                              stored.block_starts[c], block, options.weights, radius, future, lean[c])
         if lower_bound / length > threshold:
-            pruned_coarse += 1
+            counters[PRUNED_BY_COARSE_BOUND] += 1
             continue
         if fresh and size > 0 and lower_bound / length > keys[0]:
             size = _heap_push(keys, items, size, lower_bound / length, count + c)
             continue
-        # Align under a cutoff a little above the bound first, raising it
-        # after each miss: a tight cutoff prunes most cells, and the cost
-        # is exact whenever it comes in under the cutoff.
-        limit = threshold * length
-        guess = lower_bound * FIRST_GUESS if lower_bound > 0.0 and limit == np.inf else limit
-        while True:
-            cutoff = min(guess, limit)
-            tried += 1
-            cost = dtw_columns(query, stored, weights, radius, cutoff, future, block, lean[c])
-            if cost < np.inf or cutoff >= limit:
-                break
-            guess *= GROWTH
+        cost = _align_under_cutoff(query.columns, series, options.weights, radius, threshold * length,
+                                   lower_bound, future, block, lean[c], counters)
         if cost == np.inf:
-            abandoned += 1
+            counters[ABANDONED] += 1
             continue
-        aligned += 1
-        found = _insert(cost / length, c, found, k, out_index, out_distance)
-        if found == k:
-            threshold = min(threshold, out_distance[k - 1] * (1.0 + SLACK) + SLACK * 1e-3)
-    counters[0] = candidates
-    counters[1] = candidates - visited
-    counters[2] = pruned_reverse
+        counters[ALIGNED] += 1
+        nearest = _insert(cost / length, c, nearest, k, found.index, found.distance)
+        if nearest == k:
+            threshold = min(threshold, _with_slack(found.distance[k - 1]))
     for position in range(size):  # left waiting on a coarse bound too high
         if items[position] >= count:
-            pruned_coarse += 1
-    counters[3] = pruned_coarse
-    counters[4] = abandoned
-    counters[5] = aligned
-    counters[6] = tried
-    counters[7] = narrow
-    return found
+            counters[PRUNED_BY_COARSE_BOUND] += 1
+    return nearest
 
 
 def search(snapshot: Snapshot, query_features: np.ndarray, k: int, weights: np.ndarray, band,
@@ -324,18 +401,11 @@ def search(snapshot: Snapshot, query_features: np.ndarray, k: int, weights: np.n
     """
     excluded = np.zeros(snapshot.count, dtype=np.bool_)
     excluded[list(exclude)] = True
-    query = columns_of(query_features)
-    query_lower = np.empty(N_FEATURES)
-    query_upper = np.empty(N_FEATURES)
-    envelope(query, query_lower, query_upper)
-    out_index = np.empty(k, dtype=np.int64)
-    out_distance = np.empty(k)
-    counters = np.zeros(len(COUNTERS), dtype=np.int64)
-    found = knn_search(query, query_lower, query_upper, snapshot.arena, snapshot.starts,
-                       snapshot.lengths, snapshot.lowers, snapshot.uppers,
-                       snapshot.block_lowers, snapshot.block_uppers, snapshot.block_starts,
-                       snapshot.block, snapshot.count, excluded, k, weights,
-                       -1.0 if band is None else float(band), out_index, out_distance, counters,
-                       float(beyond))
-    return (out_index[:found], out_distance[:found],
-            dict(zip(COUNTERS, (int(c) for c in counters))))
+    columns = columns_of(query_features)
+    query = Query(columns, np.empty(N_FEATURES), np.empty(N_FEATURES))
+    envelope(columns, query.lower, query.upper)
+    options = SearchOptions(k, weights, -1.0 if band is None else float(band), float(beyond), excluded)
+    found = Found(np.empty(k, dtype=np.int64), np.empty(k), np.zeros(len(COUNTERS), dtype=np.int64))
+    count = knn_search(query, Stored.of(snapshot), options, found)
+    return (found.index[:count], found.distance[:count],
+            dict(zip(COUNTERS, (int(c) for c in found.counters))))
