@@ -31,8 +31,7 @@ import sys
 import threading
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'src'))
-from lfd_actions.drivers import DRIVERS  # noqa: E402
+from lfd_actions.drivers import DRIVERS  # run inside ./env.sh: the package and its messages
 NEUTRAL = ([0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0] * 11)
 PUSHED = ([0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0] * 11)   # left stick up: +x
 

@@ -6,10 +6,11 @@ import numpy as np
 from geometry_msgs.msg import Pose
 
 from lfd_actions.dataset import JOINT_NAMES, N_JOINTS, Demonstration, validate_label
+from lfd_actions.drivers import JACO
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.msg import DemonstrationSample
 
-TOOL_FRAME = 'mico_link_base'
+TOOL_FRAME = JACO.base_frame  # the tool pose's frame, as the dataset and the 2016 driver name it
 
 
 def demonstration_to_msg(demo: Demonstration, frame_id: str = TOOL_FRAME) -> DemonstrationMsg:

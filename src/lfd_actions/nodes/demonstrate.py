@@ -14,25 +14,20 @@ boundaries go to ``OUTPUT.boundaries.jsonl``. Run it on simulated time with
 from __future__ import annotations
 
 import os
-import threading
 
 import actionlib
-import message_filters
-import numpy as np
 import rospy
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
-from lfd_actions.arm import demonstrator, driver_profiles, kinematics, plans
+from lfd_actions.arm import demonstrator, driver_profiles, plans
 from lfd_actions.dataset import append_demonstration, write_dataset
 from lfd_actions.drivers import GENERATIONS
-from lfd_actions.nodes.driver_messages import driver_types, velocity_message
+from lfd_actions.nodes.driver_link import DriverLink, sample_values
 from lfd_actions.nodes.main_thread import work_beside_spin
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
-from lfd_actions.record.recording import (DemonstrationRecorder, append_boundaries, boundaries_path,
-                                          count_lines, joint_order)
-from lfd_actions.rotations import quaternion_to_matrix
+from lfd_actions.record.recording import DemonstrationRecorder, append_boundaries, boundaries_path, count_lines
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=GENERATIONS),
@@ -50,88 +45,41 @@ PARAMETERS = [
 ]
 
 
-class _OrderedActionClient(actionlib.SimpleActionClient):
-    """SimpleActionClient without its send_goal race.
-
-    It learns its goal handle only when ``send_goal`` returns, but the
-    server's answer may come first (a fast simulated arm, a busy machine):
-    the client then drops the transition ("not tracking") and can miss the
-    result. Transitions here wait until ``send_goal`` has returned.
-    """
-
-    def __init__(self, *args, **kwargs):
-        self._sending = threading.RLock()
-        super().__init__(*args, **kwargs)
-
-    def send_goal(self, *args, **kwargs):
-        with self._sending:
-            super().send_goal(*args, **kwargs)
-
-    def _handle_transition(self, gh):
-        with self._sending:
-            super()._handle_transition(gh)
-
-    def _handle_feedback(self, gh, feedback):
-        with self._sending:
-            super()._handle_feedback(gh, feedback)
-
-
 class RosDriver(demonstrator.Driver):
-    """The demonstrator's view of the arm: the driver's topics, action and service."""
+    """The demonstrator's view of the arm: the driver's topics, fingers action and home service."""
 
-    def __init__(self, profile, arm: str, rate: float):
-        self.profile, self.rate = profile, rate
-        self.types = driver_types(profile)
-        self.velocity = rospy.Publisher(f'{arm}/{profile.velocity_topic}', self.types.velocity, queue_size=1)
-        self.finger_client = _OrderedActionClient(f'{arm}/{profile.fingers_action}',
-                                                          self.types.fingers_action)
-        self.home_service = rospy.ServiceProxy(f'{arm}/{profile.home_service}', self.types.home)
-        self.home_name = f'{arm}/{profile.home_service}'
-        self.latest_pose = None
-        self.latest_joints = None
-        self.latest_fingers = None
-        self.joints_stamp = -1.0
+    def __init__(self, link: DriverLink, rate: float):
+        self.link, self.profile, self.rate = link, link.driver, rate
+        self.home_name = link.name(link.driver.home_service)
+        self.home_service = rospy.ServiceProxy(self.home_name, link.types.home)
 
     def wait_for_arm(self, timeout: float) -> str:
         """'' when the driver answers, else what is missing."""
-        if not self.finger_client.wait_for_server(rospy.Duration(timeout)):
+        if not self.link.fingers_client.wait_for_server(rospy.Duration(timeout)):
             return 'no fingers action server'
         try:
             rospy.wait_for_service(self.home_name, timeout)
         except rospy.ROSException:
             return 'no home service'
         deadline = rospy.get_time() + timeout
-        while self.latest_pose is None or self.velocity.get_num_connections() == 0:
+        while self.link.pose is None or self.link.velocity.get_num_connections() == 0:
             if rospy.is_shutdown() or rospy.get_time() > deadline:
                 return 'no tool pose, or nobody listens to the velocity topic'
             rospy.sleep(0.05)
         return ''
 
-    def on_pose(self, message: PoseStamped) -> None:
-        p, q = message.pose.position, message.pose.orientation
-        self.latest_pose = (np.array([p.x, p.y, p.z]), quaternion_to_matrix([q.x, q.y, q.z, q.w]))
-
-    def on_joints(self, message: JointState) -> None:
-        try:
-            order = joint_order(message.name)
-        except ValueError:
-            return
-        arm = np.array([message.position[i] for i in order[:6]])
-        self.latest_fingers = np.array([message.position[i] for i in order[6:8]])
-        self.latest_joints = kinematics.raw_to_joint(arm) if self.profile.raw_arm_angles else arm
-        self.joints_stamp = message.header.stamp.to_sec()
-
     def joints(self):
-        return self.latest_joints
+        return self.link.joints
 
     def now(self) -> float:
         return rospy.get_time()
 
     def pose(self):
-        return self.latest_pose
+        pose = self.link.pose
+        return None if pose is None else pose[1:]
 
     def send_twist(self, twist) -> None:
-        self.velocity.publish(velocity_message(self.types.velocity, twist.tolist()))
+        self.link.publish_velocity(twist)
 
     def wait_until(self, time: float) -> None:
         remaining = time - rospy.get_time()
@@ -140,19 +88,17 @@ class RosDriver(demonstrator.Driver):
 
     def fingers(self, goal: str) -> bool:
         counts = self.profile.finger_open if goal == 'open' else self.profile.finger_closed
-        span = self.profile.counts_to_angle(self.profile.finger_closed - self.profile.finger_open)
         asked = rospy.get_time()
-        while self.joints_stamp < asked and not rospy.is_shutdown():  # a state from after now
+        while self.link.joints_stamp < asked and not rospy.is_shutdown():  # a state from after now
             rospy.sleep(0.5 / self.profile.status_rate)
-        if np.max(np.abs(self.latest_fingers - self.profile.counts_to_angle(counts))) < 0.01 * span:
+        if self.link.fingers_at(counts):
             return True  # already there (and no goal that the server would finish at once)
-        request = self.types.fingers_goal()
-        request.fingers.finger1 = request.fingers.finger2 = counts
-        self.finger_client.send_goal(request)
-        if not self.finger_client.wait_for_result(rospy.Duration(15.0)):
-            self.finger_client.cancel_goal()
+        client = self.link.fingers_client
+        client.send_goal(self.link.fingers_goal((counts, counts)))
+        if not client.wait_for_result(rospy.Duration(15.0)):
+            client.cancel_goal()
             return False
-        return self.finger_client.get_state() in (actionlib.GoalStatus.SUCCEEDED, actionlib.GoalStatus.PREEMPTED)
+        return client.get_state() in (actionlib.GoalStatus.SUCCEEDED, actionlib.GoalStatus.PREEMPTED)
 
     def home(self) -> bool:
         try:
@@ -177,22 +123,14 @@ class Demonstrate:
         if not params['output']:
             raise ValueError('parameter ~output must name the dataset file to write')
         self.output = os.path.abspath(params['output'])
-        arm = params['arm'] or '/' + self.profile.node_name
-        rate = params['command_rate'] or self.profile.command_rate
-        self.driver = RosDriver(self.profile, arm, rate)
+        link = DriverLink(self.profile, params['arm'] or '/' + self.profile.node_name)
+        self.driver = RosDriver(link, params['command_rate'] or self.profile.command_rate)
         self.recorder = DemonstrationRecorder(convention=self.profile.generation)
-        joints = message_filters.Subscriber(self.profile.joint_states_topic(arm), JointState)
-        poses = message_filters.Subscriber(f'{arm}/{self.profile.tool_pose_topic}', PoseStamped)
-        poses.registerCallback(self.driver.on_pose)
-        joints.registerCallback(self.driver.on_joints)
-        self.sync = message_filters.ApproximateTimeSynchronizer([joints, poses], 50, params['slop'])
-        self.sync.registerCallback(self.on_pair)
+        self.pairing = link.pair(params['slop'], self.on_pair)
 
     def on_pair(self, joints: JointState, pose: PoseStamped) -> None:
-        p, q = pose.pose.position, pose.pose.orientation
         try:
-            self.recorder.add(joints.header.stamp.to_sec(), joints.name, joints.position,
-                              joints.velocity, joints.effort, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+            self.recorder.add(*sample_values(joints, pose))
         except ValueError as error:
             rospy.logwarn_throttle(2.0, f'sample skipped: {error}')
 

@@ -15,8 +15,7 @@ import rospy
 from geometry_msgs.msg import TwistStamped
 
 from lfd_actions.drivers import DriverFacts
-
-TOOL_FRAME = 'mico_link_base'
+from lfd_actions.nodes.conversions import TOOL_FRAME
 
 
 class DriverTypes(NamedTuple):

@@ -17,7 +17,7 @@ import rospy
 from lfd_actions.dataset import append_demonstration
 from lfd_actions.msg import PerformActionAction, PerformActionGoal
 from lfd_actions.nodes.conversions import demonstration_from_msg
-from lfd_actions.nodes.demonstrate import _OrderedActionClient
+from lfd_actions.nodes.driver_link import OrderedActionClient
 from lfd_actions.perform.report import json_report, outcome_line, parse_speed
 
 
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
         print(f'perform: {error}', file=sys.stderr)
         return 2
     rospy.init_node('perform', anonymous=True, disable_signals=True)
-    client = _OrderedActionClient(args.server, PerformActionAction)
+    client = OrderedActionClient(args.server, PerformActionAction)
     if not wait_for_server(client, args.timeout):
         print(f'perform: no {args.server} server (is perform.launch running?)', file=sys.stderr)
         return 1

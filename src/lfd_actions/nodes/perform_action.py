@@ -36,7 +36,7 @@ from lfd_actions.dataset import DatasetError, read_dataset
 from lfd_actions.msg import (PerformActionAction, PerformActionFeedback, PerformActionResult,
                              PrimitiveOutcome)
 from lfd_actions.nodes.conversions import demonstration_from_msg, demonstration_to_msg
-from lfd_actions.nodes.demonstrate import _OrderedActionClient
+from lfd_actions.nodes.driver_link import OrderedActionClient
 from lfd_actions.nodes.driver_messages import driver_types, twist_values, velocity_message
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.nodes.perform_classify import Namer
@@ -76,7 +76,7 @@ class RosArm(Arm):
         self.profile, self.rate = profile, profile.command_rate
         self.types = driver_types(profile)
         self.velocity = rospy.Publisher(f'{arm}/{profile.velocity_topic}', self.types.velocity, queue_size=1)
-        self.finger_client = _OrderedActionClient(f'{arm}/{profile.fingers_action}',
+        self.finger_client = OrderedActionClient(f'{arm}/{profile.fingers_action}',
                                                           self.types.fingers_action)
         self.lock = threading.Lock()
         self.halted = False

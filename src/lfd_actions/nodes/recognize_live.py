@@ -21,7 +21,6 @@ import threading
 import time
 
 import genpy
-import message_filters
 import rospkg
 import rospy
 from geometry_msgs.msg import Point, PoseStamped
@@ -37,6 +36,7 @@ from lfd_actions.live.stored import FileWatch, fitted, load
 from lfd_actions.msg import ClassifiedSegment, LiveRecognition
 from lfd_actions.nodes.classify_action import segmentation_options
 from lfd_actions.nodes.conversions import TOOL_FRAME
+from lfd_actions.nodes.driver_link import RECORDER_QUEUE, pair_with_tool_pose, sample_values
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe, resolve_overrides
 from lfd_actions.record.recording import JOINT_SUFFIXES, SampleConverter
@@ -99,13 +99,9 @@ class RecognizeLive:
         self._names, self._names_problem = None, ''
         self.state_publisher = rospy.Publisher('~state', LiveRecognition, queue_size=10)
         self.marker_publisher = rospy.Publisher('~markers', MarkerArray, queue_size=2)
-        joints = message_filters.Subscriber(profile.joint_states_topic(prefix), JointState, queue_size=50)
-        poses = message_filters.Subscriber(f'{prefix}/{profile.tool_pose_topic}', PoseStamped,
-                                           queue_size=50)
-        self.topics = (joints.name, poses.name)
-        joints.registerCallback(self.on_joints)
-        self.sync = message_filters.ApproximateTimeSynchronizer([joints, poses], 50, params['slop'])
-        self.sync.registerCallback(self.on_pair)
+        self.pairing = pair_with_tool_pose(profile, prefix, params['slop'], self.on_pair,
+                                           on_joints=self.on_joints, queue_size=RECORDER_QUEUE)
+        self.topics = self.pairing.topics
         self.next_poll = time.monotonic() + params['poll']
         threading.Thread(target=self._loop, daemon=True).start()
         rospy.loginfo(f'recognize_live: pairing {self.topics[0]} with {self.topics[1]}; '
@@ -140,11 +136,8 @@ class RecognizeLive:
         if tuple(joints.name) == self._names and self._names_problem:
             return  # warned about in on_joints
         self.frame_id = pose.header.frame_id or TOOL_FRAME
-        p, q = pose.pose.position, pose.pose.orientation
         try:
-            row = self.converter.row(joints.header.stamp.to_sec(), joints.name, joints.position,
-                                     joints.velocity, joints.effort, (p.x, p.y, p.z),
-                                     (q.x, q.y, q.z, q.w))
+            row = self.converter.row(*sample_values(joints, pose))
         except ValueError as error:
             rospy.logwarn_throttle(WARN_EVERY, f'recognize_live: sample ignored: {error}')
             return

@@ -21,7 +21,6 @@ import sys
 import threading
 import time
 
-import message_filters
 import rosbag
 import rospkg
 import rospy
@@ -33,6 +32,7 @@ from lfd_actions.arm import driver_profiles
 from lfd_actions.drivers import GENERATIONS
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import TOOL_FRAME, demonstration_to_msg
+from lfd_actions.nodes.driver_link import RECORDER_QUEUE, pair_with_tool_pose, sample_values
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.record.recording import DemonstrationRecorder
@@ -88,14 +88,10 @@ class RecordDemonstration:
         self._checked_names, self._names_problem = None, ''
         self.publisher = rospy.Publisher('demonstrations', DemonstrationMsg, queue_size=2,
                                          latch=True)
-        joints = message_filters.Subscriber(profile.joint_states_topic(prefix), JointState, queue_size=50)
-        poses = message_filters.Subscriber(f'{prefix}/{profile.tool_pose_topic}', PoseStamped,
-                                           queue_size=50)
-        self.topics = (joints.name, poses.name)
-        joints.registerCallback(self.on_joints)
-        poses.registerCallback(self.on_pose)
-        self.sync = message_filters.ApproximateTimeSynchronizer([joints, poses], 50, params['slop'])
-        self.sync.registerCallback(self.on_pair)
+        self.pairing = pair_with_tool_pose(profile, prefix, params['slop'], self.on_pair,
+                                           on_joints=self.on_joints, on_pose=self.on_pose,
+                                           queue_size=RECORDER_QUEUE)
+        self.topics = self.pairing.topics
         self.button = ButtonToggle(params['button'], params['button_debounce'])
         if params['button'] >= 0:
             rospy.Subscriber('joy', Joy, self.on_joy, queue_size=10)
@@ -123,11 +119,8 @@ class RecordDemonstration:
         self.frame_id = message.header.frame_id or TOOL_FRAME
 
     def on_pair(self, joints: JointState, pose: PoseStamped) -> None:
-        p, q = pose.pose.position, pose.pose.orientation
         try:
-            self.session.add(joints.header.stamp.to_sec(), joints.name, joints.position,
-                             joints.velocity, joints.effort, (p.x, p.y, p.z),
-                             (q.x, q.y, q.z, q.w), payload=(joints, pose),
+            self.session.add(*sample_values(joints, pose), payload=(joints, pose),
                              pose_stamp=pose.header.stamp.to_sec())
         except ValueError as error:
             rospy.logwarn_throttle(5, f'record_demonstration: sample dropped: {error}')
