@@ -36,8 +36,8 @@ from lfd_actions.dataset import DatasetError
 from lfd_actions.msg import ClassificationResult, ClassifiedSegment
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import demonstration_from_msg
-from lfd_actions.nodes.node_parameters import private_parameters
-from lfd_actions.parameters import Parameter, describe, resolve_overrides
+from lfd_actions.nodes.node_parameters import start_adapter
+from lfd_actions.parameters import Parameter, resolve_overrides
 from lfd_actions.segment.options import SEGMENTATION_PARAMETERS, SegmentationOptions
 from lfd_actions.service.classification_service import (ClassificationService, ConfirmAnswer,
                                                         check_joint_names, describe_k,
@@ -224,12 +224,7 @@ def _fill(target, answer):
 
 def run_node() -> int:
     rospy.init_node('classify_action')
-    try:
-        values = private_parameters(PARAMETERS)
-        rospy.loginfo('classify_action parameters:\n' + describe(PARAMETERS, values))
-        ClassifyActionNode(values)
-    except (DatasetError, ValueError) as error:
-        rospy.logfatal(f'classify_action: {error}')
+    if start_adapter('classify_action', PARAMETERS, ClassifyActionNode, (DatasetError, ValueError)) is None:
         return EXIT_FAILURE
     rospy.spin()
     return 0

@@ -25,8 +25,8 @@ from lfd_actions.dataset import append_demonstration, write_dataset
 from lfd_actions.drivers import GENERATIONS
 from lfd_actions.nodes.driver_link import DriverLink, sample_values
 from lfd_actions.nodes.main_thread import work_beside_spin
-from lfd_actions.nodes.node_parameters import private_parameters
-from lfd_actions.parameters import Parameter, describe
+from lfd_actions.nodes.node_parameters import start_adapter
+from lfd_actions.parameters import Parameter
 from lfd_actions.record.recording import DemonstrationRecorder, append_boundaries, boundaries_path, count_lines
 
 PARAMETERS = [
@@ -168,11 +168,7 @@ class Demonstrate:
 
 def main() -> int:
     rospy.init_node('demonstrator')
-    try:
-        params = private_parameters(PARAMETERS)
-        node = Demonstrate(params)
-    except ValueError as error:
-        rospy.logfatal(f'demonstrate: {error}')
+    node = start_adapter('demonstrate', PARAMETERS, Demonstrate)
+    if node is None:
         return 1
-    rospy.loginfo('demonstrate:\n' + describe(PARAMETERS, params))
     return work_beside_spin(node.run, 'demonstrator', interrupted=1)

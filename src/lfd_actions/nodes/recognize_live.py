@@ -37,8 +37,8 @@ from lfd_actions.msg import ClassifiedSegment, LiveRecognition
 from lfd_actions.nodes.classify_action import segmentation_options
 from lfd_actions.nodes.conversions import TOOL_FRAME
 from lfd_actions.nodes.driver_link import RECORDER_QUEUE, pair_with_tool_pose, sample_values
-from lfd_actions.nodes.node_parameters import private_parameters
-from lfd_actions.parameters import Parameter, describe, resolve_overrides
+from lfd_actions.nodes.node_parameters import start_adapter
+from lfd_actions.parameters import Parameter, resolve_overrides
 from lfd_actions.record.recording import JOINT_SUFFIXES, SampleConverter
 from lfd_actions.record.recording_session import joint_names_problem
 
@@ -268,12 +268,7 @@ def markers(state: LiveState, header) -> MarkerArray:
 
 def main() -> int:
     rospy.init_node('recognize_live')
-    try:
-        params = private_parameters(PARAMETERS)
-        rospy.loginfo('recognize_live parameters:\n' + describe(PARAMETERS, params))
-        RecognizeLive(params)
-    except (DatasetError, ValueError) as error:
-        rospy.logfatal(f'recognize_live: {error}')
+    if start_adapter('recognize_live', PARAMETERS, RecognizeLive, (DatasetError, ValueError)) is None:
         return 1
     rospy.spin()
     return 0

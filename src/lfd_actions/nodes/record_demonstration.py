@@ -33,8 +33,8 @@ from lfd_actions.drivers import GENERATIONS
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import TOOL_FRAME, demonstration_to_msg
 from lfd_actions.nodes.driver_link import RECORDER_QUEUE, pair_with_tool_pose, sample_values
-from lfd_actions.nodes.node_parameters import private_parameters
-from lfd_actions.parameters import Parameter, describe
+from lfd_actions.nodes.node_parameters import start_adapter
+from lfd_actions.parameters import Parameter
 from lfd_actions.record.recording import DemonstrationRecorder
 from lfd_actions.record.recording_session import (ButtonToggle, RecordingSession, bag_file_name,
                                                   default_bag_directory, joint_names_problem,
@@ -209,12 +209,8 @@ class RecordDemonstration:
 
 def main() -> int:
     rospy.init_node('record_demonstration')
-    try:
-        params = private_parameters(PARAMETERS)
-        node = RecordDemonstration(params)
-    except ValueError as error:
-        rospy.logfatal(f'record_demonstration: {error}')
+    node = start_adapter('record_demonstration', PARAMETERS, RecordDemonstration)
+    if node is None:
         return 1
-    rospy.loginfo('record_demonstration:\n' + describe(PARAMETERS, params))
     node.run()
     return 0
