@@ -133,12 +133,11 @@ class DemonstrationRecorder:
 
     def __init__(self, convention: str = 'jaco', max_samples: int = 100000):
         self._lock = threading.RLock()
-        driver_facts(convention, 'convention')
+        self._converter = SampleConverter(convention)  # ValueError for an unknown convention
         self.convention = convention
         self.max_samples = max_samples
         self.recording = False
         self._rows: List[np.ndarray] = []
-        self._converter = SampleConverter(convention)
         self.segments: List[SegmentMark] = []
 
     def __len__(self) -> int:
