@@ -214,8 +214,8 @@ def main(argv=None) -> int:
             print(f'node {driver:6s} {kind:8s}: tool pose {node["tool_pose_hz"]:6.1f} Hz of '
                   f'{node["driver_rate_hz"]:.0f} ({node["tool_pose_hz"] / node["driver_rate_hz"]:.3f}; '
                   f'{node["received_hz"]:.1f} received), '
-                  f'longest gap {node["longest_gap_s"] * 1000:.0f} ms, CPU {node["cpu_percent_with_window_process"]:.0f}%'
-                  f', {node["warnings"]} falling-behind warnings')
+                  f'longest gap {node["longest_gap_s"] * 1000:.0f} ms, '
+                  f'CPU {node["cpu_percent_with_window_process"]:.0f}%, {node["warnings"]} falling-behind warnings')
     warning = results['warning']
     print(f'real_time_factor 20: warned {warning["latency_s"]:.2f} s after the first /clock tick: '
           f'"{warning["message"]}"')

@@ -84,7 +84,8 @@ def test_tf_from_two_publishers_is_the_same_file_whatever_came_first(messages, t
     assert main_a[0] == main_b[0] == 'bag_time,transforms' and sorted(main_a) == sorted(main_b)
     cells = [json.loads(row['transforms']) for row in csv.DictReader(iter(main_a))]
     assert sorted(len(c) for c in cells) == [3, 7]
-    assert cells[0][6]['child_frame_id'] == 'mico_link_6' and cells[0][6]['transform.translation.x'] == 0.6000000000000001
+    assert cells[0][6]['child_frame_id'] == 'mico_link_6'
+    assert cells[0][6]['transform.translation.x'] == 0.6000000000000001
     assert long_a[0] == long_b[0] and len(long_a) == len(long_b) == 1 + 10
     assert long_a[0].startswith('bag_time,row,index,header.seq,header.stamp,header.frame_id,child_frame_id')
 

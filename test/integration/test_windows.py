@@ -15,7 +15,6 @@ import signal
 import subprocess
 import time
 
-import numpy as np
 import pytest
 
 from lfd_actions.arm.rviz_config import displayed_topics

@@ -24,6 +24,7 @@ import argparse
 import os
 from typing import List, Optional, Tuple
 
+from ..drivers import GENERATIONS
 from . import driver_profiles
 
 # (display name, topic): shown in this order, all enabled.
@@ -142,7 +143,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument('--output-dir', required=True)
     arguments = parser.parse_args(argv)
     os.makedirs(arguments.output_dir, exist_ok=True)
-    for generation in driver_profiles.GENERATIONS:
+    for generation in GENERATIONS:
         path = os.path.join(arguments.output_dir, f'{generation}.rviz')
         with open(path, 'w', encoding='utf-8') as handle:
             handle.write(rviz_config(generation))

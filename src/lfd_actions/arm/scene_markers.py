@@ -22,7 +22,7 @@ from typing import Dict, List, Mapping, Sequence, Tuple
 
 import numpy as np
 
-from . import kinematics as kin
+from ..rotations import matrix_to_quaternion, quaternion_to_matrix
 from .scene import (BLOCK_COLOUR, BOWL_COLOUR, BOWL_HEIGHT, BOWL_RADIUS, CUP_COLOUR, CUP_HEIGHT,
                     CUP_RADIUS, SPHERE_COLOUR, SPHERE_RADIUS, TABLE_COLOUR, TABLE_THICKNESS, Part, Scene,
                     ring_parts)
@@ -86,12 +86,12 @@ def scene_markers(scene: Scene, poses: Mapping[str, Tuple[Sequence[float], Seque
 def _ring(namespace: str, position: Vector, orientation: Quaternion, parts: List[Part],
           colour) -> List[MarkerSpec]:
     """Each part of a bowl or cup placed by the object's pose."""
-    rotation = kin.quaternion_to_matrix(orientation)
+    rotation = quaternion_to_matrix(orientation)
     markers = []
     for index, part in enumerate(parts):
         where = tuple(float(v) for v in np.asarray(position) + rotation @ np.asarray(part.position))
-        turned = rotation @ kin.quaternion_to_matrix(part.orientation)
-        facing = tuple(float(v) for v in kin.matrix_to_quaternion(turned))
+        turned = rotation @ quaternion_to_matrix(part.orientation)
+        facing = tuple(float(v) for v in matrix_to_quaternion(turned))
         if part.kind == 'cylinder':
             radius, length = part.size
             markers.append(MarkerSpec(namespace, index, 'cylinder', where, facing,

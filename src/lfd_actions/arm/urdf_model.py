@@ -33,8 +33,7 @@ from ..drivers import DRIVERS, driver_facts
 from ..rotations import rot_x, rot_y, rot_z
 from . import kinematics as kin
 
-# The generations, and the URDF file of each (urdf/).
-GENERATIONS = tuple(DRIVERS)
+# The URDF file of each driver generation (urdf/).
 URDF_FILES = {generation: facts.urdf_file for generation, facts in DRIVERS.items()}
 
 # Link masses (kg): base, links 1-5, hand; fingers apart.

@@ -4,19 +4,20 @@ import os
 import pytest
 
 from lfd_actions.arm import driver_profiles
+from lfd_actions.drivers import GENERATIONS
 from lfd_actions.arm.rviz_config import displayed_topics, main, rviz_config
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'config', 'rviz')
 
 
-@pytest.mark.parametrize('generation', driver_profiles.GENERATIONS)
+@pytest.mark.parametrize('generation', GENERATIONS)
 def test_the_committed_configuration_is_the_generators(generation, tmp_path):
     main(['--output-dir', str(tmp_path)])
     with open(os.path.join(CONFIG, f'{generation}.rviz')) as committed:
         assert committed.read() == (tmp_path / f'{generation}.rviz').read_text() == rviz_config(generation)
 
 
-@pytest.mark.parametrize('generation', driver_profiles.GENERATIONS)
+@pytest.mark.parametrize('generation', GENERATIONS)
 def test_each_configuration_names_its_drivers_frame_and_topics(generation):
     profile = driver_profiles.profile(generation)
     text = rviz_config(generation)

@@ -266,7 +266,10 @@ def test_down_from_home_the_hand_stops_on_its_line_at_the_elbows_limit(client):
     at_last_command = sim.state.tool_position.copy()
     sim.run(0.3)
     end = sim.state.tool_position
-    sideways = lambda p: np.linalg.norm((p - start)[:2])
+
+    def sideways(p):
+        return np.linalg.norm((p - start)[:2])
+
     assert sideways(at_last_command) < 0.001
     assert sideways(end) < 0.001, f'{1000 * sideways(end):.1f} mm sideways after the last command'
     assert start[2] - end[2] > 0.08

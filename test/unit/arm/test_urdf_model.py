@@ -6,11 +6,12 @@ import pytest
 
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm import urdf_model
+from lfd_actions.drivers import GENERATIONS
 
 URDF_DIR = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'urdf')
 
 
-@pytest.mark.parametrize('generation', urdf_model.GENERATIONS)
+@pytest.mark.parametrize('generation', GENERATIONS)
 def test_committed_urdf_is_generated(generation):
     with open(os.path.join(URDF_DIR, urdf_model.URDF_FILES[generation]), encoding='utf-8') as handle:
         committed = handle.read()
@@ -38,7 +39,7 @@ def test_kinova_urdf_takes_raw_angles(urdf_forward_kinematics):
         np.testing.assert_allclose(transform, kin.raw_frames(raw)[-1], atol=1e-7)
 
 
-@pytest.mark.parametrize('generation', urdf_model.GENERATIONS)
+@pytest.mark.parametrize('generation', GENERATIONS)
 def test_names_limits_and_inertias(generation):
     from urdf_parser_py.urdf import URDF
     robot = URDF.from_xml_string(urdf_model.generate_urdf(generation))
