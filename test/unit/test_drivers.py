@@ -1,5 +1,7 @@
 """The drivers' facts: one table, read by every layer; finger units converted both ways."""
 import math
+import os
+import re
 
 import numpy as np
 import pytest
@@ -53,3 +55,18 @@ def test_finger_goals_in_the_2016_unit_become_each_drivers_counts(facts):
     np.testing.assert_allclose(halfway, [(facts.finger_open + facts.finger_closed) / 2])
     np.testing.assert_allclose(facts.counts_from_2016([-1.0, 5.0]), [facts.finger_open, facts.finger_closed])
     np.testing.assert_allclose(facts.angle_to_counts(facts.counts_to_angle([1234.0])), [1234.0])
+
+
+def test_no_module_tells_the_drivers_apart_by_name():
+    """A branch on the driver is a fact of the table (raw_arm_angles, velocity_message, ...), never its name."""
+    package = os.path.dirname(drivers.__file__)
+    by_name = re.compile(r'''[=!]=\s*['"](jaco|kinova)['"]|['"](jaco|kinova)['"]\s*[=!]=''')
+    found = []
+    for folder, _, files in os.walk(package):
+        for name in files:
+            if name.endswith('.py'):
+                path = os.path.join(folder, name)
+                with open(path, encoding='utf-8') as source:
+                    found += [f'{os.path.relpath(path, package)}:{number}' for number, line in enumerate(source, 1)
+                              if by_name.search(line)]
+    assert not found, f'the driver told apart by its name at {", ".join(found)}'

@@ -29,11 +29,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..drivers import JACO
 from ..rotations import matrix_to_quaternion
-# Read here by perform/tracking.py and nodes/perform_action.py until they import rotations
-# themselves (another branch is changing them now).
-from ..rotations import quaternion_to_matrix, rotation_vector  # noqa: F401
 
 # Kinova's DH parameters of the MICO (m, rad).
 D1, D2, D3, D4, D5, D6, E2 = 0.2755, 0.29, 0.1233, 0.0741, 0.0741, 0.160, 0.0070
@@ -77,11 +73,6 @@ FINGER_LOWER, FINGER_UPPER = 0.0, 1.51  # rad, finger joints
 
 # A home pose in raw angles (rad), as MoveIt's MICO configuration names it.
 HOME_RAW = np.array([4.80469, 2.92482, 1.002, 4.20319, 1.4458, 1.3233])
-
-# Finger units are the drivers' facts (lfd_actions.drivers). These names stay for
-# nodes/perform_action.py until it reads them there (another branch is changing it now).
-JACO_FINGER_OPEN, JACO_FINGER_CLOSED = JACO.finger_open, JACO.finger_closed
-JACO_RAD_PER_COUNT = JACO.rad_per_count
 
 
 def joint_to_raw(joint_positions: Sequence[float]) -> np.ndarray:
@@ -138,7 +129,6 @@ def raw_frames(raw_angles: Sequence[float]) -> List[np.ndarray]:
     for link in links:
         frames.append(frames[-1] @ link)
     return frames
-
 
 
 def tool_transform(joint_positions: Sequence[float]) -> np.ndarray:

@@ -21,36 +21,37 @@ from __future__ import annotations
 
 import threading
 import time
+from dataclasses import asdict
 
 import actionlib
-import message_filters
 import numpy as np
 import rospkg
 import rospy
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
-from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm.driver_profiles import profile as driver_profile
 from lfd_actions.dataset import DatasetError, read_dataset
+from lfd_actions.drivers import GENERATIONS
 from lfd_actions.msg import (PerformActionAction, PerformActionFeedback, PerformActionResult,
                              PrimitiveOutcome)
 from lfd_actions.nodes.conversions import demonstration_from_msg, demonstration_to_msg
-from lfd_actions.nodes.driver_link import OrderedActionClient
-from lfd_actions.nodes.driver_messages import driver_types, twist_values, velocity_message
-from lfd_actions.nodes.node_parameters import private_parameters
+from lfd_actions.nodes.driver_link import DriverLink, sample_values
+from lfd_actions.nodes.driver_messages import velocity_values
+from lfd_actions.nodes.node_parameters import start_adapter
 from lfd_actions.nodes.perform_classify import Namer
-from lfd_actions.parameters import Parameter, describe
+from lfd_actions.parameters import Parameter
 from lfd_actions.perform.library import MODES, Library, Limits
 from lfd_actions.perform.performer import Options, Performer, Request
 from lfd_actions.perform.primitive import Workspace
+from lfd_actions.perform.results import goal_result
 from lfd_actions.perform.tracking import POSE_TIMEOUT, Arm, Gains
-from lfd_actions.record.recording import KINOVA_TO_JACO_FINGER, DemonstrationRecorder, joint_order
+from lfd_actions.record.recording import DemonstrationRecorder
 from lfd_actions.teleop.config import TeleopSettings
 
 TELEOP = TeleopSettings()
 PARAMETERS = [
-    Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=('jaco', 'kinova')),
+    Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=GENERATIONS),
     Parameter('arm', '', '', 'the driver node\'s namespace; empty: /mico_arm_driver or /m1n6s200_driver'),
     Parameter('dataset', '', '', 'dataset file of the demonstrations to perform; "": the embedded default'),
     Parameter('mode', 'nearest', '', 'which demonstrations: the nearest start that fits, or all averaged',
@@ -70,82 +71,53 @@ PARAMETERS = [
 
 
 class RosArm(Arm):
-    """The driver's topics and fingers action; ``halt`` makes every later command a zero one."""
+    """The driver through its link (``nodes.driver_link``); ``halt`` makes every later command a zero one."""
 
-    def __init__(self, profile, arm: str):
-        self.profile, self.rate = profile, profile.command_rate
-        self.types = driver_types(profile)
-        self.velocity = rospy.Publisher(f'{arm}/{profile.velocity_topic}', self.types.velocity, queue_size=1)
-        self.finger_client = OrderedActionClient(f'{arm}/{profile.fingers_action}',
-                                                          self.types.fingers_action)
+    def __init__(self, link: DriverLink):
+        self.link, self.rate = link, link.driver.command_rate
         self.lock = threading.Lock()
         self.halted = False
-        self.latest_pose = self.latest_joints = self.latest_fingers = None
-        self.pose_arrival = 0.0  # time.monotonic() of the latest pose's arrival
-
-    def on_pose(self, message: PoseStamped) -> None:
-        p, q = message.pose.position, message.pose.orientation
-        self.latest_pose = (message.header.stamp.to_sec(), np.array([p.x, p.y, p.z]),
-                            kin.quaternion_to_matrix([q.x, q.y, q.z, q.w]))
-        self.pose_arrival = time.monotonic()
 
     def pose_stale(self, timeout: float = POSE_TIMEOUT) -> bool:
         """Stale on the driver's clock and on the wall clock: on simulated time a busy machine can
         deliver /clock ahead of the poses, and a simulator running fast makes 2 s of its clock short."""
-        return super().pose_stale(timeout) and time.monotonic() - self.pose_arrival > timeout
-
-    def on_joints(self, message: JointState) -> None:
-        try:
-            order = joint_order(message.name)
-        except ValueError:
-            return
-        arm = np.array([message.position[i] for i in order[:6]])
-        fingers = np.array([message.position[i] for i in order[6:8]])
-        if self.profile.generation == 'kinova':
-            arm, fingers = kin.raw_to_joint(arm), fingers * KINOVA_TO_JACO_FINGER
-        self.latest_joints, self.latest_fingers = arm, fingers
+        return super().pose_stale(timeout) and time.monotonic() - self.link.pose_arrival > timeout
 
     def now(self) -> float:
         return rospy.get_time()
 
     def pose(self):
-        return self.latest_pose
+        return self.link.pose
 
     def joints(self):
-        return self.latest_joints
+        return self.link.joints
 
     def fingers(self):
-        return self.latest_fingers
+        return self.link.fingers
 
     def send_twist(self, twist) -> None:
         with self.lock:
-            values = [0.0] * 6 if self.halted else [float(v) for v in twist]
-            self.velocity.publish(velocity_message(self.types.velocity, values))
+            self.link.publish_velocity([0.0] * 6 if self.halted else twist)
 
     def halt(self) -> None:
         """Zero now, and nothing but zero until ``resume``."""
         with self.lock:
             self.halted = True
-            self.velocity.publish(velocity_message(self.types.velocity, [0.0] * 6))
-        self.finger_client.cancel_all_goals()
+            self.link.publish_velocity([0.0] * 6)
+        self.link.fingers_client.cancel_all_goals()
 
     def resume(self) -> None:
         with self.lock:
             self.halted = False
 
     def send_fingers(self, angles) -> None:
-        open_angle = kin.JACO_FINGER_OPEN * kin.JACO_RAD_PER_COUNT
-        closed_angle = kin.JACO_FINGER_CLOSED * kin.JACO_RAD_PER_COUNT
-        share = np.clip((np.asarray(angles) - open_angle) / (closed_angle - open_angle), 0.0, 1.0)
-        counts = self.profile.finger_open + share * (self.profile.finger_closed - self.profile.finger_open)
-        goal = self.types.fingers_goal()
-        goal.fingers.finger1, goal.fingers.finger2 = float(counts[0]), float(counts[1])
+        goal = self.link.fingers_goal(self.link.driver.counts_from_2016(angles))
         with self.lock:
             if not self.halted:
-                self.finger_client.send_goal(goal)
+                self.link.fingers_client.send_goal(goal)
 
     def fingers_busy(self) -> bool:
-        return self.finger_client.simple_state != actionlib.SimpleGoalState.DONE
+        return self.link.fingers_client.simple_state != actionlib.SimpleGoalState.DONE
 
     def wait_until(self, time: float) -> None:
         remaining = time - rospy.get_time()
@@ -171,19 +143,14 @@ class PerformActionNode:
                           Limits(params['max_linear_speed'], params['max_angular_speed']),
                           Gains(params['position_gain'], params['orientation_gain']), params['mode'])
         self.performer = Performer(self.library, options)
-        arm = params['arm'] or '/' + self.profile.node_name
-        self.arm = RosArm(self.profile, arm)
+        link = DriverLink(self.profile, params['arm'] or '/' + self.profile.node_name)
+        self.arm = RosArm(link)
         self.recorder = DemonstrationRecorder(convention=self.profile.generation)
         self.last_pair = 0.0  # the stamp of the latest joint states paired with a tool pose
-        joints = message_filters.Subscriber(self.profile.joint_states_topic(arm), JointState)
-        poses = message_filters.Subscriber(f'{arm}/{self.profile.tool_pose_topic}', PoseStamped)
-        poses.registerCallback(self.arm.on_pose)
-        joints.registerCallback(self.arm.on_joints)
-        self.sync = message_filters.ApproximateTimeSynchronizer([joints, poses], 50, params['slop'])
-        self.sync.registerCallback(self.on_pair)
+        self.pairing = link.pair(params['slop'], self.on_pair)
         self.operator = ''
-        self.operator_topic = f'{arm}/{self.profile.velocity_topic}'
-        rospy.Subscriber(self.operator_topic, self.arm.types.velocity, self.on_command, queue_size=10)
+        self.operator_topic = link.name(self.profile.velocity_topic)
+        rospy.Subscriber(self.operator_topic, link.types.velocity, self.on_command, queue_size=10)
         self.namer = Namer() if params['classify'] else None
         self.server = actionlib.SimpleActionServer('perform_action', PerformActionAction, self.execute,
                                                    auto_start=False)
@@ -193,11 +160,9 @@ class PerformActionNode:
                       f'{", ".join(self.library.labels) or "no label"} from {path}')
 
     def on_pair(self, joints: JointState, pose: PoseStamped) -> None:
-        p, q = pose.pose.position, pose.pose.orientation
         self.last_pair = joints.header.stamp.to_sec()
         try:
-            self.recorder.add(joints.header.stamp.to_sec(), joints.name, joints.position, joints.velocity,
-                              joints.effort, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+            self.recorder.add(*sample_values(joints, pose))
         except ValueError as error:
             rospy.logwarn_throttle(2.0, f'perform_action: sample skipped: {error}')
 
@@ -213,10 +178,7 @@ class PerformActionNode:
         caller = message._connection_header.get('callerid', '') if message._connection_header else ''
         if caller == rospy.get_name():
             return
-        values = twist_values(message) if hasattr(message, 'twist') else (
-            message.twist_linear_x, message.twist_linear_y, message.twist_linear_z,
-            message.twist_angular_x, message.twist_angular_y, message.twist_angular_z)
-        if any(v != 0.0 for v in values) and self.server.is_active() and not self.operator:
+        if any(v != 0.0 for v in velocity_values(message)) and self.server.is_active() and not self.operator:
             self.operator = caller or 'another node'
             self.arm.halt()
 
@@ -277,48 +239,25 @@ class PerformActionNode:
         return requests, ''
 
     def finish(self, result, outcomes) -> None:
+        """The result of ``outcomes`` (``perform.results``), with the recording and the classifier's names."""
         try:
             recording = self.recorder.finish('x')
         except ValueError:
             recording = None
-        errors, performed = [], []
-        for outcome in outcomes:
-            entry = PrimitiveOutcome(label=outcome.label, success=outcome.success, message=outcome.message,
-                                     tracking_error_rms=outcome.tracking_error_rms,
-                                     tracking_error_max=outcome.tracking_error_max, seconds=outcome.seconds,
-                                     scale=outcome.plan.scale if outcome.plan else 0.0)
-            if outcome.tracking is not None:
-                errors.extend(outcome.tracking.errors)
-            if recording is not None and outcome.plan is not None:
-                entry.start_index = int(np.searchsorted(recording.times, outcome.start, 'left'))
-                entry.end_index = int(np.searchsorted(recording.times, outcome.end, 'right'))
-                if entry.end_index - entry.start_index >= 2:
-                    performed.append((entry, recording.sliced(entry.start_index, entry.end_index)))
-            result.outcomes.append(entry)
-        if recording is not None and performed:
-            first, last = performed[0][0].start_index, performed[-1][0].end_index
-            whole = recording.sliced(first, last, '|'.join(entry.label for entry, _ in performed))
-            for entry, _ in performed:
-                entry.start_index, entry.end_index = entry.start_index - first, entry.end_index - first
-            result.performed = demonstration_to_msg(whole)
+        answer = goal_result(outcomes, recording)
+        result.outcomes = [PrimitiveOutcome(**asdict(part)) for part in answer.parts]
+        if answer.whole is not None:
+            result.performed = demonstration_to_msg(answer.whole)
             if self.namer is not None:
-                result.recognized = self.namer.name(whole, [(entry, part) for entry, part in performed])
-        result.tracking_error_rms = float(np.sqrt(np.mean(np.square(errors)))) if errors else 0.0
-        result.tracking_error_max = float(np.max(errors)) if errors else 0.0
-        failed = [o for o in outcomes if not o.success]
-        result.success = bool(outcomes) and not failed
-        result.message = 'performed ' + ', '.join(o.label for o in outcomes) if not failed else \
-            '; '.join(f'{o.label}: {o.message}' for o in failed)
+                result.recognized = self.namer.name(answer.whole, [(result.outcomes[index], part)
+                                                                   for index, part in answer.performed])
+        result.tracking_error_rms, result.tracking_error_max = answer.tracking_error_rms, answer.tracking_error_max
+        result.success, result.message = answer.success, answer.message
 
 
 def main() -> int:
     rospy.init_node('perform_action')
-    try:
-        params = private_parameters(PARAMETERS)
-        PerformActionNode(params)
-    except (ValueError, DatasetError) as error:
-        rospy.logfatal(f'perform_action: {error}')
+    if start_adapter('perform_action', PARAMETERS, PerformActionNode, (ValueError, DatasetError)) is None:
         return 1
-    rospy.loginfo('perform_action:\n' + describe(PARAMETERS, params))
     rospy.spin()
     return 0

@@ -3,7 +3,8 @@
 ``dmp`` holds the dynamic movement primitives (position, orientation),
 ``primitive`` learns a label's primitives and plans one from the current
 pose (frame, goal, reach), ``tracking`` follows a plan through a driver in
-closed loop, ``performer`` performs a list of labels one after another.
+closed loop, ``performer`` performs a list of labels one after another,
+``results`` says what a goal came to (its parts of the recording, the whole).
 """
 from .._exports import lazy_exports
 

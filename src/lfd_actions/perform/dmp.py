@@ -33,8 +33,6 @@ import numpy as np
 
 from ..rotations import (axis_angle_matrix, half_turn, normalise_quaternions, quaternion_conjugate,
                          quaternion_log, quaternion_multiply, unwrap_quaternions)
-# Read here by perform/library.py until it imports rotations itself (another branch is changing it now).
-from ..rotations import quaternion_exp  # noqa: F401
 
 ALPHA_Z = 25.0
 BETA_Z = ALPHA_Z / 4.0  # critically damped

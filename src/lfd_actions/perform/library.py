@@ -22,9 +22,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..arm.plans import rot_z
 from ..dataset import GROUP_SEPARATOR, Demonstration
-from .dmp import quaternion_exp, quaternion_log
+from ..rotations import quaternion_exp, quaternion_log, rot_z
 from .primitive import (Plan, Primitive, Refused, Workspace, heading, heading_change, kinematic_check,
                         learn, plan_from, start_distance)
 

@@ -20,8 +20,8 @@ from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 
-from ..arm import kinematics as kin
 from ..arm.driver_profiles import STALL_TIME
+from ..rotations import rotation_vector
 from ..teleop.config import TeleopSettings
 from ..teleop.shaping import AccelerationLimiter, clamp_norm
 from .library import Limits
@@ -141,7 +141,7 @@ def track(plan: Plan, arm: Arm, limits: Limits = Limits(), gains: Gains = Gains(
         stamp, position, rotation = pose
         reference, _, reference_rotation, _ = plan.at(stamp - start)
         error = reference - position
-        rotation_error = kin.rotation_vector(reference_rotation @ rotation.T)
+        rotation_error = rotation_vector(reference_rotation @ rotation.T)
         if stamp >= start:
             result.times.append(stamp - start)
             result.errors.append(float(np.linalg.norm(error)))

@@ -30,12 +30,9 @@ import numpy as np
 
 from ..arm import kinematics as kin
 from ..dataset import JOINT_NAMES, N_JOINTS, Demonstration, validate_label
-from ..drivers import KINOVA, driver_facts
+from ..drivers import driver_facts
 
 JOINT_SUFFIXES = tuple(name[len('mico_'):] for name in JOINT_NAMES)  # joint_1 .. joint_finger_2
-# Read here by nodes/perform_action.py until it converts fingers through the driver link
-# (another branch is changing it now): the drivers' fingers_to_2016 is the home.
-KINOVA_TO_JACO_FINGER = float(KINOVA.fingers_to_2016(1.0))
 
 
 def joint_order(names: Sequence[str]) -> List[int]:
