@@ -144,34 +144,44 @@ class DriverFacts:
         return self.finger_open + share * (self.finger_closed - self.finger_open)
 
 
-JACO = DriverFacts(
-    generation='jaco', node_name='mico_arm_driver', prefix='mico_', robot_name='mico', hand_link='link_hand',
-    message_package='jaco_msgs', velocity_message='geometry_msgs/TwistStamped',
-    effort_message='sensor_msgs/JointState', joint_angles_message='',
+# The table itself: each fact, for jaco and for kinova, side by side.
+_TABLE = {
+    'generation': GENERATIONS,
+    'node_name': ('mico_arm_driver', 'm1n6s200_driver'),
+    'prefix': ('mico_', 'm1n6s200_'),
+    'robot_name': ('mico', 'm1n6s200'),
+    'hand_link': ('link_hand', 'link_6'),
+    'message_package': ('jaco_msgs', 'kinova_msgs'),
+    'velocity_message': ('geometry_msgs/TwistStamped', 'kinova_msgs/PoseVelocity'),
+    'effort_message': ('sensor_msgs/JointState', 'kinova_msgs/JointAngles'),
+    'joint_angles_message': ('', 'kinova_msgs/JointAngles'),
+    'status_rate': (40.0, 100.0),
     # The 2016 lab driver resends the last command every 10 ms and stops 0.25 s
-    # after the last one; the lab's joystick published at 40 Hz.
-    status_rate=40.0, command_rate=40.0, exact_command_rate=False,
-    velocity_topic='in/cartesian_velocity', fingers_action='fingers/finger_positions',
-    home_service='in/home_arm', joint_state_topic='out/joint_state', tool_pose_topic='out/tool_position',
-    finger_topic='out/finger_position', effort_topic='out/joint_efforts', joint_angles_topic='',
-    finger_open=100.0, finger_closed=7200.0, rad_per_count=0.7 / 5000.0,
-    home_result='JACO ARM HAS BEEN RETURNED HOME', finger_tips=False, raw_arm_angles=False,
-    finger_tolerance=15.0, fingers_feedback=True, joint_states_remapped=True)
-
-KINOVA = DriverFacts(
-    generation='kinova', node_name='m1n6s200_driver', prefix='m1n6s200_', robot_name='m1n6s200', hand_link='link_6',
-    message_package='kinova_msgs', velocity_message='kinova_msgs/PoseVelocity',
-    effort_message='kinova_msgs/JointAngles', joint_angles_message='kinova_msgs/JointAngles',
-    # kinova-ros queues commands for its 10 ms control loop: anything faster
-    # than 100 Hz fills its buffer and the arm keeps moving after you stop.
-    status_rate=100.0, command_rate=100.0, exact_command_rate=True,
-    velocity_topic='in/cartesian_velocity', fingers_action='fingers_action/finger_positions',
-    home_service='in/home_arm', joint_state_topic='out/joint_state', tool_pose_topic='out/tool_pose',
-    finger_topic='out/finger_position', effort_topic='out/joint_torques', joint_angles_topic='out/joint_angles',
-    finger_open=0.0, finger_closed=6800.0, rad_per_count=math.radians(80.0 / 6800.0),
-    home_result='KINOVA ARM HAS BEEN RETURNED HOME', finger_tips=True, raw_arm_angles=True,
-    finger_tolerance=64.0, fingers_feedback=False, joint_states_remapped=False)
-
+    # after the last one; the lab's joystick published at 40 Hz. kinova-ros queues
+    # commands for its 10 ms control loop: anything faster than 100 Hz fills its
+    # buffer and the arm keeps moving after you stop.
+    'command_rate': (40.0, 100.0),
+    'exact_command_rate': (False, True),
+    'velocity_topic': ('in/cartesian_velocity', 'in/cartesian_velocity'),
+    'fingers_action': ('fingers/finger_positions', 'fingers_action/finger_positions'),
+    'home_service': ('in/home_arm', 'in/home_arm'),
+    'joint_state_topic': ('out/joint_state', 'out/joint_state'),
+    'tool_pose_topic': ('out/tool_position', 'out/tool_pose'),
+    'finger_topic': ('out/finger_position', 'out/finger_position'),
+    'effort_topic': ('out/joint_efforts', 'out/joint_torques'),
+    'joint_angles_topic': ('', 'out/joint_angles'),
+    'finger_open': (100.0, 0.0),
+    'finger_closed': (7200.0, 6800.0),
+    'rad_per_count': (0.7 / 5000.0, math.radians(80.0 / 6800.0)),
+    'home_result': ('JACO ARM HAS BEEN RETURNED HOME', 'KINOVA ARM HAS BEEN RETURNED HOME'),
+    'finger_tips': (False, True),
+    'raw_arm_angles': (False, True),
+    'finger_tolerance': (15.0, 64.0),
+    'fingers_feedback': (True, False),
+    'joint_states_remapped': (True, False),
+}
+JACO, KINOVA = (DriverFacts(**{fact: values[column] for fact, values in _TABLE.items()})
+                for column in range(len(GENERATIONS)))
 DRIVERS: Dict[str, DriverFacts] = {'jaco': JACO, 'kinova': KINOVA}
 
 

@@ -1,6 +1,7 @@
 """Small builders of demonstrations and dataset lines for the tests."""
 import numpy as np
 
+from lfd_actions.classify.synthetic import make_demonstration
 from lfd_actions.dataset import Demonstration, VALUES_PER_SAMPLE
 
 
@@ -18,3 +19,9 @@ def random_demonstration(rng, n=20, label='lift', start_time=1.4e9):
 def line_of(numbers, label):
     """A dataset line as the C++ tool wrote it: numbers, then ',label'."""
     return ','.join(numbers) + ',' + label
+
+
+def primitive(label, rng):
+    """A synthetic primitive at 10 Hz (every 4th sample): the searches stay fast."""
+    demo = make_demonstration(label, rng)
+    return Demonstration(demo.samples[::4].copy(), label, 'synthetic')

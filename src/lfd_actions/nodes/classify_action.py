@@ -36,7 +36,7 @@ from lfd_actions.dataset import DatasetError
 from lfd_actions.msg import ClassificationResult, ClassifiedSegment
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import demonstration_from_msg
-from lfd_actions.nodes.node_parameters import start_adapter
+from lfd_actions.nodes.node_parameters import run_adapter
 from lfd_actions.parameters import Parameter, resolve_overrides
 from lfd_actions.segment.options import SEGMENTATION_PARAMETERS, SegmentationOptions
 from lfd_actions.service.classification_service import (ClassificationService, ConfirmAnswer,
@@ -223,11 +223,7 @@ def _fill(target, answer):
 
 
 def run_node() -> int:
-    rospy.init_node('classify_action')
-    if start_adapter('classify_action', PARAMETERS, ClassifyActionNode, (DatasetError, ValueError)) is None:
-        return EXIT_FAILURE
-    rospy.spin()
-    return 0
+    return run_adapter('classify_action', PARAMETERS, ClassifyActionNode, (DatasetError, ValueError))
 
 
 def _without_ros_arguments(argv: List[str]) -> List[str]:

@@ -22,8 +22,8 @@ from geometry_msgs.msg import TwistStamped
 from lfd_actions.drivers import GENERATIONS
 from lfd_actions.drivers import driver_facts
 from lfd_actions.nodes.driver_messages import driver_types, twist_values, velocity_message
-from lfd_actions.nodes.node_parameters import private_parameters
-from lfd_actions.parameters import Parameter, describe
+from lfd_actions.nodes.node_parameters import run_adapter
+from lfd_actions.parameters import Parameter
 from lfd_actions.srv import StampedHome, StampedHomeResponse
 from lfd_actions.teleop.guard import CommandGuard, GuardSettings
 
@@ -56,8 +56,7 @@ PARAMETERS = [
 class GuardNode:
     """Wires lfd_actions.teleop.guard.CommandGuard between the operator and the driver."""
 
-    def __init__(self):
-        values = private_parameters(PARAMETERS)
+    def __init__(self, values: dict):
         self.core = CommandGuard(GuardSettings(**{name: values[name] for name in (
             'max_age', 'check_stamps', 'check_pace', 'silence', 'resume_span', 'timeout',
             'clock_window')}))
@@ -86,8 +85,7 @@ class GuardNode:
         rospy.Timer(rospy.Duration(1.0), lambda _event: self.report())
         rospy.on_shutdown(lambda: self.driver_pub.publish(
             velocity_message(self.types.velocity, (0.0,) * 6)))
-        rospy.loginfo('command_guard parameters:\n%s\ncommand_guard: %s -> %s, fingers -> %s, '
-                      'home -> %s (driver position topic %s)', describe(PARAMETERS, values),
+        rospy.loginfo('command_guard: %s -> %s, fingers -> %s, home -> %s (driver position topic %s)',
                       rospy.resolve_name('~cartesian_velocity'), self.driver_pub.resolved_name,
                       rospy.resolve_name(f'{prefix}/{driver.fingers_action}'), self.home_name,
                       rospy.resolve_name(f'{prefix}/{driver.finger_topic}'))
@@ -177,10 +175,4 @@ class GuardNode:
 
 
 def main() -> None:
-    rospy.init_node('command_guard')
-    try:
-        GuardNode()
-    except ValueError as error:
-        rospy.logfatal('command_guard: %s', error)
-        raise SystemExit(1) from None
-    rospy.spin()
+    raise SystemExit(run_adapter('command_guard', PARAMETERS, GuardNode))

@@ -25,7 +25,7 @@ from lfd_actions.dataset import append_demonstration, write_dataset
 from lfd_actions.drivers import GENERATIONS
 from lfd_actions.nodes.driver_link import DriverLink, sample_values
 from lfd_actions.nodes.main_thread import work_beside_spin
-from lfd_actions.nodes.node_parameters import start_adapter
+from lfd_actions.nodes.node_parameters import run_adapter
 from lfd_actions.parameters import Parameter
 from lfd_actions.record.recording import DemonstrationRecorder, append_boundaries, boundaries_path, count_lines
 
@@ -167,8 +167,5 @@ class Demonstrate:
 
 
 def main() -> int:
-    rospy.init_node('demonstrator')
-    node = start_adapter('demonstrate', PARAMETERS, Demonstrate)
-    if node is None:
-        return 1
-    return work_beside_spin(node.run, 'demonstrator', interrupted=1)
+    return run_adapter('demonstrate', PARAMETERS, Demonstrate, node_name='demonstrator',
+                       run=lambda node: work_beside_spin(node.run, 'demonstrator', interrupted=1))

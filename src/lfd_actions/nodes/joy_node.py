@@ -12,8 +12,8 @@ import threading
 import rospy
 from sensor_msgs.msg import Joy
 
-from lfd_actions.nodes.node_parameters import private_parameters
-from lfd_actions.parameters import Parameter, describe
+from lfd_actions.nodes.node_parameters import run_adapter
+from lfd_actions.parameters import Parameter
 from lfd_actions.teleop.joystick import JoystickReader
 
 PARAMETERS = [
@@ -37,9 +37,7 @@ _LOG = {'info': rospy.loginfo, 'warn': rospy.logwarn, 'error': rospy.logerr}
 class JoyNode:
     """Reads the device in a thread and publishes every reading on ``joy``."""
 
-    def __init__(self):
-        values = private_parameters(PARAMETERS)
-        rospy.loginfo('joy_node parameters:\n%s', describe(PARAMETERS, values))
+    def __init__(self, values: dict):
         self.publisher = rospy.Publisher('joy', Joy, queue_size=10)
         self.reader = JoystickReader(
             values['dev'], self.publish, lambda level, text: _LOG[level]('joy_node: %s', text),
@@ -61,10 +59,4 @@ class JoyNode:
 
 
 def main() -> None:
-    rospy.init_node('joy_node')
-    try:
-        JoyNode()
-    except ValueError as error:
-        rospy.logfatal('joy_node: %s', error)
-        raise SystemExit(1) from None
-    rospy.spin()
+    raise SystemExit(run_adapter('joy_node', PARAMETERS, JoyNode))

@@ -38,7 +38,7 @@ from lfd_actions.msg import (PerformActionAction, PerformActionFeedback, Perform
 from lfd_actions.nodes.conversions import demonstration_from_msg, demonstration_to_msg
 from lfd_actions.nodes.driver_link import DriverLink, sample_values
 from lfd_actions.nodes.driver_messages import velocity_values
-from lfd_actions.nodes.node_parameters import start_adapter
+from lfd_actions.nodes.node_parameters import run_adapter
 from lfd_actions.nodes.perform_classify import Namer
 from lfd_actions.parameters import Parameter
 from lfd_actions.perform.library import MODES, Library, Limits
@@ -256,8 +256,4 @@ class PerformActionNode:
 
 
 def main() -> int:
-    rospy.init_node('perform_action')
-    if start_adapter('perform_action', PARAMETERS, PerformActionNode, (ValueError, DatasetError)) is None:
-        return 1
-    rospy.spin()
-    return 0
+    return run_adapter('perform_action', PARAMETERS, PerformActionNode, (ValueError, DatasetError))

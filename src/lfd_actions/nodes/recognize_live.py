@@ -37,7 +37,7 @@ from lfd_actions.msg import ClassifiedSegment, LiveRecognition
 from lfd_actions.nodes.classify_action import segmentation_options
 from lfd_actions.nodes.conversions import TOOL_FRAME
 from lfd_actions.nodes.driver_link import RECORDER_QUEUE, pair_with_tool_pose, sample_values
-from lfd_actions.nodes.node_parameters import start_adapter
+from lfd_actions.nodes.node_parameters import run_adapter
 from lfd_actions.parameters import Parameter, resolve_overrides
 from lfd_actions.record.recording import JOINT_SUFFIXES, SampleConverter
 from lfd_actions.record.recording_session import joint_names_problem
@@ -267,8 +267,4 @@ def markers(state: LiveState, header) -> MarkerArray:
 
 
 def main() -> int:
-    rospy.init_node('recognize_live')
-    if start_adapter('recognize_live', PARAMETERS, RecognizeLive, (DatasetError, ValueError)) is None:
-        return 1
-    rospy.spin()
-    return 0
+    return run_adapter('recognize_live', PARAMETERS, RecognizeLive, (DatasetError, ValueError))

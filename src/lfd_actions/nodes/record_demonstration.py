@@ -33,7 +33,7 @@ from lfd_actions.drivers import GENERATIONS
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import TOOL_FRAME, demonstration_to_msg
 from lfd_actions.nodes.driver_link import RECORDER_QUEUE, pair_with_tool_pose, sample_values
-from lfd_actions.nodes.node_parameters import start_adapter
+from lfd_actions.nodes.node_parameters import run_adapter
 from lfd_actions.parameters import Parameter
 from lfd_actions.record.recording import DemonstrationRecorder
 from lfd_actions.record.recording_session import (ButtonToggle, RecordingSession, bag_file_name,
@@ -208,9 +208,4 @@ class RecordDemonstration:
 
 
 def main() -> int:
-    rospy.init_node('record_demonstration')
-    node = start_adapter('record_demonstration', PARAMETERS, RecordDemonstration)
-    if node is None:
-        return 1
-    node.run()
-    return 0
+    return run_adapter('record_demonstration', PARAMETERS, RecordDemonstration, run=lambda node: node.run() or 0)

@@ -29,8 +29,8 @@ from std_msgs.msg import String
 
 from lfd_actions.drivers import GENERATIONS
 from lfd_actions.nodes.driver_messages import driver_types, velocity_message
-from lfd_actions.nodes.node_parameters import private_parameters
-from lfd_actions.parameters import Parameter, describe
+from lfd_actions.nodes.node_parameters import run_adapter
+from lfd_actions.parameters import Parameter
 from lfd_actions.srv import StampedHome
 from lfd_actions.teleop import BASE_TOPIC, TeleopCore, configure
 from lfd_actions.teleop.config import MAX_DEADZONE, TeleopSettings
@@ -103,8 +103,7 @@ def _load_layout(values):
 class XboxTeleop:
     """Wires lfd_actions.teleop.TeleopCore to topics, the fingers action and home service."""
 
-    def __init__(self):
-        values = private_parameters(PARAMETERS)
+    def __init__(self, values: dict):
         self.config = configure(values)
         layout = _load_layout(values)
         types = driver_types(self.config.driver)
@@ -130,7 +129,6 @@ class XboxTeleop:
         self.finger_goal = None
         self.finger_wakeup = threading.Condition()
         self.home_thread = None
-        rospy.loginfo('xbox_teleop parameters:\n%s', describe(PARAMETERS, values))
         rospy.loginfo('xbox_teleop: %s driver, %s at %g Hz, fingers action %s, home service %s; '
                       'mapping from %s:\n%s', self.config.driver.generation,
                       rospy.resolve_name(self.config.velocity_topic), self.config.settings.rate,
@@ -247,10 +245,4 @@ class XboxTeleop:
 
 
 def main() -> None:
-    rospy.init_node('xbox_teleop')
-    try:
-        XboxTeleop()
-    except ValueError as error:
-        rospy.logfatal('xbox_teleop: %s', error)
-        raise SystemExit(1) from None
-    rospy.spin()
+    raise SystemExit(run_adapter('xbox_teleop', PARAMETERS, XboxTeleop))

@@ -3,21 +3,16 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from helpers import primitive
 from lfd_actions.classify.classifier import KNeighborsDTW
 from lfd_actions.classify.distance import DistanceWeights
 from lfd_actions.classify.features import FeatureOptions, features_from_samples
 from lfd_actions.classify.synthetic import make_demonstration
-from lfd_actions.dataset import Demonstration
 from lfd_actions.live.alignments import Alignment, StoredSet, carried_end, start_features
 from lfd_actions.segment.chaining import chain
 from lfd_actions.segment.open_dtw import extend_columns, open_end_costs, stack_features
 from lfd_actions.segment.options import SegmentationOptions
 from lfd_actions.segment.segmentation import _label_costs
-
-
-def primitive(label, rng):
-    demo = make_demonstration(label, rng)
-    return Demonstration(demo.samples[::4].copy(), label, 'synthetic')
 
 
 @pytest.fixture(scope='module')

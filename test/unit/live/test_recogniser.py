@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 import lfd_actions.live.alignments as alignments
+from helpers import primitive
 from lfd_actions.classify.classifier import KNeighborsDTW
-from lfd_actions.classify.synthetic import make_demonstration
 from lfd_actions.dataset import Demonstration
 from lfd_actions.live.evaluation import replay, score
 from lfd_actions.live.options import LIVE_PARAMETERS, LiveOptions
@@ -13,11 +13,6 @@ from lfd_actions.segment.chaining import chain
 from lfd_actions.segment.segmentation import segment_and_classify
 
 LABELS = ('lift', 'push', 'sweep', 'grasp')
-
-
-def primitive(label, rng):
-    demo = make_demonstration(label, rng)
-    return Demonstration(demo.samples[::4].copy(), label, 'synthetic')
 
 
 @pytest.fixture(scope='module')

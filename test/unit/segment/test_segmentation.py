@@ -3,6 +3,7 @@ joint segment-and-label search, its limits, no-motion input, determinism."""
 import numpy as np
 import pytest
 
+from helpers import primitive
 from lfd_actions.classify.classifier import KNeighborsDTW
 from lfd_actions.classify.distance import DistanceWeights, cost_matrix
 from lfd_actions.classify.dtw import dtw_reference
@@ -188,12 +189,6 @@ def test_open_end_sample_cost_is_the_distance_of_distance_py():
     b[0, 0] += 7.0  # a joint angle more than pi away: the wrapped difference counts
     weights = DistanceWeights().as_array()
     assert open_end_costs(b, a, weights, 1)[0] == pytest.approx(cost_matrix(a, b)[0, 0], rel=1e-12)
-
-
-def primitive(label, rng):
-    """A synthetic primitive at 10 Hz (every 4th sample): the searches stay fast."""
-    demo = make_demonstration(label, rng)
-    return Demonstration(demo.samples[::4].copy(), label, 'synthetic')
 
 
 @pytest.fixture(scope='module')
