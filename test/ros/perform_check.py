@@ -177,7 +177,8 @@ class PerformCheck(unittest.TestCase):
         state, result = self.run_goal(PerformActionGoal(primitives=['lift', 'lift', 'lift']), timeout=180.0)
         for outcome in result.outcomes:
             print(f'{outcome.label}: {outcome.message} (recognized {outcome.recognized}); repositioned '
-                  f'{outcome.repositioned}, {100 * outcome.reposition_distance:.0f} cm in {outcome.reposition_seconds:.1f} s')
+                  f'{outcome.repositioned}, {100 * outcome.reposition_distance:.0f} cm '
+                  f'in {outcome.reposition_seconds:.1f} s')
         print(f'result: {result.message}; recognized {result.recognized}')
         self.assertEqual(state, GoalStatus.SUCCEEDED, result.message)
         moved = [k for k, outcome in enumerate(result.outcomes) if outcome.repositioned]

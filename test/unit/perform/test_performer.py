@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from lfd_actions.arm import demonstrator
+from lfd_actions import rotations as rot
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm.scene import connect, disconnect
 from lfd_actions.arm.simulation import MicoSimulation
@@ -17,7 +18,7 @@ from lfd_actions.perform.simulated import DemonstratorView, SimulatedArm
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', '..'))
 HOME_POSITION, _Q = kin.forward_kinematics(kin.HOME_JOINTS)
-HOME_ROTATION = kin.quaternion_to_matrix(_Q)
+HOME_ROTATION = rot.quaternion_to_matrix(_Q)
 OUT = np.array([HOME_POSITION[0], HOME_POSITION[1], 0.0]) / np.hypot(HOME_POSITION[0], HOME_POSITION[1])
 HIGH = HOME_POSITION + np.array([0.0, 0.0, 0.30]) + 0.05 * OUT  # no lift fits from here: each leaves the reach
 
