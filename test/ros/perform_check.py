@@ -132,14 +132,8 @@ class PerformCheck(unittest.TestCase):
 
     def check_cancel(self):
         self.start_sweep()
-        cancelled = rospy.get_time()
-        self.client.cancel_goal()
-        self.assertTrue(self.client.wait_for_result(rospy.Duration(30.0)))
-        result = self.client.get_result()
-        print(f'cancel: state {self.client.get_state()}, {result.message}')
-        self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED)
+        result = self.cancel('cancel')
         self.assertFalse(result.success)
-        self.assert_zero_then_still(cancelled, 'cancel')
 
     def check_preempt(self):
         self.start_sweep()
@@ -224,14 +218,19 @@ class PerformCheck(unittest.TestCase):
             time.sleep(0.01)
         else:
             self.fail('no repositioning under way')
+        result = self.cancel('cancel while repositioning')
+        self.assertIn('stopped while repositioning: cancelled', result.message)
+
+    def cancel(self, what):
+        """Cancel the goal under way: preempted, a zero at once, the arm still; its result."""
         cancelled = rospy.get_time()
         self.client.cancel_goal()
         self.assertTrue(self.client.wait_for_result(rospy.Duration(30.0)))
         result = self.client.get_result()
-        print(f'cancel while repositioning: state {self.client.get_state()}, {result.message}')
+        print(f'{what}: state {self.client.get_state()}, {result.message}')
         self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED)
-        self.assertIn('stopped while repositioning: cancelled', result.message)
-        self.assert_zero_then_still(cancelled, 'cancel while repositioning')
+        self.assert_zero_then_still(cancelled, what)
+        return result
 
     def home(self):
         from jaco_msgs.srv import HomeArm

@@ -5,7 +5,7 @@ holds its generated messages); without it, straight from src/.
 
 The tests sit in one folder per subpackage (``classify/test_classifier.py``
 tests ``lfd_actions.classify.classifier``); the helpers they share
-(``helpers``, ``pads``, ``sim_driver``) stay here and are importable from
+(``helpers``, ``pads``, ``sim_driver``, ``watched_arm``) stay here and are importable from
 every folder. The folders are not packages, so pytest imports each test
 file by its base name: two test files may not share one
 (``test_layout.py`` checks).

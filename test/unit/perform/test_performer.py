@@ -9,12 +9,12 @@ from lfd_actions.arm import demonstrator
 from lfd_actions import rotations as rot
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm.scene import connect, disconnect
-from lfd_actions.arm.simulation import MicoSimulation
 from lfd_actions.dataset import TOOL_POSITION, read_dataset
 from lfd_actions.perform.library import Library
 from lfd_actions.perform.performer import Performer, Request, stretches
 from lfd_actions.perform.primitive import Workspace, plan_from
-from lfd_actions.perform.simulated import DemonstratorView, SimulatedArm
+from lfd_actions.perform.simulated import DemonstratorView
+from watched_arm import watched_arm
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', '..'))
 HOME_POSITION, _Q = kin.forward_kinematics(kin.HOME_JOINTS)
@@ -23,22 +23,10 @@ OUT = np.array([HOME_POSITION[0], HOME_POSITION[1], 0.0]) / np.hypot(HOME_POSITI
 HIGH = HOME_POSITION + np.array([0.0, 0.0, 0.30]) + 0.05 * OUT  # no lift fits from here: each leaves the reach
 
 
-class Watched(SimulatedArm):
-    """The simulated arm, keeping every twist sent (time, twist)."""
-
-    def __init__(self, sim):
-        super().__init__(sim)
-        self.sent = []
-
-    def send_twist(self, twist):
-        self.sent.append((self.now(), np.asarray(twist, dtype=float).copy()))
-        super().send_twist(twist)
-
-
 @pytest.fixture()
 def arm():
     client = connect()
-    arm = Watched(MicoSimulation(client, os.path.join(ROOT, 'urdf', 'mico.urdf')))
+    arm = watched_arm(client)
     assert demonstrator.approach(DemonstratorView(arm), HIGH, HOME_ROTATION)
     arm.sent.clear()
     yield arm

@@ -5,33 +5,20 @@ import numpy as np
 import pytest
 
 from lfd_actions.arm.scene import connect, disconnect
-from lfd_actions.arm.simulation import MicoSimulation
 from lfd_actions.dataset import read_dataset
 from lfd_actions.perform.library import Library
 from lfd_actions.perform.performer import Performer, Request
 from lfd_actions.perform.primitive import Plan
-from lfd_actions.perform.simulated import SimulatedArm
 from lfd_actions.perform.tracking import FINGER_TIMEOUT, Arm, track
+from watched_arm import watched_arm
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', '..'))
-
-
-class Watched(SimulatedArm):
-    """The simulated arm, keeping every twist sent (time, twist)."""
-
-    def __init__(self, sim):
-        super().__init__(sim)
-        self.sent = []
-
-    def send_twist(self, twist):
-        self.sent.append((self.now(), np.asarray(twist, dtype=float).copy()))
-        super().send_twist(twist)
 
 
 @pytest.fixture()
 def arm():
     client = connect()
-    yield Watched(MicoSimulation(client, os.path.join(ROOT, 'urdf', 'mico.urdf')))
+    yield watched_arm(client)
     disconnect(client)
 
 
