@@ -102,7 +102,8 @@ def timing(directory, repeats):
 
 def expected_file(directory, name, index, state, action, episode, task, subtask=None, images=None, fps=40,
                   tolerance=0.0):
-    arrays = {'action_tolerance': np.array(tolerance),'sample_index': np.concatenate(index), 'state': np.concatenate(state), 'action': np.concatenate(action),
+    arrays = {'action_tolerance': np.array(tolerance), 'sample_index': np.concatenate(index),
+              'state': np.concatenate(state), 'action': np.concatenate(action),
               'episode_index': np.concatenate([np.full(len(i), e) for i, e in zip(index, episode)]),
               'timestamp': np.concatenate([np.arange(len(i)) / fps for i in index]).astype(np.float32),
               'task': np.array([t for i, t in zip(index, task) for _ in i])}
@@ -225,7 +226,8 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix='bench_export_') as directory:
         timed = timing(directory, arguments.repeats)
         print(f'export_dataset of {timed["source"]} ({timed["samples"]} samples, {timed["frames"]} frames at 40 fps), '
-              f'median of {arguments.repeats} processes: {timed["export_wall"]:.2f} s wall, {timed["export_cpu"]:.2f} s '
+              f'median of {arguments.repeats} processes: {timed["export_wall"]:.2f} s wall, '
+              f'{timed["export_cpu"]:.2f} s '
               f'CPU (each: {timed["export_walls"]}); target under {TARGET:.0f} s: '
               f'{"met" if timed["export_wall"] < TARGET else "MISSED"}')
         if 'lerobot_writer_wall' in timed:
@@ -247,7 +249,8 @@ def main(argv=None) -> int:
                 checks.append(result)
                 print(f'{result["source"]:48s} {result["episodes"]:8d} {result["frames"]:7d} '
                       f'{sum(result["differing"].values()):9d}  {", ".join(result["checked"])}')
-            print(f'lerobot {checks[0]["lerobot"]}; the video read through {" and ".join(checks[-1]["video_backends"])} '
+            backends = " and ".join(checks[-1]["video_backends"])
+            print(f'lerobot {checks[0]["lerobot"]}; the video read through {backends} '
                   f'(torchcodec, LeRobot\'s default decoder, {checks[-1]["torchcodec"]})')
     if arguments.output:
         with open(arguments.output, 'w') as handle:

@@ -87,7 +87,8 @@ def check(root, expected_path):
                 pixels = np.round(item[key[len('image.'):]].numpy() * 255).astype(np.uint8).transpose(1, 2, 0)
                 if not np.array_equal(pixels, expected[key][i]):
                     differ(key + ' (torchcodec)', i, 'differs', 'equal')
-    checked = ['state', f'action (within {tolerance:g})' if tolerance else 'action', 'sample_index', 'episode_index', 'timestamp', 'task']
+    checked = ['state', f'action (within {tolerance:g})' if tolerance else 'action', 'sample_index',
+               'episode_index', 'timestamp', 'task']
     checked += (['subtask'] if 'subtask' in expected.files else []) + images
     print(json.dumps({'lerobot': lerobot.__version__, 'episodes': dataset.num_episodes, 'frames': len(dataset),
                       'checked': checked, 'differing': {k: len(v) for k, v in differences.items()},

@@ -25,10 +25,11 @@ share it.
 """
 from __future__ import annotations
 
-import math
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
+
+from ..rotations import matrix_to_quaternion
 
 # Kinova's DH parameters of the MICO (m, rad).
 D1, D2, D3, D4, D5, D6, E2 = 0.2755, 0.29, 0.1233, 0.0741, 0.0741, 0.160, 0.0070
@@ -48,6 +49,8 @@ DH_TABLE = (
     (0.0, -D6B, np.pi, 1.0, np.pi / 2),
 )
 N_ARM = 6
+# The shoulder: where joint 2 turns, on the base's vertical axis (m, mico_link_base).
+SHOULDER = np.array([0.0, 0.0, D1])
 # The table's columns, for building all six link transforms at once.
 _DH_A, _DH_D, _DH_ALPHA, _DH_SIGN, _DH_OFFSET = (np.array(column) for column in zip(*DH_TABLE))
 _DH_COS_ALPHA, _DH_SIN_ALPHA = np.cos(_DH_ALPHA), np.sin(_DH_ALPHA)
@@ -70,12 +73,6 @@ FINGER_LOWER, FINGER_UPPER = 0.0, 1.51  # rad, finger joints
 
 # A home pose in raw angles (rad), as MoveIt's MICO configuration names it.
 HOME_RAW = np.array([4.80469, 2.92482, 1.002, 4.20319, 1.4458, 1.3233])
-
-# Finger units: raw counts of each driver and the angle each publishes.
-JACO_FINGER_OPEN, JACO_FINGER_CLOSED = 100.0, 7200.0
-JACO_RAD_PER_COUNT = 0.7 / 5000.0
-KINOVA_FINGER_OPEN, KINOVA_FINGER_CLOSED = 0.0, 6800.0
-KINOVA_RAD_PER_COUNT = np.radians(80.0 / 6800.0)
 
 
 def joint_to_raw(joint_positions: Sequence[float]) -> np.ndarray:
@@ -122,15 +119,16 @@ def raw_frames(raw_angles: Sequence[float]) -> List[np.ndarray]:
     theta = _DH_SIGN * raw + _DH_OFFSET
     ct, st = np.cos(theta), np.sin(theta)
     links = np.zeros((N_ARM, 4, 4))
-    links[:, 0, 0], links[:, 0, 1], links[:, 0, 2], links[:, 0, 3] = ct, -st * _DH_COS_ALPHA, st * _DH_SIN_ALPHA, _DH_A * ct
-    links[:, 1, 0], links[:, 1, 1], links[:, 1, 2], links[:, 1, 3] = st, ct * _DH_COS_ALPHA, -ct * _DH_SIN_ALPHA, _DH_A * st
+    links[:, 0, 0], links[:, 0, 1], links[:, 0, 2], links[:, 0, 3] = (
+        ct, -st * _DH_COS_ALPHA, st * _DH_SIN_ALPHA, _DH_A * ct)
+    links[:, 1, 0], links[:, 1, 1], links[:, 1, 2], links[:, 1, 3] = (
+        st, ct * _DH_COS_ALPHA, -ct * _DH_SIN_ALPHA, _DH_A * st)
     links[:, 2, 1], links[:, 2, 2], links[:, 2, 3] = _DH_SIN_ALPHA, _DH_COS_ALPHA, _DH_D
     links[:, 3, 3] = 1.0
     frames = [np.eye(4)]
     for link in links:
         frames.append(frames[-1] @ link)
     return frames
-
 
 
 def tool_transform(joint_positions: Sequence[float]) -> np.ndarray:
@@ -272,76 +270,71 @@ def resolve_twist(joint_positions: Sequence[float], twist: Sequence[float], dt: 
     return rates * scale, scale
 
 
+# --- many poses at once (the kinematic model following many plans: perform.model) --------
+
+def jacobians(joint_positions: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Tool frames (m, 4, 4) and geometric Jacobians (m, 6, 6) of ``m`` poses (m, 6), as ``tool_transform``
+    and ``jacobian`` give them one pose at a time."""
+    raw = joint_to_raw(np.asarray(joint_positions, dtype=np.float64))
+    count = len(raw)
+    theta = _DH_SIGN * raw + _DH_OFFSET
+    ct, st = np.cos(theta), np.sin(theta)
+    links = np.zeros((count, N_ARM, 4, 4))
+    links[..., 0, 0], links[..., 0, 1] = ct, -st * _DH_COS_ALPHA
+    links[..., 0, 2], links[..., 0, 3] = st * _DH_SIN_ALPHA, _DH_A * ct
+    links[..., 1, 0], links[..., 1, 1] = st, ct * _DH_COS_ALPHA
+    links[..., 1, 2], links[..., 1, 3] = -ct * _DH_SIN_ALPHA, _DH_A * st
+    links[..., 2, 1], links[..., 2, 2], links[..., 2, 3] = _DH_SIN_ALPHA, _DH_COS_ALPHA, _DH_D
+    links[..., 3, 3] = 1.0
+    frames = np.empty((count, N_ARM + 1, 4, 4))
+    frames[:, 0] = np.eye(4)
+    for k in range(N_ARM):
+        frames[:, k + 1] = frames[:, k] @ links[:, k]
+    tool = frames[:, -1, :3, 3]
+    axes = frames[:, :N_ARM, :3, 2]
+    arms = tool[:, None, :] - frames[:, :N_ARM, :3, 3]
+    linear = np.cross(axes, arms) * _JACOBIAN_SIGNS[None, :, None]
+    return frames[:, -1], np.concatenate([linear.transpose(0, 2, 1),
+                                          (axes * _JACOBIAN_SIGNS[None, :, None]).transpose(0, 2, 1)], axis=1)
+
+
+def resolve_twists(joint_positions: np.ndarray, twists: np.ndarray, dt: float,
+                   jacs: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """``resolve_twist`` for ``m`` poses (m, 6) and twists (m, 6) at once: the rates (m, 6), and each
+    Jacobian's smallest singular value (``manipulability_floor``, m,).
+
+    The least squares of all at once; a pose whose rates would take a joint
+    within the margin of a limit, or that is damped near a singularity, is
+    resolved alone by ``resolve_twist`` (which locks the joint and keeps the
+    tool on its line), the same numbers either way.
+    """
+    positions = np.asarray(joint_positions, dtype=np.float64)[:, :N_ARM]
+    wanted = np.asarray(twists, dtype=np.float64)
+    jacs = jacobians(positions)[1] if jacs is None else jacs
+    u, singular, vt = np.linalg.svd(jacs, full_matrices=False)
+    smallest = singular[:, -1]
+    threshold, max_damping = 0.02, 0.04
+    damping_sq = np.where(smallest < threshold, (1.0 - (smallest / threshold) ** 2) * max_damping ** 2, 0.0)
+    gains = singular / (singular ** 2 + damping_sq[:, None])
+    rates = np.einsum('mji,mj->mi', vt, gains * np.einsum('mji,mj->mi', u, wanted))
+    after = positions + rates * dt
+    margin = 0.02
+    hitting = (((after < JOINT_LOWER + margin) & (rates < 0)) | ((after > JOINT_UPPER - margin) & (rates > 0))).any(1)
+    peak = np.max(np.abs(rates) / MAX_JOINT_SPEED, axis=1)
+    rates = rates * np.where(peak > 1.0, 1.0 / np.maximum(peak, 1e-300), 1.0)[:, None]
+    for row in np.flatnonzero(hitting | (damping_sq > 0)):
+        rates[row] = resolve_twist(positions[row], wanted[row], dt)[0]
+    return rates, smallest
+
+
 def manipulability_floor(joint_positions: Sequence[float]) -> float:
     """The smallest singular value of the Jacobian: near 0 at a singularity."""
     return float(np.linalg.svd(jacobian(joint_positions), compute_uv=False)[-1])
 
 
-def matrix_to_quaternion(rotation: np.ndarray) -> np.ndarray:
-    """Unit quaternion (x, y, z, w), w >= 0, of a 3x3 rotation matrix (Shepperd's method)."""
-    m = np.asarray(rotation, dtype=np.float64)
-    trace = m[0, 0] + m[1, 1] + m[2, 2]
-    if trace > 0:
-        s = 2.0 * np.sqrt(trace + 1.0)
-        q = np.array([(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s,
-                      (m[1, 0] - m[0, 1]) / s, 0.25 * s])
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        q = np.array([0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s,
-                      (m[2, 1] - m[1, 2]) / s])
-    elif m[1, 1] > m[2, 2]:
-        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        q = np.array([(m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s,
-                      (m[0, 2] - m[2, 0]) / s])
-    else:
-        s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        q = np.array([(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s,
-                      (m[1, 0] - m[0, 1]) / s])
-    q /= np.linalg.norm(q)
-    return -q if q[3] < 0 else q
-
-
-def quaternion_to_matrix(quaternion: Sequence[float]) -> np.ndarray:
-    """3x3 rotation matrix of a quaternion (x, y, z, w); it need not be normalised."""
-    x, y, z, w = np.asarray(quaternion, dtype=np.float64) / np.linalg.norm(quaternion)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
-
-
-def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
-    """Angle (rad) of the rotation between two 3x3 rotation matrices."""
-    cosine = (np.trace(np.asarray(a).T @ np.asarray(b)) - 1.0) / 2.0
-    return float(np.arccos(np.clip(cosine, -1.0, 1.0)))
-
-
-def rotation_vector(rotation: np.ndarray) -> np.ndarray:
-    """Axis times angle (rad) of a 3x3 rotation matrix (the log map)."""
-    angle = rotation_angle(np.eye(3), rotation)
-    skew = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
-                     rotation[1, 0] - rotation[0, 1]])
-    if angle < 1e-9:
-        return 0.5 * skew
-    if np.pi - angle < 1e-6:
-        # Near half a turn the skew part vanishes: take the axis from the diagonal.
-        axis = np.sqrt(np.maximum((np.diag(rotation) + 1.0) / 2.0, 0.0))
-        k = int(np.argmax(axis))
-        axis[[i for i in range(3) if i != k]] *= np.sign(
-            [rotation[k, i] + rotation[i, k] for i in range(3) if i != k])
-        return angle * axis / np.linalg.norm(axis)
-    return angle / (2.0 * np.sin(angle)) * skew
-
-
-def rotation_matrix(rotation_vector: np.ndarray) -> np.ndarray:
-    """The 3x3 rotation matrix of an axis-angle vector (the exp map, Rodrigues' formula)."""
-    angle = float(np.linalg.norm(rotation_vector))
-    if angle < 1e-12:
-        return np.eye(3)
-    axis = rotation_vector / angle
-    skew = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + math.sin(angle) * skew + (1 - math.cos(angle)) * skew @ skew
+def approach_axis(rotation: np.ndarray) -> np.ndarray:
+    """Where the hand points: the tool frame's z axis (from the wrist through the fingers)."""
+    return rotation[:, 2]
 
 
 def wrap_near(angles: np.ndarray, reference: np.ndarray) -> np.ndarray:

@@ -19,9 +19,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..arm import kinematics as kin
 from ..dataset import Demonstration, validate_label
-from ..record.recording import KINOVA_TO_JACO_FINGER, SampleConverter
+from ..drivers import driver_facts
+from ..record.recording import SampleConverter
 from .episodes import Commands, ImageStream, Recording
 
 # How long the driver keeps moving on the last velocity command (s): the 2016
@@ -85,9 +85,10 @@ def find_topics(types: Dict[str, str], source: str) -> Topics:
         raise ValueError(f'{source}: several tool pose topics ({", ".join(t for t, _ in poses)}): '
                          'one driver per bag')
     pose, driver = poses[0]
-    # kinova_robot.launch leaves the joint states on the driver's own topic; prefer it if both exist
-    joint = next((t for t in joints if _ends(t, 'out/joint_state')), joints[0]) if driver == 'kinova' \
-        else next((t for t in joints if _ends(t, 'joint_states')), joints[0])
+    # where the driver's launch leaves the joint states (kinova_robot.launch: the driver's own topic); if both exist
+    facts = driver_facts(driver)
+    wanted = 'joint_states' if facts.joint_states_remapped else facts.joint_state_topic
+    joint = next((t for t in joints if _ends(t, wanted)), joints[0])
     velocity = next((t for t, k in sorted(types.items()) if k in VELOCITY_TYPES and _ends(t, VELOCITY_TOPIC)),
                     None)
     goal = next((t for t, k in sorted(types.items())
@@ -142,9 +143,8 @@ class BagStreams:
 def finger_goal_angles(driver: str, counts: np.ndarray) -> np.ndarray:
     """Finger goals in driver counts as target angles (rad, the 2016 convention)."""
     counts = np.asarray(counts, dtype=np.float64)
-    if driver == 'kinova':
-        return counts * kin.KINOVA_RAD_PER_COUNT * KINOVA_TO_JACO_FINGER
-    return counts * kin.JACO_RAD_PER_COUNT
+    facts = driver_facts(driver)
+    return facts.fingers_to_2016(facts.counts_to_angle(counts))
 
 
 def pair_nearest(times: np.ndarray, others: np.ndarray, slop: float) -> np.ndarray:

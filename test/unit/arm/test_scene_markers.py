@@ -4,7 +4,7 @@ import os
 import numpy as np
 import pytest
 
-from lfd_actions.arm import kinematics as kin
+from lfd_actions import rotations as rot
 from lfd_actions.arm.scene import Scene, connect, disconnect
 from lfd_actions.arm.scene_markers import scene_markers
 from lfd_actions.arm.simulation import MicoSimulation
@@ -18,7 +18,7 @@ def visuals_in_the_world(sim):
     found = []
     for name, body in sim.objects.items():
         base_position, base_orientation = pb.getBasePositionAndOrientation(body, physicsClientId=sim.client)
-        base = kin.quaternion_to_matrix(base_orientation)
+        base = rot.quaternion_to_matrix(base_orientation)
         for shape in pb.getVisualShapeData(body, physicsClientId=sim.client):
             kind, dimensions, local_position, local_orientation, colour = shape[2], shape[3], shape[5], \
                 shape[6], shape[7]
@@ -29,7 +29,7 @@ def visuals_in_the_world(sim):
             else:  # a sphere
                 size = (2 * dimensions[0],) * 3
             position = np.asarray(base_position) + base @ np.asarray(local_position)
-            rotation = base @ kin.quaternion_to_matrix(local_orientation)
+            rotation = base @ rot.quaternion_to_matrix(local_orientation)
             found.append((name, size, position, rotation, tuple(colour)))
     return found
 
@@ -58,7 +58,7 @@ def test_every_solid_the_simulator_draws_has_its_marker():
         assert marker.namespace == f'scene/{name}'
         np.testing.assert_allclose(marker.colour, colour, atol=1e-6)
         # a cylinder's turn about its own axis is no matter; a box's edges must line up
-        turned = kin.quaternion_to_matrix(marker.orientation)
+        turned = rot.quaternion_to_matrix(marker.orientation)
         if marker.shape == 'cylinder':
             np.testing.assert_allclose(turned[:, 2], rotation[:, 2], atol=1e-6)
         else:
