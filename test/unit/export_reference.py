@@ -9,7 +9,7 @@ import bisect
 
 import numpy as np
 
-from lfd_actions.arm.kinematics import quaternion_to_matrix, rotation_vector
+from lfd_actions.rotations import quaternion_to_matrix, rotation_vector
 from lfd_actions.classify.features import stale_first_sample
 
 POSITION_COLUMNS = [1 + 3 * j for j in range(8)]

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from lfd_actions.arm import kinematics as kin
+from lfd_actions.drivers import DRIVERS
 from lfd_actions.export.bags import (BagStreams, JointStates, ToolPoses, camera_name, find_topics,
                                      pair_nearest, recording_from_streams)
 from lfd_actions.record.recording import SampleConverter
@@ -87,8 +87,9 @@ def test_streams_become_the_recorders_samples_and_commands(driver, stamps):
         assert np.array_equal(recording.demo.samples[i], expected)  # timed by the bag, paired by stamps
     commands = recording.commands
     assert np.array_equal(commands.twists, s.twists) and np.array_equal(commands.twist_times, s.twist_times)
-    per_count = kin.JACO_RAD_PER_COUNT if driver == 'jaco' else \
-        kin.JACO_FINGER_CLOSED * kin.JACO_RAD_PER_COUNT / kin.KINOVA_FINGER_CLOSED
+    jaco, kinova = DRIVERS['jaco'], DRIVERS['kinova']
+    per_count = jaco.rad_per_count if driver == 'jaco' else \
+        jaco.finger_closed * jaco.rad_per_count / kinova.finger_closed
     np.testing.assert_allclose(commands.finger_goals, [[3000 * per_count, 3600 * per_count]], rtol=1e-12)
     assert commands.hold == (0.25 if driver == 'jaco' else 0.02)
 
