@@ -54,7 +54,8 @@ def session(seed: int, goals: int, launch_args) -> dict:
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI=f'http://localhost:{port}', ROS_LOG_DIR=os.path.join(work, 'log'))
     with open(os.path.join(work, 'launch.log'), 'w') as log:
-        launcher = subprocess.Popen(['roslaunch', '-p', str(port), 'lfd_actions', 'perform.launch', 'sim:=true', *launch_args],
+        launcher = subprocess.Popen(['roslaunch', '-p', str(port), 'lfd_actions', 'perform.launch', 'sim:=true',
+                                     *launch_args],
                                     stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
     rng = np.random.default_rng(seed)
     rows = []
@@ -112,9 +113,11 @@ def main() -> int:
           f'{", " + " ".join(args.launch_arg) if args.launch_arg else ""})')
     for s in sessions:
         for goal in s['goals']:
-            marks = ' '.join(f'{p["label"]}{"" if p["success"] else "(refused)" if "refused" in p["message"] else "(X)"}'
+            marks = ' '.join(f'{p["label"]}'
+                             f'{"" if p["success"] else "(refused)" if "refused" in p["message"] else "(X)"}'
                              f'{"*" if p.get("reposition_distance", 0.0) > 0 else ""}'
-                             f'{"" if not p["success"] or p["recognized"] == p["label"] else "[" + p["recognized"] + "]"}'
+                             f'{"" if not p["success"] or p["recognized"] == p["label"] else "["}'
+                             f'{"" if not p["success"] or p["recognized"] == p["label"] else p["recognized"] + "]"}'
                              for p in goal['primitives'])
             print(f'  seed {s["seed"]} goal {goal["goal"]} ({goal["seconds"]:.0f} s): {marks}')
         for goal in s['goals']:

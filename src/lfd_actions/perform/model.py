@@ -21,6 +21,7 @@ from typing import Callable, Tuple
 
 import numpy as np
 
+from .. import rotations as rot
 from ..arm import kinematics as kin
 
 RATE = 25.0        # Hz of the model's steps
@@ -69,7 +70,7 @@ def follow(reference: Reference, joints: np.ndarray, steps: int, rate: float = R
             rotations, tools, jacs = rotations[keep], tools[keep], jacs[keep]
             if not len(rows):
                 break
-        rotation_error = kin.rotation_vectors(rotations @ tools[:, :3, :3].transpose(0, 2, 1))
+        rotation_error = rot.rotation_vectors(rotations @ tools[:, :3, :3].transpose(0, 2, 1))
         twists = np.concatenate([velocities + GAIN * error, omegas + GAIN * rotation_error], axis=1)
         rates, smallest = kin.resolve_twists(q[rows], twists, dt, jacs)
         if step == 0:

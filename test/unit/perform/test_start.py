@@ -4,6 +4,7 @@ import os
 import numpy as np
 import pytest
 
+from lfd_actions import rotations as rot
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.dataset import read_dataset
 from lfd_actions.perform import model
@@ -16,7 +17,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..', '..', '..')
 FINGERS = np.array([1.0, 1.0])
 LIMITS = (0.2, 0.6)  # m/s, rad/s
 HOME_POSITION, _Q = kin.forward_kinematics(kin.HOME_JOINTS)
-HOME_ROTATION = kin.quaternion_to_matrix(_Q)
+HOME_ROTATION = rot.quaternion_to_matrix(_Q)
 OUT = np.array([HOME_POSITION[0], HOME_POSITION[1], 0.0]) / np.hypot(HOME_POSITION[0], HOME_POSITION[1])
 HIGH = HOME_POSITION + np.array([0.0, 0.0, 0.30]) + 0.05 * OUT  # no lift fits from here: each leaves the reach
 
@@ -59,7 +60,7 @@ def test_where_it_does_not_fit_the_hand_first_moves_to_the_nearest_start_that_fi
     distance = np.linalg.norm(plan.positions[0] - position)
     assert 0.02 <= distance <= 0.40 + 1e-9
     # the primitive whole from there, as planned from there, inside the workspace with the margin
-    start_rotation = kin.quaternion_to_matrix(plan.quaternions[0])
+    start_rotation = rot.quaternion_to_matrix(plan.quaternions[0])
     again = plan_from(plan.primitive, plan.positions[0], start_rotation, FINGERS, 1.0, None, plan.speed)
     np.testing.assert_allclose(plan.positions, again.positions, atol=1e-9)
     np.testing.assert_allclose(plan.quaternions, again.quaternions, atol=1e-9)
@@ -92,7 +93,7 @@ def test_no_start_nearer_than_the_chosen_one_keeps_the_primitive_inside(lifts):
     for start, rotation, turn in zip(starts[nearer], rotations[nearer], turns[nearer]):
         moved = shifted(base, HIGH, HOME_ROTATION, start, rotation, turn)
         assert Workspace().shrunk(MARGIN).violation(moved.positions)
-        if kin.rotation_angle(rotation, HOME_ROTATION) > 0.05:  # planned from there as it would be
+        if rot.rotation_angle(rotation, HOME_ROTATION) > 0.05:  # planned from there as it would be
             again = plan_from(lift, start, rotation, FINGERS)
             np.testing.assert_allclose(moved.positions, again.positions, atol=1e-9)
             np.testing.assert_allclose(np.abs(np.sum(moved.quaternions * again.quaternions, axis=1)), 1.0, atol=1e-9)
@@ -132,7 +133,7 @@ def test_the_kinematic_model_follows_many_candidates_as_it_follows_each(lifts):
         verdicts.append(problem == '' and kinematic_follow(moved, reached)[0] == '')
     assert list(failed_at < 0) == verdicts
     assert 0 < sum(verdicts) < len(verdicts), 'some followed, some not'
-    assert any(kin.rotation_angle(rotation, HOME_ROTATION) > 0.05 for rotation in rotations), 'turned ones too'
+    assert any(rot.rotation_angle(rotation, HOME_ROTATION) > 0.05 for rotation in rotations), 'turned ones too'
 
 
 def test_many_poses_at_once_are_the_poses_one_at_a_time():
@@ -144,15 +145,15 @@ def test_many_poses_at_once_are_the_poses_one_at_a_time():
     tools, jacobians = kin.jacobians(joints)
     rates, smallest = kin.resolve_twists(joints, twists, 0.04)
     vectors = rng.normal(0.0, 1.0, (20, 3))
-    rotations = np.array([kin.rotation_matrix(v) for v in vectors])
-    np.testing.assert_allclose(kin.rotation_matrices(vectors), rotations, atol=1e-12)
-    rotations[0] = kin.rotation_matrix(np.array([np.pi, 0.0, 0.0]))
+    rotations = np.array([rot.rotation_matrix(v) for v in vectors])
+    np.testing.assert_allclose(rot.rotation_matrices(vectors), rotations, atol=1e-12)
+    rotations[0] = rot.rotation_matrix(np.array([np.pi, 0.0, 0.0]))
     for k in range(20):
         np.testing.assert_allclose(tools[k], kin.tool_transform(joints[k]), atol=1e-12)
         np.testing.assert_allclose(jacobians[k], kin.jacobian(joints[k]), atol=1e-12)
         np.testing.assert_allclose(rates[k], kin.resolve_twist(joints[k], twists[k], 0.04)[0], atol=1e-9)
         np.testing.assert_allclose(smallest[k], kin.manipulability_floor(joints[k]), atol=1e-12)
-        np.testing.assert_allclose(kin.rotation_vectors(rotations)[k], kin.rotation_vector(rotations[k]), atol=1e-9)
+        np.testing.assert_allclose(rot.rotation_vectors(rotations)[k], rot.rotation_vector(rotations[k]), atol=1e-9)
     assert rates[4][1] <= 0.0
 
 
@@ -184,7 +185,8 @@ def test_a_path_through_a_singularity_is_refused_before_the_arm_gets_there():
     positions, velocities, rotations, omegas = move.sample(times)
 
     def reference(step, rows):
-        return positions[step][None], velocities[step][None], rotations[step][None], omegas[step][None], np.ones(1, bool)
+        return (positions[step][None], velocities[step][None], rotations[step][None], omegas[step][None],
+                np.ones(1, bool))
 
     with_floor = model.follow(reference, joints[None], len(times))
     without = model.follow(reference, joints[None], len(times), floor=0.0)
