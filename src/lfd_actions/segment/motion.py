@@ -5,8 +5,11 @@ Tool speed, arm joint speed and finger speed are differences across
 once any speed rises above its ``*_start`` threshold, and stays so until all
 fall below their ``*_stop`` thresholds (hysteresis: noise around one
 threshold does not flicker). Pauses shorter than ``min_pause`` and motions
-shorter than ``min_motion`` do not count. Candidates are both edges of every
-pause (and ``lead_in`` before the next motion), every start and end of a
+shorter than ``min_motion`` do not count. A *stop* is an instant inside a
+motion at which the arm comes to rest: its speed between the samples either
+side (no window) falls below the ``*_stop`` thresholds, as when a person
+lets go of the stick and pushes it again. Candidates are both edges of every
+pause (and ``lead_in`` before the next motion), every stop, every start and end of a
 finger motion (gripper changes), every marked dip of the tool or joint speed
 (people ease off the stick between primitives even when they never stop),
 and every sharp turn of the tool's travel direction (change points of the
@@ -39,6 +42,13 @@ class Motion:
     pauses: List[Tuple[int, int]] = field(default_factory=list)   # still spans [a, b) between motions
     candidates: List[int] = field(default_factory=list)            # proposed boundaries
     pause_candidates: List[int] = field(default_factory=list)      # those lying in a pause
+    stops: List[int] = field(default_factory=list)                 # instants of rest inside a motion
+    grasps: List[Tuple[int, int]] = field(default_factory=list)    # a hand's opening to its closing [a, b)
+
+    @property
+    def rest_candidates(self) -> List[int]:
+        """Candidates where the arm rests: in a pause, or at a stop (a repeat may be cut there)."""
+        return sorted(set(self.pause_candidates) | set(self.stops))
 
 
 def window_speed(values: np.ndarray, times: np.ndarray, half: int) -> np.ndarray:
@@ -174,18 +184,79 @@ def analyse_motion(demo: Demonstration, options: SegmentationOptions = Segmentat
     fingers = hysteresis(finger_speed > options.finger_speed_start,
                          finger_speed > options.finger_speed_stop)
     fingers = _drop_short(fingers, times, True, options.min_motion + widening, keep_ends=False)
-    for a, b, value in runs(fingers):
-        if value:
-            candidates.update(c for c in (a, b) if 0 < c < n)
+    finger_motions = [(a, b) for a, b, value in runs(fingers) if value]
+    for a, b in finger_motions:
+        candidates.update(c for c in (a, b) if 0 < c < n)
+    arm_moving = (tool_speed > options.tool_speed_start) | (joint_speed > options.joint_speed_start)
+    grasps = _grasps(finger_motions, joint_positions[:, 6:8], arm_moving)
 
     window = max(1, int(round(options.proposal_window / interval)))
     for signal in (tool_speed, joint_speed):
         candidates.update(_dips(signal, moving, window, options.dip_ratio))
     candidates.update(_turns(used[:, 25:28], moving, window, options.turn_angle))
 
+    stops = _stops(used, times, moving, options)
+    candidates.update(stops)
+    # A gripper motion, and a grasp's opening and closing, are one event each: never cut inside.
+    inside = [(a, b) for a, b in finger_motions + grasps]
+    candidates = {c for c in candidates if not any(a < c < b for a, b in inside)}
+    stops = [c for c in stops if c in candidates]
+    motion.grasps = [(a + first, b + first) for a, b in grasps]
+
     motion.candidates = sorted(c + first for c in candidates if 0 < c < n)
     motion.pause_candidates = sorted(c + first for c in pause_candidates if 0 < c < n)
+    motion.stops = sorted(c + first for c in stops if 0 < c < n)
     return motion
+
+
+def _grasps(finger_motions: List[Tuple[int, int]], fingers: np.ndarray,
+            arm_moving: np.ndarray) -> List[Tuple[int, int]]:
+    """Spans [a, b) from a gripper motion to the next one, back the other way, the arm still between.
+
+    That is a grasp: the hand opens, holds, and closes (or the reverse),
+    one event that a cut must not split. Motions pair in time order, each
+    at most once, so two grasps in a row stay two.
+    """
+    spans = []
+    i = 0
+    while i + 1 < len(finger_motions):
+        (a, b), (c, d) = finger_motions[i], finger_motions[i + 1]
+        first = np.sum(fingers[b - 1] - fingers[a])
+        second = np.sum(fingers[d - 1] - fingers[c])
+        if first * second < 0 and not arm_moving[b:c].any():
+            spans.append((a, d))
+            i += 2
+        else:
+            i += 1
+    return spans
+
+
+def _stops(used: np.ndarray, times: np.ndarray, moving: np.ndarray,
+           options: SegmentationOptions) -> List[int]:
+    """Instants inside a motion at which the arm (tool and arm joints) comes to rest.
+
+    The speed is the change between the samples either side of each one
+    (the finest the samples allow; ``speed_window`` averages an instant of
+    rest away). Below both ``tool_speed_stop`` and ``joint_speed_stop`` the
+    arm is at rest; each run of such samples inside a motion gives its
+    slowest sample. The fingers do not count: a grasp moves them with the
+    arm at rest.
+    """
+    if used.shape[0] < 3:
+        return []
+    tool = window_speed(used[:, 25:28], times, 1)
+    arm = window_speed(np.unwrap(used[:, 1:19:3], axis=0), times, 1)
+    resting = (tool < options.tool_speed_stop) & (arm < options.joint_speed_stop)
+    slowness = np.maximum(tool / options.tool_speed_stop, arm / options.joint_speed_stop)
+    found = []
+    for start, stop, value in runs(moving):
+        if not value:
+            continue
+        # The window widens a motion: rest at its very edges is the rest around it.
+        for a, b, still in runs(resting[start:stop]):
+            if still and a > 0 and start + b < stop:
+                found.append(start + a + int(np.argmin(slowness[start + a:start + b])))
+    return found
 
 
 def _dips(signal: np.ndarray, moving: np.ndarray, window: int, ratio: float) -> List[int]:

@@ -44,7 +44,7 @@ class SegmentationOptions:
     search_stride: int = 2
     slope_constraint: bool = False
     segment_penalty: float = 0.0
-    allow_repeats: bool = False
+    allow_repeats: bool = True
     part_cost: str = 'raw'
     method: str = 'joint'
 
@@ -113,7 +113,8 @@ _MEANINGS = {
                           'are classified on all their samples'),
     'slope_constraint': ('', 'the search keeps warping paths\' slopes within 1/2 and 2 (Sakoe-Chiba P=1)'),
     'segment_penalty': ('m', 'added to a partition\'s cost for each part (0: none)'),
-    'allow_repeats': ('', 'let neighbouring parts have the same label when a pause separates them'),
+    'allow_repeats': ('', 'let neighbouring parts have the same label where the arm rests between them '
+                          '(a pause or a stop; false: never)'),
     'part_cost': ('', 'raw: a part costs its DTW cost to the stored primitive (both lengths); '
                       'per_sample: as if the stored one were as long as the part (no cost per part)'),
     'method': ('', 'joint: search partitions scored by the classifier; motion: cut at pauses'),

@@ -155,7 +155,7 @@ def _without_repeats(voted: List[str], parts, motion: Motion, options: Segmentat
     search's label (of the two, the one the search named otherwise).
     """
     names = list(voted)
-    at_pause = set(motion.pause_candidates)
+    at_pause = set(motion.rest_candidates)
     for i in range(1, len(parts)):
         if names[i] != names[i - 1]:
             continue
@@ -270,7 +270,7 @@ def _best_partition(classifier, demo: Demonstration, motion: Motion, first: int,
     gap_from = {s: [a for a in range(s) if still[nodes[a]:nodes[s]].all()] for s in range(len(nodes))}
     for stretch in (options.max_stretch, np.inf):
         labels, table = _label_costs(classifier, demo, nodes, options, stretch)
-        parts = _cheapest(nodes, labels, table, gap_from, set(motion.pause_candidates), options)
+        parts = _cheapest(nodes, labels, table, gap_from, set(motion.rest_candidates), options)
         if parts:
             return [(a, b, labels[l]) for a, b, l in parts]
     return [(first, last, None)]

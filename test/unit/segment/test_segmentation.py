@@ -7,7 +7,7 @@ from lfd_actions.classify.classifier import KNeighborsDTW
 from lfd_actions.classify.distance import DistanceWeights, cost_matrix
 from lfd_actions.classify.dtw import dtw_reference
 from lfd_actions.classify.features import FeatureOptions, features_from_samples
-from lfd_actions.classify.synthetic import FINGERS_CLOSED, FINGERS_OPEN, JOINTS_PER_METRE, make_demonstration
+from lfd_actions.classify.synthetic import FINGERS_CLOSED, FINGERS_OPEN, make_demonstration
 from lfd_actions.dataset import Demonstration
 from lfd_actions.parameters import resolve
 from lfd_actions.segment.chaining import chain, trim_rest
@@ -17,43 +17,7 @@ from lfd_actions.segment.open_dtw import (open_end_costs, open_end_costs_slope, 
 from lfd_actions.segment.options import SEGMENTATION_PARAMETERS, SegmentationOptions
 from lfd_actions.segment.segmentation import Segmentation, _label_costs, segment_and_classify
 
-RATE = 40.0
-START_TOOL = np.array([0.3, -0.2, 0.4])
-START_JOINTS = np.array([-1.4, -1.4, 0.6, -0.7, 1.8, 2.8])
-ORIENTATION = np.array([0.614, 0.339, 0.388, 0.598]) / np.linalg.norm([0.614, 0.339, 0.388, 0.598])
-
-
-def recording(pieces, noise=0.0, seed=0, stale=False):
-    """A recording from pieces (seconds, tool velocity m/s, finger rate rad/s).
-
-    Velocities are constant within a piece, so the change points are known:
-    the cumulative durations. Joints follow the tool through the synthetic
-    generator's linear map.
-    """
-    rng = np.random.default_rng(seed)
-    velocity_rows, finger_rows = [], []
-    for duration, velocity, finger_rate in pieces:
-        count = int(round(duration * RATE))
-        velocity_rows.append(np.repeat(np.asarray(velocity, dtype=float)[None, :], count, axis=0))
-        finger_rows.append(np.full(count, float(finger_rate)))
-    velocity = np.concatenate(velocity_rows)
-    finger_rate = np.concatenate(finger_rows)
-    n = velocity.shape[0]
-    tool = START_TOOL + np.cumsum(velocity, axis=0) / RATE + rng.normal(scale=noise, size=(n, 3))
-    fingers = FINGERS_CLOSED + np.cumsum(finger_rate) / RATE
-    arm = START_JOINTS + (tool - START_TOOL) @ JOINTS_PER_METRE.T
-    joints = np.concatenate([arm, fingers[:, None], fingers[:, None]], axis=1)
-    times = 1.5e9 + np.arange(n) / RATE
-    if stale:
-        times[0] -= 20.0
-    velocities = np.gradient(joints, times, axis=0)
-    orientations = np.repeat(ORIENTATION[None, :], n, axis=0)
-    return Demonstration.from_arrays(times, joints, velocities, np.zeros_like(joints), tool,
-                                     orientations, source='test')
-
-
-UP, FORWARD, SIDE = np.array([0, 0, 0.1]), np.array([0.1, 0, 0]), np.array([0, 0.1, 0])
-STILL = np.zeros(3)
+from motion_recordings import FORWARD, RATE, SIDE, STILL, UP, recording
 
 
 def near(found, expected, samples):
@@ -113,11 +77,37 @@ def test_a_dip_in_speed_is_a_candidate():
 
 def test_gripper_changes_are_candidates():
     rate = (FINGERS_OPEN - FINGERS_CLOSED) / 1.0
+    # The hand opens, the arm lifts, the hand closes: no grasp, every change a candidate.
+    demo = recording([(1.0, STILL, 0), (1.0, STILL, rate), (1.0, UP, 0), (1.0, STILL, -rate),
+                      (1.0, STILL, 0)])
+    motion = analyse_motion(demo)
+    assert motion.grasps == []
+    for change in (40, 80, 120, 160):
+        assert near(motion.candidates, change, 4), change
+
+
+def test_a_grasp_is_one_event_never_cut_inside():
+    # The hand opens, holds open with the arm still, and closes: one grasp.
+    rate = (FINGERS_OPEN - FINGERS_CLOSED) / 1.0
     demo = recording([(1.0, STILL, 0), (1.0, STILL, rate), (1.0, STILL, 0), (1.0, STILL, -rate),
                       (1.0, STILL, 0)])
     motion = analyse_motion(demo)
-    for change in (40, 80, 120, 160):
-        assert near(motion.candidates, change, 4), change
+    assert len(motion.grasps) == 1
+    start, stop = motion.grasps[0]
+    assert abs(start - 40) <= 4 and abs(stop - 160) <= 4
+    assert near(motion.candidates, 40, 4) and near(motion.candidates, 160, 4)
+    assert not [c for c in motion.candidates if start < c < stop]
+
+
+def test_two_grasps_in_a_row_stay_two_events():
+    rate = (FINGERS_OPEN - FINGERS_CLOSED) / 1.0
+    grasp = [(0.8, STILL, rate), (0.6, STILL, 0), (0.8, STILL, -rate)]
+    demo = recording([(1.0, STILL, 0)] + grasp + [(0.6, STILL, 0)] + grasp + [(1.0, STILL, 0)])
+    motion = analyse_motion(demo)
+    assert len(motion.grasps) == 2
+    (_, first_end), (second_start, _) = motion.grasps
+    between = [c for c in motion.candidates if first_end <= c <= second_start]
+    assert between and set(between) <= set(motion.rest_candidates)
 
 
 def test_short_motions_and_short_pauses_do_not_count():
@@ -301,15 +291,6 @@ def test_motion_method_cuts_at_pauses(classifier):
     made = chain([primitive(label, rng) for label in ('lift', 'push')], pauses=[1.5])
     result = segment_and_classify(classifier, made.demo, SegmentationOptions(method='motion'))
     assert len(result) == 2
-
-
-def test_repeated_labels_only_when_allowed(classifier):
-    rng = np.random.default_rng(16)
-    made = chain([primitive('lift', rng), primitive('lift', rng)], pauses=[1.5])
-    merged = segment_and_classify(classifier, made.demo)
-    assert all(a.label != b.label for a, b in zip(merged.segments[:-1], merged.segments[1:]))
-    allowed = segment_and_classify(classifier, made.demo, SegmentationOptions(allow_repeats=True))
-    assert allowed.labels == ['lift', 'lift']
 
 
 def test_empty_classifier_and_bad_values_are_refused(classifier):

@@ -1,0 +1,95 @@
+"""Repeats and grasps: two parts of one label where the arm rests between them, one
+part where it never does, and a grasp (open, hold, close) always one part."""
+import pytest
+
+from lfd_actions.classify.classifier import KNeighborsDTW
+from lfd_actions.classify.synthetic import FINGERS_CLOSED, FINGERS_OPEN
+from lfd_actions.segment.motion import analyse_motion
+from lfd_actions.segment.options import SegmentationOptions
+from lfd_actions.segment.segmentation import segment_and_classify
+
+from motion_recordings import FORWARD, SIDE, STILL, UP, recording
+
+OPENING = (FINGERS_OPEN - FINGERS_CLOSED) / 0.8   # rad/s: the hand opens in 0.8 s
+
+
+def lift(scale=1.0):
+    return (2.0 * scale, UP / scale, 0)
+
+
+def grasp(hold=0.6):
+    return [(0.8, STILL, OPENING), (hold, STILL, 0), (0.8, STILL, -OPENING)]
+
+
+@pytest.fixture(scope='module')
+def classifier():
+    """Three of each primitive, 0.2 m each (a grasp: open, hold 0.6 s, close)."""
+    rest = [(0.5, STILL, 0)]
+    stored = []
+    for scale in (0.8, 1.0, 1.25):
+        stored.append(('lift', rest + [lift(scale)] + rest))
+        stored.append(('push', rest + [(2.0 * scale, FORWARD / scale, 0)] + rest))
+        stored.append(('sweep', rest + [(2.0 * scale, SIDE / scale, 0)] + rest))
+        stored.append(('grasp', rest + grasp(0.6 * scale) + rest))
+    demos = []
+    for index, (label, pieces) in enumerate(stored):
+        demo = recording(pieces, noise=0.0001, seed=index)
+        demo.label = label
+        demos.append(demo)
+    return KNeighborsDTW().fit(demos)
+
+
+def labels(classifier, pieces, **options):
+    demo = recording([(0.5, STILL, 0)] + pieces + [(0.5, STILL, 0)], noise=0.0001, seed=99)
+    return segment_and_classify(classifier, demo, SegmentationOptions(**options)).labels
+
+
+def test_two_lifts_with_a_pause_between_are_two_parts(classifier):
+    pieces = [lift(), (0.8, STILL, 0), lift()]
+    assert labels(classifier, pieces) == ['lift', 'lift']
+    # The old rule, kept as an option: neighbours never share a label.
+    found = labels(classifier, pieces, allow_repeats=False)
+    assert all(a != b for a, b in zip(found[:-1], found[1:]))
+
+
+def test_two_lifts_with_an_instant_of_rest_between_are_two_parts(classifier):
+    # The stick let go and pushed again: the arm stops for 0.1 s, no pause.
+    demo = recording([(0.5, STILL, 0), lift(), (0.1, STILL, 0), lift(), (0.5, STILL, 0)],
+                     noise=0.0001, seed=99)
+    motion = analyse_motion(demo)
+    assert motion.pauses == []
+    assert any(abs(stop - 100) <= 4 for stop in motion.stops)
+    assert segment_and_classify(classifier, demo).labels == ['lift', 'lift']
+
+
+def test_a_lift_that_slows_without_stopping_is_one_part(classifier):
+    # As long as two lifts, but the arm never comes to rest: one lift.
+    demo = recording([(0.5, STILL, 0), lift(), (0.3, UP * 0.3, 0), lift(), (0.5, STILL, 0)],
+                     noise=0.0001, seed=99)
+    motion = analyse_motion(demo)
+    assert motion.pauses == [] and motion.stops == []
+    assert segment_and_classify(classifier, demo).labels == ['lift']
+
+
+def test_a_grasp_with_a_long_hold_stays_one_part(classifier):
+    # Held open four times as long as any stored grasp, so long that the
+    # whole is more than max_stretch times any stored grasp: still one grasp.
+    assert labels(classifier, grasp(hold=2.5)) == ['grasp']
+    assert labels(classifier, grasp(hold=6.0)) == ['grasp']
+
+
+def test_two_grasps_in_a_row_are_two_parts(classifier):
+    assert labels(classifier, grasp() + [(0.8, STILL, 0)] + grasp()) == ['grasp', 'grasp']
+
+
+def test_a_grasp_between_arm_motions_is_one_part(classifier):
+    assert labels(classifier, [lift()] + grasp(hold=6.0) + [(2.0, FORWARD, 0)]) == \
+        ['lift', 'grasp', 'push']
+
+
+def test_opening_and_closing_with_an_arm_motion_between_are_no_grasp():
+    rest = [(0.5, STILL, 0)]
+    demo = recording(rest + [(0.8, STILL, OPENING), lift(), (0.8, STILL, -OPENING)] + rest)
+    assert analyse_motion(demo).grasps == []
+    together = recording(rest + grasp() + rest)
+    assert len(analyse_motion(together).grasps) == 1
