@@ -1,10 +1,11 @@
 """Recordings built from pieces of constant velocity: their change points are known.
 
-Shared by the segmentation tests (``segment/``).
+Shared by the segmentation and live tests: ``recording`` from pieces, and
+``stored_primitives``, three of each primitive made the same way.
 """
 import numpy as np
 
-from lfd_actions.classify.synthetic import FINGERS_CLOSED, JOINTS_PER_METRE
+from lfd_actions.classify.synthetic import FINGERS_CLOSED, FINGERS_OPEN, JOINTS_PER_METRE
 from lfd_actions.dataset import Demonstration
 
 RATE = 40.0
@@ -44,3 +45,33 @@ def recording(pieces, noise=0.0, seed=0, stale=False):
 
 UP, FORWARD, SIDE = np.array([0, 0, 0.1]), np.array([0.1, 0, 0]), np.array([0, 0.1, 0])
 STILL = np.zeros(3)
+
+
+OPENING = (FINGERS_OPEN - FINGERS_CLOSED) / 0.8   # rad/s: the hand opens in 0.8 s
+
+
+def lift(scale=1.0):
+    """A piece: 0.2 m up, in 2 s times ``scale``."""
+    return (2.0 * scale, UP / scale, 0)
+
+
+def grasp(hold=0.6):
+    """Pieces: the hand opens, holds open ``hold`` s with the arm still, and closes."""
+    return [(0.8, STILL, OPENING), (hold, STILL, 0), (0.8, STILL, -OPENING)]
+
+
+def stored_primitives():
+    """Three of each primitive, 0.2 m each (a grasp: open, hold 0.6 s, close), labelled."""
+    rest = [(0.5, STILL, 0)]
+    stored = []
+    for scale in (0.8, 1.0, 1.25):
+        stored.append(('lift', rest + [lift(scale)] + rest))
+        stored.append(('push', rest + [(2.0 * scale, FORWARD / scale, 0)] + rest))
+        stored.append(('sweep', rest + [(2.0 * scale, SIDE / scale, 0)] + rest))
+        stored.append(('grasp', rest + grasp(0.6 * scale) + rest))
+    demos = []
+    for index, (label, pieces) in enumerate(stored):
+        demo = recording(pieces, noise=0.0001, seed=index)
+        demo.label = label
+        demos.append(demo)
+    return demos

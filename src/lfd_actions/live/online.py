@@ -19,19 +19,63 @@ made (the part before it finished) once the new part has led for
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, NamedTuple, Optional, Tuple
 
 import numpy as np
 
 from ..classify.classifier import Neighbour, vote
 from ..dataset import Demonstration
-from ..segment.motion import analyse_motion, hysteresis, runs
+from ..segment.motion import Motion, analyse_motion, raw_moving
 from ..segment.options import SegmentationOptions
 from .alignments import Alignment, StoredSet, nearest
 from .options import LiveOptions
 
 STILL = 'the arm is still'
 UNLIKE = 'the motion is unlike any stored primitive (longer than all)'
+
+
+class FinishedPart(NamedTuple):
+    """A part the tracker ended: samples [start, end), its label and vote share."""
+
+    start: int
+    end: int
+    label: str
+    confidence: float
+
+
+class View(NamedTuple):
+    """What one update sees of the stream (``PartTracker._look``)."""
+
+    n: int                  # samples so far
+    times: np.ndarray       # their times (s)
+    tail: int               # the first sample of the latest ``context`` seconds
+    motion: Motion          # the motion analysis of samples [tail, n)
+    raw: np.ndarray         # moving by the speeds' hysteresis alone, samples [tail, n)
+    moving_now: bool
+    still_from: int         # the first sample of the current rest (n while moving)
+    still_for: float        # seconds of that rest
+
+
+class Cut(NamedTuple):
+    """The part in progress cut at ``start``: what the two sides cost and may be called."""
+
+    cost: float             # raw DTW cost: a whole stored primitive before, a beginning after
+    start: int              # where the new part begins
+    end: int                # where the part before it ends (at ``start``, or where the rest before it began)
+    before: int             # label index of the part before
+    touching: bool          # no rest between them: the new part may not take ``before``
+
+    @property
+    def barred(self) -> int:
+        """The label index the new part may not have (-1: none)."""
+        return self.before if self.touching else -1
+
+
+class Weighing(NamedTuple):
+    """The latest update's weighing: the part as one primitive's beginning, and the cheapest cut."""
+
+    one_part: float
+    cut: Optional[Cut]
 
 
 @dataclass
@@ -54,17 +98,6 @@ def _interval(times: np.ndarray) -> float:
     return float(gaps[gaps.size // 2]) if gaps.size else 0.025
 
 
-def raw_moving(motion, options: SegmentationOptions) -> np.ndarray:
-    """Moving by the speeds' hysteresis alone (no minimum durations): the latest guess."""
-    high = ((motion.tool_speed > options.tool_speed_start)
-            | (motion.joint_speed > options.joint_speed_start)
-            | (motion.finger_speed > options.finger_speed_start))
-    low = ((motion.tool_speed > options.tool_speed_stop)
-           | (motion.joint_speed > options.joint_speed_stop)
-           | (motion.finger_speed > options.finger_speed_stop))
-    return hysteresis(high, low)
-
-
 class PartTracker:
     """The online partition of one stream (see the module docstring)."""
 
@@ -75,8 +108,9 @@ class PartTracker:
         self.live = live
         self.classifier = classifier
         self.features = replace(classifier.features, drop_stale_first=False)
-        self.finished: List[Tuple[int, int, str, float]] = []
+        self.finished: List[FinishedPart] = []
         self._moving = np.zeros(0, dtype=bool)
+        self._stopped = np.zeros(0, dtype=bool)   # the stops (instants of rest inside a motion)
         self._start: Optional[int] = None
         self._starts: Dict[int, Alignment] = {}
         self._previous = -1          # label index of the part before, when it touches this one
@@ -103,17 +137,56 @@ class PartTracker:
 
     # -- one update ------------------------------------------------------------------
     def update(self, rows: np.ndarray, base: int) -> Decision:
+        """What the arm is doing after the samples ``rows`` (the stream since its start).
+
+        ``base`` is the first sample to use (1 after a stale first sample).
+        The steps, each a method below:
+
+        1. ``_look``: the motion analysis of the latest ``context`` seconds
+           (moving or still, the proposals, how long the arm has been still);
+        2. ``_begin``: a part starts when the arm starts to move (idle till then);
+           one longer than ``max_segment`` is ended;
+        3. ``_follow``: alignments for the part's start and the proposals after
+           it, extended by the new samples;
+        4. ``_weigh``: the part in progress as one stored primitive's beginning
+           against the same samples cut at a proposal (the cheapest ``Cut``);
+        5. ``_commit``: a cut whose new part has led for ``commit_after`` ends
+           the part before it;
+        6. ``_decide``: the label shown, its vote share and progress;
+        7. ``_settle``: a part at rest is over once far enough through its
+           match, or after ``hold`` seconds still.
+
+        Returns the ``Decision``: the label (None: idle, with the reason), and
+        where the part began.
+        """
+        view = self._look(rows, base)
+        if not self._begin(view, base):
+            return Decision(reason=STILL)
+        start = self._start
+        if view.times[view.n - 1] - view.times[start] > self.options.max_segment:
+            self._finish_part(rows, start, view.n, -1)
+            return Decision(reason=STILL, moving=view.moving_now)
+        self._follow(rows, view, start)
+        cut = self._weigh(view, start)
+        start, cut = self._commit(rows, view, start, cut)
+        decision = self._decide(cut, view.moving_now)
+        return self._settle(rows, view, start, decision)
+
+    def _look(self, rows: np.ndarray, base: int) -> 'View':
+        """Step 1: the motion of the latest ``context`` seconds, and how long the arm is still."""
         n = rows.shape[0]
         if self._moving.shape[0] < n:
-            grown = np.zeros(max(n, 2 * self._moving.shape[0]), dtype=bool)
-            grown[:self._moving.shape[0]] = self._moving
-            self._moving = grown
+            size = max(n, 2 * self._moving.shape[0])
+            self._moving, self._stopped = (np.concatenate([mask, np.zeros(size - mask.shape[0], bool)])
+                                           for mask in (self._moving, self._stopped))
         times = rows[:, 0]
         interval = _interval(times)
         self._lead = int(round(self.options.lead_in / interval))
         tail = max(base, n - int(round(self.live.context / interval)))
         motion = analyse_motion(Demonstration(rows[tail:n]), self.options, self.features)
         self._moving[tail:n] = motion.moving
+        self._stopped[tail:n] = False
+        self._stopped[[tail + c for c in motion.stops]] = True
         raw = raw_moving(motion, self.options)
         moving_now = bool(raw[-1])
         if moving_now:
@@ -122,35 +195,51 @@ class PartTracker:
             moving_at = np.flatnonzero(raw)
             still_from = tail + int(moving_at[-1]) + 1 if moving_at.size else tail
         still_for = float(times[n - 1] - times[still_from]) if still_from < n else 0.0
+        return View(n, times, tail, motion, raw, moving_now, still_from, still_for)
 
-        if self._start is None:
-            if not moving_now:
-                return Decision(reason=STILL)
-            onset = tail + _last_run_start(raw)
-            earliest = max(base, self.finished[-1][1] if self.finished else 0)
-            start = onset
-            while start > earliest and times[onset] - times[start - 1] <= self.options.lead_in + 1e-9:
-                start -= 1
-            self._start = start
-            self._starts = {}
-            self._previous = -1
-        start = self._start
-        if times[n - 1] - times[start] > self.options.max_segment:
-            self._finish_part(rows, start, n, -1)
-            return Decision(reason=STILL, moving=moving_now)
+    def _begin(self, view: 'View', base: int) -> bool:
+        """Step 2: whether a part is in progress; one starts when the arm starts to move.
 
-        proposals = self._proposals(motion, raw, tail, start, times, n)
-        self._keep(start, proposals, tail)
+        It begins ``lead_in`` before the motion (the rest stored primitives
+        begin with), never before the last finished part's end.
+        """
+        if self._start is not None:
+            return True
+        if not view.moving_now:
+            return False
+        times = view.times
+        onset = view.tail + _last_run_start(view.raw)
+        earliest = max(base, self.finished[-1].end if self.finished else 0)
+        start = onset
+        while start > earliest and times[onset] - times[start - 1] <= self.options.lead_in + 1e-9:
+            start -= 1
+        self._start = start
+        self._starts = {}
+        self._previous = -1
+        return True
+
+    def _follow(self, rows: np.ndarray, view: 'View', start: int) -> None:
+        """Step 3: the alignments of the part's start and of the proposals after it, brought up to date."""
+        proposals = self._proposals(view.motion, view.raw, view.tail, start, view.times, view.n)
+        self._keep(start, proposals, view.tail)
         for alignment in self._starts.values():
             alignment.extend(rows)
 
+    def _weigh(self, view: 'View', start: int) -> Optional['Cut']:
+        """Step 4: the cheapest cut, if any is cheaper than the part as one primitive's beginning.
+
+        A cut at a proposal costs a whole stored primitive before it (up to
+        it, or up to the rest before it) plus the beginning of one after it;
+        parts that touch may not share a label. A cut whose new part has not
+        yet shown enough to be named is no cut (yet).
+        """
         current = self._starts[start]
         one_part = current.prefix_costs(self._previous).min()
-        best = (one_part, None, None, -1, True)
+        best: Optional[Cut] = None
         for c, alignment in self._starts.items():
             if c == start or alignment.rows == 0:
                 continue
-            for end in self._ends(start, c, times):
+            for end in self._ends(start, c, view.times):
                 whole = current.whole_cost(end)
                 if whole is None:
                     continue
@@ -159,38 +248,54 @@ class PartTracker:
                     whole[self._previous] = np.inf
                 touching = self._touching(end, c)
                 cost, before = _cut_cost(whole, alignment.prefix_costs(), touching)
-                if cost < best[0]:
-                    best = (cost, c, end, before, touching)
-        self.last_weighing = (one_part, best)
-        _, cut, end, before, touching = best
-        exclude = before if touching else -1   # the label the new part may not have
-        if cut is not None and not self._nameable(self._starts[cut], exclude):
-            cut = None  # too little evidence since the cut to tell what it is
-        if cut is not None and times[n - 1] - times[cut] >= self.live.commit_after:
-            self._finish_part(rows, start, end, before)
-            self._start = start = cut
-            self._previous = exclude
-            self._starts = {c: a for c, a in self._starts.items() if c >= cut}
-            current = self._starts[cut]
-            cut = None
-        shown_as, barred = (self._starts[cut], exclude) if cut is not None else (current, self._previous)
+                if cost < (best.cost if best is not None else one_part):
+                    best = Cut(cost, c, end, before, touching)
+        self.last_weighing = Weighing(one_part, best)
+        if best is not None and not self._nameable(self._starts[best.start], best.barred):
+            return None  # too little evidence since the cut to tell what it is
+        return best
+
+    def _commit(self, rows: np.ndarray, view: 'View', start: int,
+                cut: Optional['Cut']) -> Tuple[int, Optional['Cut']]:
+        """Step 5: a cut led for ``commit_after`` ends the part before it; (the part's start, the cut left)."""
+        if cut is None or view.times[view.n - 1] - view.times[cut.start] < self.live.commit_after:
+            return start, cut
+        self._finish_part(rows, start, cut.end, cut.before)
+        self._start = cut.start
+        self._previous = cut.barred
+        self._starts = {c: a for c, a in self._starts.items() if c >= cut.start}
+        return cut.start, None
+
+    def _decide(self, cut: Optional['Cut'], moving_now: bool) -> Decision:
+        """Step 6: the label shown: the new part's after a cut not yet made, else the part's.
+
+        A part not named before is named only once ``_first_name`` allows it.
+        """
+        if cut is not None:
+            shown_as, barred = self._starts[cut.start], cut.barred
+        else:
+            shown_as, barred = self._starts[self._start], self._previous
         decision = self._named(shown_as, barred)
         decision.moving = moving_now
         if decision.label is not None and decision.start not in self._named_starts:
             if not self._first_name(shown_as, decision, barred):
-                decision = Decision(reason='starting to move', moving=moving_now)
-            else:
-                self._named_starts.add(decision.start)
+                return Decision(reason='starting to move', moving=moving_now)
+            self._named_starts.add(decision.start)
         if decision.label is not None:
             self._shown[decision.start] = decision.label
-        if not moving_now and still_for >= self.options.min_pause:
-            if decision.progress >= self.live.done_progress or still_for >= self.live.hold:
-                self._finish_part(rows, start, max(start + 1, still_from), -1)
-                self._start = None
-                self._starts = {}
-                return Decision(reason=STILL)
-            if decision.label is not None:
-                decision.reason = 'holding still'
+        return decision
+
+    def _settle(self, rows: np.ndarray, view: 'View', start: int, decision: Decision) -> Decision:
+        """Step 7: a part still for ``min_pause`` is over when ``done_progress`` through, or after ``hold``."""
+        if view.moving_now or view.still_for < self.options.min_pause:
+            return decision
+        if decision.progress >= self.live.done_progress or view.still_for >= self.live.hold:
+            self._finish_part(rows, start, max(start + 1, view.still_from), -1)
+            self._start = None
+            self._starts = {}
+            return Decision(reason=STILL)
+        if decision.label is not None:
+            decision.reason = 'holding still'
         return decision
 
     def _proposals(self, motion, raw, tail, start, times, n) -> List[int]:
@@ -230,17 +335,17 @@ class PartTracker:
         return [e for e in ends if times[e - 1] - times[start] >= shortest]
 
     def _touching(self, end: int, cut: int) -> bool:
-        """Whether parts [.., end) and [cut, ..) follow one another with no pause between them.
+        """Whether parts [.., end) and [cut, ..) follow one another with the arm never at rest between.
 
         Only such neighbours are kept apart in label (one motion is not cut
-        into two of a kind). A pause between two motions, the stream's own
-        ``moving`` saying so, lets the next one be named freely: unlike a
-        recorded chain the stream holds motions that are no stored
-        primitive (the approach to a start pose, homing) and repeats (two
-        pushes), and the label such a motion got must not forbid the next's.
+        into two of a kind), as ``-g`` keeps them. A pause or a stop between
+        them (the stream's own motion analysis saying so) lets the next one
+        be named freely: a repeat (two pushes), and, unlike a recorded
+        chain, motions that are no stored primitive (the approach to a start
+        pose, homing) whose label must not forbid the next's.
         """
         moving = self._moving
-        return end == cut and bool(moving[cut - 1]) and bool(moving[cut])
+        return end == cut and bool(moving[cut - 1]) and bool(moving[cut]) and not self._stopped[cut]
 
     def _nameable(self, alignment: Alignment, exclude: int) -> bool:
         """Whether a new part has shown enough to be named (its motion, its vote)."""
@@ -316,7 +421,7 @@ class PartTracker:
             name, confidence = result.label, float(result.confidence)
         else:
             name, confidence = (self.stored.labels[label] if label >= 0 else IDLE_NAME), 0.0
-        self.finished.append((start, end, name, confidence))
+        self.finished.append(FinishedPart(start, end, name, confidence))
 
 
 IDLE_NAME = 'idle'

@@ -90,6 +90,21 @@ def hysteresis(high: np.ndarray, low: np.ndarray) -> np.ndarray:
     return moving
 
 
+def speeds_moving(tool_speed: np.ndarray, joint_speed: np.ndarray, finger_speed: np.ndarray,
+                  options: SegmentationOptions) -> np.ndarray:
+    """Moving by the speeds' hysteresis: from any above its start threshold till all are below their stop's."""
+    high = ((tool_speed > options.tool_speed_start) | (joint_speed > options.joint_speed_start)
+            | (finger_speed > options.finger_speed_start))
+    low = ((tool_speed > options.tool_speed_stop) | (joint_speed > options.joint_speed_stop)
+           | (finger_speed > options.finger_speed_stop))
+    return hysteresis(high, low)
+
+
+def raw_moving(motion: 'Motion', options: SegmentationOptions) -> np.ndarray:
+    """Moving by the speeds' hysteresis alone (no minimum durations): the live recogniser's latest guess."""
+    return speeds_moving(motion.tool_speed, motion.joint_speed, motion.finger_speed, options)
+
+
 def runs(mask: np.ndarray) -> List[Tuple[int, int, bool]]:
     """Maximal runs [a, b) of equal values: (a, b, value)."""
     n = mask.shape[0]
@@ -147,11 +162,7 @@ def analyse_motion(demo: Demonstration, options: SegmentationOptions = Segmentat
     joint_speed = window_speed(arm, times, half)
     finger_speed = np.maximum(window_speed(joint_positions[:, 6], times, half),
                               window_speed(joint_positions[:, 7], times, half)) if n else np.zeros(0)
-    high = ((tool_speed > options.tool_speed_start) | (joint_speed > options.joint_speed_start)
-            | (finger_speed > options.finger_speed_start))
-    low = ((tool_speed > options.tool_speed_stop) | (joint_speed > options.joint_speed_stop)
-           | (finger_speed > options.finger_speed_stop))
-    moving = hysteresis(high, low)
+    moving = speeds_moving(tool_speed, joint_speed, finger_speed, options)
     # A window difference widens a motion by the window and narrows a pause
     # by as much: compare true durations.
     widening = 2 * half * interval

@@ -81,8 +81,14 @@ def test_an_update_costs_the_same_however_long_the_stream_has_run(classifier, mo
             oldest = min(tracker._starts)
             assert long.samples[len(work) - 1, 0] - long.samples[oldest, 0] <= \
                 recogniser.options.max_segment + live.context
+    # A new start is aligned over at most the latest context (the rest only
+    # with the new rows): no update costs more than aligning every start
+    # followed over the whole context, and the work does not grow.
+    stored_rows = sum(len(p.features[::recogniser.options.search_stride]) for p in classifier.stored_)
+    context_rows = live.context / 0.1 + 1
+    assert max(work) <= (live.max_starts + 1) * context_rows * stored_rows
     third = len(work) // 3
-    assert max(work[-third:]) <= 2 * max(work[:third])
+    assert sum(work[-third:]) <= 1.5 * sum(work[:third])
     assert len(recogniser.update().parts) >= 8
 
 

@@ -3,40 +3,16 @@ part where it never does, and a grasp (open, hold, close) always one part."""
 import pytest
 
 from lfd_actions.classify.classifier import KNeighborsDTW
-from lfd_actions.classify.synthetic import FINGERS_CLOSED, FINGERS_OPEN
 from lfd_actions.segment.motion import analyse_motion
 from lfd_actions.segment.options import SegmentationOptions
 from lfd_actions.segment.segmentation import segment_and_classify
 
-from motion_recordings import FORWARD, SIDE, STILL, UP, recording
-
-OPENING = (FINGERS_OPEN - FINGERS_CLOSED) / 0.8   # rad/s: the hand opens in 0.8 s
-
-
-def lift(scale=1.0):
-    return (2.0 * scale, UP / scale, 0)
-
-
-def grasp(hold=0.6):
-    return [(0.8, STILL, OPENING), (hold, STILL, 0), (0.8, STILL, -OPENING)]
+from motion_recordings import FORWARD, OPENING, STILL, UP, grasp, lift, recording, stored_primitives
 
 
 @pytest.fixture(scope='module')
 def classifier():
-    """Three of each primitive, 0.2 m each (a grasp: open, hold 0.6 s, close)."""
-    rest = [(0.5, STILL, 0)]
-    stored = []
-    for scale in (0.8, 1.0, 1.25):
-        stored.append(('lift', rest + [lift(scale)] + rest))
-        stored.append(('push', rest + [(2.0 * scale, FORWARD / scale, 0)] + rest))
-        stored.append(('sweep', rest + [(2.0 * scale, SIDE / scale, 0)] + rest))
-        stored.append(('grasp', rest + grasp(0.6 * scale) + rest))
-    demos = []
-    for index, (label, pieces) in enumerate(stored):
-        demo = recording(pieces, noise=0.0001, seed=index)
-        demo.label = label
-        demos.append(demo)
-    return KNeighborsDTW().fit(demos)
+    return KNeighborsDTW().fit(stored_primitives())
 
 
 def labels(classifier, pieces, **options):
