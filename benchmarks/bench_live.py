@@ -3,11 +3,15 @@
 
 Sections (each printed as a table and written to ``--output`` as JSON):
 
-* ``real``: the segmentation benchmark's real chains (``bench_segmentation``:
-  the same folds, modes and seeds, 3 primitives), each replayed sample by
-  sample at its own time stamps through the live recogniser with an update
-  every 0.1 s (``classify_action -g --online`` does the same), the classifier
-  trained on the other fold. Frame accuracy, median delay, early fraction,
+* ``real``: the segmentation benchmark's real chains of 3 primitives, drawn
+  as a person makes them (``real_folds``: the same folds, holds and seeds),
+  each replayed sample by sample at its own time stamps through the live
+  recogniser with an update every 0.1 s (``classify_action -g --online``
+  does the same). Every choice among ``CANDIDATES`` (the live settings) is
+  made on one fold's chains, its own primitives stored, by frame accuracy,
+  and reported on the other fold's chains (the reported fold's other
+  primitives and all of the choosing fold stored): chosen on A, reported on
+  B, and the other way round. Frame accuracy, median delay, early fraction,
   flips per primitive, update time, and the final partitions' exact rate
   (which is ``-g``'s).
 * ``sim``: the same on the simulator's chains (the scripted demonstrator,
@@ -40,26 +44,36 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 sys.path.insert(0, os.path.join(ROOT, 'src'))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from bench_segmentation import (DEFAULT_DATASET, FOLDS, MODES, REAL, chains_for, load,  # noqa: E402
-                                read_chain_file, simulate_chains)
+from bench_segmentation import DEFAULT_DATASET, read_chain_file, simulate_chains  # noqa: E402
 from lfd_actions.classify.classifier import KNeighborsDTW  # noqa: E402
 from lfd_actions.dataset import Demonstration, read_dataset  # noqa: E402
 from lfd_actions.live.evaluation import LiveSummary, replay, score  # noqa: E402
+from lfd_actions.live.options import LiveOptions  # noqa: E402
 from lfd_actions.live.recogniser import LiveRecogniser  # noqa: E402
 from lfd_actions.segment.chaining import random_chains  # noqa: E402
+from lfd_actions.segment.folds import HOLDS, unseen  # noqa: E402
+from lfd_actions.segment.options import SegmentationOptions  # noqa: E402
+from real_folds import SELECT_SEED, available, classifier_for, load, real_folds, report_cases  # noqa: E402
 from lfd_actions.segment.segmentation import segment_and_classify  # noqa: E402
 
 TARGETS = {'frame_accuracy': ('>=', 0.90), 'median_delay': ('<=', 1.0), 'early_fraction': ('>=', 0.8),
            'flips_per_primitive': ('<=', 0.3)}
+CANDIDATES = {
+    # name: changes to LiveOptions; the first is the default, and wins ties.
+    'default': {},
+    'first_margin 0 (named at the first strict lead)': {'first_margin': 0.0},
+    'first_margin 0.05': {'first_margin': 0.05},
+    'commit_after 0.5 s': {'commit_after': 0.5},
+    'stick 0.25 (a stickier label)': {'stick': 0.25},
+}
 
 
-def measure(classifier, recordings) -> dict:
-    """recordings: [(demo, labels, boundaries)] -> the live figures and the final exact rate."""
-    recogniser = LiveRecogniser(classifier)
+def measure(recordings, live: LiveOptions = LiveOptions()) -> dict:
+    """recordings: [(classifier, demo, labels, boundaries)] -> the live figures and the final exact rate."""
     summary = LiveSummary()
     exact = 0
-    for demo, labels, boundaries in recordings:
-        result = replay(recogniser, demo)
+    for classifier, demo, labels, boundaries in recordings:
+        result = replay(LiveRecogniser(classifier, SegmentationOptions(), live), demo)
         summary.primitives.extend(score(result.timeline, demo, labels, boundaries))
         summary.update_seconds.extend(result.update_seconds)
         exact += result.final.labels == list(labels)
@@ -82,18 +96,31 @@ def report(section: str, name: str, row: dict) -> None:
           f'{100 * row["frame_accuracy_all"]:.1f}%, delay {row["median_delay_from_start"]:.2f} s)', flush=True)
 
 
+def frame_accuracy(live: LiveOptions, chosen_on) -> float:
+    """What a choice is made by: the share of the chains' moving time named right."""
+    return measure([(classifier_for(c), c.chain.demo, c.chain.labels, c.chain.boundaries)
+                    for c in chosen_on], live)['frame_accuracy']
+
+
 def real_section(arguments) -> Dict[str, dict]:
+    """Each fold reported with the live settings chosen on the other (``lfd_actions.segment.folds``)."""
+    folds = real_folds()
+    by_name = {fold.name: fold for fold in folds}
+    candidates = {name: LiveOptions(**changes) for name, changes in CANDIDATES.items()}
     rows = {}
-    for fold, (chained, trained) in FOLDS.items():
-        if fold not in arguments.folds:
+    for choice in unseen(folds, candidates, frame_accuracy, arguments.select_count, 3, SELECT_SEED):
+        if choice.reported not in arguments.folds:
             continue
-        classifier = KNeighborsDTW().fit(load(trained))
-        pool = load(chained)
-        for mode in MODES:
-            # The segmentation benchmark's 3-primitive chains: the same seeds.
-            chains = chains_for(pool, 3, mode, arguments.count, 2016 + 10 * 3 + len(mode))
-            name = f'fold {fold}, {mode}'
-            rows[name] = measure(classifier, [(c.demo, c.labels, c.boundaries) for c in chains])
+        print(f'chosen on fold {choice.chosen_on} ({arguments.select_count} chains of 3 per hold, '
+              f'its own primitives stored), to report on fold {choice.reported}:', flush=True)
+        for name, value in choice.scores.items():
+            print(f'    frames {100 * value:5.1f}%  {name}{"   <- chosen" if name == choice.chosen else ""}')
+        for hold in HOLDS:
+            made = report_cases(by_name[choice.reported], by_name[choice.chosen_on], arguments.count, 3, hold)
+            name = f'fold {choice.reported}, {hold}'
+            rows[name] = measure([(classifier_for(c), c.chain.demo, c.chain.labels, c.chain.boundaries)
+                                  for c in made], candidates[choice.chosen])
+            rows[name].update(chosen_on=choice.chosen_on, chosen=choice.chosen, choice_scores=choice.scores)
             report('real chains', name, rows[name])
     return rows
 
@@ -105,8 +132,8 @@ def sim_section(arguments) -> Dict[str, dict]:
         for mode, pauses in (('no pause', False), ('pause', True)):
             path = os.path.join(folder, f'sim_{mode.replace(" ", "_")}.csv')
             simulate_chains(path, 3, arguments.sim_count, pauses, 5150 + 30 + pauses)
-            recordings = [(demo, demo.labels, truth) for demo, truth in read_chain_file(path, None)]
-            rows[mode] = measure(classifier, recordings)
+            recordings = [(classifier, demo, demo.labels, truth) for demo, truth in read_chain_file(path, None)]
+            rows[mode] = measure(recordings)
             report('sim chains', mode, rows[mode])
     return rows
 
@@ -188,15 +215,17 @@ def cost_section(arguments) -> dict:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--output', help='write the figures as JSON here')
-    parser.add_argument('--count', type=int, default=40, help='real chains per fold and mode (default 40)')
+    parser.add_argument('--count', type=int, default=40, help='real chains reported per fold and hold (default 40)')
     parser.add_argument('--sim-count', type=int, default=10, help='simulated chains per mode (default 10)')
     parser.add_argument('--long-count', type=int, default=4, help='60 s recordings for the cost (default 4)')
-    parser.add_argument('--folds', default='AB', help='folds of the real chains (default AB)')
+    parser.add_argument('--folds', default='AB', help='folds of the real chains reported (default AB)')
+    parser.add_argument('--select-count', type=int, default=20,
+                        help='real chains per hold a choice is made on (default 20)')
     parser.add_argument('--sections', default='real,sim,cost', help='which sections to run')
     arguments = parser.parse_args(argv)
     sections = arguments.sections.split(',')
-    if {'real', 'cost'} & set(sections) and not os.path.isfile(os.path.join(REAL, 'test_set_3.csv')):
-        print(f'the real demonstrations are not in {REAL}: skipping real and cost')
+    if {'real', 'cost'} & set(sections) and not available():
+        print('the real demonstrations are not there (real_folds.REAL): skipping real and cost')
         sections = [s for s in sections if s not in ('real', 'cost')]
     results = {'date': time.strftime('%Y-%m-%d'), 'targets': TARGETS}
     if 'real' in sections:

@@ -16,16 +16,19 @@ Sections (each printed as a table and written to ``--output`` as JSON):
 * ``synthetic`` (not run by default): the same on chains of
   ``lfd_actions.classify.synthetic`` primitives, the stand-in used before the
   simulator existed.
-* ``real``: chains of real demonstrations (``lfd_actions.segment.chaining``), 2 to 5
-  primitives, without pauses (each primitive's own rest trimmed, a 0.2 s
-  transition between them) and with pauses (as recorded, plus 1 to 2 s of
-  rest), classifier trained on other files than the ones chained: fold A
-  chains test_set_3 and trains on every other labelled file; fold B chains
-  test_set_1 + test_set_2 and trains on test_set_3 + demo_set (extra_set
-  copies grasps of test_set_1 and is left out). ``oracle`` is the exact rate
-  when cut where the chain was joined: what classification alone allows.
-* ``variants``: the same, fold A, 3 primitives, for other settings (why the
-  defaults are what they are).
+* ``real``: chains of real primitives drawn as a person makes them
+  (``lfd_actions.segment.folds``: labels drawn independently, repeats
+  included; each primitive's rest trimmed; no hold, or a hold of 0 to 0.5 s
+  between primitives), on two folds that share no demonstration
+  (``real_folds``: A is test_set_3, B test_set_1 + test_set_2 + demo_set).
+  Every choice among ``CANDIDATES`` (rules, weights, thresholds) is made on
+  one fold's 3-primitive chains, its classifiers storing that fold only,
+  and reported on the other fold's chains of 2 to 5 primitives (classifiers
+  storing the reported fold's other primitives and all of the choosing
+  fold): chosen on A, reported on B, and the other way round. Each miss is
+  put down to a kind (merged repeat, split part, wrong label, boundary).
+  ``oracle`` is the exact rate when cut where the chain was joined: what
+  classification alone allows.
 * ``timing``: seconds to segment the longest real group recording.
 * ``group``: what the real group recordings are segmented into (no truth).
 
@@ -40,64 +43,53 @@ import os
 import sys
 import tempfile
 import time
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional
 
 import numpy as np
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 sys.path.insert(0, os.path.join(ROOT, 'src'))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from lfd_actions.classify.classifier import KNeighborsDTW  # noqa: E402
 from lfd_actions.classify.synthetic import PRIMITIVES, make_dataset, make_demonstration  # noqa: E402
-from lfd_actions.dataset import Demonstration, read_dataset, write_dataset  # noqa: E402
-from lfd_actions.segment.chaining import random_chains  # noqa: E402
-from lfd_actions.segment.group_evaluation import (BoundaryScore, edit_distance, line_number,  # noqa: E402
-                                                  find_sidecar, read_boundaries, sidecar_path,
-                                                  write_boundaries)
+from lfd_actions.dataset import read_dataset, write_dataset  # noqa: E402
+from lfd_actions.segment.folds import HOLDS, person_chains, unseen  # noqa: E402
+from lfd_actions.segment.group_evaluation import (MISS_KINDS, BoundaryScore, edit_distance,  # noqa: E402
+                                                  find_sidecar, line_number, miss_kind,
+                                                  read_boundaries, sidecar_path, write_boundaries)
 from lfd_actions.segment.options import SegmentationOptions  # noqa: E402
 from lfd_actions.segment.segmentation import segment_and_classify  # noqa: E402
+from real_folds import (FOLD_FILES, REAL, SELECT_SEED, available, classifier_for, load,  # noqa: E402
+                        real_folds, report_cases)
 
 DEFAULT_DATASET = os.path.join(ROOT, 'data', 'default_demonstrations.csv')
-REAL = os.path.normpath(os.environ.get('LFD_REAL_DATA', os.path.join(ROOT, '..', 'shared', 'data', 'real')))
-FOLDS = {
-    'A': (['test_set_3'], ['test_set_1', 'test_set_2', 'demo_set', 'extra_set']),
-    'B': (['test_set_1', 'test_set_2'], ['test_set_3', 'demo_set']),
-}
-MODES = {
-    # name: (pause range in seconds, trim each primitive's own rest)
-    'no pause': ((0.0, 0.0), True),
-    'pause': ((1.0, 2.0), False),
-}
-VARIANTS = {
-    'default (joint search)': {},
+CANDIDATES = {
+    # name: changes to the options; the first is the default, and wins ties.
+    'default: repeats where the arm rests, whole grasps': {},
+    'repeats across pauses only (no stops)': {'stops': False},
+    'no repeats (neighbours never share a label)': {'allow_repeats': False},
+    'a grasp may be cut between opening and closing': {'whole_grasps': False},
+    'candidates from pauses and gripper only (no dips, turns, stops)': {'dip_ratio': 0.0,
+                                                                        'turn_angle': 3.2,
+                                                                        'stops': False},
     'motion only: cut at pauses': {'method': 'motion'},
-    'joint, candidates from pauses and gripper only': {'dip_ratio': 0.0, 'turn_angle': 3.2},
-    'joint, every sample searched (search_stride 1)': {'search_stride': 1},
-    'joint, slope-constrained search DTW': {'slope_constraint': True},
-    'joint, segment_penalty 20': {'segment_penalty': 20.0},
-    'joint, max_stretch 1.5': {'max_stretch': 1.5},
-    'joint, max_stretch 3': {'max_stretch': 3.0},
-    'joint, repeats allowed across pauses': {'allow_repeats': True},
-    'joint, part_cost per_sample': {'part_cost': 'per_sample'},
+    'part_cost per_sample': {'part_cost': 'per_sample'},
+    'max_stretch 1.5': {'max_stretch': 1.5},
+    'max_stretch 3': {'max_stretch': 3.0},
 }
 
 
-def load(names: Sequence[str]) -> List[Demonstration]:
-    demos = []
-    for name in names:
-        demos.extend(d for d in read_dataset(os.path.join(REAL, name + '.csv')) if d.label)
-    return demos
-
-
-def score(classifier, recordings, options: SegmentationOptions, oracle_parts=None) -> dict:
-    """recordings: [(demo, true boundaries or None)] -> the metrics."""
-    exact = oracle = 0
+def score(recordings, options: SegmentationOptions, oracle: bool = False) -> dict:
+    """recordings: [(classifier, demo, true boundaries or None, true parts or None)] -> the metrics."""
+    exact = right_when_cut = 0
     edits = 0
     boundaries = BoundaryScore()
     known = False
     seconds = []
     failures = []
-    for index, (demo, truth) in enumerate(recordings):
+    misses = {kind: 0 for kind in MISS_KINDS}
+    for classifier, demo, truth, parts in recordings:
         started = time.perf_counter()
         result = segment_and_classify(classifier, demo, options)
         seconds.append(time.perf_counter() - started)
@@ -106,11 +98,14 @@ def score(classifier, recordings, options: SegmentationOptions, oracle_parts=Non
         if truth is not None:
             known = True
             boundaries.add(result.boundaries, truth)
+            kind = miss_kind(result.labels, result.boundaries, demo.labels, truth)
+            if kind:
+                misses[kind] += 1
         if result.labels != demo.labels and len(failures) < 5:
             failures.append(f'{"|".join(demo.labels)} -> {"|".join(result.labels) or "-"}')
-        if oracle_parts is not None:
-            labels = [classifier.classify(demo.sliced(a, b)).label for a, b in oracle_parts[index]]
-            oracle += labels == demo.labels
+        if oracle:
+            labels = [classifier.classify(demo.sliced(a, b)).label for a, b in parts]
+            right_when_cut += labels == demo.labels
     total = len(recordings)
     row = {
         'total': total,
@@ -122,16 +117,11 @@ def score(classifier, recordings, options: SegmentationOptions, oracle_parts=Non
         'seconds_mean': float(np.mean(seconds)) if seconds else None,
         'seconds_max': float(np.max(seconds)) if seconds else None,
         'failures': failures,
+        'misses': misses if known else None,
     }
-    if oracle_parts is not None:
-        row['oracle_exact'] = oracle / total if total else None
+    if oracle:
+        row['oracle_exact'] = right_when_cut / total if total else None
     return row
-
-
-def chains_for(pool, primitives: int, mode: str, count: int, seed: int):
-    pause, trim = MODES[mode]
-    rng = np.random.default_rng(seed)
-    return random_chains(pool, count, primitives, rng, pause=pause, trim=trim)
 
 
 def read_chain_file(path: str, boundaries_path: Optional[str]):
@@ -151,10 +141,10 @@ def sim_section(arguments, options) -> Dict[str, dict]:
         recordings = read_chain_file(arguments.chains, arguments.boundaries)
         by_length: Dict[str, list] = {}
         for demo, truth in recordings:
-            by_length.setdefault(str(len(demo.labels)), []).append((demo, truth))
+            by_length.setdefault(str(len(demo.labels)), []).append((classifier, demo, truth, None))
         rows = {}
         for n, recordings_n in sorted(by_length.items()):
-            rows[f'{n} primitives'] = score(classifier, recordings_n, options)
+            rows[f'{n} primitives'] = score(recordings_n, options)
             report('sim (' + os.path.basename(arguments.chains) + ')', f'{n} primitives',
                    rows[f'{n} primitives'])
         return {'input': arguments.chains, 'rows': rows}
@@ -165,9 +155,10 @@ def sim_section(arguments, options) -> Dict[str, dict]:
             for n in arguments.lengths:
                 path = os.path.join(folder, f'sim_{n}_{mode.replace(" ", "_")}.csv')
                 parts = simulate_chains(path, n, count_for(arguments, n), pauses, 5150 + 10 * n + pauses)
-                recordings = read_chain_file(path, None)
+                recordings = [(classifier, demo, truth, true_parts) for (demo, truth), true_parts
+                              in zip(read_chain_file(path, None), parts)]
                 name = f'{mode}, {n} primitives'
-                rows[name] = score(classifier, recordings, options, parts)
+                rows[name] = score(recordings, options, oracle=True)
                 report('sim (simulator)', name, rows[name])
     return {'input': 'the scripted demonstrator on the simulator, in-process', 'rows': rows}
 
@@ -213,15 +204,17 @@ def synthetic_section(arguments, options) -> Dict[str, dict]:
     pool = [make_demonstration(label, rng) for label in PRIMITIVES * 10]
     rows = {}
     with tempfile.TemporaryDirectory() as folder:
-        for mode in MODES:
+        for number, (mode, hold) in enumerate(HOLDS.items()):
             for n in arguments.lengths:
-                chains = chains_for(pool, n, mode, count_for(arguments, n), 7000 + 10 * n + len(mode))
+                chains = person_chains(pool, count_for(arguments, n), n,
+                                       np.random.default_rng(7000 + 10 * n + number), hold)
                 path = os.path.join(folder, f'chains_{n}_{mode.replace(" ", "_")}.csv')
                 write_dataset(path, [c.demo for c in chains])
                 write_boundaries(sidecar_path(path), [c.boundaries for c in chains])
-                recordings = read_chain_file(path, None)
+                recordings = [(classifier, demo, truth, c.parts) for (demo, truth), c
+                              in zip(read_chain_file(path, None), chains)]
                 name = f'{mode}, {n} primitives'
-                rows[name] = score(classifier, recordings, options, [c.parts for c in chains])
+                rows[name] = score(recordings, options, oracle=True)
                 report('synthetic stand-ins', name, rows[name])
     return {'input': 'synthetic stand-ins (lfd_actions.classify.synthetic), not the simulator', 'rows': rows}
 
@@ -230,40 +223,43 @@ def count_for(arguments, primitives: int) -> int:
     return arguments.count3 if primitives == 3 else arguments.count
 
 
-def real_section(arguments, options) -> Dict[str, dict]:
-    rows = {}
-    for fold, (chained, trained) in FOLDS.items():
-        if fold not in arguments.folds:
+def exact_rate(options: SegmentationOptions, chosen_on) -> float:
+    """What a choice is made by: the share of chains whose labels come out exactly right."""
+    return float(np.mean([segment_and_classify(classifier_for(case), case.chain.demo, options).labels
+                          == case.chain.labels for case in chosen_on]))
+
+
+def real_section(arguments, options) -> dict:
+    """Each fold reported with the candidate chosen on the other (``lfd_actions.segment.folds``)."""
+    folds = real_folds()
+    by_name = {fold.name: fold for fold in folds}
+    candidates = {name: dataclasses.replace(options, **changes) for name, changes in CANDIDATES.items()}
+    result = {}
+    for choice in unseen(folds, candidates, exact_rate, arguments.select_count, 3, SELECT_SEED):
+        if choice.reported not in arguments.folds:
             continue
-        classifier = KNeighborsDTW().fit(load(trained))
-        pool = load(chained)
-        for mode in MODES:
+        print(f'chosen on fold {choice.chosen_on} ({arguments.select_count} chains of 3 per hold, '
+              f'its own primitives stored), to report on fold {choice.reported}:', flush=True)
+        for name, value in choice.scores.items():
+            print(f'    {100 * value:5.1f}%  {name}{"   <- chosen" if name == choice.chosen else ""}')
+        chosen = candidates[choice.chosen]
+        rows = {}
+        for hold in HOLDS:
             for n in arguments.lengths:
-                chains = chains_for(pool, n, mode, count_for(arguments, n), 2016 + 10 * n + len(mode))
-                recordings = [(c.demo, c.boundaries) for c in chains]
-                name = f'fold {fold}, {mode}, {n} primitives'
-                rows[name] = score(classifier, recordings, options, [c.parts for c in chains])
-                report('real chains', name, rows[name])
-    return rows
-
-
-def variants_section(arguments, options) -> Dict[str, dict]:
-    chained, trained = FOLDS['A']
-    classifier = KNeighborsDTW().fit(load(trained))
-    pool = load(chained)
-    rows = {}
-    for mode in MODES:
-        chains = chains_for(pool, 3, mode, arguments.count, 2016 + 30 + len(mode))
-        recordings = [(c.demo, c.boundaries) for c in chains]
-        for name, changes in VARIANTS.items():
-            key = f'{name}; {mode}'
-            rows[key] = score(classifier, recordings, dataclasses.replace(options, **changes))
-            report('variants (fold A, 3 primitives)', key, rows[key])
-    return rows
+                made = report_cases(by_name[choice.reported], by_name[choice.chosen_on],
+                                    count_for(arguments, n), n, hold)
+                recordings = [(classifier_for(c), c.chain.demo, c.chain.boundaries, c.chain.parts)
+                              for c in made]
+                name = f'{hold}, {n} primitives'
+                rows[name] = score(recordings, chosen, oracle=True)
+                report(f'real, fold {choice.reported} (chosen on {choice.chosen_on})', name, rows[name])
+        result[f'fold {choice.reported}'] = {'chosen_on': choice.chosen_on, 'chosen': choice.chosen,
+                                             'choice_scores': choice.scores, 'rows': rows}
+    return result
 
 
 def timing_section(options) -> dict:
-    classifier = KNeighborsDTW().fit(load(FOLDS['A'][1]))
+    classifier = KNeighborsDTW().fit(load(FOLD_FILES['B']))
     groups = list(read_dataset(os.path.join(REAL, 'actions_group_test.csv')))
     longest = max(groups, key=len)
     segment_and_classify(classifier, longest, options)  # compiled and cached before timing
@@ -279,7 +275,7 @@ def timing_section(options) -> dict:
 
 
 def group_section(options) -> List[dict]:
-    classifier = KNeighborsDTW().fit(load(FOLDS['A'][0] + FOLDS['A'][1]))
+    classifier = KNeighborsDTW().fit(load(FOLD_FILES['A'] + FOLD_FILES['B'] + ('extra_set',)))
     out = []
     for demo in read_dataset(os.path.join(REAL, 'actions_group_test.csv')):
         result = segment_and_classify(classifier, demo, options)
@@ -293,9 +289,12 @@ def report(section: str, name: str, row: dict) -> None:
     def percent(value):
         return '   -  ' if value is None else f'{100 * value:5.1f}%'
     oracle = f' oracle {percent(row["oracle_exact"])}' if 'oracle_exact' in row else ''
-    print(f'{section:32s} {name:52s} n={row["total"]:3d} exact {percent(row["exact"])}{oracle} '
+    misses = row.get('misses') or {}
+    missed = ', '.join(f'{kind} {count}' for kind, count in misses.items() if count)
+    print(f'{section:32s} {name:24s} n={row["total"]:3d} exact {percent(row["exact"])}{oracle} '
           f'edit {row["edit_distance"]:.2f}  P {percent(row["boundary_precision"])} '
-          f'R {percent(row["boundary_recall"])}  {row["seconds_mean"]:.2f} s/rec', flush=True)
+          f'R {percent(row["boundary_recall"])}  {row["seconds_mean"]:.2f} s/rec'
+          f'{"  misses: " + missed if missed else ""}', flush=True)
 
 
 def main(argv=None) -> int:
@@ -309,9 +308,11 @@ def main(argv=None) -> int:
     parser.add_argument('--boundaries', help='their true boundaries (default CHAINS.boundaries or '
                         'the simulator\'s CHAINS.boundaries.jsonl)')
     parser.add_argument('--train', action='append', default=[], help='stored primitives for --chains')
-    parser.add_argument('--folds', default='AB', help='folds of the real chains (default AB)')
-    parser.add_argument('--sections', default='sim,real,variants,timing,group',
-                        help='which sections to run (default sim,real,variants,timing,group; '
+    parser.add_argument('--folds', default='AB', help='folds of the real chains reported (default AB)')
+    parser.add_argument('--select-count', type=int, default=40,
+                        help='3-primitive chains per hold a choice is made on (default 40)')
+    parser.add_argument('--sections', default='sim,real,timing,group',
+                        help='which sections to run (default sim,real,timing,group; '
                              'synthetic too on request)')
     parser.add_argument('--set', action='append', default=[], metavar='NAME=VALUE',
                         help='a segmentation option, e.g. --set max_stretch=1.5')
@@ -325,8 +326,8 @@ def main(argv=None) -> int:
         changes[name] = type(default)(value) if not isinstance(default, bool) else value == 'true'
     options = SegmentationOptions(**changes)
 
-    real_needed = {'real', 'variants', 'timing', 'group'} & set(sections)
-    if real_needed and not os.path.isfile(os.path.join(REAL, 'test_set_3.csv')):
+    real_needed = {'real', 'timing', 'group'} & set(sections)
+    if real_needed and not available():
         print(f'the real demonstrations are not in {REAL}: skipping {sorted(real_needed)}')
         sections = [s for s in sections if s not in real_needed]
 
@@ -337,8 +338,6 @@ def main(argv=None) -> int:
         results['synthetic'] = synthetic_section(arguments, options)
     if 'real' in sections:
         results['real'] = real_section(arguments, options)
-    if 'variants' in sections:
-        results['variants'] = variants_section(arguments, options)
     if 'timing' in sections:
         results['timing'] = timing_section(options)
     if 'group' in sections:

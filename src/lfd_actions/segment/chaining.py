@@ -49,11 +49,13 @@ class Chain:
     ``boundaries``: for each join, (last time of the previous primitive,
     first time of the next), on the recording's clock.
     ``parts``: sample ranges [start, end) of each primitive's own samples.
+    ``sources``: each primitive's ``source`` (where it was read from).
     """
 
     demo: Demonstration
     boundaries: List[Tuple[float, float]] = field(default_factory=list)
     parts: List[Tuple[int, int]] = field(default_factory=list)
+    sources: List[str] = field(default_factory=list)    # where each primitive came from
 
     @property
     def labels(self) -> List[str]:
@@ -197,31 +199,33 @@ def chain(demos: Sequence[Demonstration], transition: float = TRANSITION,
         length += moved.shape[0]
     samples = np.concatenate(pieces, axis=0)
     label = GROUP_SEPARATOR.join(d.label for d in demos)
-    return Chain(Demonstration(samples, label, source), boundaries, ranges)
+    return Chain(Demonstration(samples, label, source), boundaries, ranges, [d.source for d in demos])
 
 
 def random_chains(pool: Sequence[Demonstration], count: int, primitives: int,
                   rng: np.random.Generator, pause: Tuple[float, float] = (0.0, 0.0),
                   trim: bool = False, transition: float = TRANSITION,
-                  source: str = 'chain') -> List[Chain]:
+                  source: str = 'chain', repeats: bool = True) -> List[Chain]:
     """``count`` chains of ``primitives`` demonstrations drawn from ``pool``.
 
-    Labels are drawn uniformly, never the same twice in a row (two lifts in
-    a row with no pause are one lift); each demonstration at most once per
-    chain. Pauses are uniform in ``pause`` (seconds). With ``trim`` each
-    demonstration's own leading and trailing rest is cut off first.
+    Labels are drawn uniformly and independently, as a person picks the next
+    primitive, so the same label may come twice or more in a row (with
+    ``repeats`` false, never twice in a row); each demonstration at most once
+    per chain. Pauses (the holds between primitives) are uniform in
+    ``pause`` (seconds). With ``trim`` each demonstration's own leading and
+    trailing rest is cut off first.
     """
     by_label: dict = {}
     for demo in pool:
         by_label.setdefault(demo.label, []).append(demo)
     labels = sorted(by_label)
-    if len(labels) < 2 and primitives > 1:
-        raise ValueError('chains need demonstrations of at least two labels')
+    if len(labels) < 2 and primitives > 1 and not repeats:
+        raise ValueError('chains without repeats need demonstrations of at least two labels')
     chains = []
     for number in range(count):
         sequence: List[str] = []
         for _ in range(primitives):
-            choices = [label for label in labels if not sequence or label != sequence[-1]]
+            choices = [label for label in labels if repeats or not sequence or label != sequence[-1]]
             sequence.append(choices[int(rng.integers(len(choices)))])
         chosen = []
         used = set()

@@ -68,6 +68,44 @@ def match_boundaries(predicted: Sequence[Interval], truth: Sequence[Interval],
     return matched
 
 
+MISS_KINDS = ('merged repeat', 'split part', 'wrong label', 'boundary')
+
+
+def miss_kind(predicted: Sequence[str], predicted_boundaries: Sequence[Interval],
+              truth: Sequence[str], true_boundaries: Sequence[Interval],
+              tolerance: float = TOLERANCE) -> str:
+    """What went wrong with a segmentation whose labels are not exactly right ('' if they are).
+
+    * ``merged repeat``: fewer parts, as if two neighbouring parts of one label
+      were one (the truth with some repeats merged gives the labels found);
+    * ``split part``: more parts than there are (a part cut in pieces);
+    * ``wrong label``: the right parts, boundaries all within ``tolerance``,
+      a label wrong;
+    * ``boundary``: a boundary missed, misplaced or merging two different
+      labels, so that a part is named after what it wrongly holds.
+    """
+    predicted, truth = list(predicted), list(truth)
+    if predicted == truth:
+        return ''
+    if len(predicted) > len(truth):
+        return 'split part'
+    if len(predicted) < len(truth):
+        return 'merged repeat' if _merges_repeats(predicted, truth) else 'boundary'
+    matched = match_boundaries(predicted_boundaries, true_boundaries, tolerance)
+    return 'wrong label' if matched == len(true_boundaries) else 'boundary'
+
+
+def _merges_repeats(predicted: List[str], truth: List[str]) -> bool:
+    """Whether merging some neighbouring parts of one label in ``truth`` gives ``predicted``."""
+    if not predicted or not truth:
+        return not predicted and not truth
+    if predicted[0] != truth[0]:
+        return False
+    # Either truth's first part stands alone, or it is merged into the next of its label.
+    rest = _merges_repeats(predicted[1:], truth[1:])
+    return rest or (len(truth) > 1 and truth[1] == truth[0] and _merges_repeats(predicted, truth[1:]))
+
+
 @dataclass
 class BoundaryScore:
     matched: int = 0

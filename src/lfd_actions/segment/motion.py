@@ -199,14 +199,15 @@ def analyse_motion(demo: Demonstration, options: SegmentationOptions = Segmentat
     for a, b in finger_motions:
         candidates.update(c for c in (a, b) if 0 < c < n)
     arm_moving = (tool_speed > options.tool_speed_start) | (joint_speed > options.joint_speed_start)
-    grasps = _grasps(finger_motions, joint_positions[:, 6:8], arm_moving)
+    grasps = _grasps(finger_motions, joint_positions[:, 6:8], arm_moving) if options.whole_grasps else []
 
     window = max(1, int(round(options.proposal_window / interval)))
+    changes = set(_turns(used[:, 25:28], moving, window, options.turn_angle))
     for signal in (tool_speed, joint_speed):
-        candidates.update(_dips(signal, moving, window, options.dip_ratio))
-    candidates.update(_turns(used[:, 25:28], moving, window, options.turn_angle))
-
-    stops = _stops(used, times, moving, options)
+        changes.update(_dips(signal, moving, window, options.dip_ratio))
+    stops = _stops(used, times, moving, options) if options.stops else []
+    # A dip or a turn within the speed window of a stop is that stop, blurred by the window.
+    candidates.update(c for c in changes if all(abs(c - stop) > half for stop in stops))
     candidates.update(stops)
     # A gripper motion, and a grasp's opening and closing, are one event each: never cut inside.
     inside = [(a, b) for a, b in finger_motions + grasps]

@@ -17,7 +17,7 @@ PART_COSTS = ('raw', 'per_sample')
 
 
 _CHOICES = {'method': METHODS, 'part_cost': PART_COSTS}
-_FLAGS = ('allow_repeats', 'slope_constraint')
+_FLAGS = ('allow_repeats', 'stops', 'whole_grasps', 'slope_constraint')
 
 
 @dataclass(frozen=True)
@@ -45,6 +45,8 @@ class SegmentationOptions:
     slope_constraint: bool = False
     segment_penalty: float = 0.0
     allow_repeats: bool = True
+    stops: bool = True
+    whole_grasps: bool = True
     part_cost: str = 'raw'
     method: str = 'joint'
 
@@ -115,6 +117,10 @@ _MEANINGS = {
     'segment_penalty': ('m', 'added to a partition\'s cost for each part (0: none)'),
     'allow_repeats': ('', 'let neighbouring parts have the same label where the arm rests between them '
                           '(a pause or a stop; false: never)'),
+    'stops': ('', 'an instant of rest inside a motion (the speed between neighbouring samples below the '
+                  'stop thresholds) is a candidate where a repeat may be cut (false: pauses only)'),
+    'whole_grasps': ('', 'a grasp (the hand opening, holding and closing, the arm still between) and '
+                         'a gripper motion are never cut inside (false: only gripper motions)'),
     'part_cost': ('', 'raw: a part costs its DTW cost to the stored primitive (both lengths); '
                       'per_sample: as if the stored one were as long as the part (no cost per part)'),
     'method': ('', 'joint: search partitions scored by the classifier; motion: cut at pauses'),

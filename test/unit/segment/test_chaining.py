@@ -104,10 +104,13 @@ def test_trim_rest_cuts_the_rest_at_both_ends(primitives):
     assert analyse_motion(lift).moving.mean() < 0.9
 
 
-def test_random_chains_are_seeded_and_never_repeat_a_label(primitives):
-    first = random_chains(primitives, 5, 4, np.random.default_rng(1))
-    second = random_chains(primitives, 5, 4, np.random.default_rng(1))
+def test_random_chains_are_seeded_and_repeat_labels_unless_told_not_to(primitives):
+    first = random_chains(primitives, 5, 4, np.random.default_rng(1), repeats=False)
+    second = random_chains(primitives, 5, 4, np.random.default_rng(1), repeats=False)
     assert [c.demo.label for c in first] == [c.demo.label for c in second]
     for made in first:
         assert all(a != b for a, b in zip(made.labels[:-1], made.labels[1:]))
         assert len(made.labels) == 4
+    drawn = random_chains(primitives, 30, 3, np.random.default_rng(2))
+    assert any(a == b for made in drawn for a, b in zip(made.labels[:-1], made.labels[1:]))
+    assert all(len(made.sources) == 3 for made in drawn)

@@ -106,3 +106,17 @@ def test_the_sidecar_is_found_beside_the_test_file(tmp_path):
     assert find_sidecar(test).endswith('groups.csv.boundaries.jsonl')
     (tmp_path / 'groups.csv.boundaries').write_text('')
     assert find_sidecar(test).endswith('groups.csv.boundaries')
+
+
+def test_misses_are_put_down_to_their_kind():
+    from lfd_actions.segment.group_evaluation import miss_kind
+    truth = [(4.0, 4.3), (8.0, 8.3)]
+    assert miss_kind(['lift', 'lift', 'sweep'], truth, ['lift', 'lift', 'sweep'], truth) == ''
+    assert miss_kind(['lift', 'sweep'], [(8.0, 8.3)], ['lift', 'lift', 'sweep'], truth) == 'merged repeat'
+    assert miss_kind(['lift'], [], ['lift', 'lift', 'lift'], truth) == 'merged repeat'
+    assert miss_kind(['lift', 'sweep'], [(4.0, 4.3)], ['lift', 'push', 'sweep'], truth) == 'boundary'
+    assert miss_kind(['grasp', 'lift', 'grasp', 'sweep'], [(1.0, 1.0), (2.0, 2.0), (8.0, 8.3)],
+                     ['grasp', 'sweep'], [(8.0, 8.3)]) == 'split part'
+    assert miss_kind(['sweep', 'push', 'sweep'], truth, ['sweep', 'sweep', 'sweep'], truth) == 'wrong label'
+    assert miss_kind(['sweep', 'push', 'sweep'], [(4.0, 4.3), (6.0, 6.0)],
+                     ['sweep', 'sweep', 'sweep'], truth) == 'boundary'
