@@ -18,77 +18,21 @@ made (the part before it finished) once the new part has led for
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from typing import Dict, List, NamedTuple, Optional, Tuple
+from dataclasses import replace
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
 from ..classify.classifier import Neighbour, vote
 from ..dataset import Demonstration
-from ..segment.motion import Motion, analyse_motion, raw_moving
+from ..segment.motion import analyse_motion, raw_moving
 from ..segment.options import SegmentationOptions
 from .alignments import Alignment, StoredSet, nearest
 from .options import LiveOptions
+from .parts import Cut, Decision, FinishedPart, View, Weighing
 
 STILL = 'the arm is still'
 UNLIKE = 'the motion is unlike any stored primitive (longer than all)'
-
-
-class FinishedPart(NamedTuple):
-    """A part the tracker ended: samples [start, end), its label and vote share."""
-
-    start: int
-    end: int
-    label: str
-    confidence: float
-
-
-class View(NamedTuple):
-    """What one update sees of the stream (``PartTracker._look``)."""
-
-    n: int                  # samples so far
-    times: np.ndarray       # their times (s)
-    tail: int               # the first sample of the latest ``context`` seconds
-    motion: Motion          # the motion analysis of samples [tail, n)
-    raw: np.ndarray         # moving by the speeds' hysteresis alone, samples [tail, n)
-    moving_now: bool
-    still_from: int         # the first sample of the current rest (n while moving)
-    still_for: float        # seconds of that rest
-
-
-class Cut(NamedTuple):
-    """The part in progress cut at ``start``: what the two sides cost and may be called."""
-
-    cost: float             # raw DTW cost: a whole stored primitive before, a beginning after
-    start: int              # where the new part begins
-    end: int                # where the part before it ends (at ``start``, or where the rest before it began)
-    before: int             # label index of the part before
-    touching: bool          # no rest between them: the new part may not take ``before``
-
-    @property
-    def barred(self) -> int:
-        """The label index the new part may not have (-1: none)."""
-        return self.before if self.touching else -1
-
-
-class Weighing(NamedTuple):
-    """The latest update's weighing: the part as one primitive's beginning, and the cheapest cut."""
-
-    one_part: float
-    cut: Optional[Cut]
-
-
-@dataclass
-class Decision:
-    """What the tracker concluded at one update; ``label`` None: idle."""
-
-    label: Optional[str] = None
-    confidence: float = 0.0
-    progress: float = 0.0
-    start: int = 0
-    nearest: int = 0
-    reason: str = ''
-    moving: bool = False
 
 
 def _interval(times: np.ndarray) -> float:
@@ -172,7 +116,7 @@ class PartTracker:
         decision = self._decide(cut, view.moving_now)
         return self._settle(rows, view, start, decision)
 
-    def _look(self, rows: np.ndarray, base: int) -> 'View':
+    def _look(self, rows: np.ndarray, base: int) -> View:
         """Step 1: the motion of the latest ``context`` seconds, and how long the arm is still."""
         n = rows.shape[0]
         if self._moving.shape[0] < n:
@@ -197,7 +141,7 @@ class PartTracker:
         still_for = float(times[n - 1] - times[still_from]) if still_from < n else 0.0
         return View(n, times, tail, motion, raw, moving_now, still_from, still_for)
 
-    def _begin(self, view: 'View', base: int) -> bool:
+    def _begin(self, view: View, base: int) -> bool:
         """Step 2: whether a part is in progress; one starts when the arm starts to move.
 
         It begins ``lead_in`` before the motion (the rest stored primitives
@@ -218,20 +162,21 @@ class PartTracker:
         self._previous = -1
         return True
 
-    def _follow(self, rows: np.ndarray, view: 'View', start: int) -> None:
+    def _follow(self, rows: np.ndarray, view: View, start: int) -> None:
         """Step 3: the alignments of the part's start and of the proposals after it, brought up to date."""
         proposals = self._proposals(view.motion, view.raw, view.tail, start, view.times, view.n)
         self._keep(start, proposals, view.tail)
         for alignment in self._starts.values():
             alignment.extend(rows)
 
-    def _weigh(self, view: 'View', start: int) -> Optional['Cut']:
+    def _weigh(self, view: View, start: int) -> Optional[Cut]:
         """Step 4: the cheapest cut, if any is cheaper than the part as one primitive's beginning.
 
         A cut at a proposal costs a whole stored primitive before it (up to
         it, or up to the rest before it) plus the beginning of one after it;
-        parts that touch may not share a label. A cut whose new part has not
-        yet shown enough to be named is no cut (yet).
+        parts that touch may not share a label. A cut at a stop, where the arm
+        came to rest, wins once its new part can be named. A cut whose new
+        part has not yet shown enough to be named is no cut (yet).
         """
         current = self._starts[start]
         one_part = current.prefix_costs(self._previous).min()
@@ -248,6 +193,9 @@ class PartTracker:
                     whole[self._previous] = np.inf
                 touching = self._touching(end, c)
                 cost, before = _cut_cost(whole, alignment.prefix_costs(), touching)
+                if self._stopped[c] and end == c and np.isfinite(cost) \
+                        and self._nameable(alignment, -1):
+                    cost = -np.inf   # the arm came to rest: a boundary
                 if cost < (best.cost if best is not None else one_part):
                     best = Cut(cost, c, end, before, touching)
         self.last_weighing = Weighing(one_part, best)
@@ -255,8 +203,8 @@ class PartTracker:
             return None  # too little evidence since the cut to tell what it is
         return best
 
-    def _commit(self, rows: np.ndarray, view: 'View', start: int,
-                cut: Optional['Cut']) -> Tuple[int, Optional['Cut']]:
+    def _commit(self, rows: np.ndarray, view: View, start: int,
+                cut: Optional[Cut]) -> Tuple[int, Optional[Cut]]:
         """Step 5: a cut led for ``commit_after`` ends the part before it; (the part's start, the cut left)."""
         if cut is None or view.times[view.n - 1] - view.times[cut.start] < self.live.commit_after:
             return start, cut
@@ -266,7 +214,7 @@ class PartTracker:
         self._starts = {c: a for c, a in self._starts.items() if c >= cut.start}
         return cut.start, None
 
-    def _decide(self, cut: Optional['Cut'], moving_now: bool) -> Decision:
+    def _decide(self, cut: Optional[Cut], moving_now: bool) -> Decision:
         """Step 6: the label shown: the new part's after a cut not yet made, else the part's.
 
         A part not named before is named only once ``_first_name`` allows it.
@@ -285,7 +233,7 @@ class PartTracker:
             self._shown[decision.start] = decision.label
         return decision
 
-    def _settle(self, rows: np.ndarray, view: 'View', start: int, decision: Decision) -> Decision:
+    def _settle(self, rows: np.ndarray, view: View, start: int, decision: Decision) -> Decision:
         """Step 7: a part still for ``min_pause`` is over when ``done_progress`` through, or after ``hold``."""
         if view.moving_now or view.still_for < self.options.min_pause:
             return decision
