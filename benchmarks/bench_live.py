@@ -8,8 +8,8 @@ Sections (each printed as a table and written to ``--output`` as JSON):
   each replayed sample by sample at its own time stamps through the live
   recogniser with an update every 0.1 s (``classify_action -g --online``
   does the same). Every choice among ``CANDIDATES`` (the live settings) is
-  made on one fold's chains, its own primitives stored, by frame accuracy,
-  and reported on the other fold's chains (the reported fold's other
+  made on one fold's chains, its own primitives stored, by frame accuracy
+  (among the settings that meet the delay and flips targets), and reported on the other fold's chains (the reported fold's other
   primitives and all of the choosing fold stored): chosen on A, reported on
   B, and the other way round. Frame accuracy, median delay, early fraction,
   flips per primitive, update time, and the final partitions' exact rate
@@ -61,10 +61,11 @@ TARGETS = {'frame_accuracy': ('>=', 0.90), 'median_delay': ('<=', 1.0), 'early_f
 CANDIDATES = {
     # name: changes to LiveOptions; the first is the default, and wins ties.
     'default': {},
+    'min_travel 0.01 m': {'min_travel': 0.01},
+    'min_travel 0.005 m': {'min_travel': 0.005},
     'first_margin 0 (named at the first strict lead)': {'first_margin': 0.0},
     'first_margin 0.05': {'first_margin': 0.05},
     'commit_after 0.5 s': {'commit_after': 0.5},
-    'stick 0.25 (a stickier label)': {'stick': 0.25},
 }
 
 
@@ -97,9 +98,16 @@ def report(section: str, name: str, row: dict) -> None:
 
 
 def frame_accuracy(live: LiveOptions, chosen_on) -> float:
-    """What a choice is made by: the share of the chains' moving time named right."""
-    return measure([(classifier_for(c), c.chain.demo, c.chain.labels, c.chain.boundaries)
-                    for c in chosen_on], live)['frame_accuracy']
+    """What a choice is made by: the share of the chains' moving time named right.
+
+    A setting that misses the delay or the flips target (``TARGETS``) ranks
+    below every one that meets both.
+    """
+    row = measure([(classifier_for(c), c.chain.demo, c.chain.labels, c.chain.boundaries)
+                   for c in chosen_on], live)
+    admissible = row['median_delay'] <= TARGETS['median_delay'][1] and \
+        row['flips_per_primitive'] <= TARGETS['flips_per_primitive'][1]
+    return row['frame_accuracy'] - (0.0 if admissible else 1.0)
 
 
 def real_section(arguments) -> Dict[str, dict]:
@@ -114,7 +122,9 @@ def real_section(arguments) -> Dict[str, dict]:
         print(f'chosen on fold {choice.chosen_on} ({arguments.select_count} chains of 3 per hold, '
               f'its own primitives stored), to report on fold {choice.reported}:', flush=True)
         for name, value in choice.scores.items():
-            print(f'    frames {100 * value:5.1f}%  {name}{"   <- chosen" if name == choice.chosen else ""}')
+            mark = '' if value >= 0 else ' (misses the delay or flips target)'
+            print(f'    frames {100 * (value % 1.0):5.1f}%{mark}  {name}'
+                  f'{"   <- chosen" if name == choice.chosen else ""}')
         for hold in HOLDS:
             made = report_cases(by_name[choice.reported], by_name[choice.chosen_on], arguments.count, 3, hold)
             name = f'fold {choice.reported}, {hold}'

@@ -205,7 +205,7 @@ def analyse_motion(demo: Demonstration, options: SegmentationOptions = Segmentat
     changes = set(_turns(used[:, 25:28], moving, window, options.turn_angle))
     for signal in (tool_speed, joint_speed):
         changes.update(_dips(signal, moving, window, options.dip_ratio))
-    stops = _stops(used, times, moving, options) if options.stops else []
+    stops = _stops(used, times, moving, half, options) if options.stops else []
     # A dip or a turn within the speed window of a stop is that stop, blurred by the window.
     candidates.update(c for c in changes if all(abs(c - stop) > half for stop in stops))
     candidates.update(stops)
@@ -243,7 +243,7 @@ def _grasps(finger_motions: List[Tuple[int, int]], fingers: np.ndarray,
     return spans
 
 
-def _stops(used: np.ndarray, times: np.ndarray, moving: np.ndarray,
+def _stops(used: np.ndarray, times: np.ndarray, moving: np.ndarray, half: int,
            options: SegmentationOptions) -> List[int]:
     """Instants inside a motion at which the arm (tool and arm joints) comes to rest.
 
@@ -264,9 +264,9 @@ def _stops(used: np.ndarray, times: np.ndarray, moving: np.ndarray,
     for start, stop, value in runs(moving):
         if not value:
             continue
-        # The window widens a motion: rest at its very edges is the rest around it.
+        # The window widens a motion by ``half`` samples: rest there is the rest around it.
         for a, b, still in runs(resting[start:stop]):
-            if still and a > 0 and start + b < stop:
+            if still and a > half and start + b < stop - half:
                 found.append(start + a + int(np.argmin(slowness[start + a:start + b])))
     return found
 
