@@ -22,7 +22,10 @@ Sections (each printed as a table and written to ``--output`` as JSON):
   between primitives), on two folds that share no demonstration
   (``real_folds``: A is test_set_3, B test_set_1 + test_set_2 + demo_set).
   Every choice among ``CANDIDATES`` (rules, weights, thresholds) is made on
-  one fold's 3-primitive chains, its classifiers storing that fold only,
+  one fold's 3-primitive chains, its classifiers storing that fold only
+  (by the exact rate, among the candidates that read the real group
+  recordings as before with that fold stored; ``COMPARISONS`` are measured
+  beside them and never chosen),
   and reported on the other fold's chains of 2 to 5 primitives (classifiers
   storing the reported fold's other primitives and all of the choosing
   fold): chosen on A, reported on B, and the other way round. Each miss is
@@ -66,18 +69,37 @@ from real_folds import (FOLD_FILES, REAL, SELECT_SEED, available, classifier_for
 DEFAULT_DATASET = os.path.join(ROOT, 'data', 'default_demonstrations.csv')
 CANDIDATES = {
     # name: changes to the options; the first is the default, and wins ties.
-    'default: repeats where the arm rests, whole grasps': {},
+    'default: repeats where the arm rests, whole grasps, max_stretch 3': {},
+    'max_stretch 2 (the default before 2026-12-24)': {'max_stretch': 2.0},
+    'max_stretch 1.5': {'max_stretch': 1.5},
+    'part_cost per_sample': {'part_cost': 'per_sample'},
     'repeats across pauses only (no stops)': {'stops': False},
+}
+COMPARISONS = {
+    # Measured beside the candidates, never chosen: each gives up a rule of the design.
     'no repeats (neighbours never share a label)': {'allow_repeats': False},
     'a grasp may be cut between opening and closing': {'whole_grasps': False},
     'candidates from pauses and gripper only (no dips, turns, stops)': {'dip_ratio': 0.0,
                                                                         'turn_angle': 3.2,
                                                                         'stops': False},
     'motion only: cut at pauses': {'method': 'motion'},
-    'part_cost per_sample': {'part_cost': 'per_sample'},
-    'max_stretch 1.5': {'max_stretch': 1.5},
-    'max_stretch 3': {'max_stretch': 3.0},
 }
+# What the real group recordings are read as (docs/segmentation.md, 2026-12-16); a setting that
+# reads one otherwise, the choosing fold's primitives stored, is not chosen.
+GROUP_READINGS = ('push|lift', 'push|grasp', 'lift|sweep', 'sweep|push|grasp', 'lift|sweep|push',
+                  'grasp|sweep|lift', 'push|grasp|sweep|push', 'sweep|lift|sweep|grasp',
+                  'push|grasp|sweep|push', 'lift|grasp|lift|sweep|push')
+_group_classifiers: Dict[tuple, KNeighborsDTW] = {}
+OTHER_READING, COMPARISON = 10.0, 20.0   # what exact_rate takes off
+
+
+def rate_and_mark(score: float):
+    """A choice's score as its exact rate and why it was not eligible ('' if it was)."""
+    if score > -OTHER_READING / 2:
+        return score, ''
+    if score > -COMPARISON + OTHER_READING / 2:
+        return score + OTHER_READING, '  (reads a group recording otherwise)'
+    return score + COMPARISON, '  (a comparison, never chosen)'
 
 
 def score(recordings, options: SegmentationOptions, oracle: bool = False) -> dict:
@@ -223,17 +245,38 @@ def count_for(arguments, primitives: int) -> int:
     return arguments.count3 if primitives == 3 else arguments.count
 
 
-def exact_rate(options: SegmentationOptions, chosen_on) -> float:
-    """What a choice is made by: the share of chains whose labels come out exactly right."""
-    return float(np.mean([segment_and_classify(classifier_for(case), case.chain.demo, options).labels
+def exact_rate(setting, chosen_on) -> float:
+    """What a choice is made by: the share of chains whose labels come out exactly right.
+
+    ``setting`` is (options, eligible). A comparison (not eligible) ranks
+    below every candidate, and a candidate that reads a real group recording
+    otherwise than ``GROUP_READINGS`` below every one that does not.
+    """
+    options, eligible = setting
+    rate = float(np.mean([segment_and_classify(classifier_for(case), case.chain.demo, options).labels
                           == case.chain.labels for case in chosen_on]))
+    if not eligible:
+        return rate - COMPARISON
+    return rate if group_readings(options, chosen_on) == list(GROUP_READINGS) else rate - OTHER_READING
+
+
+def group_readings(options: SegmentationOptions, chosen_on) -> List[str]:
+    """The real group recordings' label sequences, the choosing fold's primitives stored."""
+    fold = {d.source: d for case in chosen_on for d in case.stored}
+    key = tuple(sorted(fold))
+    if key not in _group_classifiers:
+        _group_classifiers[key] = KNeighborsDTW().fit([fold[name] for name in key])
+    classifier = _group_classifiers[key]
+    return ['|'.join(segment_and_classify(classifier, demo, options).labels)
+            for demo in read_dataset(os.path.join(REAL, 'actions_group_test.csv'))]
 
 
 def real_section(arguments, options) -> dict:
     """Each fold reported with the candidate chosen on the other (``lfd_actions.segment.folds``)."""
     folds = real_folds()
     by_name = {fold.name: fold for fold in folds}
-    candidates = {name: dataclasses.replace(options, **changes) for name, changes in CANDIDATES.items()}
+    candidates = {name: (dataclasses.replace(options, **changes), name in CANDIDATES)
+                  for name, changes in {**CANDIDATES, **COMPARISONS}.items()}
     result = {}
     for choice in unseen(folds, candidates, exact_rate, arguments.select_count, 3, SELECT_SEED):
         if choice.reported not in arguments.folds:
@@ -241,8 +284,9 @@ def real_section(arguments, options) -> dict:
         print(f'chosen on fold {choice.chosen_on} ({arguments.select_count} chains of 3 per hold, '
               f'its own primitives stored), to report on fold {choice.reported}:', flush=True)
         for name, value in choice.scores.items():
-            print(f'    {100 * value:5.1f}%  {name}{"   <- chosen" if name == choice.chosen else ""}')
-        chosen = candidates[choice.chosen]
+            rate, mark = rate_and_mark(value)
+            print(f'    {100 * rate:5.1f}%  {name}{mark}{"   <- chosen" if name == choice.chosen else ""}')
+        chosen = candidates[choice.chosen][0]
         rows = {}
         for hold in HOLDS:
             for n in arguments.lengths:
@@ -253,8 +297,10 @@ def real_section(arguments, options) -> dict:
                 name = f'{hold}, {n} primitives'
                 rows[name] = score(recordings, chosen, oracle=True)
                 report(f'real, fold {choice.reported} (chosen on {choice.chosen_on})', name, rows[name])
-        result[f'fold {choice.reported}'] = {'chosen_on': choice.chosen_on, 'chosen': choice.chosen,
-                                             'choice_scores': choice.scores, 'rows': rows}
+        result[f'fold {choice.reported}'] = {
+            'chosen_on': choice.chosen_on, 'chosen': choice.chosen, 'rows': rows,
+            'choice': {name: dict(zip(('exact', 'not_eligible'), rate_and_mark(value)))
+                       for name, value in choice.scores.items()}}
     return result
 
 

@@ -40,7 +40,7 @@ class SegmentationOptions:
     min_segment: float = 1.0           # s
     max_segment: float = 30.0          # s
     max_segments: int = 8
-    max_stretch: float = 2.0
+    max_stretch: float = 3.0
     search_stride: int = 2
     slope_constraint: bool = False
     segment_penalty: float = 0.0

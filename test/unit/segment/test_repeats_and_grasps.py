@@ -48,10 +48,10 @@ def test_a_lift_that_slows_without_stopping_is_one_part(classifier):
 
 
 def test_a_grasp_with_a_long_hold_stays_one_part(classifier):
-    # Held open four times as long as any stored grasp, so long that the
+    # Held open four and fifteen times as long as any stored grasp; the second so long that the
     # whole is more than max_stretch times any stored grasp: still one grasp.
     assert labels(classifier, grasp(hold=2.5)) == ['grasp']
-    assert labels(classifier, grasp(hold=6.0)) == ['grasp']
+    assert labels(classifier, grasp(hold=9.0)) == ['grasp']
 
 
 def test_two_grasps_in_a_row_are_two_parts(classifier):
@@ -59,7 +59,7 @@ def test_two_grasps_in_a_row_are_two_parts(classifier):
 
 
 def test_a_grasp_between_arm_motions_is_one_part(classifier):
-    assert labels(classifier, [lift()] + grasp(hold=6.0) + [(2.0, FORWARD, 0)]) == \
+    assert labels(classifier, [lift()] + grasp(hold=9.0) + [(2.0, FORWARD, 0)]) == \
         ['lift', 'grasp', 'push']
 
 
