@@ -338,8 +338,10 @@ class PartTracker:
         result = vote(neighbours)
         label, confidence = result.label, float(result.confidence)
         shown = self._shown.get(alignment.start)
-        if shown is not None and shown != label and shown in stored.labels:
-            # Hysteresis: the label on show stays unless the new one is clearly nearer.
+        if shown is not None and shown != label and shown in stored.labels \
+                and stored.labels.index(shown) != exclude:
+            # Hysteresis: the label on show stays unless the new one is clearly nearer
+            # (and unless it has become the one this part may not have).
             mine = alignment.prefix[stored.label_of == stored.labels.index(shown)].min()
             theirs = alignment.prefix[stored.label_of == stored.labels.index(label)].min()
             if mine <= (1.0 + self.live.stick) * theirs:

@@ -26,7 +26,7 @@ class LiveOptions:
     commit_after: float = 1.0     # s
     hold: float = 2.0             # s
     done_progress: float = 0.85
-    min_travel: float = 0.02      # m
+    min_travel: float = 0.005     # m
     confirm: float = 0.0          # s
     first_confidence: float = 0.5
     first_margin: float = 0.02

@@ -156,7 +156,7 @@ def test_a_part_is_first_named_only_when_its_label_leads(classifier):
     assert not tracker._first_name(part(1.01), named, -1)      # within first_margin (2%)
     assert tracker._first_name(part(1.05), named, -1)
     assert tracker._first_name(part(1.0), named, push)         # the rival may not be its label
-    assert not tracker._first_name(part(1.05, travel=0.01), named, -1)   # moved too little
+    assert not tracker._first_name(part(1.05, travel=0.003), named, -1)  # moved too little
     assert not tracker._first_name(part(1.05), Decision('lift', 0.34), -1)
 
 
@@ -211,3 +211,19 @@ def test_after_a_pause_the_next_motion_may_take_the_label_the_one_before_was_cut
     scores = score(result.timeline, made.demo, made.labels, made.boundaries)
     assert [s.label for s in scores] == ['sweep', 'push']
     assert scores[1].delay < 0.5 * (scores[1].span[1] - scores[1].span[0]), 'the push was not named'
+
+
+def test_the_label_on_show_gives_way_when_the_part_may_not_have_it(classifier):
+    """A part shown as a label it may no longer have (it touches a part of that label) is renamed."""
+    from types import SimpleNamespace
+
+    from lfd_actions.live.alignments import nearest
+    tracker = LiveRecogniser(classifier)._tracker
+    stored = tracker.stored
+    lift, push = stored.labels.index('lift'), stored.labels.index('push')
+    prefix = np.where(stored.label_of == lift, 1.0, np.where(stored.label_of == push, 1.05, 2.0))
+    part = SimpleNamespace(start=5, prefix=prefix, where=np.zeros(len(stored), dtype=np.int64),
+                           nearest=lambda k, exclude=-1: nearest(prefix, k, stored.label_of, exclude))
+    tracker._shown[5] = 'lift'
+    assert tracker._named(part, -1).label == 'lift'
+    assert tracker._named(part, lift).label == 'push'
