@@ -223,23 +223,21 @@ def analyse_motion(demo: Demonstration, options: SegmentationOptions = Segmentat
 
 def _grasps(finger_motions: List[Tuple[int, int]], fingers: np.ndarray,
             arm_moving: np.ndarray) -> List[Tuple[int, int]]:
-    """Spans [a, b) from a gripper motion to the next one, back the other way, the arm still between.
+    """Spans [a, b) from an opening of the hand to the closing after it, the arm still between.
 
-    That is a grasp: the hand opens, holds, and closes (or the reverse),
-    one event that a cut must not split. Motions pair in time order, each
-    at most once, so two grasps in a row stay two.
+    That is a grasp: the hand opens, holds, and closes, one event that a cut
+    must not split. The fingers' angles grow as the hand closes (as the
+    features take them). An opening pairs with the next finger motion only,
+    and only if that closes the hand: a closing alone (a recording that
+    starts with the hand open) pairs with nothing, and two grasps in a row
+    stay two.
     """
     spans = []
-    i = 0
-    while i + 1 < len(finger_motions):
-        (a, b), (c, d) = finger_motions[i], finger_motions[i + 1]
-        first = np.sum(fingers[b - 1] - fingers[a])
-        second = np.sum(fingers[d - 1] - fingers[c])
-        if first * second < 0 and not arm_moving[b:c].any():
+    for (a, b), (c, d) in zip(finger_motions[:-1], finger_motions[1:]):
+        opens = np.sum(fingers[b - 1] - fingers[a]) < 0
+        closes = np.sum(fingers[d - 1] - fingers[c]) > 0
+        if opens and closes and not arm_moving[b:c].any():
             spans.append((a, d))
-            i += 2
-        else:
-            i += 1
     return spans
 
 

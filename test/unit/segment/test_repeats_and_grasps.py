@@ -3,6 +3,7 @@ part where it never does, and a grasp (open, hold, close) always one part."""
 import pytest
 
 from lfd_actions.classify.classifier import KNeighborsDTW
+from lfd_actions.classify.synthetic import FINGERS_CLOSED, FINGERS_OPEN
 from lfd_actions.segment.motion import analyse_motion
 from lfd_actions.segment.options import SegmentationOptions
 from lfd_actions.segment.segmentation import segment_and_classify
@@ -69,3 +70,13 @@ def test_opening_and_closing_with_an_arm_motion_between_are_no_grasp():
     assert analyse_motion(demo).grasps == []
     together = recording(rest + grasp() + rest)
     assert len(analyse_motion(together).grasps) == 1
+
+
+def test_a_closing_alone_then_a_grasp_are_two_parts(classifier):
+    # The recording starts with the hand open: it closes (the end of a grasp), then a whole grasp.
+    demo = recording([(0.5, STILL, 0), (0.8, STILL, -OPENING), (0.8, STILL, 0)] + grasp()
+                     + [(0.5, STILL, 0)], noise=0.0001, seed=99)
+    demo.samples[:, 19:25:3] += FINGERS_OPEN - FINGERS_CLOSED   # the hand starts open
+    motion = analyse_motion(demo)
+    assert len(motion.grasps) == 1 and motion.grasps[0][0] > 60
+    assert [c for c in motion.candidates if 60 <= c <= motion.grasps[0][0]]
