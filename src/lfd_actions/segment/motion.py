@@ -47,8 +47,9 @@ class Motion:
 
     @property
     def rest_candidates(self) -> List[int]:
-        """Candidates where the arm rests: in a pause, or at a stop (a repeat may be cut there)."""
-        return sorted(set(self.pause_candidates) | set(self.stops))
+        """Candidates where a repeat may be cut: in a pause, at a stop, or where a grasp begins or ends."""
+        edges = {c for span in self.grasps for c in span}
+        return sorted(set(self.pause_candidates) | set(self.stops) | (edges & set(self.candidates)))
 
 
 def window_speed(values: np.ndarray, times: np.ndarray, half: int) -> np.ndarray:
@@ -195,7 +196,9 @@ def analyse_motion(demo: Demonstration, options: SegmentationOptions = Segmentat
     fingers = hysteresis(finger_speed > options.finger_speed_start,
                          finger_speed > options.finger_speed_stop)
     fingers = _drop_short(fingers, times, True, options.min_motion + widening, keep_ends=False)
-    finger_motions = [(a, b) for a, b, value in runs(fingers) if value]
+    finger_rate = _signed_rate(joint_positions[:, 6:8], times, half)
+    finger_motions = [piece for a, b, value in runs(fingers) if value
+                      for piece in _one_way(a, b, finger_rate, options.finger_speed_stop)]
     for a, b in finger_motions:
         candidates.update(c for c in (a, b) if 0 < c < n)
     arm_moving = (tool_speed > options.tool_speed_start) | (joint_speed > options.joint_speed_start)
@@ -219,6 +222,30 @@ def analyse_motion(demo: Demonstration, options: SegmentationOptions = Segmentat
     motion.pause_candidates = sorted(c + first for c in pause_candidates if 0 < c < n)
     motion.stops = sorted(c + first for c in stops if 0 < c < n)
     return motion
+
+
+def _signed_rate(fingers: np.ndarray, times: np.ndarray, half: int) -> np.ndarray:
+    """The fingers' mean rate of change across the window (rad/s; positive: closing)."""
+    n = times.shape[0]
+    index = np.arange(n)
+    ahead, behind = np.minimum(index + half, n - 1), np.maximum(index - half, 0)
+    elapsed = times[ahead] - times[behind]
+    change = (fingers[ahead] - fingers[behind]).mean(axis=1) if n else np.zeros(0)
+    return np.where(elapsed > 0, change / np.where(elapsed > 0, elapsed, 1.0), 0.0)
+
+
+def _one_way(a: int, b: int, rate: np.ndarray, slowest: float) -> List[Tuple[int, int]]:
+    """A finger motion [a, b) split where it turns back (closing, then opening at once)."""
+    signs = np.sign(rate[a:b]) * (np.abs(rate[a:b]) > slowest)
+    moving = np.flatnonzero(signs)
+    pieces, start = [], a
+    for i, j in zip(moving[:-1], moving[1:]):
+        if signs[i] != signs[j]:
+            turn = a + i + 1 + int(np.argmin(np.abs(rate[a + i + 1:a + j + 1])))
+            pieces.append((start, turn))
+            start = turn
+    pieces.append((start, b))
+    return [(p, q) for p, q in pieces if q > p]
 
 
 def _grasps(finger_motions: List[Tuple[int, int]], fingers: np.ndarray,

@@ -80,3 +80,19 @@ def test_a_closing_alone_then_a_grasp_are_two_parts(classifier):
     motion = analyse_motion(demo)
     assert len(motion.grasps) == 1 and motion.grasps[0][0] > 60
     assert [c for c in motion.candidates if 60 <= c <= motion.grasps[0][0]]
+
+
+def test_two_grasps_with_no_rest_between_are_two_parts(classifier):
+    # A grasp's end is a boundary even where the hand opens again at once (no pause, no stop).
+    assert labels(classifier, grasp() + grasp()) == ['grasp', 'grasp']
+    assert labels(classifier, grasp() + [(0.1, STILL, 0)] + grasp()) == ['grasp', 'grasp']
+
+
+def test_a_finger_motion_that_turns_back_is_two_motions():
+    # The hand closes and opens again at once: a closing, then an opening.
+    demo = recording([(0.5, STILL, 0), (0.8, STILL, OPENING), (0.6, STILL, 0), (0.8, STILL, -OPENING),
+                      (0.8, STILL, OPENING), (0.6, STILL, 0), (0.8, STILL, -OPENING), (0.5, STILL, 0)])
+    motion = analyse_motion(demo)
+    assert len(motion.grasps) == 2
+    (_, first_end), (second_start, _) = motion.grasps
+    assert abs(first_end - 108) <= 4 and first_end <= second_start
