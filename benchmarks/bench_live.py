@@ -60,12 +60,12 @@ TARGETS = {'frame_accuracy': ('>=', 0.90), 'median_delay': ('<=', 1.0), 'early_f
            'flips_per_primitive': ('<=', 0.3)}
 CANDIDATES = {
     # name: changes to LiveOptions; the first is the default, and wins ties.
-    'default (min_travel 0.005 m)': {},
+    'default (min_travel 0.005 m, commit_after 0.5 s)': {},
     'min_travel 0.01 m': {'min_travel': 0.01},
     'min_travel 0.02 m (the default before 2026-12-24)': {'min_travel': 0.02},
     'first_margin 0 (named at the first strict lead)': {'first_margin': 0.0},
     'first_margin 0.05': {'first_margin': 0.05},
-    'commit_after 0.5 s': {'commit_after': 0.5},
+    'commit_after 1 s (the default before 2026-12-24)': {'commit_after': 1.0},
 }
 
 

@@ -23,7 +23,7 @@ class LiveOptions:
     context: float = 2.0          # s
     max_gap: float = 1.0          # s
     max_starts: int = 8
-    commit_after: float = 1.0     # s
+    commit_after: float = 0.5     # s
     hold: float = 2.0             # s
     done_progress: float = 0.85
     min_travel: float = 0.005     # m
