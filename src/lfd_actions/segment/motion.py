@@ -13,8 +13,10 @@ pause (and ``lead_in`` before the next motion), every stop, every start and end 
 finger motion (gripper changes), every marked dip of the tool or joint speed
 (people ease off the stick between primitives even when they never stop),
 and every sharp turn of the tool's travel direction (change points of the
-direction: lift, push and sweep go different ways). ``segmentation`` picks
-among the candidates.
+direction: lift, push and sweep go different ways). No candidate lies
+inside a gripper motion (one that turns back is two), nor inside a grasp:
+an opening of the hand and the closing after it, the arm still between.
+``segmentation`` picks among the candidates.
 """
 from __future__ import annotations
 

@@ -16,10 +16,11 @@ Two stages:
    then a part costs nothing for being one). Parts are at
    least ``min_segment`` long, at most ``max_segments`` many, compared only
    with stored primitives at most ``max_stretch`` times longer or shorter,
-   and never share a label with their neighbour unless ``allow_repeats``
-   (across a pause). A still span may lie between two parts and belong to
-   neither. Open-ended DTW (``open_dtw``) scores every end of a part that
-   starts at one candidate in one pass per stored primitive, on every
+   and share a label with their neighbour only where the arm rests between
+   them (``allow_repeats``: a pause, a stop, or a grasp's start or end). A
+   still span may lie between two parts and belong to neither. Open-ended
+   DTW (``open_dtw``) scores every end of a part that starts at one
+   candidate in one pass per stored primitive, on every
    ``search_stride``-th sample. Each chosen part is then classified by the
    classifier itself (k-NN vote, all samples): its label and confidence.
 
@@ -279,8 +280,9 @@ def _best_partition(classifier, demo: Demonstration, motion: Motion, first: int,
 def _cheapest(nodes, labels, table, gap_from, at_pause, options) -> List[Tuple[int, int, int]]:
     """Dynamic programming over parts: (start, end, label index) each; [] when none is possible.
 
-    With ``allow_repeats`` two neighbouring parts may share a label when a
-    pause separates them (a rest between them, or a cut at a pause's edge).
+    With ``allow_repeats`` two neighbouring parts may share a label where the
+    arm rests between them (a rest between them, or a cut at a pause's edge,
+    at a stop, or at a grasp's start or end: ``Motion.rest_candidates``).
     """
     count = len(nodes)
     n_labels = len(labels)
