@@ -9,8 +9,9 @@ Sections (each printed as a table and written to ``--output`` as JSON):
   recogniser with an update every 0.1 s (``classify_action -g --online``
   does the same). Every choice among ``CANDIDATES`` (the live settings) is
   made on one fold's chains, its own primitives stored, by frame accuracy
-  (among the settings that meet the delay and flips targets), and reported on the other fold's chains (the reported fold's other
-  primitives and all of the choosing fold stored): chosen on A, reported on
+  (among the settings that meet the delay and flips targets), and reported
+  on the other fold's chains (the reported fold's other primitives and all of
+  the choosing fold stored): chosen on A, reported on
   B, and the other way round. Frame accuracy, median delay, early fraction,
   flips per primitive, update time, and the final partitions' exact rate
   (which is ``-g``'s).

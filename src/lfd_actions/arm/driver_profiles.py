@@ -1,84 +1,35 @@
-"""What each MICO driver generation publishes, named and measured its way (no ROS here).
+"""Each MICO driver generation as the simulator publishes it (no ROS here).
 
-The simulator keeps one physical arm (angles in the 2016 convention, see
-``kinematics``); a ``DriverProfile`` turns its state into what a driver
-generation would publish, and driver units (finger counts) into the
-simulator's, so the node itself only wires messages.
-
-======================  ===========================  ==============================
-                        ``jaco`` (2016 lab driver)   ``kinova`` (kinova-ros noetic)
-======================  ===========================  ==============================
-node                    ``mico_arm_driver``          ``m1n6s200_driver``
-status rate             40 Hz                        100 Hz
-joint state names       ``mico_joint_1..6``,         ``m1n6s200_joint_1..6``,
-                        ``_finger_1..2`` (8)         ``_finger_1..2``, ``_finger_tip_1..2`` (10)
-arm joint positions     2016 convention              raw actuator angles (rad)
-arm joint velocities    raw angle rates (rad/s)      raw angle rates (rad/s)
-finger positions        counts * 0.7 / 5000 rad      counts * 80 / 6800 deg, tips 0
-finger counts           100 open .. 7200 closed      0 open .. 6800 closed
-======================  ===========================  ==============================
+The facts of each generation (names, rates, topics, finger units) are
+``lfd_actions.drivers``'s table; a ``DriverProfile`` is those facts plus
+what the simulator needs to play the driver: the simulator keeps one
+physical arm (angles in the 2016 convention, see ``kinematics``), and the
+profile turns its state into what the driver generation would publish, and
+finger goals in driver units (counts) into the simulator's, so the node
+itself only wires messages. ``FingerGoal`` judges a goal of the fingers
+action as the drivers' action servers do.
 
 Joint efforts follow the velocities: raw actuator direction, N m; fingers 0
 (neither driver measures finger torque).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import List, Sequence, Tuple
+from dataclasses import dataclass, fields
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .. import drivers
+from ..drivers import DriverFacts
 from . import kinematics as kin
 
-GENERATIONS = ('jaco', 'kinova')
-
-
 @dataclass(frozen=True)
-class DriverProfile:
-    """Names, rates, units and topics of one driver generation."""
+class DriverProfile(DriverFacts):
+    """A driver generation's facts, and its state and finger goals in the simulator's terms."""
 
-    generation: str
-    node_name: str
-    prefix: str
-    status_rate: float  # Hz
-    command_rate: float  # Hz, what a client should publish velocity commands at
-    velocity_topic: str
-    fingers_action: str
-    home_service: str
-    joint_state_topic: str
-    tool_pose_topic: str
-    finger_topic: str
-    effort_topic: str
-    finger_open: float  # counts
-    finger_closed: float  # counts
-    rad_per_count: float
-    home_result: str
-    finger_tips: bool
-
-    @property
-    def base_frame(self) -> str:
-        return self.prefix + 'link_base'
-
-    @property
-    def joint_names(self) -> List[str]:
-        names = [f'{self.prefix}joint_{i}' for i in range(1, 7)]
-        names += [f'{self.prefix}joint_finger_{i}' for i in (1, 2)]
-        if self.finger_tips:
-            names += [f'{self.prefix}joint_finger_tip_{i}' for i in (1, 2)]
-        return names
-
-    @property
-    def urdf_file(self) -> str:
-        return 'mico.urdf' if self.generation == 'jaco' else 'm1n6s200.urdf'
-
-    # --- fingers ---------------------------------------------------------------
-
-    def counts_to_angle(self, counts) -> np.ndarray:
-        """Finger joint angle (rad, as this driver publishes it) of raw counts."""
-        return np.asarray(counts, dtype=np.float64) * self.rad_per_count
-
-    def angle_to_counts(self, angle) -> np.ndarray:
-        return np.asarray(angle, dtype=np.float64) / self.rad_per_count
+    @classmethod
+    def of(cls, facts: DriverFacts) -> 'DriverProfile':
+        return cls(**{field.name: getattr(facts, field.name) for field in fields(facts)})
 
     def clamp_counts(self, counts: Sequence[float]) -> Tuple[np.ndarray, List[str]]:
         """Finger goals (counts) within this driver's range, and what was clamped.
@@ -106,7 +57,7 @@ class DriverProfile:
         fingers = np.asarray(joint_positions[6:8], dtype=np.float64)
         raw_rates = kin.joint_rates_to_raw(joint_velocities[:6])
         raw_efforts = np.asarray(joint_efforts[:6], dtype=np.float64) * kin.RAW_TO_JOINT_SIGN
-        arm_positions = arm if self.generation == 'jaco' else kin.joint_to_raw(arm)
+        arm_positions = kin.joint_to_raw(arm) if self.raw_arm_angles else arm
         extra = 2 if self.finger_tips else 0
         positions = list(arm_positions) + list(fingers) + [0.0] * extra
         velocities = list(raw_rates) + [0.0] * (2 + extra)
@@ -121,7 +72,6 @@ class DriverProfile:
 
 
 STALL_TIME = 0.5  # s without finger progress: the drivers' action gives up
-FINGER_TOLERANCE = 0.01  # of the finger range: close enough to the goal
 
 
 class FingerGoal:
@@ -130,19 +80,22 @@ class FingerGoal:
     ``counts`` is the goal in this driver's raw units; it is clamped to the
     range (``notes`` says what was clamped; a goal for finger3, which the
     two-finger MICO lacks, is noted and ignored). ValueError for NaN or
-    infinite goals. ``check`` then says when the fingers got there, or
-    stalled (no progress for ``STALL_TIME``, as when they hold an object).
+    infinite goals. ``check`` then says when the fingers got there (each
+    within ``tolerance`` counts; None: the profile's ``finger_tolerance``),
+    or stalled (no progress for ``STALL_TIME``, as when they hold an object).
     """
 
     def __init__(self, profile: DriverProfile, counts: Sequence[float], finger3: float, now: float,
-                 angles: Sequence[float]):
+                 angles: Sequence[float], tolerance: Optional[float] = None):
         self.profile = profile
         self.counts, self.notes = profile.clamp_counts(counts)
         if finger3 != 0:
             self.notes.append('finger3 ignored: the MICO has two fingers')
         self.angles = profile.counts_to_angle(self.counts)
-        self.tolerance = FINGER_TOLERANCE * float(
-            profile.counts_to_angle(profile.finger_closed - profile.finger_open))
+        counts_tolerance = profile.finger_tolerance if tolerance is None else tolerance
+        if not (counts_tolerance >= 0 and np.isfinite(counts_tolerance)):
+            raise ValueError(f'fingers tolerance must be 0 or more counts, got {counts_tolerance!r}')
+        self.tolerance = float(profile.counts_to_angle(counts_tolerance))  # rad
         self._progress_at, self._last = now, np.asarray(angles, dtype=np.float64).copy()
 
     def reached(self, angles: Sequence[float]) -> bool:
@@ -160,29 +113,11 @@ class FingerGoal:
         return ''
 
 
-JACO = DriverProfile(
-    generation='jaco', node_name='mico_arm_driver', prefix='mico_', status_rate=40.0, command_rate=40.0,
-    velocity_topic='in/cartesian_velocity', fingers_action='fingers/finger_positions',
-    home_service='in/home_arm', joint_state_topic='out/joint_state', tool_pose_topic='out/tool_position',
-    finger_topic='out/finger_position', effort_topic='out/joint_efforts',
-    finger_open=kin.JACO_FINGER_OPEN, finger_closed=kin.JACO_FINGER_CLOSED,
-    rad_per_count=kin.JACO_RAD_PER_COUNT, home_result='JACO ARM HAS BEEN RETURNED HOME',
-    finger_tips=False)
-
-KINOVA = DriverProfile(
-    generation='kinova', node_name='m1n6s200_driver', prefix='m1n6s200_', status_rate=100.0,
-    command_rate=100.0, velocity_topic='in/cartesian_velocity',
-    fingers_action='fingers_action/finger_positions', home_service='in/home_arm',
-    joint_state_topic='out/joint_state', tool_pose_topic='out/tool_pose',
-    finger_topic='out/finger_position', effort_topic='out/joint_torques',
-    finger_open=kin.KINOVA_FINGER_OPEN, finger_closed=kin.KINOVA_FINGER_CLOSED,
-    rad_per_count=kin.KINOVA_RAD_PER_COUNT, home_result='KINOVA ARM HAS BEEN RETURNED HOME',
-    finger_tips=True)
+JACO = DriverProfile.of(drivers.JACO)
+KINOVA = DriverProfile.of(drivers.KINOVA)
+_PROFILES = {'jaco': JACO, 'kinova': KINOVA}
 
 
 def profile(generation: str) -> DriverProfile:
     """The profile of ``jaco`` or ``kinova``; ValueError naming the choices otherwise."""
-    profiles = {'jaco': JACO, 'kinova': KINOVA}
-    if generation not in profiles:
-        raise ValueError(f'driver must be one of {", ".join(GENERATIONS)}, got {generation!r}')
-    return profiles[generation]
+    return _PROFILES[drivers.driver_facts(generation).generation]

@@ -1,7 +1,8 @@
 """record_demonstration: labelled demonstrations from the arm driver's topics.
 
-Pairs ``joint_states`` (sensor_msgs/JointState) with the driver's tool pose
-(``<prefix>/out/tool_position``, or ``out/tool_pose`` for kinova,
+Pairs the joint states (sensor_msgs/JointState: ``joint_states``, or
+``<prefix>/out/joint_state`` for kinova, where Kinova's launch leaves them)
+with the driver's tool pose (``<prefix>/out/tool_position``, or ``out/tool_pose`` for kinova,
 geometry_msgs/PoseStamped) by approximate time (message_filters) into
 ``lfd_actions.record.recording.DemonstrationRecorder``; the rest of the logic is
 ``lfd_actions.record.recording_session``. Serves ``~start``, ``~stop``
@@ -20,7 +21,6 @@ import sys
 import threading
 import time
 
-import message_filters
 import rosbag
 import rospkg
 import rospy
@@ -29,20 +29,22 @@ from sensor_msgs.msg import JointState, Joy
 from std_srvs.srv import Trigger, TriggerResponse
 
 from lfd_actions.arm import driver_profiles
+from lfd_actions.drivers import GENERATIONS
 from lfd_actions.msg import Demonstration as DemonstrationMsg
 from lfd_actions.nodes.conversions import TOOL_FRAME, demonstration_to_msg
-from lfd_actions.nodes.node_parameters import private_parameters
-from lfd_actions.parameters import Parameter, describe
+from lfd_actions.nodes.driver_link import RECORDER_QUEUE, pair_with_tool_pose, sample_values
+from lfd_actions.nodes.node_parameters import run_adapter
+from lfd_actions.parameters import Parameter
 from lfd_actions.record.recording import DemonstrationRecorder
 from lfd_actions.record.recording_session import (ButtonToggle, RecordingSession, bag_file_name,
-                                                  check_joint_names, default_bag_directory,
+                                                  default_bag_directory, joint_names_problem,
                                                   keyboard_command, keyboard_prompt)
 from lfd_actions.srv import SaveDemonstration, SaveDemonstrationResponse
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation: its tool pose topic and joint state '
               'convention (kinova\'s raw angles are converted to the 2016 ones)',
-              choices=('jaco', 'kinova')),
+              choices=GENERATIONS),
     Parameter('prefix', '', '', 'the driver\'s namespace (relative, so remappable); "" = '
               '`mico_arm_driver` (jaco) or `m1n6s200_driver` (kinova)'),
     Parameter('dataset', '', '', 'dataset file saved demonstrations are appended to (created if '
@@ -86,14 +88,10 @@ class RecordDemonstration:
         self._checked_names, self._names_problem = None, ''
         self.publisher = rospy.Publisher('demonstrations', DemonstrationMsg, queue_size=2,
                                          latch=True)
-        joints = message_filters.Subscriber('joint_states', JointState, queue_size=50)
-        poses = message_filters.Subscriber(f'{prefix}/{profile.tool_pose_topic}', PoseStamped,
-                                           queue_size=50)
-        self.topics = (joints.name, poses.name)
-        joints.registerCallback(self.on_joints)
-        poses.registerCallback(self.on_pose)
-        self.sync = message_filters.ApproximateTimeSynchronizer([joints, poses], 50, params['slop'])
-        self.sync.registerCallback(self.on_pair)
+        self.pairing = pair_with_tool_pose(profile, prefix, params['slop'], self.on_pair,
+                                           on_joints=self.on_joints, on_pose=self.on_pose,
+                                           queue_size=RECORDER_QUEUE)
+        self.topics = self.pairing.topics
         self.button = ButtonToggle(params['button'], params['button_debounce'])
         if params['button'] >= 0:
             rospy.Subscriber('joy', Joy, self.on_joy, queue_size=10)
@@ -112,7 +110,7 @@ class RecordDemonstration:
         names = tuple(message.name)
         if names != self._checked_names:
             self._checked_names = names
-            self._names_problem = check_joint_names(names, self.convention)
+            self._names_problem = joint_names_problem(names, self.convention)
         if self._names_problem:
             rospy.logwarn_throttle(10, f'record_demonstration: {self._names_problem}')
 
@@ -121,11 +119,8 @@ class RecordDemonstration:
         self.frame_id = message.header.frame_id or TOOL_FRAME
 
     def on_pair(self, joints: JointState, pose: PoseStamped) -> None:
-        p, q = pose.pose.position, pose.pose.orientation
         try:
-            self.session.add(joints.header.stamp.to_sec(), joints.name, joints.position,
-                             joints.velocity, joints.effort, (p.x, p.y, p.z),
-                             (q.x, q.y, q.z, q.w), payload=(joints, pose),
+            self.session.add(*sample_values(joints, pose), payload=(joints, pose),
                              pose_stamp=pose.header.stamp.to_sec())
         except ValueError as error:
             rospy.logwarn_throttle(5, f'record_demonstration: sample dropped: {error}')
@@ -213,13 +208,4 @@ class RecordDemonstration:
 
 
 def main() -> int:
-    rospy.init_node('record_demonstration')
-    try:
-        params = private_parameters(PARAMETERS)
-        node = RecordDemonstration(params)
-    except ValueError as error:
-        rospy.logfatal(f'record_demonstration: {error}')
-        return 1
-    rospy.loginfo('record_demonstration:\n' + describe(PARAMETERS, params))
-    node.run()
-    return 0
+    return run_adapter('record_demonstration', PARAMETERS, RecordDemonstration, run=lambda node: node.run() or 0)

@@ -20,7 +20,6 @@ an opening of the hand and the closing after it, the arm still between.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import List, Tuple
 

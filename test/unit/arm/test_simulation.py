@@ -9,6 +9,7 @@ import os
 import numpy as np
 import pytest
 
+from lfd_actions import rotations
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm.scene import Scene, connect, disconnect
 from lfd_actions.arm.simulation import CommandRejected, MicoSimulation
@@ -52,17 +53,17 @@ def test_a_constant_twist_moves_the_tool_at_that_velocity(client, direction):
     after = drive(sim, velocity, 1.5)
     measured = (after.tool_position - before) / (sim.time - t0)
     np.testing.assert_allclose(measured, velocity, atol=0.003)
-    rotation = kin.rotation_angle(kin.quaternion_to_matrix(after.tool_orientation),
+    rotation = rotations.rotation_angle(rotations.quaternion_to_matrix(after.tool_orientation),
                                   kin.tool_transform(kin.HOME_JOINTS)[:3, :3])
     assert rotation < 0.01  # a linear twist keeps the orientation
 
 
 def test_an_angular_twist_turns_the_tool_about_that_axis(client):
     sim = make(client)
-    start = kin.quaternion_to_matrix(sim.state.tool_orientation)
+    start = rotations.quaternion_to_matrix(sim.state.tool_orientation)
     position = sim.state.tool_position.copy()
     after = drive(sim, (0.0, 0.0, 0.0), 1.0, angular=(0.0, 0.0, 0.3))
-    turned = kin.rotation_vector(kin.quaternion_to_matrix(after.tool_orientation) @ start.T)
+    turned = rotations.rotation_vector(rotations.quaternion_to_matrix(after.tool_orientation) @ start.T)
     np.testing.assert_allclose(turned, [0.0, 0.0, 0.3 * 1.0], atol=0.03)
     assert np.linalg.norm(after.tool_position - position) < 0.005
 
@@ -214,8 +215,8 @@ def test_the_tool_pose_is_the_urdf_tool_frame(client):
     drive(sim, (0.05, 0.0, 0.05), 0.5)
     position, quaternion = sim.urdf_tool_pose()
     np.testing.assert_allclose(position, sim.state.tool_position, atol=1e-6)
-    assert kin.rotation_angle(kin.quaternion_to_matrix(quaternion),
-                              kin.quaternion_to_matrix(sim.state.tool_orientation)) < 1e-5
+    assert rotations.rotation_angle(rotations.quaternion_to_matrix(quaternion),
+                              rotations.quaternion_to_matrix(sim.state.tool_orientation)) < 1e-5
 
 
 def test_the_scene_holds_table_blocks_and_bowl(client):
@@ -254,3 +255,38 @@ def test_bad_scenes_are_refused(options, match):
 def test_bad_initial_joints_are_refused(client):
     with pytest.raises(ValueError, match='initial_joints'):
         make(client, initial_joints=[0.0] * 5)
+
+
+def test_down_from_home_the_hand_stops_on_its_line_at_the_elbows_limit(client):
+    """Joint 3 reaches its limit after about 9 cm down from home; the hand stops there,
+    on its line, through the 0.25 s the driver carries on after the last command."""
+    sim = make(client)
+    start = sim.state.tool_position.copy()
+    drive(sim, (0.0, 0.0, -0.1), 1.0)
+    at_last_command = sim.state.tool_position.copy()
+    sim.run(0.3)
+    end = sim.state.tool_position
+
+    def sideways(p):
+        return np.linalg.norm((p - start)[:2])
+
+    assert sideways(at_last_command) < 0.001
+    assert sideways(end) < 0.001, f'{1000 * sideways(end):.1f} mm sideways after the last command'
+    assert start[2] - end[2] > 0.08
+
+
+def test_along_minus_x_from_home_the_hand_keeps_up_with_the_other_directions(client):
+    """Holding the orientation along x from home needs joints 1 and 5 at 53 and 62 deg/s
+    per 0.1 m/s: within what the real arm's joints reached, so nearly as far as +x; and
+    on its line through the 0.25 s after the last command, near the wrist's singular pose."""
+    travels = {}
+    for sign in (1.0, -1.0):
+        sim = make(client)
+        start = sim.state.tool_position.copy()
+        drive(sim, (sign * 0.1, 0.0, 0.0), 1.0)
+        travels[sign] = sign * (sim.state.tool_position - start)[0]
+        at_last_command = sim.state.tool_position.copy()
+        sim.run(0.3)  # near the wrist's singular pose: damped, and still on the line
+        assert np.linalg.norm((sim.state.tool_position - at_last_command)[1:]) < 0.001
+    assert travels[1.0] > 0.09
+    assert travels[-1.0] > 0.07, travels
