@@ -5,13 +5,18 @@ Tool speed, arm joint speed and finger speed are differences across
 once any speed rises above its ``*_start`` threshold, and stays so until all
 fall below their ``*_stop`` thresholds (hysteresis: noise around one
 threshold does not flicker). Pauses shorter than ``min_pause`` and motions
-shorter than ``min_motion`` do not count. Candidates are both edges of every
-pause (and ``lead_in`` before the next motion), every start and end of a
+shorter than ``min_motion`` do not count. A *stop* is an instant inside a
+motion at which the arm comes to rest: its speed between the samples either
+side (no window) falls below the ``*_stop`` thresholds, as when a person
+lets go of the stick and pushes it again. Candidates are both edges of every
+pause (and ``lead_in`` before the next motion), every stop, every start and end of a
 finger motion (gripper changes), every marked dip of the tool or joint speed
 (people ease off the stick between primitives even when they never stop),
 and every sharp turn of the tool's travel direction (change points of the
-direction: lift, push and sweep go different ways). ``segmentation`` picks
-among the candidates.
+direction: lift, push and sweep go different ways). No candidate lies
+inside a gripper motion (one that turns back is two), nor inside a grasp:
+an opening of the hand and the closing after it, the arm still between.
+``segmentation`` picks among the candidates.
 """
 from __future__ import annotations
 
@@ -38,6 +43,14 @@ class Motion:
     pauses: List[Tuple[int, int]] = field(default_factory=list)   # still spans [a, b) between motions
     candidates: List[int] = field(default_factory=list)            # proposed boundaries
     pause_candidates: List[int] = field(default_factory=list)      # those lying in a pause
+    stops: List[int] = field(default_factory=list)                 # instants of rest inside a motion
+    grasps: List[Tuple[int, int]] = field(default_factory=list)    # a hand's opening to its closing [a, b)
+
+    @property
+    def rest_candidates(self) -> List[int]:
+        """Candidates where a repeat may be cut: in a pause, at a stop, or where a grasp begins or ends."""
+        edges = {c for span in self.grasps for c in span}
+        return sorted(set(self.pause_candidates) | set(self.stops) | (edges & set(self.candidates)))
 
 
 def window_speed(values: np.ndarray, times: np.ndarray, half: int) -> np.ndarray:
@@ -77,6 +90,21 @@ def hysteresis(high: np.ndarray, low: np.ndarray) -> np.ndarray:
             state = bool(high[i])
         moving[i] = state
     return moving
+
+
+def speeds_moving(tool_speed: np.ndarray, joint_speed: np.ndarray, finger_speed: np.ndarray,
+                  options: SegmentationOptions) -> np.ndarray:
+    """Moving by the speeds' hysteresis: from any above its start threshold till all are below their stop's."""
+    high = ((tool_speed > options.tool_speed_start) | (joint_speed > options.joint_speed_start)
+            | (finger_speed > options.finger_speed_start))
+    low = ((tool_speed > options.tool_speed_stop) | (joint_speed > options.joint_speed_stop)
+           | (finger_speed > options.finger_speed_stop))
+    return hysteresis(high, low)
+
+
+def raw_moving(motion: 'Motion', options: SegmentationOptions) -> np.ndarray:
+    """Moving by the speeds' hysteresis alone (no minimum durations): the live recogniser's latest guess."""
+    return speeds_moving(motion.tool_speed, motion.joint_speed, motion.finger_speed, options)
 
 
 def runs(mask: np.ndarray) -> List[Tuple[int, int, bool]]:
@@ -136,11 +164,7 @@ def analyse_motion(demo: Demonstration, options: SegmentationOptions = Segmentat
     joint_speed = window_speed(arm, times, half)
     finger_speed = np.maximum(window_speed(joint_positions[:, 6], times, half),
                               window_speed(joint_positions[:, 7], times, half)) if n else np.zeros(0)
-    high = ((tool_speed > options.tool_speed_start) | (joint_speed > options.joint_speed_start)
-            | (finger_speed > options.finger_speed_start))
-    low = ((tool_speed > options.tool_speed_stop) | (joint_speed > options.joint_speed_stop)
-           | (finger_speed > options.finger_speed_stop))
-    moving = hysteresis(high, low)
+    moving = speeds_moving(tool_speed, joint_speed, finger_speed, options)
     # A window difference widens a motion by the window and narrows a pause
     # by as much: compare true durations.
     widening = 2 * half * interval
@@ -173,18 +197,104 @@ def analyse_motion(demo: Demonstration, options: SegmentationOptions = Segmentat
     fingers = hysteresis(finger_speed > options.finger_speed_start,
                          finger_speed > options.finger_speed_stop)
     fingers = _drop_short(fingers, times, True, options.min_motion + widening, keep_ends=False)
-    for a, b, value in runs(fingers):
-        if value:
-            candidates.update(c for c in (a, b) if 0 < c < n)
+    finger_rate = _signed_rate(joint_positions[:, 6:8], times, half)
+    finger_motions = [piece for a, b, value in runs(fingers) if value
+                      for piece in _one_way(a, b, finger_rate, options.finger_speed_stop)]
+    for a, b in finger_motions:
+        candidates.update(c for c in (a, b) if 0 < c < n)
+    arm_moving = (tool_speed > options.tool_speed_start) | (joint_speed > options.joint_speed_start)
+    grasps = _grasps(finger_motions, joint_positions[:, 6:8], arm_moving) if options.whole_grasps else []
 
     window = max(1, int(round(options.proposal_window / interval)))
+    changes = set(_turns(used[:, 25:28], moving, window, options.turn_angle))
     for signal in (tool_speed, joint_speed):
-        candidates.update(_dips(signal, moving, window, options.dip_ratio))
-    candidates.update(_turns(used[:, 25:28], moving, window, options.turn_angle))
+        changes.update(_dips(signal, moving, window, options.dip_ratio))
+    stops = _stops(used, times, moving, half, options) if options.stops else []
+    # A dip or a turn within the speed window of a stop is that stop, blurred by the window.
+    candidates.update(c for c in changes if all(abs(c - stop) > half for stop in stops))
+    candidates.update(stops)
+    # A gripper motion, and a grasp's opening and closing, are one event each: never cut inside.
+    inside = [(a, b) for a, b in finger_motions + grasps]
+    candidates = {c for c in candidates if not any(a < c < b for a, b in inside)}
+    stops = [c for c in stops if c in candidates]
+    motion.grasps = [(a + first, b + first) for a, b in grasps]
 
     motion.candidates = sorted(c + first for c in candidates if 0 < c < n)
     motion.pause_candidates = sorted(c + first for c in pause_candidates if 0 < c < n)
+    motion.stops = sorted(c + first for c in stops if 0 < c < n)
     return motion
+
+
+def _signed_rate(fingers: np.ndarray, times: np.ndarray, half: int) -> np.ndarray:
+    """The fingers' mean rate of change across the window (rad/s; positive: closing)."""
+    n = times.shape[0]
+    index = np.arange(n)
+    ahead, behind = np.minimum(index + half, n - 1), np.maximum(index - half, 0)
+    elapsed = times[ahead] - times[behind]
+    change = (fingers[ahead] - fingers[behind]).mean(axis=1) if n else np.zeros(0)
+    return np.where(elapsed > 0, change / np.where(elapsed > 0, elapsed, 1.0), 0.0)
+
+
+def _one_way(a: int, b: int, rate: np.ndarray, slowest: float) -> List[Tuple[int, int]]:
+    """A finger motion [a, b) split where it turns back (closing, then opening at once)."""
+    signs = np.sign(rate[a:b]) * (np.abs(rate[a:b]) > slowest)
+    moving = np.flatnonzero(signs)
+    pieces, start = [], a
+    for i, j in zip(moving[:-1], moving[1:]):
+        if signs[i] != signs[j]:
+            turn = a + i + 1 + int(np.argmin(np.abs(rate[a + i + 1:a + j + 1])))
+            pieces.append((start, turn))
+            start = turn
+    pieces.append((start, b))
+    return [(p, q) for p, q in pieces if q > p]
+
+
+def _grasps(finger_motions: List[Tuple[int, int]], fingers: np.ndarray,
+            arm_moving: np.ndarray) -> List[Tuple[int, int]]:
+    """Spans [a, b) from an opening of the hand to the closing after it, the arm still between.
+
+    That is a grasp: the hand opens, holds, and closes, one event that a cut
+    must not split. The fingers' angles grow as the hand closes (as the
+    features take them). An opening pairs with the next finger motion only,
+    and only if that closes the hand: a closing alone (a recording that
+    starts with the hand open) pairs with nothing, and two grasps in a row
+    stay two.
+    """
+    spans = []
+    for (a, b), (c, d) in zip(finger_motions[:-1], finger_motions[1:]):
+        opens = np.sum(fingers[b - 1] - fingers[a]) < 0
+        closes = np.sum(fingers[d - 1] - fingers[c]) > 0
+        if opens and closes and not arm_moving[b:c].any():
+            spans.append((a, d))
+    return spans
+
+
+def _stops(used: np.ndarray, times: np.ndarray, moving: np.ndarray, half: int,
+           options: SegmentationOptions) -> List[int]:
+    """Instants inside a motion at which the arm (tool and arm joints) comes to rest.
+
+    The speed is the change between the samples either side of each one
+    (the finest the samples allow; ``speed_window`` averages an instant of
+    rest away). Below both ``tool_speed_stop`` and ``joint_speed_stop`` the
+    arm is at rest; each run of such samples inside a motion gives its
+    slowest sample. The fingers do not count: a grasp moves them with the
+    arm at rest.
+    """
+    if used.shape[0] < 3:
+        return []
+    tool = window_speed(used[:, 25:28], times, 1)
+    arm = window_speed(np.unwrap(used[:, 1:19:3], axis=0), times, 1)
+    resting = (tool < options.tool_speed_stop) & (arm < options.joint_speed_stop)
+    slowness = np.maximum(tool / options.tool_speed_stop, arm / options.joint_speed_stop)
+    found = []
+    for start, stop, value in runs(moving):
+        if not value:
+            continue
+        # The window widens a motion by ``half`` samples: rest there is the rest around it.
+        for a, b, still in runs(resting[start:stop]):
+            if still and a > half and start + b < stop - half:
+                found.append(start + a + int(np.argmin(slowness[start + a:start + b])))
+    return found
 
 
 def _dips(signal: np.ndarray, moving: np.ndarray, window: int, ratio: float) -> List[int]:
