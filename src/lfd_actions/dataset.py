@@ -3,7 +3,9 @@
 One demonstration per line: 32 numbers per sample (time, then position,
 velocity and effort of the 8 joints, then tool position x, y, z and
 orientation qx, qy, qz, qw), then the label. Lines are written so that a
-killed process never leaves a half-written line behind.
+killed process never leaves a half-written line behind. The objects a
+demonstration watched (``tracked_objects``) go in a file beside the
+dataset, which readers that do not know them never open.
 """
 from __future__ import annotations
 
@@ -12,9 +14,11 @@ import os
 import re
 import tempfile
 from dataclasses import dataclass, field
-from typing import Iterable, List, Optional, Sequence
+from typing import Dict, Iterable, List, Optional, Sequence
 
 import numpy as np
+
+from . import tracked_objects
 
 JOINT_NAMES = (
     'mico_joint_1', 'mico_joint_2', 'mico_joint_3',
@@ -73,13 +77,17 @@ class Demonstration:
 
     ``source`` says where it came from (``file:line``) for messages. When read
     from a file, ``text`` keeps the numbers exactly as they were written, so
-    that writing it back reproduces the line byte for byte.
+    that writing it back reproduces the line byte for byte. ``objects``: the
+    poses of the objects it watched, by name (``tracked_objects.ObjectTrack``,
+    on the samples' clock); empty when it watched none.
     """
 
     samples: np.ndarray
     label: str = ''
     source: str = ''
     text: Optional[str] = field(default=None, repr=False, compare=False)
+    objects: Dict[str, 'tracked_objects.ObjectTrack'] = field(default_factory=dict, repr=False,
+                                                              compare=False)
 
     def __post_init__(self):
         samples = np.asarray(self.samples, dtype=np.float64)
@@ -132,9 +140,9 @@ class Demonstration:
         return cls(samples, validate_label(label), source)
 
     def sliced(self, start: int, stop: int, label: str = '') -> 'Demonstration':
-        """The samples [start, stop) as a demonstration of their own."""
+        """The samples [start, stop) as a demonstration of their own (the objects' tracks kept whole)."""
         return Demonstration(self.samples[start:stop].copy(), label,
-                             f'{self.source}[{start}:{stop}]')
+                             f'{self.source}[{start}:{stop}]', objects=dict(self.objects))
 
 
 # Tool orientations are unit quaternions; a line whose quaternions are far
@@ -245,7 +253,27 @@ def read_dataset(path: str, strict: bool = False) -> Dataset:
         raise DatasetError('permission denied', path) from None
     except UnicodeDecodeError as error:
         raise DatasetError(f'not a text file ({error.reason})', path) from None
+    _attach_objects(dataset, path)
     return dataset
+
+
+def _numbers(text: str) -> str:
+    """A dataset line's numbers: the text before its label."""
+    return text if _ends_in_number(text) else text[:text.rfind(',')]
+
+
+def _attach_objects(dataset: Dataset, path: str) -> None:
+    """The objects of the sidecar beside ``path`` onto the demonstrations they belong to; its
+    problems (a record that matches no line, or does not parse) are warnings."""
+    prefix = f'{path}:'
+    lines = {int(d.source[len(prefix):]): d for d in dataset.demonstrations
+             if d.text is not None and d.source.startswith(prefix)}
+    sidecar = tracked_objects.sidecar_path(path)
+    found, problems = tracked_objects.match(
+        sidecar, {line: tracked_objects.digest(_numbers(d.text)) for line, d in lines.items()})
+    for line, tracks in found.items():
+        lines[line].objects = tracks
+    dataset.warnings.extend(DatasetError(why, sidecar, number) for number, why in problems)
 
 
 def _doubt(demo: Demonstration) -> str:
@@ -293,9 +321,16 @@ def _format_number(value: float) -> str:
 
 
 def write_dataset(path: str, demonstrations: Sequence[Demonstration]) -> None:
-    """Write a whole dataset file atomically (temporary file, then rename)."""
-    lines = ''.join(format_demonstration(d) + '\n' for d in demonstrations)
+    """Write a whole dataset file atomically (temporary file, then rename), its objects' sidecar too."""
+    formatted = [format_demonstration(d) for d in demonstrations]
+    lines = ''.join(line + '\n' for line in formatted)
+    sidecar = tracked_objects.sidecar_path(path)
+    records = ''.join(tracked_objects.record_line(tracked_objects.record(
+        number, _numbers(line), demo.label, demo.objects))
+        for number, (line, demo) in enumerate(zip(formatted, demonstrations), start=1) if demo.objects)
     with _locked(path):
+        if records or os.path.exists(sidecar):
+            _replace_atomically(sidecar, records.encode('utf-8'))
         _replace_atomically(path, lines.encode('utf-8'))
 
 
@@ -307,10 +342,25 @@ def append_demonstration(path: str, demo: Demonstration) -> None:
     file or the new one. A lock file serialises writers of the same dataset.
     The old file is copied a megabyte at a time, so memory stays flat however
     large the dataset grows (it needs room on disk for the copy).
+    With objects, their record goes to the sidecar first: a writer killed
+    in between leaves a record that matches no line, which readers ignore.
     """
-    line = (format_demonstration(demo) + '\n').encode('utf-8')
+    text = format_demonstration(demo)
+    line = (text + '\n').encode('utf-8')
     with _locked(path):
+        if demo.objects:
+            tracked_objects.append_record(tracked_objects.sidecar_path(path), tracked_objects.record(
+                _count_lines(path) + 1, _numbers(text), demo.label, demo.objects))
         _replace_atomically(path, line, copy_first=path)
+
+
+def _count_lines(path: str) -> int:
+    """Lines of ``path`` (a last one without its break counts), 0 if there is no file."""
+    try:
+        with open(path, 'rb') as handle:
+            return sum(1 for _ in handle)
+    except FileNotFoundError:
+        return 0
 
 
 def _copy_lines(source: str, target) -> None:

@@ -11,7 +11,7 @@ runs one through the ROS nodes.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import Callable, List, Optional
 
 import numpy as np
 
@@ -44,8 +44,12 @@ class SessionResult:
 
 def run_session(client: int, urdf: str, task: Task, layout: Layout, operator: str = 'scripted',
                 seed: int = 0, time_limit: float = 300.0,
-                settings: Optional[TeleopSettings] = None) -> SessionResult:
-    """Run one trial of ``task`` with ``layout`` and ``operator`` ('scripted' or 'none')."""
+                settings: Optional[TeleopSettings] = None,
+                on_tick: Optional[Callable[[MicoSimulation], None]] = None) -> SessionResult:
+    """Run one trial of ``task`` with ``layout`` and ``operator`` ('scripted' or 'none').
+
+    ``on_tick(sim)``, if given, is called after each tick's steps (a recorder: ``task.recording``).
+    """
     settings = settings or TeleopSettings(rate=1.0 / TICK)
     sim = MicoSimulation(client, urdf, scene=task.scene, seed=seed,
                          initial_fingers=float(JACO.counts_to_angle(JACO.finger_open)))
@@ -84,6 +88,8 @@ def run_session(client: int, urdf: str, task: Task, layout: Layout, operator: st
         if commands.home:
             sim.request_home()
         sim.step(steps)
+        if on_tick is not None:
+            on_tick(sim)
         tick += 1
         if clock.started_at is not None:
             if last_position is not None:

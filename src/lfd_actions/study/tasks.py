@@ -20,11 +20,15 @@ A check never passes for what is only nearly done (a block beside the bowl
 or on its rim, a stack of two, a fallen tower, spheres spilled on the
 table). ``Detector`` adds the time: success is declared once a check has
 passed without a break for ``HOLD`` (1 s), and dated from when it began to.
+
+``spread_scene`` moves a task's objects away from their nominal places,
+each uniformly within a given distance (the study harness's ``spread``),
+for layouts that a demonstration did not see.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable, Dict, Mapping, Optional, Tuple
 
 import numpy as np
@@ -39,6 +43,11 @@ REST_TURN = 0.5  # rad/s
 UPRIGHT = math.radians(20.0)  # most an object standing in place may lean
 STACK_TOLERANCE = 0.012  # m, height of each block over the one below, about one edge
 WALL = 0.003  # m, half the thickness of the bowl's and the cup's walls
+MIN_APART = 0.12  # m between the centres of two objects of a spread layout
+# m from the base's vertical axis: where the hand, pointing down, reaches an object on the table
+# and carries another over it (at SAFE_HEIGHT it reaches 0.46 m; the base's column is within 0.15 m)
+REACH_RADII = (0.25, 0.46)
+DRAWS = 10000  # layouts drawn before a spread is called impossible
 
 Verdict = Tuple[bool, str]
 States = Mapping[str, ObjectState]
@@ -165,6 +174,44 @@ def task(name: str) -> Task:
     if name not in TASKS:
         raise ValueError(f'unknown task {name!r} (choices: {", ".join(TASK_NAMES)})')
     return TASKS[name]
+
+
+def spread_scene(chosen: Task, spread: float, seed: int) -> Scene:
+    """``chosen``'s scene with each object (blocks, bowl, cup) uniformly within ``spread`` m of its place.
+
+    Drawn from ``seed``, again until every two objects stand ``MIN_APART``
+    apart and all within ``REACH_RADII`` of the base's axis. ``spread`` 0 is
+    the task's own scene (its objects jittered by the simulation's seed).
+    ValueError for a negative spread or one no layout fits.
+    """
+    if not (isinstance(spread, (int, float)) and math.isfinite(spread) and spread >= 0):
+        raise ValueError(f'spread must be a distance >= 0 m, got {spread!r}')
+    scene = chosen.scene
+    if spread == 0:
+        return scene
+    nominal = list(scene.blocks) + [p for p in (scene.bowl, scene.cup) if p]
+    rng = np.random.default_rng([int(seed), 30])  # apart from the simulation's own use of the seed
+    for _ in range(DRAWS):
+        radius = spread * np.sqrt(rng.uniform(0.0, 1.0, len(nominal)))
+        angle = rng.uniform(-math.pi, math.pi, len(nominal))
+        places = [(float(x + r * math.cos(a)), float(y + r * math.sin(a)))
+                  for (x, y), r, a in zip(nominal, radius, angle)]
+        if _fits(places):
+            break
+    else:
+        raise ValueError(f'no layout of {chosen.name} within {spread:g} m of its places keeps the objects '
+                         f'{MIN_APART:g} m apart and {REACH_RADII[0]:g} to {REACH_RADII[1]:g} m from the base')
+    count = len(scene.blocks)
+    rest = places[count:]
+    bowl = rest.pop(0) if scene.bowl else ()
+    cup = rest.pop(0) if scene.cup else ()
+    return replace(scene, blocks=tuple(places[:count]), bowl=tuple(bowl), cup=tuple(cup), object_jitter=0.0)
+
+
+def _fits(places) -> bool:
+    if any(not REACH_RADII[0] <= math.hypot(x, y) <= REACH_RADII[1] for x, y in places):
+        return False
+    return all(math.dist(a, b) >= MIN_APART for i, a in enumerate(places) for b in places[i + 1:])
 
 
 class Detector:
