@@ -56,6 +56,7 @@ MIN_SPEED, MAX_SPEED = 0.05, 3.0
 # to 6 mm at 25 Hz; a demonstration's own fast wrist turn from the home pose lags that much on the
 # model, and the simulated arm followed those plans within 10 mm (docs/tasks.md).
 KINEMATIC_TOLERANCE = 0.02  # m
+SLOWER = (1.0, 0.7, 0.5)  # of the speed: the plans tried, fastest first
 REST_OF_PATH = (0.01, 0.2)  # m, rad: what a plan may have left to go where it is cut (``trimmed``)
 
 Objects = Mapping[str, Pose]
@@ -204,7 +205,8 @@ class ProgramRunner:
                                 lambda progress, error: feedback(index, progress, error), on_step)
             outcomes.append(outcome)
             if not outcome.success:
-                ended = outcome.message
+                stop = outcome.message.startswith('stopped: ')
+                ended = outcome.message[len('stopped: '):] if stop else f'step {index + 1}: {outcome.message}'
         return outcomes
 
     def step(self, index: int, step: Step, arm, objects: Objects, should_stop, feedback, on_step) -> StepOutcome:
@@ -223,12 +225,7 @@ class ProgramRunner:
                 primitives = self.library.primitives(step.label)
                 nearest = min(primitives, key=lambda p: start_distance(p, position, rotation))
                 speed = min(max(self.speed * nearest.duration / step.duration, MIN_SPEED), MAX_SPEED)
-            plan = choose(primitives, position, rotation, arm.fingers(), None, self.options.workspace,
-                          'nearest', speed, self.options.limits, goal)
-            joints = arm.joints()
-            problem = kinematic_check(plan, joints, arm.rate, KINEMATIC_TOLERANCE) if joints is not None else ''
-            if problem:
-                raise Refused(f'goal pose out of reach: {problem}')
+            plan = self._plan(primitives, arm, position, rotation, speed, goal)
         except Refused as error:
             outcome.message = f'refused: {error}'
             return outcome
@@ -269,6 +266,21 @@ class ProgramRunner:
         outcome.message = f'performed ({1000 * error:.1f} mm from its goal)' + ''.join(
             f'; {note}' for note in plan.notes)
         return outcome
+
+    def _plan(self, primitives, arm, position, rotation, speed: float, goal: Pose) -> Plan:
+        """The plan to the goal that the joints can follow on the kinematic model: at ``speed``, else
+        slower (``SLOWER``: joints at their speed limits lag less); Refused if none."""
+        problem = ''
+        for slower in SLOWER:
+            plan = choose(primitives, position, rotation, arm.fingers(), None, self.options.workspace,
+                          'nearest', max(speed * slower, MIN_SPEED), self.options.limits, goal)
+            joints = arm.joints()
+            problem = kinematic_check(plan, joints, arm.rate, KINEMATIC_TOLERANCE) if joints is not None else ''
+            if not problem:
+                if slower < 1.0:
+                    plan.notes.append(f'at {slower:g} of the speed, for the joints to follow it')
+                return plan
+        raise Refused(f'goal pose out of reach: {problem}')
 
     @staticmethod
     def _error(arm, goal: Pose) -> Tuple[float, float]:

@@ -296,8 +296,12 @@ class Learned:
 
 
 def learn_program(demonstrations: Sequence[Demonstration], classifier, task: str,
-                  options: SegmentationOptions = SegmentationOptions(), frames: str = 'choose') -> Learned:
-    """The program of ``task`` from its demonstrations; LearningError saying why it cannot be learned."""
+                  options: SegmentationOptions = SegmentationOptions(), frames: str = 'choose',
+                  segment=segment_and_classify) -> Learned:
+    """The program of ``task`` from its demonstrations; LearningError saying why it cannot be learned.
+
+    ``segment(classifier, demo, options)``: the segmentation (``classify_action -g``'s).
+    """
     if frames not in FRAME_MODES:
         raise ValueError(f'frames must be one of {", ".join(FRAME_MODES)}, got {frames!r}')
     if not demonstrations:
@@ -309,7 +313,7 @@ def learn_program(demonstrations: Sequence[Demonstration], classifier, task: str
     notes: List[str] = []
     per_demo = []
     for demo in demonstrations:
-        segmentation = segment_and_classify(classifier, demo, options)
+        segmentation = segment(classifier, demo, options)
         if not len(segmentation):
             raise LearningError(f'{demo.source}: no primitives found ({segmentation.note})')
         candidates = segmentation.motion.candidates if segmentation.motion is not None else []

@@ -195,3 +195,52 @@ def test_the_simulated_spheres_spilled_and_poured(scenes):
                                             0.015 + 0.013 * (i // 15)] for i in range(16)}
     verdict = settle(sim, 'pour', poured)
     assert verdict[0], verdict
+
+
+# --- layouts at a spread -------------------------------------------------------------
+
+from dataclasses import replace as _replace  # noqa: E402
+
+from lfd_actions.arm.scene import Scene  # noqa: E402
+from lfd_actions.study.tasks import MIN_APART, REACH_RADII, spread_scene  # noqa: E402
+
+
+def _places(scene):
+    return list(scene.blocks) + [p for p in (scene.bowl, scene.cup) if p]
+
+
+@pytest.mark.parametrize('name', TASK_NAMES)
+def test_a_spread_layout_keeps_each_object_near_its_place_apart_and_within_reach(name):
+    chosen = task(name)
+    nominal = _places(chosen.scene)
+    for seed in range(30):
+        scene = spread_scene(chosen, 0.08, seed)
+        places = _places(scene)
+        assert len(places) == len(nominal) and scene.object_jitter == 0.0
+        assert all(math.dist(a, b) <= 0.08 + 1e-12 for a, b in zip(places, nominal))
+        assert all(math.dist(a, b) >= MIN_APART for i, a in enumerate(places) for b in places[i + 1:])
+        assert all(REACH_RADII[0] <= math.hypot(*p) <= REACH_RADII[1] for p in places)
+        assert scene.spheres == chosen.scene.spheres
+
+
+def test_the_seed_decides_the_layout_and_spread_zero_is_the_tasks_own_scene():
+    chosen = task('stack_three')
+    assert spread_scene(chosen, 0.06, 4) == spread_scene(chosen, 0.06, 4)
+    assert spread_scene(chosen, 0.06, 4).blocks != spread_scene(chosen, 0.06, 5).blocks
+    assert spread_scene(chosen, 0.0, 4) is chosen.scene
+    # the layouts spread out: over many seeds some object moves most of the way to the spread
+    moved = max(math.dist(a, b) for seed in range(40)
+                for a, b in zip(spread_scene(chosen, 0.06, seed).blocks, chosen.scene.blocks))
+    assert moved > 0.05
+
+
+@pytest.mark.parametrize('spread', [-0.01, float('nan'), 'far', None])
+def test_a_spread_that_is_not_a_distance_is_refused(spread):
+    with pytest.raises(ValueError, match='spread must be a distance'):
+        spread_scene(task('place_in_bowl'), spread, 0)
+
+
+def test_a_spread_no_layout_fits_is_refused_with_the_rule():
+    crowded = _replace(task('stack_three'), scene=Scene(blocks=((0.35, 0.0), (0.36, 0.0)), bowl=()))
+    with pytest.raises(ValueError, match='no layout of stack_three within 0.01 m.*0.12 m apart'):
+        spread_scene(crowded, 0.01, 0)
