@@ -20,6 +20,7 @@ add_message_files(FILES
   LiveRecognition.msg
   PrimitiveOutcome.msg
   SceneObjects.msg
+  TaskStep.msg
 )
 
 add_service_files(FILES
@@ -31,6 +32,7 @@ add_service_files(FILES
 
 add_action_files(FILES
   PerformAction.action
+  PerformTask.action
 )
 
 generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs sensor_msgs std_msgs)
@@ -49,6 +51,7 @@ catkin_install_python(PROGRAMS
   scripts/export_bag
   scripts/joy_node
   scripts/lab_check
+  scripts/learn_task
   scripts/mico_sim
   scripts/recognize_live
   scripts/perform

@@ -43,6 +43,7 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
   <exec_depend>rosgraph</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>roslaunch</test_depend>

@@ -20,7 +20,8 @@ demonstration that has them::
 numbers (not its label, so relabelling keeps the objects), so a record
 whose line was edited or that a killed writer left behind matches no
 demonstration and is ignored. Times are the recording's (the samples'
-clock), poses in ``frame``. No ROS here; ``dataset`` reads and writes it.
+clock), poses in ``frame`` (the driver's base frame). No ROS here; ``dataset``
+reads and writes it.
 """
 from __future__ import annotations
 
@@ -162,8 +163,6 @@ def parse_record(text: str) -> Tuple[int, str, Dict[str, ObjectTrack]]:
     line, key = entry.get('line'), entry.get('digest')
     if not isinstance(line, int) or isinstance(line, bool) or line < 1 or not isinstance(key, str):
         raise ValueError('its "line" must be a line number (1, 2, ...) and "digest" a string')
-    if entry.get('frame', BASE_FRAME) != BASE_FRAME:
-        raise ValueError(f'poses in {entry.get("frame")!r}; only {BASE_FRAME} is read')
     tracks = {}
     for name, rows in entry['objects'].items():
         try:

@@ -54,3 +54,11 @@ def twist_values(message) -> tuple:
     """linear x, y, z and angular x, y, z of a TwistStamped."""
     linear, angular = message.twist.linear, message.twist.angular
     return (linear.x, linear.y, linear.z, angular.x, angular.y, angular.z)
+
+
+def command_values(message) -> tuple:
+    """linear x, y, z and angular x, y, z of a velocity command of either driver (TwistStamped, PoseVelocity)."""
+    if hasattr(message, 'twist'):
+        return twist_values(message)
+    return (message.twist_linear_x, message.twist_linear_y, message.twist_linear_z,
+            message.twist_angular_x, message.twist_angular_y, message.twist_angular_z)

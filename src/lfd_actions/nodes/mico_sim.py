@@ -49,7 +49,7 @@ from lfd_actions.msg import SceneObjects
 from lfd_actions.nodes.main_thread import work_beside_spin
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
-from lfd_actions.study.tasks import task
+from lfd_actions.study.tasks import spread_scene, task
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation whose interface to offer', choices=('jaco', 'kinova')),
@@ -84,6 +84,8 @@ PARAMETERS = [
               maximum=60),
     Parameter('task', '', '', 'one of the study\'s scenes (overrides ~blocks, ~block_size, ~bowl, '
               '~cup, ~spheres, ~object_jitter): place_in_bowl, stack_three or pour; "" = those parameters'),
+    Parameter('spread', 0.0, 'm', 'with ~task: each object uniformly within this of its place, 12 cm apart '
+              '(drawn from ~seed); 0: the task\'s own scene', minimum=0.0),
     Parameter('grasp_constraint', True, '', 'hold what both fingers squeeze (released when either '
               'lets go); false: friction alone'),
     Parameter('objects_rate', 20.0, 'Hz', 'rate of ~objects, ~markers and the objects\' TF frames; 0: none',
@@ -109,7 +111,7 @@ class MicoSimNode:
         srvs = importlib.import_module(f'{package}.srv')
         urdf = params['urdf'] or os.path.join(rospkg.RosPack().get_path('lfd_actions'), 'urdf', 'mico.urdf')
         if params['task']:
-            scene = task(params['task']).scene
+            scene = spread_scene(task(params['task']), params['spread'], params['seed'])
         else:
             scene = Scene(table=params['table'], table_height=params['table_height'],
                           blocks=tuple(tuple(b) for b in params['blocks']), block_size=params['block_size'],

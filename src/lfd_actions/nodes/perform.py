@@ -5,6 +5,11 @@ for it, tracking error, duration), or with ``--json`` one object at the end.
 ``--output FILE`` appends each performed primitive (its own part of the
 recording) to FILE as a labelled demonstration. Ctrl-C cancels the goal
 (the arm stops at once). Exit status 0 only if every primitive was performed.
+
+``perform --task PROGRAM.yaml`` sends a task's program (``learn_task``'s) to
+perform_action's ``perform_task`` server instead and prints one line per
+step; a program that does not parse is refused here (file, line, reason),
+before anything is sent.
 """
 from __future__ import annotations
 
@@ -15,22 +20,25 @@ import time
 import rospy
 
 from lfd_actions.dataset import append_demonstration
-from lfd_actions.msg import PerformActionAction, PerformActionGoal
+from lfd_actions.msg import PerformActionAction, PerformActionGoal, PerformTaskAction, PerformTaskGoal
 from lfd_actions.nodes.conversions import demonstration_from_msg
-from lfd_actions.nodes.demonstrate import _OrderedActionClient
+from lfd_actions.nodes.demonstrate import _OrderedActionClient as OrderedActionClient
 from lfd_actions.perform.report import json_report, outcome_line, parse_speed
+from lfd_actions.task.program import ProgramError, load_program
+from lfd_actions.task.report import step_line, task_json
 
 
 def arguments(argv):
     parser = argparse.ArgumentParser(prog='perform', description='Perform learned primitives from '
                                      'wherever the arm is, through the perform_action server.')
-    parser.add_argument('labels', nargs='+', metavar='LABEL', help='primitives, performed in this order')
+    parser.add_argument('labels', nargs='*', metavar='LABEL', help='primitives, performed in this order')
+    parser.add_argument('--task', metavar='PROGRAM.yaml', help='perform a task\'s program (learn_task\'s) instead')
     parser.add_argument('--output', metavar='FILE', help='append each performed primitive to FILE')
     parser.add_argument('--json', action='store_true', help='print one JSON object at the end')
     parser.add_argument('--speed', default='1', help='of the demonstrated speed, (0, 3] (default 1)')
     parser.add_argument('--require-recognized', action='store_true',
                         help='fail also when the classifier names a performed primitive otherwise')
-    parser.add_argument('--server', default='perform_action', help='the action server (default perform_action)')
+    parser.add_argument('--server', help='the action server (default perform_action, with --task perform_task)')
     parser.add_argument('--timeout', type=float, default=10.0, help='s to wait for the server')
     return parser.parse_args(argv)
 
@@ -50,19 +58,8 @@ def wait_for_server(client, seconds: float) -> bool:
     return False
 
 
-def main(argv=None) -> int:
-    args = arguments(rospy.myargv(sys.argv if argv is None else argv)[1:])
-    try:
-        speed = parse_speed(args.speed)
-    except ValueError as error:
-        print(f'perform: {error}', file=sys.stderr)
-        return 2
-    rospy.init_node('perform', anonymous=True, disable_signals=True)
-    client = _OrderedActionClient(args.server, PerformActionAction)
-    if not wait_for_server(client, args.timeout):
-        print(f'perform: no {args.server} server (is perform.launch running?)', file=sys.stderr)
-        return 1
-    client.send_goal(PerformActionGoal(primitives=args.labels, speed_scale=speed))
+def wait_for(client, args) -> bool:
+    """Wait for the server's result, cancelling the goal on Ctrl-C; False if it was cancelled."""
     try:
         while not client.wait_for_result(rospy.Duration(0.1)):
             if rospy.is_shutdown():
@@ -71,6 +68,60 @@ def main(argv=None) -> int:
         client.cancel_goal()
         client.wait_for_result(rospy.Duration(2.0))
         print('perform: cancelled', file=sys.stderr)
+        return False
+    return True
+
+
+def perform_task(args, speed: float) -> int:
+    try:
+        program = load_program(args.task)
+    except ProgramError as error:
+        print(f'perform: {error}', file=sys.stderr)
+        return 1
+    with open(args.task, encoding='utf-8') as handle:
+        text = handle.read()
+    server = args.server or 'perform_task'
+    rospy.init_node('perform', anonymous=True, disable_signals=True)
+    client = OrderedActionClient(server, PerformTaskAction)
+    if not wait_for_server(client, args.timeout):
+        print(f'perform: no {server} server (is perform.launch running?)', file=sys.stderr)
+        return 1
+    client.send_goal(PerformTaskGoal(program=text, source=args.task, speed_scale=speed))
+    wait_for(client, args)
+    result = client.get_result()
+    if result is None:
+        print('perform: no result from the server', file=sys.stderr)
+        return 1
+    steps = [{'label': s.label, 'frame': s.frame, 'success': s.success, 'message': s.message,
+              'seconds': s.seconds, 'error': s.error} for s in result.steps]
+    if args.json:
+        print(task_json(program.task, result.success, result.message, steps))
+    else:
+        for number, step in enumerate(steps, start=1):
+            print(step_line(number, step))
+        print(f'{program.task}: {result.message}')
+    return 0 if result.success else 1
+
+
+def main(argv=None) -> int:
+    args = arguments(rospy.myargv(sys.argv if argv is None else argv)[1:])
+    try:
+        speed = parse_speed(args.speed)
+        if bool(args.task) == bool(args.labels):
+            raise ValueError('give the labels of primitives, or --task PROGRAM.yaml, not both')
+    except ValueError as error:
+        print(f'perform: {error}', file=sys.stderr)
+        return 2
+    if args.task:
+        return perform_task(args, speed)
+    args.server = args.server or 'perform_action'
+    rospy.init_node('perform', anonymous=True, disable_signals=True)
+    client = OrderedActionClient(args.server, PerformActionAction)
+    if not wait_for_server(client, args.timeout):
+        print(f'perform: no {args.server} server (is perform.launch running?)', file=sys.stderr)
+        return 1
+    client.send_goal(PerformActionGoal(primitives=args.labels, speed_scale=speed))
+    wait_for(client, args)
     result = client.get_result()
     if result is None:
         print('perform: no result from the server', file=sys.stderr)

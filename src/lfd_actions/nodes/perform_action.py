@@ -15,7 +15,9 @@ a non-zero command on the driver's velocity topic from any other node (the
 teleop, the command guard, a person's script: told apart by the message's
 ``callerid``) aborts the goal, since the operator has taken over; the tool
 speed never exceeds ``~max_linear_speed``/``~max_angular_speed``, which may
-not exceed the teleop's limits.
+not exceed the teleop's limits. A second server, ``perform_task``
+(``lfd_actions.nodes.perform_task``), performs a task's program with the
+same arm and the same safety; one goal at a time, of either.
 """
 from __future__ import annotations
 
@@ -40,6 +42,7 @@ from lfd_actions.nodes.demonstrate import _OrderedActionClient
 from lfd_actions.nodes.driver_messages import driver_types, twist_values, velocity_message
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.nodes.perform_classify import Namer
+from lfd_actions.nodes.perform_task import TaskServer
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.perform.library import MODES, Library, Limits
 from lfd_actions.perform.performer import Options, Performer, Request
@@ -66,6 +69,8 @@ PARAMETERS = [
     Parameter('floor', 0.02, 'm', 'the tool stays this high above the table (z in mico_link_base)'),
     Parameter('classify', True, '', 'have classify_action (if running) name what was performed'),
     Parameter('slop', 0.01, 's', 'joint states and tool pose pair when this close in time', minimum=0.0),
+    Parameter('object_timeout', 1.0, 's', 'perform_task: an object\'s TF older than this is not where it is now',
+              minimum=0.0),
 ]
 
 
@@ -182,12 +187,14 @@ class PerformActionNode:
         self.sync = message_filters.ApproximateTimeSynchronizer([joints, poses], 50, params['slop'])
         self.sync.registerCallback(self.on_pair)
         self.operator = ''
-        self.operator_topic = f'{arm}/{self.profile.velocity_topic}'
-        rospy.Subscriber(self.operator_topic, self.arm.types.velocity, self.on_command, queue_size=10)
-        self.namer = Namer() if params['classify'] else None
+        self.busy = threading.Lock()  # one goal at a time, of either server
         self.server = actionlib.SimpleActionServer('perform_action', PerformActionAction, self.execute,
                                                    auto_start=False)
         self.server.register_preempt_callback(self.arm.halt)
+        self.tasks = TaskServer(self)
+        self.operator_topic = f'{arm}/{self.profile.velocity_topic}'
+        rospy.Subscriber(self.operator_topic, self.arm.types.velocity, self.on_command, queue_size=10)
+        self.namer = Namer() if params['classify'] else None
         self.server.start()
         rospy.loginfo(f'perform_action: ready, {len(dataset)} demonstrations of '
                       f'{", ".join(self.library.labels) or "no label"} from {path}')
@@ -216,7 +223,7 @@ class PerformActionNode:
         values = twist_values(message) if hasattr(message, 'twist') else (
             message.twist_linear_x, message.twist_linear_y, message.twist_linear_z,
             message.twist_angular_x, message.twist_angular_y, message.twist_angular_z)
-        if any(v != 0.0 for v in values) and self.server.is_active() and not self.operator:
+        if any(v != 0.0 for v in values) and (self.server.is_active() or self.tasks.active()) and not self.operator:
             self.operator = caller or 'another node'
             self.arm.halt()
 
@@ -228,26 +235,33 @@ class PerformActionNode:
         return ''
 
     def execute(self, goal) -> None:
-        self.operator = ''
-        self.arm.resume()
         result = PerformActionResult()
-        requests, problem = self.requests(goal)
-        if not problem and self.arm.pose_stale():
-            problem = f'no driver: no fresh tool pose on {self.profile.tool_pose_topic} of the arm'
-        speed = goal.speed_scale or 1.0
-        if not problem and not 0 < speed <= 3.0:
-            problem = f'speed_scale must be in (0, 3], got {goal.speed_scale:g}'
-        if problem:
-            self.arm.send_twist(np.zeros(6))
-            result.success, result.message = False, problem
-            self.server.set_aborted(result, problem)
+        if not self.busy.acquire(blocking=False):
+            result.success, result.message = False, 'another goal is being performed'
+            self.server.set_aborted(result, result.message)
             return
-        self.recorder.start()
-        outcomes = self.performer.perform(
-            self.arm, requests, speed, self.should_stop,
-            lambda index, progress, error: self.server.publish_feedback(
-                PerformActionFeedback(index, requests[index].label, progress, error)),
-            lambda index, label, time: self.recorder.mark(label, time))
+        try:
+            self.operator = ''
+            self.arm.resume()
+            requests, problem = self.requests(goal)
+            if not problem and self.arm.pose_stale():
+                problem = f'no driver: no fresh tool pose on {self.profile.tool_pose_topic} of the arm'
+            speed = goal.speed_scale or 1.0
+            if not problem and not 0 < speed <= 3.0:
+                problem = f'speed_scale must be in (0, 3], got {goal.speed_scale:g}'
+            if problem:
+                self.arm.send_twist(np.zeros(6))
+                result.success, result.message = False, problem
+                self.server.set_aborted(result, problem)
+                return
+            self.recorder.start()
+            outcomes = self.performer.perform(
+                self.arm, requests, speed, self.should_stop,
+                lambda index, progress, error: self.server.publish_feedback(
+                    PerformActionFeedback(index, requests[index].label, progress, error)),
+                lambda index, label, time: self.recorder.mark(label, time))
+        finally:
+            self.busy.release()
         self.wait_for_samples(max((o.end for o in outcomes), default=0.0))
         self.finish(result, outcomes)
         if self.server.is_preempt_requested():

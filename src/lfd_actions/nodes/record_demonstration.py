@@ -11,7 +11,11 @@ geometry_msgs/PoseStamped) by approximate time (message_filters) into
 the paired messages); publishes each finished demonstration on
 ``demonstrations`` (lfd_actions/Demonstration, latched) for the classifier.
 Optional: a terminal prompt (``~keyboard``, when stdin is a terminal) and a
-pad button (``~button``, on ``joy``) that starts and stops recording.
+pad button (``~button``, on ``joy``) that starts and stops recording. The
+objects it is told to watch are kept with each demonstration
+(``lfd_actions.tracked_objects``): ``~objects``, TF frames looked up in the
+driver's base frame at ``~objects_rate``, and with ``~scene_objects`` all of
+the simulator's ``<prefix>/objects``.
 """
 from __future__ import annotations
 
@@ -25,12 +29,14 @@ import message_filters
 import rosbag
 import rospkg
 import rospy
+import tf2_ros
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState, Joy
 from std_srvs.srv import Trigger, TriggerResponse
 
 from lfd_actions.arm import driver_profiles
 from lfd_actions.msg import Demonstration as DemonstrationMsg
+from lfd_actions.msg import SceneObjects
 from lfd_actions.nodes.conversions import TOOL_FRAME, demonstration_to_msg
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
@@ -39,6 +45,7 @@ from lfd_actions.record.recording_session import (ButtonToggle, RecordingSession
                                                   check_joint_names, default_bag_directory,
                                                   keyboard_command, keyboard_prompt)
 from lfd_actions.srv import SaveDemonstration, SaveDemonstrationResponse
+from lfd_actions.tracked_objects import ObjectTracker
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation: its tool pose topic and joint state '
@@ -64,6 +71,12 @@ PARAMETERS = [
               'lab layout: 0 A, 1 B, 2 X, 3 Y); -1: none', minimum=-1),
     Parameter('button_debounce', 0.3, 's', 'a press this soon after the last one is ignored',
               minimum=0.0),
+    Parameter('objects', [], '', 'TF frames of the objects to keep with each demonstration (AR markers, '
+              'a tabletop perception node), looked up in the driver\'s base frame'),
+    Parameter('scene_objects', False, '', 'also keep every object of the simulator\'s `PREFIX/objects`'),
+    Parameter('objects_rate', 20.0, 'Hz', 'how often the ~objects frames are looked up', minimum=0.1),
+    Parameter('objects_timeout', 1.0, 's', 'a frame older than this is not where the object is now',
+              minimum=0.0),
 ]
 
 
@@ -80,9 +93,20 @@ class RecordDemonstration:
         self.bag_directory = (os.path.abspath(os.path.expanduser(params['bag_directory']))
                               if params['bag_directory'] else default_bag_directory(self.dataset))
         self.convention = profile.generation
+        frames = [str(name) for name in params['objects']]
+        watching = bool(frames) or params['scene_objects']
         self.session = RecordingSession(
             DemonstrationRecorder(self.convention, params['max_samples']), self.dataset,
-            params['min_samples'], source='record_demonstration')
+            params['min_samples'], source='record_demonstration',
+            tracker=ObjectTracker(None if params['scene_objects'] else frames) if watching else None)
+        self.base_frame = profile.base_frame
+        if params['scene_objects']:
+            rospy.Subscriber(f'{prefix}/objects', SceneObjects, self.on_scene, queue_size=5)
+        if frames:
+            self.tf = tf2_ros.Buffer()
+            self.tf_listener = tf2_ros.TransformListener(self.tf)
+            self.timer = rospy.Timer(rospy.Duration(1.0 / params['objects_rate']),
+                                     lambda _: self.look_up(frames))
         self.frame_id = TOOL_FRAME
         self._checked_names, self._names_problem = None, ''
         self.publisher = rospy.Publisher('demonstrations', DemonstrationMsg, queue_size=2,
@@ -130,6 +154,31 @@ class RecordDemonstration:
                              pose_stamp=pose.header.stamp.to_sec())
         except ValueError as error:
             rospy.logwarn_throttle(5, f'record_demonstration: sample dropped: {error}')
+
+    def on_scene(self, message) -> None:
+        stamp = message.header.stamp.to_sec()
+        for name, pose in zip(message.names, message.poses):
+            self._object(stamp, name, pose.position, pose.orientation)
+
+    def look_up(self, frames) -> None:
+        """Each watched frame's latest transform, if fresh, as the object's pose."""
+        if not self.session.recording:
+            return
+        now = rospy.get_time()
+        for name in frames:
+            try:
+                found = self.tf.lookup_transform(self.base_frame, name, rospy.Time(0))
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+                continue
+            stamp = found.header.stamp.to_sec()
+            if now - stamp <= self.params['objects_timeout']:
+                self._object(stamp, name, found.transform.translation, found.transform.rotation)
+
+    def _object(self, stamp, name, p, q) -> None:
+        try:
+            self.session.on_object(stamp, name, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+        except ValueError as error:
+            rospy.logwarn_throttle(5, f'record_demonstration: object pose dropped: {error}')
 
     def on_joy(self, message: Joy) -> None:
         if self.button.update(message.buttons, time.monotonic()):

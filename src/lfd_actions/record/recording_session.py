@@ -11,7 +11,10 @@ Services, the terminal prompt (``keyboard_command``) and a pad button
 from several threads.
 
 States: idle, recording, stopped with a demonstration waiting for its label
-(``pending``), and back to idle once it is saved or discarded.
+(``pending``), and back to idle once it is saved or discarded. With an
+``ObjectTracker`` (``tracked_objects``) the objects' poses are kept from
+the start to the stop and saved with the demonstration; the answers say
+which watched objects were never seen.
 """
 from __future__ import annotations
 
@@ -24,6 +27,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Deque, List, Optional, Sequence, Tuple
 
 from ..dataset import JOINT_NAMES, Demonstration, append_demonstration, validate_label
+from ..tracked_objects import ObjectTracker
 from .recording import DemonstrationRecorder, joint_order
 
 _RECENT = 64  # message stamps kept per topic: more than a synchroniser queue holds
@@ -108,13 +112,16 @@ class RecordingSession:
         A recording with fewer samples is refused, with the reason.
     source : str
         The ``source`` of the demonstrations it makes.
+    tracker : ObjectTracker, optional
+        Keeps the watched objects' poses while recording (``on_object``).
     """
 
     def __init__(self, recorder: DemonstrationRecorder, dataset_path: str, min_samples: int = 20,
-                 source: str = 'recorder'):
+                 source: str = 'recorder', tracker: Optional[ObjectTracker] = None):
         if min_samples < 2:
             raise ValueError(f'min_samples must be 2 or more, got {min_samples}')
         self.recorder = recorder
+        self.tracker = tracker
         self.dataset_path = dataset_path
         self.min_samples = min_samples
         self.source = source
@@ -163,6 +170,20 @@ class RecordingSession:
                 if stamp is not None:
                     stamps.append(stamp)
 
+    def on_object(self, stamp: float, name: str, position: Sequence[float], quaternion: Sequence[float]) -> bool:
+        """An object's pose at ``stamp`` (s); True if kept. ValueError for one that is not a pose."""
+        with self._lock:
+            return self.tracker is not None and self.recorder.recording and \
+                self.tracker.update(stamp, name, position, quaternion)
+
+    def _objects_note(self) -> str:
+        if self.tracker is None:
+            return ''
+        seen = sorted(self.tracker.tracks())
+        missing = self.tracker.missing()
+        note = f'; objects: {", ".join(seen) or "none seen"}'
+        return note + (f' (never seen: {", ".join(missing)})' if missing else '')
+
     def add(self, stamp: float, names: Sequence[str], positions: Sequence[float],
             velocities: Sequence[float], efforts: Sequence[float], tool_position: Sequence[float],
             tool_orientation: Sequence[float], payload: Any = None,
@@ -208,6 +229,8 @@ class RecordingSession:
             self.stats = Statistics()
             self._reset_stamps()
             self.recorder.start()
+            if self.tracker is not None:
+                self.tracker.start()
             return Answer(True, 'recording' + note)
 
     def stop(self) -> Answer:
@@ -218,9 +241,11 @@ class RecordingSession:
                               + ('; the last demonstration waits for a label (save)' if self._pending
                                  is not None else ''))
             self.recorder.stop()
+            if self.tracker is not None:
+                self.tracker.stop()
             self._count_trailing()
             count = len(self.recorder)
-            summary = self.stats.summary()
+            summary = self.stats.summary() + self._objects_note()
             if count < self.min_samples:
                 self._last = (f'the last recording had {count} samples, fewer than the '
                               f'{self.min_samples} of min_samples')
@@ -228,6 +253,8 @@ class RecordingSession:
                               f'{self.min_samples} a demonstration needs (min_samples): refused, '
                               f'nothing to save; {summary}', count)
             self._pending = self.recorder.finish('', source=self.source)
+            if self.tracker is not None:
+                self._pending.objects = self.tracker.tracks()
             return Answer(True, f'stopped: {count} samples over {_duration(self._pending):.2f} s, '
                           f'waiting for a label (save); {summary}', count, _duration(self._pending),
                           finished=self._pending)
@@ -271,7 +298,7 @@ class RecordingSession:
             try:
                 if not label:
                     raise ValueError('a demonstration needs a label')
-                demo = Demonstration(pending.samples, validate_label(label), self.source)
+                demo = Demonstration(pending.samples, validate_label(label), self.source, objects=pending.objects)
             except ValueError as error:
                 return Answer(False, f'not saved: {error}; the demonstration waits for a good label',
                               count, duration, finished=stopped_now)

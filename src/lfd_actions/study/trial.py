@@ -9,7 +9,8 @@ when the trial is over and how it went:
 * success: the detector's success began ``seconds`` after the start (its
   one-second confirmation is not counted), within the time limit;
 * failure: the time limit passed since the start, or, with nobody at the
-  pad, since the scene was ready (``seconds`` is then the limit).
+  pad, since the scene was ready, or the operator gave up (``abandon``: a
+  program that ended without the task done); ``seconds`` is then the limit.
 """
 from __future__ import annotations
 
@@ -52,6 +53,7 @@ class TrialClock:
         self.started_at: Optional[float] = None
         self.inputs = 0
         self._success_since: Optional[float] = None
+        self._abandoned = False
 
     def ready(self, now: float) -> None:
         if self.ready_at is None:
@@ -69,10 +71,16 @@ class TrialClock:
         if self._success_since is None:
             self._success_since = since
 
+    def abandon(self) -> None:
+        """The operator gave up: unless success was declared already, the trial has failed."""
+        self._abandoned = True
+
     def outcome(self, now: float) -> Optional[Outcome]:
         """How the trial went, once it is over; None while it runs."""
         if self.ready_at is None:
             return None
+        if self._abandoned and self._success_since is None:
+            return Outcome(self.time_limit, False, self.inputs)
         if self.started_at is None:
             if now - self.ready_at >= self.time_limit:
                 return Outcome(self.time_limit, False, 0)

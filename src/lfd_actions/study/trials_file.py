@@ -8,6 +8,10 @@ before a trial starts: a directory that does not exist or cannot be written,
 a file that cannot be written, or one whose header is not a trials file's.
 Reading skips a malformed row and says which (``FILE:LINE: why``).
 
+``layout`` says where the scene's objects stood when the trial began
+(``format_layout``: ``name:x:y`` for each, space separated, m in the base
+frame; ``parse_layout`` reads it back).
+
 Preferences (``participant,preferred``): which controller each participant
 preferred, asked after the session.
 """
@@ -22,7 +26,8 @@ from dataclasses import dataclass, field
 from typing import Dict, List, Mapping, Tuple
 
 FIELDS = ('participant', 'controller', 'task', 'trial', 'seconds', 'success')
-EXTRAS = ('operator', 'seed', 'time_limit', 'inputs', 'path_length', 'grasps', 'mode_changes', 'finished')
+EXTRAS = ('operator', 'seed', 'time_limit', 'inputs', 'path_length', 'grasps', 'mode_changes', 'finished',
+          'layout')
 HEADER = FIELDS + EXTRAS
 PREFERENCE_FIELDS = ('participant', 'preferred')
 
@@ -147,6 +152,31 @@ def next_trial(path: str, participant: str, controller: str, task: str) -> int:
     rows, _ = read_rows(path)
     done = [r.trial for r in rows if (r.participant, r.controller, r.task) == (participant, controller, task)]
     return max(done, default=0) + 1
+
+
+def format_layout(positions: Mapping[str, Tuple[float, float]]) -> str:
+    """``block_1:0.381:-0.150 bowl:0.400:0.160``: each object's x and y (m), by name."""
+    for name in positions:
+        if not name or any(c in name for c in ' :,'):
+            raise ValueError(f'object name {name!r} cannot go in a layout (no spaces, colons or commas)')
+    return ' '.join(f'{name}:{x:.3f}:{y:.3f}' for name, (x, y) in sorted(positions.items()))
+
+
+def parse_layout(text: str) -> Dict[str, Tuple[float, float]]:
+    """The positions of a ``layout`` column; ValueError saying which entry is not ``name:x:y``."""
+    positions: Dict[str, Tuple[float, float]] = {}
+    for entry in text.split():
+        parts = entry.split(':')
+        try:
+            if len(parts) != 3 or not parts[0]:
+                raise ValueError
+            x, y = float(parts[1]), float(parts[2])
+            if not (math.isfinite(x) and math.isfinite(y)):
+                raise ValueError
+        except ValueError:
+            raise ValueError(f'layout entry {entry!r} is not name:x:y') from None
+        positions[parts[0]] = (x, y)
+    return positions
 
 
 def read_preferences(path: str) -> Tuple[Dict[str, str], List[str]]:

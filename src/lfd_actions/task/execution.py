@@ -23,6 +23,9 @@ step by step:
    held (up to ``SETTLE``) until the tool is within the step's tolerance;
 5. the fingers open or close, the hand holding the goal, until they stop.
 
+Before the first step the fingers are opened or closed as they were when
+the demonstration began (``fingers_at_start``), if they are not already.
+
 A stop (cancel, the operator's input, the driver gone) ends the program at
 once (one zero twist, as in ``track``); a step that is refused, or ends
 beyond its tolerance, ends it too (nothing is grasped or let go in the
@@ -50,6 +53,7 @@ SETTLED = 'within tolerance'
 HOLD = 0.1  # s: the fingers' move is planned as a hold this long (tracking then waits for them)
 FINGER_ANGLES = {'open': kin.JACO_FINGER_OPEN * kin.JACO_RAD_PER_COUNT,
                  'close': kin.JACO_FINGER_CLOSED * kin.JACO_RAD_PER_COUNT}  # rad, 2016 convention
+FINGERS_THERE = 0.1  # rad: fingers this near open (closed) are open (closed) already
 MIN_SPEED, MAX_SPEED = 0.05, 3.0
 # A plan is followed on the kinematic model at the driver's command rate and refused if the model
 # ends up this far off it (a joint limit, a singularity: centimetres). Perform's primitives are held
@@ -193,7 +197,7 @@ class ProgramRunner:
                                 'not performed: the program was refused', now, now)
                     for i, s in enumerate(program.steps)]
         outcomes: List[StepOutcome] = []
-        ended = ''
+        ended = self.start_fingers(program, arm, should_stop)
         for index, step in enumerate(program.steps):
             if not ended:
                 ended = should_stop()
@@ -208,6 +212,18 @@ class ProgramRunner:
                 stop = outcome.message.startswith('stopped: ')
                 ended = outcome.message[len('stopped: '):] if stop else f'step {index + 1}: {outcome.message}'
         return outcomes
+
+    def start_fingers(self, program: Program, arm, should_stop) -> str:
+        """The fingers opened or closed as at the demonstration's start, if they are not; why it stopped, or ''."""
+        if program.fingers_at_start == 'none':
+            return ''
+        wanted = np.full(2, FINGER_ANGLES[program.fingers_at_start])
+        if float(np.max(np.abs(arm.fingers() - wanted))) < FINGERS_THERE:
+            return ''
+        _, position, rotation = arm.pose()
+        held = track(hold_plan(position, kin.matrix_to_quaternion(rotation), arm.fingers(), HOLD, wanted), arm,
+                     self.options.limits, self.options.gains, should_stop)
+        return held.stopped
 
     def step(self, index: int, step: Step, arm, objects: Objects, should_stop, feedback, on_step) -> StepOutcome:
         now = arm.now()

@@ -48,6 +48,7 @@ MIN_TRAVEL = 0.01  # m: a piece that moves the tool less than this, and turns it
 MIN_TURN = 0.1  # rad
 NEAR = 0.06  # m, horizontally: a step that ends this near an object ends over it
 GRASP_REACH = 0.08  # m from the tool point: the object the fingers closed on
+OPEN_BELOW = 0.5  # rad: fingers this far closed at the first step's start count as open (closed: ~1 rad)
 MARGIN = 0.005  # m: another frame replaces the rule's only when its goals agree this much better
 FRAME_MODES = ('choose', 'base')
 
@@ -338,7 +339,10 @@ def learn_program(demonstrations: Sequence[Demonstration], classifier, task: str
             for index, draft in _align(reference, other[number]).items():
                 matches[index].append(draft)
         program_steps += [merge(matched, frames) for matched in matches]
-    program = Program(task, program_steps, [d.source for d in demonstrations])
+    first = per_demo[0][0]
+    fingers = float(first.demo.samples[first.start, JOINT_POSITIONS][6:8].mean())
+    program = Program(task, program_steps, [d.source for d in demonstrations],
+                      fingers_at_start='close' if fingers > OPEN_BELOW else 'open')
     return Learned(program, notes, per_demo)
 
 

@@ -5,6 +5,7 @@ YAML file a person can read and edit (docs/tasks.md has an example)::
 
     task: place_in_bowl
     learned_from: [demos.csv:1]
+    fingers_at_start: open     # none, open or close: before the first step
     steps:
     - label: push              # the primitive whose shape the motion takes
       frame: block_1           # base, or the object the goal is relative to
@@ -51,7 +52,7 @@ ORIENTATION_TOLERANCE = 0.05  # rad
 # next one starts from wherever it ended.
 PASSING_TOLERANCE, PASSING_TURN_TOLERANCE = 0.02, 0.2
 STEP_KEYS = ('label', 'frame', 'goal', 'fingers', 'duration', 'tolerance', 'carries', 'held_at', 'from', 'path')
-TOP_KEYS = ('task', 'learned_from', 'objects', 'steps')
+TOP_KEYS = ('task', 'learned_from', 'objects', 'fingers_at_start', 'steps')
 
 
 class ProgramError(ValueError):
@@ -87,6 +88,7 @@ class Program:
     steps: List[Step]
     learned_from: List[str] = field(default_factory=list)
     path: str = '<program>'
+    fingers_at_start: str = 'none'  # the fingers as the demonstration began: open or close them first
 
     @property
     def objects(self) -> List[str]:
@@ -131,6 +133,7 @@ def dump_program(program: Program) -> str:
              f'task: {program.task}',
              'learned_from: [' + ', '.join(_quote(s) for s in program.learned_from) + ']',
              'objects: [' + ', '.join(program.objects) + ']',
+             f'fingers_at_start: {program.fingers_at_start}',
              'steps:']
     for step in program.steps:
         lines += [f'- label: {step.label}',
@@ -209,11 +212,14 @@ def parse_program(text: str, path: str = '<program>') -> Program:
     task = reader.text(top['task'], 'task')
     learned = [reader.text(n, 'learned_from') for n in reader.sequence(top['learned_from'], 'learned_from')] \
         if 'learned_from' in top else []
+    start = reader.text(top['fingers_at_start'], 'fingers_at_start') if 'fingers_at_start' in top else 'none'
+    if start not in FINGERS:
+        reader.fail(top['fingers_at_start'], f'fingers_at_start must be none, open or close, got {start!r}')
     step_nodes = reader.sequence(top['steps'], 'steps')
     if not step_nodes:
         raise ProgramError('the program has no steps', path, _line(top['steps']))
     steps = [reader.step(node, number) for number, node in enumerate(step_nodes, start=1)]
-    return Program(task, steps, learned, path)
+    return Program(task, steps, learned, path, start)
 
 
 def _line(node) -> int:

@@ -115,5 +115,6 @@ def perform_trial(client: int, urdf: str, task: Task, seed: int, program: Progra
         arm.wait_until(sim.time + OBJECTS_PERIOD)
         outcome = clock.outcome(sim.time)
         if outcome is None and sim.time - ended > GRACE and detector.since is None:
-            outcome = Outcome(time_limit, False, clock.inputs)
+            clock.abandon()  # the program ended without the task done
+            outcome = clock.outcome(sim.time)
     return ProgramTrial(outcome, steps, detector.verdict[1], layout, sim.time)

@@ -325,3 +325,24 @@ def test_messages_after_the_last_pair_at_the_stop_are_not_called_dropped(session
     session.start()  # a new recording starts its count afresh
     feed(session, 6)
     assert 'none dropped' in session.stop().message and session.stats.trailing_joint_states == 0
+
+
+def test_the_watched_objects_are_saved_with_the_demonstration_and_the_unseen_named(tmp_path):
+    from lfd_actions.tracked_objects import ObjectTracker
+    session = RecordingSession(DemonstrationRecorder(), str(tmp_path / 'lab.csv'), min_samples=5,
+                               tracker=ObjectTracker(['block_1', 'bowl']))
+    assert not session.on_object(9.0, 'block_1', (0.4, 0.0, 0.025), POSE[1])  # not recording yet
+    session.start()
+    assert session.on_object(10.0, 'block_1', (0.4, 0.0, 0.025), POSE[1])
+    feed(session, 8)
+    assert session.on_object(10.1, 'block_1', (0.4, 0.0, 0.1), POSE[1])
+    stopped = session.stop()
+    assert 'objects: block_1 (never seen: bowl)' in stopped.message
+    assert not session.on_object(10.3, 'block_1', (0.5, 0.0, 0.1), POSE[1])  # stopped
+    assert session.save('place_in_bowl').success
+    saved = read_dataset(str(tmp_path / 'lab.csv')).demonstrations[0]
+    assert list(saved.objects) == ['block_1'] and list(saved.objects['block_1'].times) == [10.0, 10.1]
+    # the next recording starts with none
+    session.start()
+    feed(session, 6, start=100)
+    assert 'objects: none seen (never seen: block_1, bowl)' in session.stop().message

@@ -55,3 +55,22 @@ def test_nobody_at_the_pad_ends_at_the_time_limit_from_ready():
 def test_a_bad_time_limit_is_refused():
     with pytest.raises(ValueError, match='time_limit must be > 0'):
         TrialClock(0.0)
+
+
+def test_an_operator_that_gives_up_fails_the_trial_at_once_unless_it_was_done():
+    clock = TrialClock(300.0)
+    clock.ready(0.0)
+    clock.joy(1.0, True)
+    assert clock.outcome(20.0) is None
+    clock.abandon()
+    assert clock.outcome(20.0) == Outcome(300.0, False, 1)
+    done = TrialClock(300.0)
+    done.ready(0.0)
+    done.joy(1.0, True)
+    done.success(15.0)
+    done.abandon()
+    assert done.outcome(16.0) == Outcome(14.0, True, 1)
+    refused = TrialClock(60.0)  # a program refused before it moved: never started
+    refused.ready(0.0)
+    refused.abandon()
+    assert refused.outcome(0.5) == Outcome(60.0, False, 0)

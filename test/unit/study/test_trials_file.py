@@ -90,3 +90,22 @@ def test_preferences_skip_malformed_and_repeated_rows(tmp_path):
     preferred, problems = read_preferences(str(path))
     assert preferred == {'P01': 'xbox360', 'P03': 'kinova_joystick'}
     assert [p.split(': ')[0] for p in problems] == [f'{path}:3', f'{path}:5']
+
+
+def test_a_layout_is_written_and_read_back_and_a_bad_one_is_named(tmp_path):
+    from lfd_actions.study.trials_file import format_layout, parse_layout
+    text = format_layout({'bowl': (0.4, 0.16), 'block_1': (0.38123, -0.15)})
+    assert text == 'block_1:0.381:-0.150 bowl:0.400:0.160'
+    assert parse_layout(text) == {'block_1': (0.381, -0.15), 'bowl': (0.4, 0.16)}
+    assert parse_layout('') == {}
+    for bad in ('block_1:0.3', 'block_1:x:0.2', ':0.1:0.2', 'b:nan:0'):
+        with pytest.raises(ValueError, match='is not name:x:y'):
+            parse_layout(bad)
+    with pytest.raises(ValueError, match='cannot go in a layout'):
+        format_layout({'a b': (0.0, 0.0)})
+    path = str(tmp_path / 'trials.csv')
+    append_row(path, TrialRow('S1', 'xbox360', 'place_in_bowl', 1, 11.0, True, {'operator': 'program',
+                                                                                'layout': text}))
+    rows, problems = read_rows(path)
+    assert not problems and parse_layout(rows[0].extras['layout']) == parse_layout(text)
+    assert 'layout' in HEADER

@@ -201,3 +201,16 @@ def test_a_plans_creeping_end_is_cut_and_a_hold_keeps_the_pose():
     hold = hold_plan(np.array([0.3, 0, 0.2]), DOWN, np.full(2, OPEN), 0.1, np.full(2, 0.7))
     assert hold.duration == pytest.approx(0.1) and np.ptp(hold.positions, axis=0).max() == 0.0
     assert hold.finger_moves[0][0] == 0.0 and np.all(hold.finger_moves[0][1] == 0.7)
+
+
+def test_the_fingers_are_first_set_as_they_were_when_the_demonstration_began(program, library):
+    assert program.fingers_at_start == 'open'
+    arm = PointArm()
+    arm.finger_angles = np.full(2, FINGER_ANGLES['close'])  # the simulator starts with them closed
+    outcomes = ProgramRunner(library).perform(program, arm, Scene(arm))
+    assert all(o.success for o in outcomes)
+    assert arm.finger_goals[0] == (0.0, FINGER_ANGLES['open'])
+    assert [angle for _, angle in arm.finger_goals] == [FINGER_ANGLES[a] for a in ('open', 'close', 'open')]
+    already = PointArm()
+    ProgramRunner(library).perform(program, already, Scene(already))
+    assert [angle for _, angle in already.finger_goals] == [FINGER_ANGLES[a] for a in ('close', 'open')]

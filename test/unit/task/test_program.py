@@ -21,7 +21,7 @@ def example() -> Program:
         Step('sweep', 'bowl', np.array([0.0, 0.0, 0.15]), DOWN, 'none', 2.0, carries='block_1',
              held_at=np.array([0.0, 0.0, 0.03])),
         Step('grasp', 'base', np.array([0.4, 0.2, 0.1]), DOWN, 'open', 0.7),
-    ], ["demos.csv:1", "it's here.csv:2"])
+    ], ["demos.csv:1", "it's here.csv:2"], fingers_at_start='open')
 
 
 def test_a_program_written_reads_back_the_same():
@@ -29,6 +29,7 @@ def test_a_program_written_reads_back_the_same():
     text = dump_program(original)
     read = parse_program(text, 'p.yaml')
     assert read.task == 'place_in_bowl' and read.learned_from == original.learned_from
+    assert read.fingers_at_start == 'open' and parse_program(BY_HAND).fingers_at_start == 'none'
     assert read.objects == ['block_1', 'bowl'] == original.objects
     for got, wanted in zip(read.steps, original.steps):
         assert (got.label, got.frame, got.fingers, got.carries, got.sources) == \
@@ -42,9 +43,12 @@ def test_a_program_written_reads_back_the_same():
     assert read.steps[1].path is None and read.steps[1].line == text.splitlines().index('- label: grasp') + 1
 
 
+BY_HAND = ('task: t\nsteps:\n- label: lift\n  frame: base\n  goal: {position: [0.3, 0, 0.3], '
+           'orientation: [0, 0, 0, 1.02]}\n')
+
+
 def test_a_step_written_by_hand_takes_the_defaults():
-    read = parse_program('task: t\nsteps:\n- label: lift\n  frame: base\n  goal: {position: [0.3, 0, 0.3], '
-                         'orientation: [0, 0, 0, 1.02]}\n')
+    read = parse_program(BY_HAND)
     step = read.steps[0]
     assert (step.fingers, step.duration, step.path, step.carries) == ('none', 2.0, None, '')
     np.testing.assert_allclose(step.orientation, (0, 0, 0, 1))  # a norm near 1 is made 1
@@ -86,6 +90,7 @@ BAD = [
     ('task: t\nsteps:\n- label: lift\n  frame: base\n  goal: {position: [0, 0, 0], orientation: [0, 0, 0, 1]}\n'
      '  tolerance: {position: -1}\n', 6, 'tolerance position must be a number > 0'),
     ('task: t\nsteps:\n- label: lift\n  label: push\n', 4, "'label' given twice"),
+    ('task: t\nfingers_at_start: half\nsteps: [x]\n', 2, 'fingers_at_start must be none, open or close'),
 ]
 
 
