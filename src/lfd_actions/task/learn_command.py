@@ -74,6 +74,10 @@ def run(args: argparse.Namespace) -> int:
     if not chosen:
         labels = ', '.join(sorted(demonstrations.label_counts())) or 'none'
         raise UsageError(f'no demonstration of {args.task!r} in {", ".join(args.files)} (labels there: {labels})')
+    blind = [d.source for d in chosen if not d.objects]
+    if blind:
+        raise UsageError(f'{", ".join(blind)}: the demonstration watched no objects (record it with the '
+                         f'recorder\'s ~objects or ~scene_objects, docs/recording.md)')
     from ..classify.classifier import KNeighborsDTW  # numba: only once the input is good
     known = load([args.dataset], False, 'dataset')
     if not len(known):
