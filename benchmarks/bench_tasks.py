@@ -13,10 +13,13 @@ physics steps (``lfd_actions.task.simulated``). For ``place_in_bowl`` and
    the three, and, as the baseline, the one demonstration replayed in the
    base frame (every goal where the demonstration's hand was);
 3. each program is performed on ``--layouts`` layouts drawn at each spread
-   (seeds 100.., none a demonstration's), judged by the study's detector and
+   (seeds 300.., none a demonstration's), judged by the study's detector and
    timed as the study times any operator (first motion to success); the
    scripted operator does the same layouts at spread 0.06 through the pad,
    for its time.
+
+The method's thresholds were chosen on layouts of seeds 100..119 (the
+development fold, ``--layout-seed 100``); the figures reported are on 300..
 
 Targets (docs/benchmarks.md): from one demonstration at spread 0.06,
 place_in_bowl >= 95% and stack_three >= 85%; from three at 0.08, >= 95%
@@ -42,7 +45,7 @@ TARGETS = {('one', 0.06, 'place_in_bowl'): 0.95, ('one', 0.06, 'stack_three'): 0
 SPREADS = {'one': (0.04, 0.06, 0.08), 'base': (0.04, 0.06, 0.08), 'three': (0.04, 0.08), 'operator': (0.06,)}
 DEMO_SPREAD = 0.08
 DEMO_SEEDS = 1000
-LAYOUT_SEEDS = 100
+LAYOUT_SEEDS = 300  # the reported fold (100..: the development fold the method was tuned on)
 
 
 def _setup():
@@ -124,6 +127,8 @@ def main(argv=None) -> int:
     parser.add_argument('--layouts', type=int, default=20, help='layouts per spread (default 20)')
     parser.add_argument('--tasks', nargs='+', default=list(TASKS), choices=TASKS)
     parser.add_argument('--jobs', type=int, default=2)
+    parser.add_argument('--layout-seed', type=int, default=LAYOUT_SEEDS,
+                        help=f'the first layout\'s seed (default {LAYOUT_SEEDS}; 100: the development fold)')
     parser.add_argument('--output', help='write the figures as JSON here')
     arguments = parser.parse_args(argv)
     wall = time.monotonic()
@@ -141,7 +146,7 @@ def main(argv=None) -> int:
         programs[(name, 'three')] = learn_program(found['three'], classifier, name).program
         for kind, spreads in SPREADS.items():
             for spread in spreads:
-                seeds = list(range(LAYOUT_SEEDS, LAYOUT_SEEDS + arguments.layouts))
+                seeds = list(range(arguments.layout_seed, arguments.layout_seed + arguments.layouts))
                 for chunk in (seeds[i::arguments.jobs] for i in range(arguments.jobs)):
                     jobs.append((name, kind, spread, chunk, programs.get((name, kind))))
     learned = time.monotonic() - wall

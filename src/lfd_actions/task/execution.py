@@ -60,7 +60,7 @@ MIN_SPEED, MAX_SPEED = 0.05, 3.0
 # to 6 mm at 25 Hz; a demonstration's own fast wrist turn from the home pose lags that much on the
 # model, and the simulated arm followed those plans within 10 mm (docs/tasks.md).
 KINEMATIC_TOLERANCE = 0.02  # m
-SLOWER = (1.0, 0.7, 0.5)  # of the speed: the plans tried, fastest first
+SLOWER = (1.0, 0.7, 0.5, 0.35)  # of the speed: the plans tried, fastest first
 REST_OF_PATH = (0.01, 0.2)  # m, rad: what a plan may have left to go where it is cut (``trimmed``)
 
 Objects = Mapping[str, Pose]
