@@ -46,9 +46,9 @@ class TaskServer:
                 transform = self.tf.lookup_transform(self.node.profile.base_frame, name, rospy.Time(0))
             except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
                 continue
-            if now - transform.header.stamp.to_sec() > self.node.params['object_timeout']:
-                rospy.logwarn_throttle(5, f'perform_task: the TF of {name} is '
-                                          f'{now - transform.header.stamp.to_sec():.1f} s old: not used')
+            stamp = transform.header.stamp.to_sec() or now  # a chain of static transforms has no time
+            if now - stamp > self.node.params['object_timeout']:
+                rospy.logwarn_throttle(5, f'perform_task: the TF of {name} is {now - stamp:.1f} s old: not used')
                 continue
             t, q = transform.transform.translation, transform.transform.rotation
             found[name] = (np.array([t.x, t.y, t.z]), np.array([q.x, q.y, q.z, q.w]))

@@ -170,7 +170,7 @@ class RecordDemonstration:
                 found = self.tf.lookup_transform(self.base_frame, name, rospy.Time(0))
             except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
                 continue
-            stamp = found.header.stamp.to_sec()
+            stamp = found.header.stamp.to_sec() or now  # a chain of static transforms has no time
             if now - stamp <= self.params['objects_timeout']:
                 self._object(stamp, name, found.transform.translation, found.transform.rotation)
 

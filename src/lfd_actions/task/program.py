@@ -126,10 +126,10 @@ def _quote(text: str) -> str:
 def dump_program(program: Program) -> str:
     """The program as YAML, with a header saying what the fields mean."""
     lines = [f'# {program.task}: a program learned by learn_task (docs/tasks.md).',
-             '# Each step moves the hand with the primitive `label` to `goal`, a pose in `frame`',
-             '# (base: the robot\'s base; an object: its centre, z up, x along its heading), m and',
-             '# quaternion x, y, z, w; then does `fingers`. `carries`: the object in the hand, `held_at`',
-             '# where it sat (m, the tool\'s frame).',
+             '# Each step moves the hand along its demonstrated `path` (without one: the shape of the',
+             '# primitive `label`) to `goal`, a pose in `frame` (base: the robot\'s base; an object: its',
+             '# centre, z up, x along its heading), m and quaternion x, y, z, w; then does `fingers`.',
+             '# `carries`: the object in the hand, `held_at` where it sat (m, the tool\'s frame).',
              f'task: {program.task}',
              'learned_from: [' + ', '.join(_quote(s) for s in program.learned_from) + ']',
              'objects: [' + ', '.join(program.objects) + ']',
