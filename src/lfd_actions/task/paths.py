@@ -61,8 +61,7 @@ def step_path(positions: np.ndarray, quaternions: np.ndarray) -> np.ndarray:
     """The path re-timed (``retime``) and sampled at ``PATH_RATE``: rows t, x, y, z, qx, qy, qz, qw."""
     quaternions = _continuous(quaternions)
     times = retime(positions, quaternions)
-    keep = np.concatenate([[True], np.diff(times) > 1e-9])  # dwells take no time: one point of each
-    times, positions, quaternions = times[keep], np.asarray(positions, float)[keep], quaternions[keep]
+    positions = np.asarray(positions, float)
     duration = max(float(times[-1]), MIN_DURATION)
     if times[-1] < duration:  # too short to learn from: the same path, slower
         times = times * (duration / times[-1]) if times[-1] > 0 else np.linspace(0.0, duration, len(times))

@@ -23,9 +23,9 @@ def test_the_fingers_close_on_the_block_and_open_over_the_bowl():
     events = finger_events(demo)
     assert [(e.kind, e.item) for e in events] == [('close', 'block_1'), ('open', 'block_1')]
     assert demo.joint_positions[events[0].index, 6] < 0.1 and demo.joint_positions[events[0].end, 6] > 0.6
-    # fingers that ease off what they squeeze by a hundredth of a radian make no event
-    demo.samples[events[0].end + 5:events[1].index, [19, 22]] = CLOSED - 0.01
-    assert len(finger_events(demo)) == 2
+    # fingers that ease off what they squeeze, quickly but by 0.03 rad, make no event
+    demo.samples[events[0].end + 5:events[1].index, [19, 22]] = CLOSED - 0.03
+    assert [(e.kind, e.item) for e in finger_events(demo)] == [('close', 'block_1'), ('open', 'block_1')]
 
 
 def test_one_demonstration_becomes_steps_in_the_frames_of_what_each_ends_over_or_carries():
