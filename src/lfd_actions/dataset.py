@@ -323,11 +323,9 @@ def _format_number(value: float) -> str:
 def write_dataset(path: str, demonstrations: Sequence[Demonstration]) -> None:
     """Write a whole dataset file atomically (temporary file, then rename), its objects' sidecar too."""
     formatted = [format_demonstration(d) for d in demonstrations]
-    lines = ''.join(line + '\n' for line in formatted)
-    sidecar = tracked_objects.sidecar_path(path)
-    records = ''.join(tracked_objects.record_line(tracked_objects.record(
-        number, _numbers(line), demo.label, demo.objects))
-        for number, (line, demo) in enumerate(zip(formatted, demonstrations), start=1) if demo.objects)
+    lines, sidecar = ''.join(line + '\n' for line in formatted), tracked_objects.sidecar_path(path)
+    records = ''.join(tracked_objects.record_line(tracked_objects.record(n, _numbers(line), demo.label, demo.objects))
+                      for n, (line, demo) in enumerate(zip(formatted, demonstrations), start=1) if demo.objects)
     with _locked(path):
         if records or os.path.exists(sidecar):
             _replace_atomically(sidecar, records.encode('utf-8'))
@@ -352,6 +350,12 @@ def append_demonstration(path: str, demo: Demonstration) -> None:
             tracked_objects.append_record(tracked_objects.sidecar_path(path), tracked_objects.record(
                 _count_lines(path) + 1, _numbers(text), demo.label, demo.objects))
         _replace_atomically(path, line, copy_first=path)
+
+
+def replace_file(path: str, text: str) -> None:
+    """``path`` replaced by ``text`` as a dataset is: whole or not at all, flushed to disk, under the lock."""
+    with _locked(path):
+        _replace_atomically(path, text.encode('utf-8'))
 
 
 def _count_lines(path: str) -> int:

@@ -58,8 +58,15 @@ def wait_for_server(client, seconds: float) -> bool:
     return False
 
 
-def wait_for(client, args) -> bool:
-    """Wait for the server's result, cancelling the goal on Ctrl-C; False if it was cancelled."""
+def send(server: str, action, goal, timeout: float):
+    """The server's result for ``goal`` (None, said on stderr, if there is no server or no result);
+    Ctrl-C cancels the goal."""
+    rospy.init_node('perform', anonymous=True, disable_signals=True)
+    client = OrderedActionClient(server, action)
+    if not wait_for_server(client, timeout):
+        print(f'perform: no {server} server (is perform.launch running?)', file=sys.stderr)
+        return None
+    client.send_goal(goal)
     try:
         while not client.wait_for_result(rospy.Duration(0.1)):
             if rospy.is_shutdown():
@@ -68,8 +75,10 @@ def wait_for(client, args) -> bool:
         client.cancel_goal()
         client.wait_for_result(rospy.Duration(2.0))
         print('perform: cancelled', file=sys.stderr)
-        return False
-    return True
+    result = client.get_result()
+    if result is None:
+        print('perform: no result from the server', file=sys.stderr)
+    return result
 
 
 def perform_task(args, speed: float) -> int:
@@ -80,17 +89,9 @@ def perform_task(args, speed: float) -> int:
         return 1
     with open(args.task, encoding='utf-8') as handle:
         text = handle.read()
-    server = args.server or 'perform_task'
-    rospy.init_node('perform', anonymous=True, disable_signals=True)
-    client = OrderedActionClient(server, PerformTaskAction)
-    if not wait_for_server(client, args.timeout):
-        print(f'perform: no {server} server (is perform.launch running?)', file=sys.stderr)
-        return 1
-    client.send_goal(PerformTaskGoal(program=text, source=args.task, speed_scale=speed))
-    wait_for(client, args)
-    result = client.get_result()
+    result = send(args.server or 'perform_task', PerformTaskAction,
+                  PerformTaskGoal(program=text, source=args.task, speed_scale=speed), args.timeout)
     if result is None:
-        print('perform: no result from the server', file=sys.stderr)
         return 1
     steps = [{'label': s.label, 'frame': s.frame, 'success': s.success, 'message': s.message,
               'seconds': s.seconds, 'error': s.error} for s in result.steps]
@@ -114,17 +115,9 @@ def main(argv=None) -> int:
         return 2
     if args.task:
         return perform_task(args, speed)
-    args.server = args.server or 'perform_action'
-    rospy.init_node('perform', anonymous=True, disable_signals=True)
-    client = OrderedActionClient(args.server, PerformActionAction)
-    if not wait_for_server(client, args.timeout):
-        print(f'perform: no {args.server} server (is perform.launch running?)', file=sys.stderr)
-        return 1
-    client.send_goal(PerformActionGoal(primitives=args.labels, speed_scale=speed))
-    wait_for(client, args)
-    result = client.get_result()
+    result = send(args.server or 'perform_action', PerformActionAction,
+                  PerformActionGoal(primitives=args.labels, speed_scale=speed), args.timeout)
     if result is None:
-        print('perform: no result from the server', file=sys.stderr)
         return 1
     outcomes = [{'label': o.label, 'success': o.success, 'message': o.message, 'recognized': o.recognized,
                  'tracking_error_rms': o.tracking_error_rms, 'tracking_error_max': o.tracking_error_max,

@@ -227,10 +227,11 @@ class PerformActionNode:
             self.operator = caller or 'another node'
             self.arm.halt()
 
-    def should_stop(self) -> str:
+    def should_stop(self, server=None) -> str:
+        """Why the goal of ``server`` (perform_action's by default) must stop now, or ''."""
         if self.operator:
             return f'the operator took over ({self.operator} commands the arm)'
-        if self.server.is_preempt_requested():
+        if (server or self.server).is_preempt_requested():
             return 'cancelled'
         return ''
 

@@ -68,11 +68,7 @@ class TaskServer:
         return program, ''
 
     def should_stop(self) -> str:
-        if self.node.operator:
-            return f'the operator took over ({self.node.operator} commands the arm)'
-        if self.server.is_preempt_requested():
-            return 'cancelled'
-        return ''
+        return self.node.should_stop(self.server)
 
     def execute(self, goal) -> None:
         result = PerformTaskResult()

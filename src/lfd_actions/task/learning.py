@@ -240,7 +240,8 @@ def merge(matched: Sequence[Draft], frames: str) -> Step:
     goals = [d.local_goal(chosen) for d in matched]
     carries = reference.carries if all(d.carries == reference.carries for d in matched) else ''
     held = [d.held_at() for d in matched] if carries and frames != 'base' else []
-    return Step(reference.label, chosen, np.mean([p for p, _ in goals], axis=0), _mean_quaternion([q for _, q in goals]),
+    return Step(reference.label, chosen, np.mean([p for p, _ in goals], axis=0),
+                _mean_quaternion([q for _, q in goals]),
                 reference.fingers, reference.duration(),
                 POSITION_TOLERANCE if reference.fingers != 'none' else PASSING_TOLERANCE,
                 ORIENTATION_TOLERANCE if reference.fingers != 'none' else PASSING_TURN_TOLERANCE, carries,

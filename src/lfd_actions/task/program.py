@@ -35,14 +35,12 @@ refuses a label the primitives' library does not know, at its step's line.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from ..dataset import validate_label
+from ..dataset import replace_file, validate_label
 from .frames import BASE
 
 FINGERS = ('none', 'open', 'close')
@@ -159,19 +157,7 @@ def dump_program(program: Program) -> str:
 
 def save_program(path: str, program: Program) -> None:
     """Write the program to ``path`` atomically: the old file or the new one, never half of one."""
-    folder = os.path.dirname(os.path.abspath(path))
-    descriptor, temporary = tempfile.mkstemp(prefix='.' + os.path.basename(path) + '.', dir=folder)
-    try:
-        with os.fdopen(descriptor, 'w', encoding='utf-8') as handle:
-            handle.write(dump_program(program))
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(temporary, 0o644)
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
+    replace_file(path, dump_program(program))
 
 
 # --- reading -------------------------------------------------------------------------------
