@@ -89,10 +89,10 @@ if(CATKIN_ENABLE_TESTING)
     roslaunch_add_file_check(${launch_file})
   endforeach()
 
-  # The longest rostests (measured: 20 to 55 s each) are registered first, so
+  # The longest rostests (measured: 20 to 90 s each) are registered first, so
   # that run side by side (catkin_make -jN) they start first and the run does
   # not end waiting on one of them; the rest follow in name order.
-  set(long_rostests task recognize_live_jaco recognize_live_kinova mico_sim_kinova perform
+  set(long_rostests task perform_task recognize_live_jaco recognize_live_kinova mico_sim_kinova perform
     mico_sim_jaco teleop_sim_buttons record_kill command_guard study_trial demonstrate)
   set(rostest_files)
   foreach(name ${long_rostests})
