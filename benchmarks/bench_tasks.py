@@ -95,7 +95,7 @@ def run_trials(job) -> list:
     name, kind, spread, seeds, program = job
     from lfd_actions.arm.scene import connect, disconnect
     from lfd_actions.study.session import run_session
-    from lfd_actions.task.simulated import layout_of, perform_trial
+    from lfd_actions.task.simulated import perform_trial
     from lfd_actions.teleop.joy_layout import load_layout
     _, library = _setup()
     urdf = os.path.join(ROOT, 'urdf', 'mico.urdf')

@@ -348,7 +348,7 @@ def append_demonstration(path: str, demo: Demonstration) -> None:
     with _locked(path):
         if demo.objects:
             tracked_objects.append_record(tracked_objects.sidecar_path(path), tracked_objects.record(
-                _count_lines(path) + 1, _numbers(text), demo.label, demo.objects))
+                count_lines(path) + 1, _numbers(text), demo.label, demo.objects))
         _replace_atomically(path, line, copy_first=path)
 
 
@@ -358,8 +358,8 @@ def replace_file(path: str, text: str) -> None:
         _replace_atomically(path, text.encode('utf-8'))
 
 
-def _count_lines(path: str) -> int:
-    """Lines of ``path`` (a last one without its break counts), 0 if there is no file."""
+def count_lines(path: str) -> int:
+    """Lines of a dataset file ``path`` (a last one without its break counts), 0 if there is no file."""
     try:
         with open(path, 'rb') as handle:
             return sum(1 for _ in handle)

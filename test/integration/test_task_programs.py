@@ -98,7 +98,8 @@ def test_learn_task_refuses_bad_input_with_one_line_and_writes_nothing(ros_works
 
 def test_perform_refuses_a_program_that_does_not_parse_before_sending_anything(ros_workspace, tmp_path):
     bad = tmp_path / 'bad.yaml'
-    bad.write_text('task: t\nsteps:\n- label: lift\n  frame: base\n  goal: {position: [0, 0], orientation: [0, 0, 0, 1]}\n')
+    bad.write_text('task: t\nsteps:\n- label: lift\n  frame: base\n'
+                   '  goal: {position: [0, 0], orientation: [0, 0, 0, 1]}\n')
     result = rosrun('perform', '--task', str(bad), timeout=60)
     assert result.returncode == 1
     assert result.stderr.strip() == f'perform: {bad}:5: step 1: goal position must be 3 numbers, got 2'

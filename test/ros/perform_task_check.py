@@ -12,7 +12,6 @@ import numpy as np
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
-from geometry_msgs.msg import TwistStamped
 
 from lfd_actions.msg import PerformTaskAction, PerformTaskGoal
 from perform_check import PerformCheck
@@ -80,43 +79,21 @@ class PerformTaskCheck(PerformCheck):
         np.testing.assert_allclose(here, [0.3, -0.1, 0.3], atol=0.012)
 
     def start_tour(self):
-        from jaco_msgs.srv import HomeArm
-        home = rospy.ServiceProxy('/mico_arm_driver/in/home_arm', HomeArm)
-        home.wait_for_service(30.0)
-        home()
-        self.wait_sim(1.0)
+        self.home()
         self.tasks.send_goal(PerformTaskGoal(program=OVER_BLOCKS, source='tour.yaml'))
-        self.client = self.tasks  # perform_check's wait_moving watches this goal
+        self.client = self.tasks  # perform_check's wait_moving, cancel and take_over watch this goal
         self.wait_moving()
 
     def check_task_cancel(self):
         self.start_tour()
-        cancelled = rospy.get_time()
-        self.tasks.cancel_goal()
-        self.assertTrue(self.tasks.wait_for_result(rospy.Duration(30.0)))
-        result = self.tasks.get_result()
-        print(f'cancel: state {self.tasks.get_state()}, {result.message}')
-        self.assertEqual(self.tasks.get_state(), GoalStatus.PREEMPTED)
+        result = self.cancel('cancel')
         self.assertIn('cancelled', result.message)
         self.assertTrue(any(s.message == 'not performed: cancelled' for s in result.steps))
-        self.assert_zero_then_still(cancelled, 'cancel')
 
     def check_task_operator(self):
         self.start_tour()
-        took_over = rospy.get_time()
-        message = TwistStamped()
-        message.header.stamp = rospy.Time.now()
-        message.twist.linear.z = 0.05
-        self.operator.publish(message)
-        self.assertTrue(self.tasks.wait_for_result(rospy.Duration(30.0)))
-        result = self.tasks.get_result()
-        print(f'operator: state {self.tasks.get_state()}, {result.message}')
-        self.assertEqual(self.tasks.get_state(), GoalStatus.ABORTED)
+        result = self.take_over()
         self.assertIn('the operator took over', result.message)
-        zero = TwistStamped()
-        zero.header.stamp = rospy.Time.now()
-        self.operator.publish(zero)
-        self.assert_zero_then_still(took_over, 'operator')
 
 
 if __name__ == '__main__':

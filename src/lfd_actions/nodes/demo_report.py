@@ -12,19 +12,18 @@ demonstration is classified again to show it now has the new label. Writes
 from __future__ import annotations
 
 import json
-import os
 import sys
 import time
 
 import rospy
 
-from lfd_actions.dataset import read_dataset
+from lfd_actions.dataset import count_lines, read_dataset
 from lfd_actions.msg import Demonstration as DemonstrationMsg  # noqa: F401  (registers the type)
 from lfd_actions.msg import LiveRecognition
 from lfd_actions.nodes.conversions import demonstration_to_msg
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.parameters import Parameter, describe
-from lfd_actions.record.recording import boundaries_path, count_lines
+from lfd_actions.record.recording import boundaries_path
 from lfd_actions.service.demo_report import (DemoCall, format_calls, format_live_change, format_partition,
                                              format_performed)
 from lfd_actions.srv import ClassifyAction, ClassifyActionRequest, ConfirmAction, ConfirmActionRequest

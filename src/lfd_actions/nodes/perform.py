@@ -22,7 +22,7 @@ import rospy
 from lfd_actions.dataset import append_demonstration
 from lfd_actions.msg import PerformActionAction, PerformActionGoal, PerformTaskAction, PerformTaskGoal
 from lfd_actions.nodes.conversions import demonstration_from_msg
-from lfd_actions.nodes.demonstrate import _OrderedActionClient as OrderedActionClient
+from lfd_actions.nodes.driver_link import OrderedActionClient
 from lfd_actions.perform.report import json_report, outcome_line, parse_speed
 from lfd_actions.task.program import ProgramError, load_program
 from lfd_actions.task.report import step_line, task_json
@@ -121,7 +121,7 @@ def main(argv=None) -> int:
         return 1
     outcomes = [{'label': o.label, 'success': o.success, 'message': o.message, 'recognized': o.recognized,
                  'tracking_error_rms': o.tracking_error_rms, 'tracking_error_max': o.tracking_error_max,
-                 'seconds': o.seconds} for o in result.outcomes]
+                 'seconds': o.seconds, 'reposition_distance': o.reposition_distance} for o in result.outcomes]
     if not outcomes:
         outcomes = [{'label': label, 'success': False, 'message': result.message, 'recognized': '',
                      'tracking_error_rms': 0.0, 'tracking_error_max': 0.0, 'seconds': 0.0}

@@ -106,9 +106,4 @@ class TaskServer:
         result.success = not failed
         result.message = f'performed {program.task} ({len(outcomes)} steps)' if not failed else \
             f'step {failed[0][0] + 1} ({failed[0][1].label} to {failed[0][1].frame}): {failed[0][1].message}'
-        if self.server.is_preempt_requested():
-            self.server.set_preempted(result, result.message)
-        elif result.success:
-            self.server.set_succeeded(result, result.message)
-        else:
-            self.server.set_aborted(result, result.message)
+        self.node.end_goal(self.server, result)

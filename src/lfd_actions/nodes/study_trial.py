@@ -32,9 +32,9 @@ from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import Joy
 from std_msgs.msg import String
 
-from lfd_actions.arm import driver_profiles
+from lfd_actions.drivers import GENERATIONS, driver_facts
 from lfd_actions.msg import PerformTaskAction, PerformTaskGoal, SceneObjects
-from lfd_actions.nodes.driver_messages import command_values, driver_types
+from lfd_actions.nodes.driver_messages import driver_types, velocity_values
 from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.nodes.study_messages import config_dir, objects_from_msg
 from lfd_actions.parameters import Parameter, describe
@@ -60,7 +60,7 @@ PARAMETERS = [
     Parameter('seed', 0, '', 'the scene\'s seed (recorded in the row)'),
     Parameter('time_limit', DEFAULT_TIME_LIMIT, 's', 'a trial not done this long after the first input '
               'fails', minimum=1.0),
-    Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=('jaco', 'kinova')),
+    Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=GENERATIONS),
     Parameter('arm', '', '', 'the driver node\'s namespace; empty: mico_arm_driver or m1n6s200_driver'),
 ]
 
@@ -89,7 +89,7 @@ def check(params) -> tuple:
 class StudyTrial:
     def __init__(self, params, chosen, layout, program=None):
         self.params, self.task, self.layout, self.program = params, chosen, layout, program
-        profile = driver_profiles.profile(params['driver'])
+        profile = driver_facts(params['driver'])
         arm = params['arm'] or profile.node_name
         self.clock, self.detector = TrialClock(params['time_limit']), Detector(chosen)
         self.lock = threading.Lock()
@@ -105,7 +105,7 @@ class StudyTrial:
             threading.Thread(target=self.start_recording, daemon=True).start()
         if program is not None:
             self.performer = actionlib.SimpleActionClient('perform_task', PerformTaskAction)
-            rospy.Subscriber(self.arm_topic, driver_types(profile.generation).velocity, self.on_command, queue_size=10)
+            rospy.Subscriber(self.arm_topic, driver_types(profile).velocity, self.on_command, queue_size=10)
         rospy.Subscriber(f'{arm}/objects', SceneObjects, self.on_objects, queue_size=5)
         rospy.Subscriber(f'{arm}/{profile.tool_pose_topic}', PoseStamped, self.on_pose, queue_size=5)
         rospy.Subscriber('joy', Joy, self.on_joy, queue_size=20)
@@ -169,7 +169,7 @@ class StudyTrial:
 
     def on_command(self, message):
         """The program's first motion command starts the clock."""
-        if any(v != 0.0 for v in command_values(message)):
+        if any(v != 0.0 for v in velocity_values(message)):
             with self.lock:
                 if self.clock.ready_at is not None:
                     self.clock.joy(rospy.get_time(), True)

@@ -24,12 +24,14 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 
 from ..arm import kinematics as kin
-from ..arm.plans import SHOULDER, approach_axis, rot_z
-from ..classify.features import (clean_samples, normalise_quaternions, quaternion_conjugate,
-                                 quaternion_multiply)
+from ..classify.features import clean_samples
 from ..dataset import (JOINT_POSITIONS, TOOL_ORIENTATION, TOOL_POSITION, Demonstration,
                        check_finite)
-from .dmp import OrientationDMP, PositionDMP, quaternion_log
+from . import model
+from ..rotations import (matrix_to_quaternion, normalise_quaternions, quaternion_conjugate, quaternion_exp,
+                         quaternion_log, quaternion_multiply, quaternion_to_matrix, rot_z, rotation_angle,
+                         quaternions_to_matrices)
+from .dmp import OrientationDMP, PositionDMP
 
 DT = 0.01  # s, the plan's grid
 MIN_SAMPLES = 4
@@ -99,7 +101,7 @@ def learn(demo: Demonstration) -> Primitive:
     except ValueError as error:
         raise Refused(f'demonstration {demo.source!r}: {error}') from None
     primitive = Primitive(demo.label, demo.source, positions[0].copy(),
-                          kin.quaternion_to_matrix(quaternions[0]), position, orientation, finger_dmp)
+                          quaternion_to_matrix(quaternions[0]), position, orientation, finger_dmp)
     rollout = position.rollout(dt=DT)
     primitive.path = rollout[:3]
     primitive.moves = tuple(finger_moves(times, fingers))
@@ -108,7 +110,7 @@ def learn(demo: Demonstration) -> Primitive:
 
 def heading(position: np.ndarray, rotation: np.ndarray) -> Optional[float]:
     """Where the hand points about the base's vertical axis (rad), or None when it points up or down."""
-    pointing = approach_axis(rotation)
+    pointing = kin.approach_axis(rotation)
     if math.hypot(pointing[0], pointing[1]) < MIN_POINTING:
         return None
     return math.atan2(pointing[1], pointing[0])
@@ -135,7 +137,7 @@ class Workspace:
 
     def violation(self, positions: np.ndarray) -> str:
         """Why ``positions`` (n, 3) leave the workspace, or ''."""
-        far = float(np.max(np.linalg.norm(positions - SHOULDER, axis=1)))
+        far = float(np.max(np.linalg.norm(positions - kin.SHOULDER, axis=1)))
         if far > self.reach:
             return f'{far:.2f} m from the shoulder, beyond the reach of {self.reach:.2f} m'
         low = float(np.min(positions[:, 2]))
@@ -145,6 +147,17 @@ class Workspace:
         if near < self.min_radius:
             return f'{near:.2f} m from the base\'s axis (at least {self.min_radius:.2f} m)'
         return ''
+
+    def clearance(self, paths: np.ndarray) -> np.ndarray:
+        """How far inside each of ``paths`` (..., n, 3) stays at its nearest to a bound (m; < 0: it leaves)."""
+        reach = self.reach - np.linalg.norm(paths - kin.SHOULDER, axis=-1)
+        floor = paths[..., 2] - self.floor
+        radius = np.hypot(paths[..., 0], paths[..., 1]) - self.min_radius
+        return np.min(np.minimum(np.minimum(reach, floor), radius), axis=-1)
+
+    def shrunk(self, margin: float) -> 'Workspace':
+        """The workspace ``margin`` (m) inside every bound."""
+        return Workspace(self.reach - margin, self.floor + margin, self.min_radius + margin)
 
 
 # --- plans ----------------------------------------------------------------------------
@@ -165,6 +178,10 @@ class Plan:
     scale: float = 1.0         # of the demonstrated displacement
     speed: float = 1.0         # of the demonstrated speed
     notes: List[str] = field(default_factory=list)
+    # the move to this plan's start from where the arm is, when the plan does not fit from there
+    # (``start.find_start``), and the primitive it plays (to plan it again from where the move ended)
+    reposition: Optional['Plan'] = field(default=None, repr=False)
+    primitive: Optional[Primitive] = field(default=None, repr=False)
 
     @property
     def duration(self) -> float:
@@ -182,7 +199,19 @@ class Plan:
         omega = (1 - a) * self.angular_velocities[k] + a * self.angular_velocities[k + 1]
         if t >= self.duration:
             velocity, omega = np.zeros(3), np.zeros(3)
-        return position, velocity, kin.quaternion_to_matrix(q), omega
+        return position, velocity, quaternion_to_matrix(q), omega
+
+    def sample(self, times: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``at`` for many times at once: positions, velocities, rotation matrices (n, 3, 3), angular velocities."""
+        t = np.clip(np.asarray(times, dtype=np.float64), 0.0, self.duration)
+        k = np.minimum((t / DT).astype(int), len(self.times) - 2)
+        a = np.clip((t - self.times[k]) / (self.times[k + 1] - self.times[k]), 0.0, 1.0)[:, None]
+        position = (1 - a) * self.positions[k] + a * self.positions[k + 1]
+        moving = (t < self.duration)[:, None]
+        velocity = ((1 - a) * self.velocities[k] + a * self.velocities[k + 1]) * moving
+        q = (1 - a) * self.quaternions[k] + a * self.quaternions[k + 1]
+        omega = ((1 - a) * self.angular_velocities[k] + a * self.angular_velocities[k + 1]) * moving
+        return position, velocity, quaternions_to_matrices(q), omega
 
     def peak_speeds(self) -> Tuple[float, float]:
         return (float(np.max(np.linalg.norm(self.velocities, axis=1))),
@@ -247,7 +276,7 @@ def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, 
     orientation_goal = None
     if goal is not None:
         relative_goal = turning.T @ (np.asarray(goal[0], float) - position)
-        current = kin.matrix_to_quaternion(rotation)
+        current = matrix_to_quaternion(rotation)
         orientation_goal = quaternion_multiply(quaternion_conjugate(current), normalise_quaternions(
             np.asarray(goal[1], float)))
         times, relative, velocity, _ = primitive.position.rollout(np.zeros(3), relative_goal, duration, DT)
@@ -262,7 +291,7 @@ def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, 
     relative_goal_q = orientation_goal
     if relative_goal_q is None and scale != 1.0:
         log_goal = quaternion_log(primitive.orientation.goal)
-        relative_goal_q = _exp(scale * log_goal)
+        relative_goal_q = quaternion_exp(scale * log_goal)
     _, relative_q, relative_omega, _ = primitive.orientation.rollout(
         start_rotation, relative_goal_q, duration, DT, forcing_scale=forcing)
     _, finger_path, _, _ = primitive.fingers.rollout(np.asarray(fingers, float), None, duration, DT,
@@ -275,12 +304,12 @@ def plan_from(primitive: Primitive, position: np.ndarray, rotation: np.ndarray, 
     relative, velocity = _held(relative, n), _held(velocity, n, still=True)
     relative_q, relative_omega = _held(relative_q, n), _held(relative_omega, n, still=True)
     finger_path = _held(finger_path, n)
-    current_q = kin.matrix_to_quaternion(rotation)
+    current_q = matrix_to_quaternion(rotation)
     quaternions = quaternion_multiply(current_q[None, :], relative_q[:n])
     finger_path = np.clip(finger_path[:n], kin.FINGER_LOWER, kin.FINGER_UPPER)
     plan = Plan(primitive.label, primitive.source, times[:n], position + relative[:n] @ turning.T,
                 velocity[:n] @ turning.T, quaternions, relative_omega[:n] @ rotation.T, finger_path,
-                _finger_goals(primitive, fingers, speed), scale, speed)
+                _finger_goals(primitive, fingers, speed), scale, speed, primitive=primitive)
     return plan
 
 
@@ -292,38 +321,31 @@ def _held(values: np.ndarray, n: int, still: bool = False) -> np.ndarray:
     return np.concatenate([values, tail])
 
 
-def _exp(rotation_vector: np.ndarray) -> np.ndarray:
-    angle = float(np.linalg.norm(rotation_vector))
-    if angle < 1e-12:
-        return np.array([0.0, 0.0, 0.0, 1.0])
-    return np.concatenate([np.sin(angle / 2) * rotation_vector / angle, [np.cos(angle / 2)]])
-
-
 def start_distance(primitive: Primitive, position: np.ndarray, rotation: np.ndarray) -> float:
     """How far a demonstration's start is from the current pose: metres plus 0.1 m per radian."""
     return float(np.linalg.norm(primitive.start_position - position)
-                 + 0.1 * kin.rotation_angle(primitive.start_rotation, rotation))
+                 + 0.1 * rotation_angle(primitive.start_rotation, rotation))
 
 
-def kinematic_check(plan: Plan, joints: Sequence[float], rate: float = 25.0, tolerance: float = 0.006) -> str:
-    """Why the arm could not follow ``plan`` from ``joints`` (joint limits, singularities), or ''.
+def kinematic_check(plan: Plan, joints: Sequence[float], rate: float = model.RATE,
+                    tolerance: float = model.TOLERANCE) -> str:
+    """Why the arm could not follow ``plan`` from ``joints`` (joint limits, singularities), or ''."""
+    return kinematic_follow(plan, joints, rate, tolerance)[0]
 
-    The plan is followed on the kinematic model alone: joint rates resolved
-    from the planned twist plus feedback on the error, as the firmware does.
-    """
-    q = np.asarray(joints, dtype=np.float64)[:6].copy()
-    dt = 1.0 / rate
-    worst = 0.0
-    for t in np.arange(0.0, plan.duration + dt, dt):
-        position, velocity, rotation, omega = plan.at(float(t))
-        reached, reached_q = kin.forward_kinematics(q)
-        error = position - reached
-        worst = max(worst, float(np.linalg.norm(error)))
-        if worst > tolerance:
-            return (f'the arm cannot follow it: {1000 * worst:.0f} mm off the plan after {t:.1f} s '
-                    '(a joint limit or a singularity)')
-        rotation_error = kin.rotation_vector(rotation @ kin.quaternion_to_matrix(reached_q).T)
-        twist = np.concatenate([velocity + 2.0 * error / 0.5, omega + 2.0 * rotation_error / 0.5])
-        rates, _ = kin.resolve_twist(q, twist, dt)
-        q = q + rates * dt
-    return ''
+
+def kinematic_follow(plan: Plan, joints: Sequence[float], rate: float = model.RATE,
+                     tolerance: float = model.TOLERANCE) -> Tuple[str, np.ndarray]:
+    """``plan`` followed on the kinematic model from ``joints`` (``model.follow``): why the arm could not,
+    or '', and the joints where it ended."""
+    times = np.arange(0.0, plan.duration + 1.0 / rate, 1.0 / rate)
+    positions, velocities, rotations, omegas = plan.sample(times)
+    one = np.ones(1, dtype=bool)
+
+    def reference(step, rows):
+        return (positions[step][None], velocities[step][None], rotations[step][None], omegas[step][None], one)
+
+    failed_at, worst, reached, singular = model.follow(reference, np.asarray(joints, dtype=np.float64)[None, :6],
+                                                       len(times), rate, tolerance)
+    if failed_at[0] >= 0:
+        return model.problem(float(worst[0]), float(times[failed_at[0]]), bool(singular[0])), reached[0]
+    return '', reached[0]

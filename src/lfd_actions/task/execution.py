@@ -38,12 +38,13 @@ from typing import Callable, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 
-from ..arm import kinematics as kin
+from ..dataset import Demonstration
+from ..drivers import JACO
 from ..perform.library import Library, choose
 from ..perform.performer import Options
-from ..dataset import Demonstration
 from ..perform.primitive import DT, Plan, Primitive, Refused, Workspace, kinematic_check, learn, start_distance
 from ..perform.tracking import track
+from ..rotations import matrix_to_quaternion, quaternion_to_matrix
 from .frames import BASE, BASE_FRAME, Pose, object_frame, turn_between
 from .program import Program, Step
 
@@ -51,8 +52,7 @@ MAX_CORRECTION = 0.03  # m: the most a goal is moved for how the carried object 
 SETTLE = 1.0  # s: a goal not reached within tolerance is held up to this long
 SETTLED = 'within tolerance'
 HOLD = 0.1  # s: the fingers' move is planned as a hold this long (tracking then waits for them)
-FINGER_ANGLES = {'open': kin.JACO_FINGER_OPEN * kin.JACO_RAD_PER_COUNT,
-                 'close': kin.JACO_FINGER_CLOSED * kin.JACO_RAD_PER_COUNT}  # rad, 2016 convention
+FINGER_ANGLES = {'open': JACO.open_angle, 'close': JACO.closed_angle}  # rad, the 2016 driver's unit
 FINGERS_THERE = 0.1  # rad: fingers this near open (closed) are open (closed) already
 MIN_SPEED, MAX_SPEED = 0.05, 3.0
 # A plan is followed on the kinematic model at the driver's command rate and refused if the model
@@ -97,7 +97,7 @@ def goal_in_scene(step: Step, objects: Objects, tool: Optional[Tuple[np.ndarray,
     if step.carries and step.held_at is not None and step.frame != step.carries and tool is not None \
             and step.carries in objects:
         held_now = tool[1].T @ (np.asarray(objects[step.carries][0], float) - tool[0])
-        shift = kin.quaternion_to_matrix(quaternion) @ (step.held_at - held_now)
+        shift = quaternion_to_matrix(quaternion) @ (step.held_at - held_now)
         size = float(np.linalg.norm(shift))
         if size > MAX_CORRECTION:
             shift *= MAX_CORRECTION / size
@@ -221,7 +221,7 @@ class ProgramRunner:
         if float(np.max(np.abs(arm.fingers() - wanted))) < FINGERS_THERE:
             return ''
         _, position, rotation = arm.pose()
-        held = track(hold_plan(position, kin.matrix_to_quaternion(rotation), arm.fingers(), HOLD, wanted), arm,
+        held = track(hold_plan(position, matrix_to_quaternion(rotation), arm.fingers(), HOLD, wanted), arm,
                      self.options.limits, self.options.gains, should_stop)
         return held.stopped
 
@@ -302,4 +302,4 @@ class ProgramRunner:
     def _error(arm, goal: Pose) -> Tuple[float, float]:
         _, position, rotation = arm.pose()
         return (float(np.linalg.norm(goal[0] - position)),
-                turn_between(kin.matrix_to_quaternion(rotation), goal[1]))
+                turn_between(matrix_to_quaternion(rotation), goal[1]))

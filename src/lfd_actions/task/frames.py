@@ -18,8 +18,7 @@ from typing import Tuple
 
 import numpy as np
 
-from ..arm import kinematics as kin
-from ..arm.plans import rot_z
+from ..rotations import matrix_to_quaternion, quaternion_to_matrix, rot_z, rotation_angle
 
 BASE = 'base'
 Pose = Tuple[np.ndarray, np.ndarray]  # position (3,), quaternion (4,) x, y, z, w
@@ -66,15 +65,15 @@ class Frame:
         """A pose in the base frame, in this one."""
         turn = self.rotation.T
         local = turn @ (np.asarray(position, float) - self.origin)
-        rotation = turn @ kin.quaternion_to_matrix(quaternion)
-        return local, kin.matrix_to_quaternion(rotation)
+        rotation = turn @ quaternion_to_matrix(quaternion)
+        return local, matrix_to_quaternion(rotation)
 
     def to_base(self, position, quaternion) -> Pose:
         """A pose in this frame, in the base frame."""
         turn = self.rotation
         base = self.origin + turn @ np.asarray(position, float)
-        rotation = turn @ kin.quaternion_to_matrix(quaternion)
-        return base, kin.matrix_to_quaternion(rotation)
+        rotation = turn @ quaternion_to_matrix(quaternion)
+        return base, matrix_to_quaternion(rotation)
 
 
 BASE_FRAME = Frame(BASE, np.zeros(3), 0.0)
@@ -87,4 +86,4 @@ def object_frame(name: str, position, quaternion) -> Frame:
 
 def turn_between(a, b) -> float:
     """The angle (rad) between two orientations given as quaternions."""
-    return kin.rotation_angle(kin.quaternion_to_matrix(a), kin.quaternion_to_matrix(b))
+    return rotation_angle(quaternion_to_matrix(a), quaternion_to_matrix(b))

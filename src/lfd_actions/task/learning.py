@@ -32,10 +32,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..arm import kinematics as kin
-from ..classify.features import normalise_quaternions
 from ..dataset import JOINT_POSITIONS, TOOL_ORIENTATION, TOOL_POSITION, Demonstration
 from ..perform.primitive import FINGER_MOVE
+from ..rotations import normalise_quaternions, quaternion_to_matrix
 from ..segment.motion import hysteresis, runs, window_speed
 from ..segment.options import SegmentationOptions
 from ..segment.segmentation import segment_and_classify
@@ -100,7 +99,7 @@ class Draft:
             return None
         position, quaternion = self.goal
         held, _ = self.demo.objects[self.carries].at(self.time(self.end))
-        return kin.quaternion_to_matrix(quaternion).T @ (held - position)
+        return quaternion_to_matrix(quaternion).T @ (held - position)
 
     def path(self) -> np.ndarray:
         """The tool's path over the step, re-timed to the arm's limits (``paths.step_path``)."""

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..classify.features import normalise_quaternions
+from ..rotations import normalise_quaternions, unwrap_quaternions
 
 SPEED = 0.19  # m/s: 0.95 of perform's (and the MICO's) 0.2 m/s
 TURN_SPEED = 0.45  # rad/s: 0.75 of perform's 0.6 rad/s (the feedback on a turn's lag needs the rest)
@@ -24,21 +24,12 @@ PATH_RATE = 10.0  # Hz of a step's path in the program file
 MIN_DURATION = 0.3  # s
 
 
-def _continuous(quaternions: np.ndarray) -> np.ndarray:
-    """Unit quaternions with the sign of each chosen next to the one before (no flips between rows)."""
-    quaternions = normalise_quaternions(np.asarray(quaternions, float)).copy()
-    for k in range(1, len(quaternions)):
-        if float(np.dot(quaternions[k], quaternions[k - 1])) < 0:
-            quaternions[k] = -quaternions[k]
-    return quaternions
-
-
 def retime(positions: np.ndarray, quaternions: np.ndarray, speed: float = SPEED, turn_speed: float = TURN_SPEED,
            acceleration: float = ACCELERATION) -> np.ndarray:
     """Times (s from 0) at which to pass the path's points: at most ``speed`` and ``turn_speed``,
     speeding up and slowing down at ``acceleration`` (its share of ``speed``), from rest to rest."""
     positions = np.asarray(positions, float)
-    quaternions = _continuous(quaternions)
+    quaternions = unwrap_quaternions(quaternions)
     travel = np.linalg.norm(np.diff(positions, axis=0), axis=1)
     dots = np.clip(np.abs(np.sum(quaternions[1:] * quaternions[:-1], axis=1)), 0.0, 1.0)
     turn = 2.0 * np.arccos(dots)
@@ -59,7 +50,7 @@ def retime(positions: np.ndarray, quaternions: np.ndarray, speed: float = SPEED,
 
 def step_path(positions: np.ndarray, quaternions: np.ndarray) -> np.ndarray:
     """The path re-timed (``retime``) and sampled at ``PATH_RATE``: rows t, x, y, z, qx, qy, qz, qw."""
-    quaternions = _continuous(quaternions)
+    quaternions = unwrap_quaternions(quaternions)
     times = retime(positions, quaternions)
     positions = np.asarray(positions, float)
     duration = max(float(times[-1]), MIN_DURATION)

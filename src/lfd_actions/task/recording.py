@@ -22,7 +22,7 @@ class SimulationRecorder:
     """Records a ``MicoSimulation`` from ``start`` to ``finish``; ``objects``: None for all."""
 
     def __init__(self, objects: Optional[Sequence[str]] = None, objects_every: int = 2):
-        self.recorder = DemonstrationRecorder(convention='jaco')
+        self.recorder = DemonstrationRecorder(convention=JACO.generation)
         self.tracker = ObjectTracker(objects)
         self.objects_every = max(1, int(objects_every))
         self.ticks = 0

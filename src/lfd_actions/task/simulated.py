@@ -19,7 +19,7 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from ..arm.driver_profiles import JACO
+from ..drivers import JACO
 from ..arm.simulation import MicoSimulation
 from ..dataset import Demonstration
 from ..perform.library import Library

@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from lfd_actions.arm import kinematics as kin
+from lfd_actions.rotations import quaternion_to_matrix
 from lfd_actions.perform.library import Library
 from lfd_actions.perform.primitive import DT, Plan
 from lfd_actions.perform.tracking import Arm
@@ -26,7 +26,7 @@ class PointArm(Arm):
     def __init__(self, position=HOME, floor=-1.0):
         self.time, self.floor = 0.0, floor
         self.position = np.array(position, float)
-        self.rotation = kin.quaternion_to_matrix(DOWN)
+        self.rotation = quaternion_to_matrix(DOWN)
         self.finger_angles = np.full(2, OPEN)
         self.twist = np.zeros(6)
         self.twists, self.finger_goals = [], []
@@ -57,7 +57,7 @@ class PointArm(Arm):
             if angle > 0:
                 axis = self.twist[3:] / np.linalg.norm(self.twist[3:])
                 quaternion = np.concatenate([np.sin(angle / 2) * axis, [np.cos(angle / 2)]])
-                self.rotation = kin.quaternion_to_matrix(quaternion) @ self.rotation
+                self.rotation = quaternion_to_matrix(quaternion) @ self.rotation
             self.time += step
 
 
@@ -163,7 +163,7 @@ def test_a_carried_object_that_sits_otherwise_in_the_hand_moves_the_goal_by_as_m
     step = Step('sweep', 'bowl', np.array([0.0, 0.0, 0.15]), DOWN, carries='block_1',
                 held_at=np.array([0.0, 0.0, 0.025]))
     bowl = (np.array([0.4, 0.16, 0.0]), np.array([0.0, 0, 0, 1]))
-    tool = (np.array([0.3, 0.0, 0.2]), kin.quaternion_to_matrix(DOWN))
+    tool = (np.array([0.3, 0.0, 0.2]), quaternion_to_matrix(DOWN))
     sitting = {'bowl': bowl, 'block_1': (tool[0] + [0.01, 0.0, -0.025], np.array([0.0, 0, 0, 1]))}
     position, _ = goal_in_scene(step, sitting, tool)
     np.testing.assert_allclose(position, (0.39, 0.16, 0.15), atol=1e-9)  # the block, not the hand, over the bowl

@@ -4,10 +4,10 @@ import math
 import numpy as np
 import pytest
 
-from lfd_actions.arm import kinematics as kin
+from lfd_actions.rotations import matrix_to_quaternion
 from lfd_actions.task.frames import BASE_FRAME, frame_yaw, object_frame, symmetry, turn_between
 
-DOWN = kin.matrix_to_quaternion(np.array([[1.0, 0, 0], [0, -1.0, 0], [0, 0, -1.0]]))  # the hand pointing down
+DOWN = matrix_to_quaternion(np.array([[1.0, 0, 0], [0, -1.0, 0], [0, 0, -1.0]]))  # the hand pointing down
 
 
 def about_z(angle):

@@ -68,7 +68,8 @@ BAD = [
      'step 1: goal position must be 3 numbers, got 2'),
     ('task: t\nsteps:\n- label: lift\n  frame: base\n  goal: {position: [0, 0, .inf], orientation: [0, 0, 0, 1]}\n',
      5, 'goal position must be a finite number'),
-    ('task: t\nsteps:\n- label: lift\n  frame: base\n  goal:\n    position: [0, 0, 0]\n    orientation: [0, 0, 0, 0.5]\n',
+    ('task: t\nsteps:\n- label: lift\n  frame: base\n  goal:\n    position: [0, 0, 0]\n'
+     '    orientation: [0, 0, 0, 0.5]\n',
      7, 'must be a unit quaternion'),
     ('task: t\nsteps:\n- label: lift\n  frame: base\n  goal: {position: [0, 0, 0]}\n', 5,
      'goal needs position and orientation'),
@@ -85,7 +86,8 @@ BAD = [
     ('task: t\nsteps:\n- label: lift\n  frame: base\n  goal: {position: [0, 0, 0], orientation: [0, 0, 0, 1]}\n'
      '  path: [[0, 0, 0, 0, 0, 0, 0, 1]]\n', 6, 'needs 4 rows or more'),
     ('task: t\nsteps:\n- label: lift\n  frame: base\n  goal: {position: [0, 0, 0], orientation: [0, 0, 0, 1]}\n'
-     '  path: [[0, 0, 0, 0, 0, 0, 0, 1], [0, 0, 0, 0, 0, 0, 0, 1], [1, 0, 0, 0, 0, 0, 0, 1], [2, 0, 0, 0, 0, 0, 0, 1]]\n',
+     '  path: [[0, 0, 0, 0, 0, 0, 0, 1], [0, 0, 0, 0, 0, 0, 0, 1], [1, 0, 0, 0, 0, 0, 0, 1],'
+     ' [2, 0, 0, 0, 0, 0, 0, 1]]\n',
      6, 'its times must increase'),
     ('task: t\nsteps:\n- label: lift\n  frame: base\n  goal: {position: [0, 0, 0], orientation: [0, 0, 0, 1]}\n'
      '  tolerance: {position: -1}\n', 6, 'tolerance position must be a number > 0'),
