@@ -56,9 +56,10 @@ FINGER_ANGLES = {'open': JACO.open_angle, 'close': JACO.closed_angle}  # rad, th
 FINGERS_THERE = 0.1  # rad: fingers this near open (closed) are open (closed) already
 MIN_SPEED, MAX_SPEED = 0.05, 3.0
 # A plan is followed on the kinematic model at the driver's command rate and refused if the model
-# ends up this far off it (a joint limit, a singularity: centimetres). Perform's primitives are held
-# to 6 mm at 25 Hz; a demonstration's own fast wrist turn from the home pose lags that much on the
-# model, and the simulated arm followed those plans within 10 mm (docs/tasks.md).
+# ends up this far off it (a joint limit: centimetres), or comes to a singularity (``perform.model``).
+# Perform's primitives are held to 4 mm at 25 Hz; a demonstration's own fast wrist turn from the home
+# pose lags more than that on the model, and the simulated arm followed those plans within 10 mm
+# (docs/tasks.md).
 KINEMATIC_TOLERANCE = 0.02  # m
 SLOWER = (1.0, 0.7, 0.5, 0.35)  # of the speed: the plans tried, fastest first
 REST_OF_PATH = (0.01, 0.2)  # m, rad: what a plan may have left to go where it is cut (``trimmed``)
