@@ -149,6 +149,11 @@ class PerformCheck(unittest.TestCase):
 
     def check_operator(self):
         self.start_sweep()
+        self.take_over()
+
+    def take_over(self):
+        """The operator commands the arm during the goal under way: aborted, a zero at once, the arm
+        still; its result."""
         took_over = rospy.get_time()
         message = TwistStamped()
         message.header.stamp = rospy.Time.now()
@@ -163,6 +168,7 @@ class PerformCheck(unittest.TestCase):
         zero.header.stamp = rospy.Time.now()
         self.operator.publish(zero)  # the operator lets go
         self.assert_zero_then_still(took_over, 'operator')
+        return result
 
     def check_reposition(self):
         """Lifts one after another from home: the hand soon reaches the top of the reach, and a lift is

@@ -20,7 +20,8 @@ import rostest
 from lfd_actions.dataset import read_dataset
 from lfd_actions.live.evaluation import LiveSummary, Timeline, score
 from lfd_actions.msg import LiveRecognition
-from lfd_actions.record.recording import boundaries_path, count_lines
+from lfd_actions.dataset import count_lines
+from lfd_actions.record.recording import boundaries_path
 from lfd_actions.segment.group_evaluation import read_boundaries
 
 

@@ -21,13 +21,13 @@ from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
 from lfd_actions.arm import demonstrator, driver_profiles, plans
-from lfd_actions.dataset import append_demonstration, write_dataset
+from lfd_actions.dataset import append_demonstration, count_lines, write_dataset
 from lfd_actions.drivers import GENERATIONS
 from lfd_actions.nodes.driver_link import DriverLink, sample_values
 from lfd_actions.nodes.main_thread import work_beside_spin
 from lfd_actions.nodes.node_parameters import run_adapter
 from lfd_actions.parameters import Parameter
-from lfd_actions.record.recording import DemonstrationRecorder, append_boundaries, boundaries_path, count_lines
+from lfd_actions.record.recording import DemonstrationRecorder, append_boundaries, boundaries_path
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=GENERATIONS),

@@ -76,8 +76,14 @@ def test_an_update_costs_the_same_however_long_the_stream_has_run(classifier, mo
             oldest = min(tracker._starts)
             assert long.samples[len(work) - 1, 0] - long.samples[oldest, 0] <= \
                 recogniser.options.max_segment + live.context
+    # A new start is aligned over at most the latest context (the rest only
+    # with the new rows): no update costs more than aligning every start
+    # followed over the whole context, and the work does not grow.
+    stored_rows = sum(len(p.features[::recogniser.options.search_stride]) for p in classifier.stored_)
+    context_rows = live.context / 0.1 + 1
+    assert max(work) <= (live.max_starts + 1) * context_rows * stored_rows
     third = len(work) // 3
-    assert max(work[-third:]) <= 2 * max(work[:third])
+    assert sum(work[-third:]) <= 1.5 * sum(work[:third])
     assert len(recogniser.update().parts) >= 8
 
 
@@ -145,7 +151,7 @@ def test_a_part_is_first_named_only_when_its_label_leads(classifier):
     assert not tracker._first_name(part(1.01), named, -1)      # within first_margin (2%)
     assert tracker._first_name(part(1.05), named, -1)
     assert tracker._first_name(part(1.0), named, push)         # the rival may not be its label
-    assert not tracker._first_name(part(1.05, travel=0.01), named, -1)   # moved too little
+    assert not tracker._first_name(part(1.05, travel=0.003), named, -1)  # moved too little
     assert not tracker._first_name(part(1.05), Decision('lift', 0.34), -1)
 
 
@@ -200,3 +206,19 @@ def test_after_a_pause_the_next_motion_may_take_the_label_the_one_before_was_cut
     scores = score(result.timeline, made.demo, made.labels, made.boundaries)
     assert [s.label for s in scores] == ['sweep', 'push']
     assert scores[1].delay < 0.5 * (scores[1].span[1] - scores[1].span[0]), 'the push was not named'
+
+
+def test_the_label_on_show_gives_way_when_the_part_may_not_have_it(classifier):
+    """A part shown as a label it may no longer have (it touches a part of that label) is renamed."""
+    from types import SimpleNamespace
+
+    from lfd_actions.live.alignments import nearest
+    tracker = LiveRecogniser(classifier)._tracker
+    stored = tracker.stored
+    lift, push = stored.labels.index('lift'), stored.labels.index('push')
+    prefix = np.where(stored.label_of == lift, 1.0, np.where(stored.label_of == push, 1.05, 2.0))
+    part = SimpleNamespace(start=5, prefix=prefix, where=np.zeros(len(stored), dtype=np.int64),
+                           nearest=lambda k, exclude=-1: nearest(prefix, k, stored.label_of, exclude))
+    tracker._shown[5] = 'lift'
+    assert tracker._named(part, -1).label == 'lift'
+    assert tracker._named(part, lift).label == 'push'
