@@ -31,3 +31,4 @@ mapping:
   # Every mode
   - {button: 0, target: next_mode, scale: 1.0, offset: 0.0}   # A: the next mode (translation, wrist, fingers, ...)
   - {button: 8, target: home, scale: 1.0, offset: 0.0}        # Guide: home the arm, once per press
+  - {button: 3, target: assist_toggle, scale: 1.0, offset: 0.0}  # Y: assistance on/off (xbox_teleop ~assist: blend; nothing otherwise)

@@ -6,7 +6,8 @@
 # is scale * reading + offset. Motion targets add their entries' values, a
 # fraction of ~scale (m/s or rad/s); action targets are pressed when every one
 # of their entries has a value of at least 0.5 (two entries = a chord).
-# A, B, X, Y (buttons 0-3) and the stick clicks (9, 10) are deliberately free.
+# A, B, X (buttons 0-2) and the stick clicks (9, 10) are deliberately free;
+# Y (3) toggles assistance when the teleop has ~assist: blend (docs/assist.md).
 
 trigger_axes: [2, 5]  # LT, RT: rest at +1 but read 0 until first touched
 
@@ -27,6 +28,7 @@ mapping:
   - {axis: 6, target: fingers_step_open, scale: -1.0, offset: 0.0}  # D-pad right: open a step while held
   # Arm and mode
   - {button: 8, target: home, scale: 1.0, offset: 0.0}         # Guide: home the arm, once per press
+  - {button: 3, target: assist_toggle, scale: 1.0, offset: 0.0}  # Y: assistance on/off (xbox_teleop ~assist: blend; nothing otherwise)
   - {button: 6, target: mode_switch, scale: 1.0, offset: 0.0}  # Back  } held together for ~mode_hold:
   - {button: 7, target: mode_switch, scale: 1.0, offset: 0.0}  # Start } toggle arm / base mode
   # Base motion (base mode, only while the deadman is held)

@@ -27,6 +27,7 @@ import numpy as np
 
 from ..arm.scene import BOWL_BASE, ObjectState
 from ..teleop.joy_layout import Layout
+from .goals import BOWL_DROP, STACK_DROP
 from .motion import GRASP_HEIGHT, SAFE_HEIGHT, down_orientation, grasp_yaw, heading, pose_error, twist_towards
 from .pad import PadPlayer, Reading
 from .tasks import Task
@@ -62,7 +63,7 @@ class Move:
 
     item: str
     place: Callable[[Mapping[str, ObjectState]], Tuple[float, float, float]]
-    drop: float = 0.008
+    drop: float = STACK_DROP
 
 
 def moves_for(task: Task) -> List[Move]:
@@ -70,7 +71,7 @@ def moves_for(task: Task) -> List[Move]:
     size = task.scene.block_size
     if task.name == 'place_in_bowl':
         return [Move('block_1', lambda objects: (*objects['bowl'].position[:2],
-                                                 objects['bowl'].position[2] + BOWL_BASE), drop=0.03)]
+                                                 objects['bowl'].position[2] + BOWL_BASE), drop=BOWL_DROP)]
     if task.name == 'stack_three':
         def onto(name):
             return lambda objects: (*objects[name].position[:2], objects[name].position[2] + size / 2)
@@ -102,6 +103,7 @@ class ScriptedOperator:
         self.state = _State()
         self.log: List[str] = []
         self.one_at_a_time = bool(layout.modes)
+        self.phase_timeout = PHASE_TIMEOUT
 
     @property
     def done(self) -> bool:
@@ -125,8 +127,8 @@ class ScriptedOperator:
         state, move = self.state, self.moves[self.state.move]
         objects = seen.objects
         item = objects[move.item]
-        if seen.time - state.since > PHASE_TIMEOUT and state.phase not in ('open',):
-            self._retry(seen, f'{state.phase} took over {PHASE_TIMEOUT:g} s')
+        if seen.time - state.since > self.phase_timeout and state.phase not in ('open',):
+            self._retry(seen, f'{state.phase} took over {self.phase_timeout:g} s')
             return {}, set()
         if state.phase == 'open':
             if seen.finger_counts <= self.finger_open + 300 and not item.held:

@@ -10,11 +10,19 @@ when the trial is over and how it went:
   one-second confirmation is not counted), within the time limit;
 * failure: the time limit passed since the start, or, with nobody at the
   pad, since the scene was ready (``seconds`` is then the limit).
+
+``InputEffort`` is the row's ``input_effort``: the pad's deflection
+integrated over the trial's time (s). A reading's deflection is the sum,
+over its axes, of how far each is from its rest (sticks 0 to 1; a trigger
+half its travel from +1, and 0 before its first touch, when it reads 0),
+plus 1 for each button held down; it holds until the next reading, for at
+most ``hold`` seconds (a pad that stops publishing is at rest).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from typing import Optional, Sequence
+from typing import List, Optional, Sequence, Set, Tuple
 
 DEFAULT_TIME_LIMIT = 300.0  # s
 
@@ -32,6 +40,39 @@ def joy_active(axes: Sequence[float], buttons: Sequence[int], trigger_axes: Sequ
         if min(abs(value - rest) for rest in rests) > threshold:
             return True
     return False
+
+
+class InputEffort:
+    """The integral of the pad's deflection over time (s); ``add`` every Joy reading."""
+
+    def __init__(self, trigger_axes: Sequence[int] = (), hold: float = 0.25):
+        self.trigger_axes, self.hold = tuple(trigger_axes), hold
+        self._touched: Set[int] = set()
+        self._readings: List[Tuple[float, float]] = []  # (time, deflection)
+
+    def deflection(self, axes: Sequence[float], buttons: Sequence[int]) -> float:
+        total = float(sum(1 for b in buttons if b))
+        for index, value in enumerate(axes):
+            value = float(value)
+            if index in self.trigger_axes:
+                if value != 0.0:
+                    self._touched.add(index)
+                total += min(1.0, abs(1.0 - value) / 2.0) if index in self._touched else 0.0
+            else:
+                total += min(1.0, abs(value))
+        return total
+
+    def add(self, axes: Sequence[float], buttons: Sequence[int], now: float) -> None:
+        self._readings.append((now, self.deflection(axes, buttons)))
+
+    def total(self, start: float, end: float) -> float:
+        """The effort from ``start`` to ``end`` (s of full deflection)."""
+        effort = 0.0
+        for (time, value), later in zip(self._readings, self._readings[1:] + [(math.inf, 0.0)]):
+            since, until = max(time, start), min(later[0], time + self.hold, end)
+            if until > since:
+                effort += value * (until - since)
+        return effort
 
 
 @dataclass(frozen=True)

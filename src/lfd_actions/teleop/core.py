@@ -17,6 +17,8 @@ Safety rules, all tested without ROS (the shaping of commands is ``shaping``):
 * No Joy for ``joy_timeout`` (by arrival time: drivers repeat old stamps):
   zero on every tick until fresh input. Release of every input: one zero,
   then silence. Shutdown: zero.
+* The assistance button (``assist_toggle``) is a press, reported once in
+  arm mode (``Commands.assist_toggle``); the core does nothing else with it.
 * Base mode needs Back + Start held for ``mode_hold`` with every motion input
   centred; the base moves only while the deadman is held, the arm gets zero.
 """
@@ -45,6 +47,7 @@ class Commands:
     home: bool = False
     mode: Optional[str] = None
     control_mode: Optional[str] = None  # the layout's control mode, when it changed
+    assist_toggle: bool = False  # the assistance button was pressed (``assist.Assistant.toggle``)
     log: List[Tuple[str, str]] = field(default_factory=list)
 
 
@@ -77,6 +80,7 @@ class TeleopCore:
         self._edges_armed = False
         self._held: Dict[str, bool] = {}
         self._pending_home = False
+        self._pending_toggle = False
         self._pending_finger: Optional[float] = None
         self._finger_reported: Optional[float] = None
         self._finger_goal: Optional[float] = None
@@ -162,13 +166,15 @@ class TeleopCore:
         # The first reading only sets the baseline: a button held at start-up
         # does nothing until pressed again.
         s = self.settings
-        for target in ('home', 'fingers_open', 'fingers_close', 'next_mode'):
+        for target in ('home', 'fingers_open', 'fingers_close', 'next_mode', 'assist_toggle'):
             pressed = self._pressed(target)
             if self._edges_armed and pressed and not self._held.get(target, False):
                 if target == 'next_mode':
                     self._pending_next_mode = bool(self.layout.modes)
                 elif target == 'home':
                     self._pending_home = True
+                elif target == 'assist_toggle':
+                    self._pending_toggle = True
                 else:
                     self._pending_finger = s.finger_open if target == 'fingers_open' \
                         else s.finger_closed
@@ -273,6 +279,7 @@ class TeleopCore:
         if self._pending_home:
             out.home = True
             self._pending_home = False
+        out.assist_toggle, self._pending_toggle = self._pending_toggle, False
         goal = self._pending_finger
         self._pending_finger = None
         direction = int(self._pressed('fingers_step_close')) - int(self._pressed('fingers_step_open'))
@@ -307,6 +314,7 @@ class TeleopCore:
     def _forget_presses(self) -> None:
         self._pending_next_mode = False
         self._pending_home = False
+        self._pending_toggle = False
         self._pending_finger = None
         self._step_direction = 0
 

@@ -9,7 +9,7 @@ A layout is a list of entries, each naming one axis or button of a
   fraction of full speed (the deadzone applies to each axis entry's value);
 * action targets (``fingers_open``, ``fingers_close``, ``fingers_step_open``,
   ``fingers_step_close``, ``home``, ``mode_switch``, ``deadman``,
-  ``next_mode``) are pressed when the value of every one of their entries
+  ``next_mode``, ``assist_toggle``) are pressed when the value of every one of their entries
   is at least 0.5, so a target with two entries is a chord (Back + Start).
 
 A layout may also have control ``modes`` (Kinova's own joystick has
@@ -36,7 +36,7 @@ ARM_TARGETS = ('linear_x', 'linear_y', 'linear_z', 'angular_x', 'angular_y', 'an
 BASE_TARGETS = ('base_linear_x', 'base_angular_z')
 MOTION_TARGETS = ARM_TARGETS + BASE_TARGETS
 ACTION_TARGETS = ('fingers_open', 'fingers_close', 'fingers_step_open', 'fingers_step_close',
-                  'home', 'mode_switch', 'deadman', 'next_mode')
+                  'home', 'mode_switch', 'deadman', 'next_mode', 'assist_toggle')
 TARGETS = MOTION_TARGETS + ACTION_TARGETS
 PRESS_THRESHOLD = 0.5
 TRIGGER_REST = 1.0

@@ -1,4 +1,5 @@
 """Controller layouts as data: the shipped files, and bad layouts refused or reported."""
+import os
 import re
 
 import pytest
@@ -6,7 +7,7 @@ import yaml
 
 from lfd_actions.teleop.joy_layout import (ACTION_TARGETS, ARM_TARGETS, Entry, layout_from_dict,
                                            load_layout)
-from pads import WIRED, WIRELESS
+from pads import CONFIG, WIRED, WIRELESS
 
 GOOD_ENTRY = {'axis': 1, 'target': 'linear_x', 'scale': 1.0, 'offset': 0.0}
 
@@ -30,13 +31,22 @@ def test_every_index_in_the_shipped_layouts_is_commented_with_its_control(path):
     assert len(lines) == len(load_layout(path).entries) + 1
     for line in lines:
         comment = line.partition('#')[2].strip()
-        assert re.search(r'stick|LT|RT|LB|RB|D-pad|Guide|Back|Start', comment), line
+        assert re.search(r'stick|LT|RT|LB|RB|D-pad|Guide|Back|Start|\bY\b', comment), line
 
 
 @pytest.mark.parametrize('path', [WIRED, WIRELESS])
-def test_a_b_x_y_and_stick_clicks_stay_free(path):
-    used = {e.index for e in load_layout(path).entries if e.kind == 'button'}
-    assert not used & {0, 1, 2, 3, 9, 10}
+def test_a_b_x_and_stick_clicks_stay_free_and_y_toggles_assistance(path):
+    entries = load_layout(path).entries
+    used = {e.index for e in entries if e.kind == 'button'}
+    assert not used & {0, 1, 2, 9, 10}
+    assert [e.target for e in entries if e.kind == 'button' and e.index == 3] == ['assist_toggle']
+
+
+def test_every_shipped_layout_has_the_assistance_button():
+    for name in sorted(os.listdir(CONFIG)):
+        if name.endswith('.config.yaml'):
+            layout = load_layout(os.path.join(CONFIG, name))
+            assert [(e.kind, e.index) for e in layout.entries_for('assist_toggle')] == [('button', 3)], name
 
 
 def test_wireless_differs_only_in_the_d_pad():

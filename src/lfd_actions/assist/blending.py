@@ -1,0 +1,138 @@
+"""Policy blending: the operator's twist bent towards the most likely goal (a pure function).
+
+``blend(command, position, rotation, goals, probabilities)`` gives, for the
+linear and the angular part of the twist each (``v`` the operator's part,
+``u`` the assistance's):
+
+    out = (1 - a) * v + a * u
+
+* ``u`` points the way ``policy`` takes the hand to the most likely goal
+  (over it first, then down), at the operator's own speed, slower near the
+  goal (``position_gain`` / ``turn_gain`` times the distance left), and is
+  zero within the goal's detent. So ``|out| <= |v|``: never faster than
+  the operator's command, and no input (``v = 0``) gives no motion.
+* ``a = arbitration(c) * agreement(v, u)``. The confidence ``c`` is the
+  probability that the way is right: the best goal's and that of every
+  goal whose way points within ``same_way`` degrees of it (two blocks
+  behind each other, or every block while the hand turns to point down).
+  ``arbitration`` is 0 up to ``threshold``, rises linearly to ``most`` at
+  ``full`` and stays there::
+
+        a(c) = most * clip((c - threshold) / (full - threshold), 0, 1)
+
+  ``agreement`` is 1 while the operator's part is within ``agree_full``
+  degrees of the way, falls linearly in the cosine to 0 at a right angle,
+  and is 0 beyond: input against the assisted direction gets no
+  assistance at all, on the very tick it comes (the operator always wins).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .policy import HOLD_RADIUS, HOLD_TURN, OVER_RADIUS, Goal, cosine, position_error, turn_error
+
+
+@dataclass(frozen=True)
+class BlendSettings:
+    threshold: float = 0.5  # confidence up to which a = 0
+    full: float = 0.8  # confidence from which a = most
+    most: float = 0.8  # the largest share of the assistance: the operator keeps 1 - most at least
+    agree_full: float = 45.0  # deg: the operator's part this close to the way gets the full a
+    same_way: float = 20.0  # deg: goals whose ways agree this well count for the best one's confidence
+    position_gain: float = 3.0  # 1/s: the assistance's speed near a goal, per metre left
+    turn_gain: float = 2.0  # 1/s, per radian left
+    over_radius: float = OVER_RADIUS  # m
+    hold_radius: float = HOLD_RADIUS  # m
+    hold_turn: float = HOLD_TURN  # rad
+
+    def __post_init__(self):
+        if not 0.0 <= self.threshold < self.full <= 1.0:
+            raise ValueError(f'need 0 <= threshold < full <= 1, got {self.threshold!r} and {self.full!r}')
+        if not 0.0 <= self.most < 1.0:
+            raise ValueError(f'most must be in [0, 1): the operator always keeps a share, got {self.most!r}')
+        if not 0.0 <= self.agree_full < 90.0 or not 0.0 <= self.same_way < 90.0:
+            raise ValueError('agree_full and same_way are angles of 0 to 90 deg')
+        for name in ('position_gain', 'turn_gain', 'over_radius', 'hold_radius', 'hold_turn'):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f'{name} must be >= 0, got {getattr(self, name)!r}')
+
+
+@dataclass(frozen=True)
+class Blended:
+    """One tick's blend: the command to send and why."""
+
+    command: Tuple[float, ...]  # linear (m/s) then angular (rad/s)
+    goal: Optional[Goal] = None  # the goal assisted towards, if any
+    probability: float = 0.0  # the goal's
+    confidence: Tuple[float, float] = (0.0, 0.0)  # linear, angular
+    share: Tuple[float, float] = (0.0, 0.0)  # a of the linear part, of the angular part
+
+
+def arbitration(confidence: float, settings: BlendSettings) -> float:
+    """The assistance's share ``a`` for a confidence (0 below the threshold)."""
+    s = settings
+    ramp = (confidence - s.threshold) / (s.full - s.threshold)
+    return s.most * min(1.0, max(0.0, ramp))
+
+
+def agreement(command: np.ndarray, way: np.ndarray, settings: BlendSettings) -> float:
+    """1 near the way, 0 at a right angle and against it; 1 when there is no way left (the detent)."""
+    c = cosine(command, way)
+    if c is None:
+        return 1.0
+    if c <= 0.0:
+        return 0.0
+    full = math.cos(math.radians(settings.agree_full))
+    return min(1.0, c / full)
+
+
+def _part(command: np.ndarray, way: np.ndarray, gain: float, share: float) -> np.ndarray:
+    speed = float(np.linalg.norm(command))
+    if speed == 0.0 or share == 0.0:
+        return command
+    left = float(np.linalg.norm(way))
+    assisted = np.zeros(3) if left == 0.0 else way / left * min(speed, gain * left)
+    return (1.0 - share) * command + share * assisted
+
+
+def _confidence(best: Goal, ways: Mapping[str, np.ndarray], probabilities: Mapping[str, float],
+                goals: Sequence[Goal], settings: BlendSettings) -> float:
+    mine = ways[best.name]
+    near = math.cos(math.radians(settings.same_way))
+    total = 0.0
+    for goal in goals:
+        if goal.name not in ways:
+            continue
+        c = cosine(ways[goal.name], mine)
+        same = (not np.any(mine) and not np.any(ways[goal.name])) if c is None else c >= near
+        if goal is best or same:
+            total += probabilities.get(goal.name, 0.0)
+    return min(total, 1.0)
+
+
+def blend(command: Sequence[float], position: np.ndarray, rotation: np.ndarray, goals: Sequence[Goal],
+          probabilities: Mapping[str, float], settings: Optional[BlendSettings] = None) -> Blended:
+    """The operator's twist ``command`` (6 numbers) blended towards the most likely of ``goals``."""
+    s = settings or BlendSettings()
+    command = tuple(float(c) for c in command)
+    v, w = np.array(command[:3]), np.array(command[3:6])
+    if not goals or (not np.any(v) and not np.any(w)):
+        return Blended(command)
+    best = max(goals, key=lambda g: probabilities.get(g.name, 0.0))
+    linear_ways = {g.name: position_error(g, position, s.over_radius, s.hold_radius) for g in goals}
+    turn_ways = {g.name: turn_error(g, rotation, s.hold_turn) for g in goals if g.rotation is not None}
+    c_linear = _confidence(best, linear_ways, probabilities, goals, s)
+    a_linear = arbitration(c_linear, s) * agreement(v, linear_ways[best.name], s) if np.any(v) else 0.0
+    c_angular, a_angular = 0.0, 0.0
+    if best.rotation is not None:
+        c_angular = _confidence(best, turn_ways, probabilities, goals, s)
+        a_angular = arbitration(c_angular, s) * agreement(w, turn_ways[best.name], s) if np.any(w) else 0.0
+    out_v = _part(v, linear_ways[best.name], s.position_gain, a_linear)
+    out_w = _part(w, turn_ways.get(best.name, np.zeros(3)), s.turn_gain, a_angular)
+    assisted = best if (a_linear or a_angular) else None
+    return Blended(tuple(float(x) for x in out_v) + tuple(float(x) for x in out_w), assisted,
+                   probabilities.get(best.name, 0.0), (c_linear, c_angular), (a_linear, a_angular))

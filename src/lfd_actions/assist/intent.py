@@ -1,0 +1,158 @@
+"""What the operator seems to want: a belief over the candidate goals, never certain (pure numpy).
+
+``Intent`` keeps a score (a log-likelihood) per goal and one for ``FREE``,
+none of them (the operator wants something the scene's goals do not name).
+At every tick it is told the goals, the hand's pose and the operator's own
+command (the teleop's twist before any assistance), and it adds evidence:
+
+* **the operator's command**, as in the cost-to-go formulation of policy
+  blending (Dragan and Srinivasa 2013): moving the hand by ``ds`` at an
+  angle ``theta`` to the way towards a goal (``policy.position_error``)
+  costs that goal ``linear_weight * ds * (1 - cos theta)`` (nothing when
+  heading straight for it); turning the wrist likewise with
+  ``angular_weight`` and ``policy.turn_error``. ``FREE`` explains every
+  command as well as a goal off by ``acos(free_agreement)`` would, and so
+  does a goal the hand is already at (within half its detent), or one that
+  wants any orientation when the wrist turns;
+* **the hand's pose**: the ways are measured from where the hand is at each
+  tick, and a goal the hand is near gets ``proximity`` nats (a Gaussian of
+  ``proximity_radius``), gone as soon as the hand leaves. The hand's
+  *assisted* velocity is never evidence: assistance would confirm itself
+  (the runaway belief the literature warns about);
+* **the live recogniser** (``observe_recognition``): a goal near the
+  predicted end of the primitive in progress gains ``prediction_weight *
+  confidence`` nats per second (a Gaussian of ``prediction_radius``), and
+  a label in ``LABEL_KINDS`` favours goals of its kind (``label_weight *
+  confidence`` nats per second).
+
+Scores fade while the operator moves (``memory``, a time constant in
+seconds), and stay while the pad rests, so that the belief follows a change
+of mind within about a ``memory`` of moving the new way. Probabilities are
+the softmax of the scores mixed with ``floor`` of a uniform share: no goal
+ever reaches certainty (at most ``1 - floor * n / (n + 1)`` for ``n``
+goals besides ``FREE``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Dict, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .policy import HOLD_RADIUS, HOLD_TURN, Goal, cosine, position_error, turn_error
+
+FREE = 'free'
+# The live recogniser's labels (arm.plans.PRIMITIVES) that say which kind of goal is near:
+# closing the hand is a grasp; lifting comes before a place.
+LABEL_KINDS: Mapping[str, str] = {'grasp': 'grasp', 'lift': 'place'}
+
+
+@dataclass(frozen=True)
+class IntentSettings:
+    linear_weight: float = 40.0  # nats per metre moved at a right angle to a goal's way
+    angular_weight: float = 4.0  # nats per radian turned at a right angle to a goal's turn
+    memory: float = 1.0  # s of moving over which evidence fades (time constant)
+    free_agreement: float = 0.5  # FREE explains a command as well as a goal this cos off
+    floor: float = 0.05  # the share spread evenly: no probability reaches 1
+    proximity: float = 1.0  # nats for a goal the hand is at
+    proximity_radius: float = 0.03  # m
+    prediction_weight: float = 1.0  # nats/s at the predicted end, per unit of the recogniser's confidence
+    prediction_radius: float = 0.08  # m
+    label_weight: float = 0.5  # nats/s for goals of the label's kind, per unit of confidence
+
+    def __post_init__(self):
+        for name in ('memory', 'proximity_radius', 'prediction_radius'):
+            if not getattr(self, name) > 0:
+                raise ValueError(f'{name} must be > 0, got {getattr(self, name)!r}')
+        for name in ('linear_weight', 'angular_weight', 'proximity', 'prediction_weight', 'label_weight'):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f'{name} must be >= 0, got {getattr(self, name)!r}')
+        if not -1.0 <= self.free_agreement <= 1.0:
+            raise ValueError(f'free_agreement must be a cosine, -1 to 1, got {self.free_agreement!r}')
+        if not 0.0 < self.floor < 1.0:
+            raise ValueError(f'floor must be in (0, 1): no goal may become certain, got {self.floor!r}')
+
+
+class Intent:
+    """The belief over goals; ``update`` it every tick, read ``probabilities``."""
+
+    def __init__(self, settings: Optional[IntentSettings] = None):
+        self.settings = settings or IntentSettings()
+        self.goals: Tuple[Goal, ...] = ()
+        self.scores: Dict[str, float] = {FREE: 0.0}
+        self._position: Optional[np.ndarray] = None
+
+    def reset(self) -> None:
+        self.goals, self.scores, self._position = (), {FREE: 0.0}, None
+
+    def _sync(self, goals: Sequence[Goal]) -> None:
+        # Goals that stay keep their scores; new ones start level with FREE's neutral 0.
+        self.goals = tuple(goals)
+        self.scores = {FREE: self.scores.get(FREE, 0.0),
+                       **{g.name: self.scores.get(g.name, 0.0) for g in self.goals}}
+
+    def update(self, goals: Sequence[Goal], position: np.ndarray, rotation: np.ndarray,
+               linear: Sequence[float], angular: Sequence[float], dt: float) -> None:
+        """One tick of ``dt`` s: the goals now, the hand's pose, the operator's twist (m/s, rad/s)."""
+        s = self.settings
+        self._sync(goals)
+        self._position = np.asarray(position, float)
+        v, w = np.asarray(linear, float), np.asarray(angular, float)
+        speed, rate = float(np.linalg.norm(v)), float(np.linalg.norm(w))
+        if dt <= 0 or (speed == 0.0 and rate == 0.0):
+            return
+        self._fade(dt)
+        free_cost = (s.linear_weight * speed + s.angular_weight * rate) * (1.0 - s.free_agreement)
+        self.scores[FREE] -= free_cost * dt
+        for goal in self.goals:
+            cost = 0.0
+            if speed:
+                c = cosine(v, position_error(goal, position, hold_radius=HOLD_RADIUS / 2))
+                cost += s.linear_weight * speed * (1.0 - (s.free_agreement if c is None else c))
+            if rate:
+                c = None if goal.rotation is None else cosine(w, turn_error(goal, rotation, HOLD_TURN / 2))
+                cost += s.angular_weight * rate * (1.0 - (s.free_agreement if c is None else c))
+            self.scores[goal.name] -= cost * dt
+
+    def _fade(self, dt: float) -> None:
+        keep = math.exp(-dt / self.settings.memory)
+        self.scores = {name: score * keep for name, score in self.scores.items()}
+
+    def observe_recognition(self, label: str, confidence: float, predicted_end: Optional[np.ndarray],
+                            dt: float) -> None:
+        """The live recogniser's state over ``dt`` s: its label, vote share and predicted end (m)."""
+        s = self.settings
+        if dt <= 0 or not math.isfinite(confidence) or confidence <= 0:
+            return
+        kind = LABEL_KINDS.get(label)
+        for goal in self.goals:
+            gain = 0.0
+            if predicted_end is not None:
+                d = float(np.linalg.norm(np.asarray(goal.position) - np.asarray(predicted_end, float)))
+                gain += s.prediction_weight * math.exp(-0.5 * (d / s.prediction_radius) ** 2)
+            if kind is not None and goal.kind == kind:
+                gain += s.label_weight
+            self.scores[goal.name] += gain * min(confidence, 1.0) * dt
+
+    def probabilities(self) -> Dict[str, float]:
+        """goal name -> probability, and ``FREE``'s; they sum to 1 and each stays below 1."""
+        s = self.settings
+        logits = dict(self.scores)
+        if self._position is not None:
+            for goal in self.goals:
+                d = float(np.linalg.norm(np.asarray(goal.position) - self._position))
+                logits[goal.name] += s.proximity * math.exp(-0.5 * (d / s.proximity_radius) ** 2)
+        top = max(logits.values())
+        weights = {name: math.exp(value - top) for name, value in logits.items()}
+        total = sum(weights.values())
+        even = 1.0 / len(weights)
+        return {name: (1.0 - s.floor) * weight / total + s.floor * even for name, weight in weights.items()}
+
+    def best(self) -> Tuple[Optional[Goal], float]:
+        """The most likely goal (not ``FREE``) and its probability; (None, 0) without goals."""
+        if not self.goals:
+            return None, 0.0
+        p = self.probabilities()
+        goal = max(self.goals, key=lambda g: p[g.name])
+        return goal, p[goal.name]

@@ -1,0 +1,70 @@
+"""A candidate goal of assistance, and the way the assistance would take the hand to it (pure numpy).
+
+A ``Goal`` is a pose of the tool point: where the hand grasps an object
+(``kind`` 'grasp'), or where it lets a held one go (``kind`` 'place'), with
+the hand's orientation when it matters (``rotation``; None for any). The
+scene's objects become goals elsewhere (``study.goals``): this layer knows
+goals, not objects.
+
+``position_error`` and ``turn_error`` say where the assistance would move
+the hand from its pose, as the careful operator does it:
+
+* over the goal first, then down: while the hand is more than
+  ``over_radius`` from the goal across the table, the way leads across
+  (and up, if the hand is lower than the goal), never down;
+* a detent: within ``hold_radius`` of the goal (``hold_turn`` of its
+  rotation) there is nowhere left to go, the error is zero.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from ..arm import kinematics as kin
+
+OVER_RADIUS = 0.02  # m across the table within which the way to a goal may go down
+HOLD_RADIUS = 0.003  # m: the detent around a goal's position
+HOLD_TURN = 0.03  # rad: the detent around a goal's rotation
+
+
+@dataclass(frozen=True)
+class Goal:
+    """Where the hand should end up for one thing the operator may want (base frame, m)."""
+
+    name: str  # 'grasp block_1', 'place block_1 on block_2', 'place block_1 in bowl'
+    kind: str  # 'grasp' or 'place'
+    position: np.ndarray  # the tool point
+    rotation: Optional[np.ndarray] = None  # 3x3 tool orientation wanted; None: any
+    item: str = ''  # the object grasped, or the one held and placed
+    target: str = ''  # where a place puts it ('bowl', 'block_2'); '' for a grasp
+
+
+def position_error(goal: Goal, position: np.ndarray, over_radius: float = OVER_RADIUS,
+                   hold_radius: float = HOLD_RADIUS) -> np.ndarray:
+    """The way (m, base frame) the assistance would move the hand's point towards ``goal``."""
+    error = np.asarray(goal.position, float) - np.asarray(position, float)
+    if float(np.linalg.norm(error)) <= hold_radius:
+        return np.zeros(3)
+    if float(np.hypot(error[0], error[1])) > over_radius:
+        error = np.array([error[0], error[1], max(error[2], 0.0)])
+    return error
+
+
+def turn_error(goal: Goal, rotation: np.ndarray, hold_turn: float = HOLD_TURN) -> np.ndarray:
+    """The rotation vector (rad, base frame) from the hand's orientation to ``goal``'s; 0 for any."""
+    if goal.rotation is None:
+        return np.zeros(3)
+    error = kin.rotation_vector(np.asarray(goal.rotation) @ np.asarray(rotation).T)
+    if float(np.linalg.norm(error)) <= hold_turn:
+        return np.zeros(3)
+    return error
+
+
+def cosine(a: np.ndarray, b: np.ndarray) -> Optional[float]:
+    """cos of the angle between ``a`` and ``b``; None when either is zero."""
+    na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+    if na == 0.0 or nb == 0.0:
+        return None
+    return float(np.clip(np.dot(a, b) / (na * nb), -1.0, 1.0))

@@ -1,0 +1,93 @@
+"""The candidate goals of assistance in a scene of the study: grasps over the objects, places for the held one.
+
+``goals_from_objects`` turns the objects (``arm.scene.ObjectState``, as
+``mico_sim`` publishes them on ``~objects``) and the hand's pose into
+``assist.policy.Goal`` s:
+
+* nothing held: a **grasp** of each block with nothing standing on it,
+  the tool point ``GRASP_HEIGHT`` over the block's bottom, the hand
+  pointing down and its fingers across two faces (the nearest of the four
+  ways, ``motion.grasp_yaw``), and of the cup (pointing down, any yaw);
+* a block held: a **place** on each other block with nothing on it (let go
+  ``STACK_DROP`` over its top) and in the bowl (``BOWL_DROP`` over its
+  floor, so that the opening fingers clear the rim): the tool point that
+  puts the held block there, as it hangs in the hand now; any orientation.
+
+An object whose pose is not finite gives no goal, and a problem saying so.
+The scripted operator lets go at the same heights (``operator.moves_for``).
+"""
+from __future__ import annotations
+
+import math
+from typing import List, Mapping, Tuple
+
+import numpy as np
+
+from ..arm.scene import BOWL_BASE, ObjectState
+from ..assist.policy import Goal
+from .motion import GRASP_HEIGHT, down_orientation, grasp_yaw, heading
+
+STACK_DROP = 0.008  # m over a block's top where a block is let go
+BOWL_DROP = 0.03  # m over the bowl's floor
+
+
+def _finite(state: ObjectState) -> bool:
+    return bool(np.all(np.isfinite(state.position)) and np.all(np.isfinite(state.orientation))
+                and float(np.linalg.norm(state.orientation)) > 0.5)
+
+
+def _covered(name: str, blocks: Mapping[str, ObjectState], edge: float) -> bool:
+    """Another block stands on this one."""
+    below = blocks[name]
+    for other, state in blocks.items():
+        rise = state.position[2] - below.position[2]
+        if other != name and not state.held and 0.5 * edge < rise < 1.5 * edge \
+                and float(np.hypot(*(state.position - below.position)[:2])) < edge / 2:
+            return True
+    return False
+
+
+def _yaw(rotation: np.ndarray) -> float:
+    closing = rotation[:, 0]
+    return math.atan2(closing[1], closing[0])
+
+
+def goals_from_objects(objects: Mapping[str, ObjectState], tool_position: np.ndarray,
+                       tool_rotation: np.ndarray, block_size: float = 0.05) -> Tuple[List[Goal], List[str]]:
+    """The goals the scene offers now, and a problem for each object left out."""
+    problems = [f'{name} has no valid pose: no goal from it'
+                for name, state in objects.items() if not _finite(state)]
+    good = {name: state for name, state in objects.items() if _finite(state)}
+    blocks = {name: state for name, state in good.items() if name.startswith('block_')}
+    half = block_size / 2
+    held = sorted(name for name, state in good.items() if state.held)
+    goals: List[Goal] = []
+    if not held:
+        for name in sorted(blocks):
+            if _covered(name, blocks, block_size):
+                continue
+            block = blocks[name]
+            yaw = grasp_yaw(tool_rotation, heading(block.orientation))
+            position = np.array([block.position[0], block.position[1],
+                                 block.position[2] - half + GRASP_HEIGHT])
+            goals.append(Goal(f'grasp {name}', 'grasp', position, down_orientation(yaw), item=name))
+        if 'cup' in good:
+            cup = good['cup']
+            position = np.array([cup.position[0], cup.position[1], cup.position[2] + GRASP_HEIGHT])
+            goals.append(Goal('grasp cup', 'grasp', position, down_orientation(_yaw(tool_rotation)), item='cup'))
+        return goals, problems
+    item = held[0]
+    if item not in blocks:
+        return goals, problems  # a held cup pours: no place goal here
+    offset = blocks[item].position - np.asarray(tool_position, float)
+    places = [(f'place {item} on {name}', name, state.position[:2], state.position[2] + half + STACK_DROP)
+              for name, state in sorted(blocks.items())
+              if name != item and not state.held and not _covered(name, blocks, block_size)]
+    if 'bowl' in good:
+        bowl = good['bowl']
+        places.append((f'place {item} in bowl', 'bowl', bowl.position[:2],
+                       bowl.position[2] + BOWL_BASE + BOWL_DROP))
+    for name, target, xy, bottom in places:
+        centre = np.array([xy[0], xy[1], bottom + half])
+        goals.append(Goal(name, 'place', centre - offset, None, item=item, target=target))
+    return goals, problems

@@ -1,0 +1,137 @@
+"""Policy blending: towards the goal, never faster than the operator, the operator always wins."""
+
+import numpy as np
+import pytest
+
+from lfd_actions.assist.blending import BlendSettings, agreement, arbitration, blend
+from lfd_actions.assist.policy import Goal, position_error, turn_error
+from lfd_actions.study.motion import down_orientation
+
+DOWN = down_orientation(0.0)
+GOAL = Goal('grasp block_1', 'grasp', np.array([0.5, 0.1, 0.05]), down_orientation(0.5), item='block_1')
+OTHER = Goal('grasp block_2', 'grasp', np.array([0.5, -0.3, 0.05]), DOWN, item='block_2')
+HAND = np.array([0.3, 0.1, 0.05])  # 0.2 m behind the goal along x
+SURE = {GOAL.name: 0.9, OTHER.name: 0.05, 'free': 0.05}
+S = BlendSettings()
+
+
+def norm(v):
+    return float(np.linalg.norm(v))
+
+
+def test_the_arbitration_curve():
+    assert arbitration(0.0, S) == arbitration(S.threshold, S) == 0.0
+    assert arbitration((S.threshold + S.full) / 2, S) == pytest.approx(S.most / 2)
+    assert arbitration(S.full, S) == arbitration(1.0, S) == S.most
+    values = [arbitration(c, S) for c in np.linspace(0, 1, 101)]
+    assert values == sorted(values)
+    with pytest.raises(ValueError):
+        BlendSettings(most=1.0)  # the operator always keeps a share
+
+
+def test_agreement_is_full_near_the_way_and_nothing_against_it():
+    way = np.array([1.0, 0.0, 0.0])
+    assert agreement(np.array([1.0, 0.5, 0.0]), way, S) == 1.0  # 27 deg
+    assert 0.0 < agreement(np.array([1.0, 1.5, 0.0]), way, S) < 1.0  # 56 deg
+    assert agreement(np.array([0.0, 1.0, 0.0]), way, S) == 0.0
+    assert agreement(np.array([-1.0, 0.2, 0.0]), way, S) == 0.0
+    assert agreement(way, np.zeros(3), S) == 1.0  # at the goal: nothing to disagree with
+
+
+def test_a_command_is_bent_towards_a_likely_goal_at_no_more_speed():
+    command = (0.08, 0.06, 0.0, 0.0, 0.0, 0.0)  # 37 deg off the way
+    out = blend(command, HAND, DOWN, [GOAL, OTHER], SURE)
+    assert out.goal is GOAL and out.share[0] == pytest.approx(S.most)
+    v = np.array(out.command[:3])
+    assert norm(v) <= norm(command[:3]) + 1e-12
+    way = GOAL.position - HAND
+    assert np.dot(v, way) / (norm(v) * norm(way)) > np.dot(command[:3], way) / (norm(command[:3]) * norm(way))
+    assert out.command[3:] == (0.0, 0.0, 0.0)  # no turn asked: none given
+
+
+def test_below_the_threshold_the_command_passes_unchanged():
+    command = (0.08, 0.06, 0.0, 0.0, 0.0, 0.1)
+    unsure = {GOAL.name: 0.45, OTHER.name: 0.35, 'free': 0.2}
+    out = blend(command, HAND, DOWN, [GOAL, OTHER], unsure)
+    assert out.command == command and out.goal is None and out.share == (0.0, 0.0)
+
+
+def test_against_the_assisted_direction_the_operator_gets_exactly_their_command():
+    for command in [(-0.1, 0.0, 0.0, 0.0, 0.0, 0.0), (0.0, 0.1, 0.0, 0.0, 0.0, 0.0),
+                    (0.0, 0.0, 0.0, 0.0, 0.0, -0.3)]:
+        out = blend(command, HAND, DOWN, [GOAL, OTHER], SURE)
+        assert out.command == command, command
+
+
+def test_no_input_no_motion():
+    out = blend((0.0,) * 6, HAND, DOWN, [GOAL, OTHER], SURE)
+    assert out.command == (0.0,) * 6
+    out = blend((0.0, 0.0, 0.0, 0.0, 0.0, 0.2), HAND, DOWN, [GOAL, OTHER], SURE)
+    assert out.command[:3] == (0.0, 0.0, 0.0)  # turning only: the hand's point stays
+
+
+@pytest.mark.parametrize('seed', range(4))
+def test_never_faster_than_the_operator_in_either_part(seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(100):
+        command = tuple(rng.normal(0, 0.1, 6) * rng.integers(0, 2, 6))
+        hand = rng.uniform([0.2, -0.4, 0.02], [0.6, 0.4, 0.4])
+        p = rng.dirichlet([1, 1, 1])
+        out = blend(command, hand, down_orientation(rng.uniform(-3, 3)), [GOAL, OTHER],
+                    {GOAL.name: p[0], OTHER.name: p[1], 'free': p[2]})
+        assert norm(out.command[:3]) <= norm(command[:3]) + 1e-12
+        assert norm(out.command[3:]) <= norm(command[3:]) + 1e-12
+        for part in (slice(0, 3), slice(3, 6)):
+            if not np.any(command[part]):
+                assert not np.any(out.command[part])
+
+
+def test_the_wrist_is_turned_towards_the_goals_orientation():
+    error = turn_error(GOAL, DOWN)
+    command = tuple([0.0, 0.0, 0.0] + list(0.4 * np.sign(error[2]) * np.array([0, 0, 1.0])))
+    out = blend(command, GOAL.position, DOWN, [GOAL, OTHER], SURE)
+    w = np.array(out.command[3:])
+    assert norm(w) <= 0.4 + 1e-12 and np.dot(w, error) > 0
+    at_goal = blend(command, GOAL.position, GOAL.rotation, [GOAL, OTHER], SURE)
+    assert norm(at_goal.command[3:]) == pytest.approx(0.4 * (1 - S.most))  # the detent slows it
+
+
+def test_over_the_goal_first_then_down():
+    high = np.array([0.3, 0.1, 0.3])
+    way = position_error(GOAL, high)
+    assert way[2] == 0.0 and way[0] > 0  # across, not down
+    over = np.array([0.505, 0.1, 0.3])
+    assert position_error(GOAL, over)[2] < 0  # over it: down
+    low = np.array([0.3, 0.1, 0.0])
+    assert position_error(GOAL, low)[2] > 0  # below its height: up as well
+    assert not np.any(position_error(GOAL, GOAL.position + [0.002, 0.0, 0.0]))  # the detent
+
+
+def test_near_the_goal_the_assistance_slows_down():
+    command = (0.02, 0.0, 0.0, 0.0, 0.0, 0.0)
+    near = blend(command, GOAL.position - [0.004, 0.0, 0.0], GOAL.rotation, [GOAL, OTHER], SURE)
+    far = blend(command, HAND, GOAL.rotation, [GOAL, OTHER], SURE)
+    assert norm(near.command[:3]) < norm(far.command[:3]) == pytest.approx(0.02)
+
+
+def test_goals_in_the_same_direction_add_up_their_confidence():
+    behind = Goal('grasp block_3', 'grasp', GOAL.position + [0.1, 0.0, 0.0], DOWN, item='block_3')
+    split = {GOAL.name: 0.45, behind.name: 0.45, 'free': 0.1}
+    out = blend((0.1, 0.0, 0.0, 0.0, 0.0, 0.0), HAND + [0.0, 0.02, 0.0], DOWN, [GOAL, behind], split)
+    assert out.confidence[0] == pytest.approx(0.9) and out.share[0] > 0
+    apart = {GOAL.name: 0.45, OTHER.name: 0.45, 'free': 0.1}
+    out = blend((0.1, 0.0, 0.0, 0.0, 0.0, 0.0), HAND, DOWN, [GOAL, OTHER], apart)
+    assert out.confidence[0] == pytest.approx(0.45) and out.share == (0.0, 0.0)
+
+
+def test_without_goals_commands_pass():
+    command = (0.1, 0.0, 0.0, 0.0, 0.0, 0.0)
+    assert blend(command, HAND, DOWN, [], {}).command == command
+
+
+def test_a_place_goal_leaves_the_wrist_alone():
+    place = Goal('place block_1 in bowl', 'place', np.array([0.5, 0.1, 0.12]), item='block_1', target='bowl')
+    command = (0.1, 0.0, 0.0, 0.0, 0.0, 0.3)
+    out = blend(command, HAND, DOWN, [place], {place.name: 0.95, 'free': 0.05})
+    assert out.command[3:] == command[3:] and out.share[1] == 0.0
+    assert norm(out.command[:3]) <= 0.1 and out.command[2] > 0  # up to its height on the way
