@@ -7,10 +7,12 @@ linear and the angular part of the twist each (``v`` the operator's part,
     out = (1 - a) * v + a * u
 
 * ``u`` points the way ``policy`` takes the hand to the most likely goal
-  (over it first, then down), at the operator's own speed, slower near the
-  goal (``position_gain`` / ``turn_gain`` times the distance left), and is
-  zero within the goal's detent. So ``|out| <= |v|``: never faster than
-  the operator's command, and no input (``v = 0``) gives no motion.
+  (not down onto what stands beside it), at the operator's own speed,
+  slower near the goal (``position_gain`` / ``turn_gain`` times the
+  distance left), and is zero within the goal's detent. ``out`` keeps the
+  blended direction at the blended speed ``(1 - a) |v| + a |u|``, so
+  ``|out| <= |v|``: never faster than the operator's command, and no input
+  (``v = 0``) gives no motion.
 * ``a = arbitration(c) * agreement(v, u)``. The confidence ``c`` is the
   probability that the way is right: the best goal's and that of every
   goal whose way points within ``same_way`` degrees of it (two blocks
@@ -95,8 +97,14 @@ def _part(command: np.ndarray, way: np.ndarray, gain: float, share: float) -> np
     if speed == 0.0 or share == 0.0:
         return command
     left = float(np.linalg.norm(way))
-    assisted = np.zeros(3) if left == 0.0 else way / left * min(speed, gain * left)
-    return (1.0 - share) * command + share * assisted
+    assisted_speed = min(speed, gain * left)
+    assisted = np.zeros(3) if left == 0.0 else way / left * assisted_speed
+    out = (1.0 - share) * command + share * assisted
+    size = float(np.linalg.norm(out))
+    if size == 0.0:
+        return out
+    # The direction blended, the speed blended too: turning the command does not slow it.
+    return out * ((1.0 - share) * speed + share * assisted_speed) / size
 
 
 def _confidence(best: Goal, ways: Mapping[str, np.ndarray], probabilities: Mapping[str, float],

@@ -6,10 +6,10 @@ At every tick it is told the goals, the hand's pose and the operator's own
 command (the teleop's twist before any assistance), and it adds evidence:
 
 * **the operator's command**, as in the cost-to-go formulation of policy
-  blending (Dragan and Srinivasa 2013): moving the hand by ``ds`` at an
-  angle ``theta`` to the way towards a goal (``policy.position_error``)
-  costs that goal ``linear_weight * ds * (1 - cos theta)`` (nothing when
-  heading straight for it); turning the wrist likewise with
+  blending (Dragan and Srinivasa 2013, the distance left as the cost to
+  go): moving the hand by ``ds`` at an angle ``theta`` to the straight line
+  to a goal costs that goal ``linear_weight * ds * (1 - cos theta)``
+  (nothing when heading straight for it); turning the wrist likewise with
   ``angular_weight`` and ``policy.turn_error``. ``FREE`` explains every
   command as well as a goal off by ``acos(free_agreement)`` would, and so
   does a goal the hand is already at (within half its detent), or one that
@@ -40,7 +40,7 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .policy import HOLD_RADIUS, HOLD_TURN, Goal, cosine, position_error, turn_error
+from .policy import HOLD_RADIUS, HOLD_TURN, Goal, cosine, turn_error
 
 FREE = 'free'
 # The live recogniser's labels (arm.plans.PRIMITIVES) that say which kind of goal is near:
@@ -108,12 +108,17 @@ class Intent:
         for goal in self.goals:
             cost = 0.0
             if speed:
-                c = cosine(v, position_error(goal, position, hold_radius=HOLD_RADIUS / 2))
+                c = cosine(v, self._straight(goal, position))
                 cost += s.linear_weight * speed * (1.0 - (s.free_agreement if c is None else c))
             if rate:
                 c = None if goal.rotation is None else cosine(w, turn_error(goal, rotation, HOLD_TURN / 2))
                 cost += s.angular_weight * rate * (1.0 - (s.free_agreement if c is None else c))
             self.scores[goal.name] -= cost * dt
+
+    @staticmethod
+    def _straight(goal: Goal, position: np.ndarray) -> np.ndarray:
+        error = np.asarray(goal.position, float) - position
+        return np.zeros(3) if float(np.linalg.norm(error)) <= HOLD_RADIUS / 2 else error
 
     def _fade(self, dt: float) -> None:
         keep = math.exp(-dt / self.settings.memory)

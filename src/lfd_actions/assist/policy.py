@@ -9,9 +9,11 @@ goals, not objects.
 ``position_error`` and ``turn_error`` say where the assistance would move
 the hand from its pose, as the careful operator does it:
 
-* over the goal first, then down: while the hand is more than
-  ``over_radius`` from the goal across the table, the way leads across
-  (and up, if the hand is lower than the goal), never down;
+* straight at the goal from anywhere above the cone that rises at
+  ``slope`` (1: 45 degrees) from it, or within ``over_radius`` of it across
+  the table; from lower than that, across to it (and up, if the hand is
+  lower than the goal), never down: a hand low beside the goal is not
+  swept down onto what stands around it;
 * a detent: within ``hold_radius`` of the goal (``hold_turn`` of its
   rotation) there is nowhere left to go, the error is zero.
 """
@@ -25,6 +27,7 @@ import numpy as np
 from ..arm import kinematics as kin
 
 OVER_RADIUS = 0.02  # m across the table within which the way to a goal may go down
+SLOPE = 1.0  # the cone above a goal from which the way leads straight to it (height over distance across)
 HOLD_RADIUS = 0.003  # m: the detent around a goal's position
 HOLD_TURN = 0.03  # rad: the detent around a goal's rotation
 
@@ -42,12 +45,13 @@ class Goal:
 
 
 def position_error(goal: Goal, position: np.ndarray, over_radius: float = OVER_RADIUS,
-                   hold_radius: float = HOLD_RADIUS) -> np.ndarray:
+                   hold_radius: float = HOLD_RADIUS, slope: float = SLOPE) -> np.ndarray:
     """The way (m, base frame) the assistance would move the hand's point towards ``goal``."""
     error = np.asarray(goal.position, float) - np.asarray(position, float)
     if float(np.linalg.norm(error)) <= hold_radius:
         return np.zeros(3)
-    if float(np.hypot(error[0], error[1])) > over_radius:
+    across = float(np.hypot(error[0], error[1]))
+    if across > over_radius and -error[2] < slope * across:
         error = np.array([error[0], error[1], max(error[2], 0.0)])
     return error
 

@@ -13,16 +13,21 @@ one in every condition it is run in:
   ``aim_noise`` (0.15-0.35 rad) and its speed by 20%; where it thinks a
   target is, is off by ``perception`` (1-3 mm a side), drawn anew each phase;
 * **one or two axes at a time** (``axes``): the largest one or two errors
-  of the six (position over 5 cm, rotation over 0.3 rad);
+  of the six (position over 5 cm, rotation over 0.3 rad); on its way to an
+  object or a place it goes over it first and down only then (within two
+  ``fine_radius``); an axis it pushes for 1.5 s without the hand moving
+  along it is left alone for 3 s (a joint at its limit);
 * **overshoot and correction**: far from a target it moves at its own
   ``speed`` (0.06-0.12 m/s, ``turn_speed`` 0.3-0.5 rad/s) and slows only
   when it sees itself near (``fine_radius`` 3-5 cm, 0.25 rad), a reaction
   time late;
 * **slow fine alignment**: near a target it moves in short strokes of
   ``fine_speed`` (1-2.5 cm/s, ``fine_turn`` 0.1-0.2 rad/s), each as long as
-  the error it sees (with 30% noise), and looks for ``pause`` s (0.3-0.6 s)
-  between them; it is there when the error it sees is under ``tolerance``
-  (4-7 mm) and ``turn_tolerance`` (0.04-0.08 rad);
+  the error it sees (with 30% noise; a bumper's as long as the bumper's
+  speed needs), and looks for ``pause`` s (0.3-0.6 s) between them; it is
+  there when the error it sees is under ``tolerance`` (4-7 mm) and
+  ``turn_tolerance`` (0.04-0.08 rad); fingers that stop closing for 1.5 s
+  without holding make it open and start the move again;
 * **a change of mind now and then**: with probability ``change_of_mind``
   (0.1-0.3) a move's approach or carry first heads for another object of the
   scene (1.5-4 s), then for the right one (``decoy`` forces one, for the
@@ -191,7 +196,7 @@ class SimulatedUser(ScriptedOperator):
         return super()._phase(seen)
 
     def _stalled(self, seen: Observation, axis: int) -> None:
-        """Pushing ``axis`` for ``STALL`` s without the hand moving: leave it alone for a while."""
+        """Pushing ``axis`` for ``STALL`` s without the hand moving along it: leave it alone for a while."""
         now = seen.time
         if self._pushing is None or self._pushing[0] != axis:
             self._pushing = (axis, now, seen.tool_position.copy(), seen.tool_rotation.copy())
@@ -199,9 +204,12 @@ class SimulatedUser(ScriptedOperator):
         _, since, position, rotation = self._pushing
         if now - since < STALL:
             return
-        moved = float(np.linalg.norm(seen.tool_position - position))
-        turned = float(np.linalg.norm(pose_error(position, rotation, position, seen.tool_rotation)[1]))
-        if moved < 0.005 and turned < 0.03:
+        if axis < 3:
+            progress = abs(float(seen.tool_position[axis] - position[axis])) / 0.005
+        else:
+            turned = pose_error(position, rotation, position, seen.tool_rotation)[1]
+            progress = abs(float(turned[axis - 3])) / 0.03
+        if progress < 1.0:
             self._blocked[axis] = self._now + 3.0
         self._pushing = None
 
@@ -219,6 +227,8 @@ class SimulatedUser(ScriptedOperator):
         self._fresh_phase(seen)
         p = self.profile
         distance, turn = pose_error(seen.tool_position, seen.tool_rotation, self._aimed(seen, target), rotation)
+        if self.state.phase in ('approach', 'carry') and float(np.hypot(*distance[:2])) > 2 * p.fine_radius:
+            distance = np.array([distance[0], distance[1], max(distance[2], 0.0)])  # over it first, then down
         errors = np.concatenate([distance, turn])
         near = (float(np.linalg.norm(distance)) <= p.fine_radius
                 and float(np.linalg.norm(turn)) <= FINE_TURN_RADIUS and self._decoy is None)

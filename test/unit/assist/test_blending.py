@@ -43,7 +43,7 @@ def test_a_command_is_bent_towards_a_likely_goal_at_no_more_speed():
     out = blend(command, HAND, DOWN, [GOAL, OTHER], SURE)
     assert out.goal is GOAL and out.share[0] == pytest.approx(S.most)
     v = np.array(out.command[:3])
-    assert norm(v) <= norm(command[:3]) + 1e-12
+    assert norm(v) == pytest.approx(norm(command[:3]))  # far from the goal: turned, not slowed
     way = GOAL.position - HAND
     assert np.dot(v, way) / (norm(v) * norm(way)) > np.dot(command[:3], way) / (norm(command[:3]) * norm(way))
     assert out.command[3:] == (0.0, 0.0, 0.0)  # no turn asked: none given
@@ -96,11 +96,13 @@ def test_the_wrist_is_turned_towards_the_goals_orientation():
     assert norm(at_goal.command[3:]) == pytest.approx(0.4 * (1 - S.most))  # the detent slows it
 
 
-def test_over_the_goal_first_then_down():
-    high = np.array([0.3, 0.1, 0.3])
-    way = position_error(GOAL, high)
-    assert way[2] == 0.0 and way[0] > 0  # across, not down
-    over = np.array([0.505, 0.1, 0.3])
+def test_straight_from_above_the_cone_across_from_below_it():
+    beside = np.array([0.3, 0.1, 0.1])  # 0.2 m across, 5 cm over the goal: below the 45 deg cone
+    way = position_error(GOAL, beside)
+    assert way[2] == 0.0 and way[0] > 0  # across, not down onto what stands beside the goal
+    above = np.array([0.3, 0.1, 0.3])  # 25 cm over it: inside the cone
+    assert position_error(GOAL, above) == pytest.approx(GOAL.position - above)  # straight at it
+    over = np.array([0.505, 0.1, 0.06])
     assert position_error(GOAL, over)[2] < 0  # over it: down
     low = np.array([0.3, 0.1, 0.0])
     assert position_error(GOAL, low)[2] > 0  # below its height: up as well

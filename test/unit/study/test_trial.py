@@ -55,3 +55,28 @@ def test_nobody_at_the_pad_ends_at_the_time_limit_from_ready():
 def test_a_bad_time_limit_is_refused():
     with pytest.raises(ValueError, match='time_limit must be > 0'):
         TrialClock(0.0)
+
+
+def test_input_effort_is_the_deflection_integrated_over_time():
+    from lfd_actions.study.trial import InputEffort
+    effort = InputEffort(trigger_axes=(2, 5), hold=0.25)
+    rest = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0]
+    assert effort.deflection(rest, [0, 0]) == 0.0
+    assert effort.deflection([0.5, -0.25, 1.0, 0.0, 0.0, -1.0], [1, 0]) == pytest.approx(0.5 + 0.25 + 1.0 + 1.0)
+    effort.add([0.5, 0.0, 1.0, 0.0, 0.0, 1.0], [0, 0], 0.0)   # half a stick for 1 s
+    effort.add([0.5, 0.0, 1.0, 0.0, 0.0, 1.0], [0, 0], 0.05)
+    for tick in range(2, 21):
+        effort.add([0.5, 0.0, 1.0, 0.0, 0.0, 1.0], [0, 0], tick * 0.05)
+    effort.add(rest, [0, 0], 1.05)
+    assert effort.total(0.0, 2.0) == pytest.approx(0.5 * 1.05)
+    assert effort.total(0.0, 0.5) == pytest.approx(0.25)           # up to the end asked
+    effort.add([1.0, 0.0, 1.0, 0.0, 0.0, 1.0], [0, 0], 3.0)         # then the pad stops publishing
+    assert effort.total(0.0, 10.0) == pytest.approx(0.525 + 0.25)   # held for ``hold`` only
+
+
+def test_an_untouched_trigger_reading_0_is_at_rest():
+    from lfd_actions.study.trial import InputEffort
+    effort = InputEffort(trigger_axes=(2, 5))
+    assert effort.deflection([0.0] * 6, []) == 0.0
+    assert effort.deflection([0.0, 0.0, -1.0, 0.0, 0.0, 0.0], []) == 1.0  # LT pressed fully: touched
+    assert effort.deflection([0.0] * 6, []) == pytest.approx(0.5)         # LT half pressed now
