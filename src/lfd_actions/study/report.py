@@ -11,6 +11,14 @@ participant without a success with both controllers is no pair. With fewer
 than 2 pairs the report says so instead of a p-value. Preference counts
 (figure 10) come from ``participant,preferred`` rows.
 
+Rows with an ``assist`` column (``none``, ``blend``; empty is ``none``) are
+compared by assistance condition too, as controllers are, per task and
+controller: paired by participant and scene (``seed``), each pair's seconds
+and ``input_effort`` the mean of its successful trials, the medians of the
+two conditions and how much lower the other's is, the success counts, and
+paired Wilcoxon tests of time and of effort. The controllers are then
+compared on the unassisted rows.
+
     study_report FILE [--preferences PREFS.csv] [--plot DIR] [--json] [--baseline NAME]
 """
 from __future__ import annotations
@@ -93,13 +101,74 @@ def _wilcoxon(x: List[float], y: List[float]):
     return (p, '') if math.isfinite(p) else (None, 'the Wilcoxon test gave no p-value')
 
 
+def assist_of(row: TrialRow) -> str:
+    return (row.extras.get('assist') or '').strip() or 'none'
+
+
+def _number(text) -> Optional[float]:
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        return None
+    return value if math.isfinite(value) else None
+
+
+def compare_assistance(rows: Sequence[TrialRow], other: str, base: str = 'none') -> dict:
+    """One task's and controller's rows: ``other`` against ``base``, paired by participant and seed."""
+    cells: Dict[str, Dict[tuple, List[TrialRow]]] = {base: defaultdict(list), other: defaultdict(list)}
+    for row in rows:
+        if assist_of(row) in cells:
+            cells[assist_of(row)][(row.participant, row.extras.get('seed', ''))].append(row)
+    keys = sorted(set(cells[base]) & set(cells[other]))
+    summary = {'pairs': len(keys), 'conditions': [base, other], 'note': ''}
+    summary['succeeded'] = {c: sum(r.success for k in keys for r in cells[c][k]) for c in (base, other)}
+    summary['trials'] = {c: sum(len(cells[c][k]) for k in keys) for c in (base, other)}
+    for name, value in (('seconds', lambda r: r.seconds), ('input_effort', lambda r: _number(r.extras.get('input_effort')))):
+        pairs = []
+        for key in keys:
+            means = [[value(r) for r in cells[c][key] if r.success and value(r) is not None] for c in (base, other)]
+            if all(means):
+                pairs.append((statistics.fmean(means[0]), statistics.fmean(means[1])))
+        medians = [statistics.median(p[i] for p in pairs) if pairs else None for i in (0, 1)]
+        summary[name] = {'pairs': len(pairs), 'median': dict(zip((base, other), medians)),
+                         'lower_percent': (100.0 * (1.0 - medians[1] / medians[0])
+                                           if pairs and medians[0] else None),
+                         'wilcoxon_p': None}
+        if len(pairs) >= 2:
+            summary[name]['wilcoxon_p'], note = _wilcoxon([p[1] for p in pairs], [p[0] for p in pairs])
+            if note:
+                summary['note'] += f'{name}: {note}. '
+        else:
+            summary['note'] += f'{name}: fewer than 2 complete pairs ({len(pairs)}): no Wilcoxon test. '
+    summary['note'] = summary['note'].strip()
+    return summary
+
+
+def summarize_assistance(rows: Sequence[TrialRow]) -> Dict[str, dict]:
+    """``{"TASK/CONTROLLER/CONDITION": comparison with none}`` where both were run."""
+    groups: Dict[tuple, List[TrialRow]] = defaultdict(list)
+    for row in rows:
+        groups[(row.task, row.controller)].append(row)
+    out = {}
+    for (task, controller), group in sorted(groups.items()):
+        conditions = sorted({assist_of(r) for r in group} - {'none'})
+        if len(conditions) < len({assist_of(r) for r in group}):
+            for other in conditions:
+                out[f'{task}/{controller}/{other}'] = compare_assistance(group, other)
+    return out
+
+
 def summarize(rows: Sequence[TrialRow], preferences: Optional[Dict[str, str]] = None,
               baseline: Optional[str] = None) -> dict:
-    """``{"tasks": {TASK: {...}}, "preferences": {CONTROLLER: count}}``."""
+    """``{"tasks": {TASK: {...}}, "assistance": {...}, "preferences": {CONTROLLER: count}}``."""
+    assistance = summarize_assistance(rows)
+    if len({assist_of(r) for r in rows}) > 1:
+        rows = [r for r in rows if assist_of(r) == 'none']
     by_task: Dict[str, List[TrialRow]] = defaultdict(list)
     for row in rows:
         by_task[row.task].append(row)
     return {'tasks': {task: summarize_task(task_rows, baseline) for task, task_rows in sorted(by_task.items())},
+            'assistance': assistance,
             'preferences': dict(sorted(Counter((preferences or {}).values()).items()))}
 
 
@@ -128,6 +197,22 @@ def text(summary: dict) -> str:
         if figures['wilcoxon_p'] is not None:
             lines.append(f'  Wilcoxon signed-rank, paired, two-sided: p = {figures["wilcoxon_p"]:.4g} '
                          f'(n = {figures["pairs"]})')
+        if figures['note']:
+            lines.append(f'  {figures["note"]}')
+    for key, figures in summary.get('assistance', {}).items():
+        task, controller, other = key.split('/')
+        base = figures['conditions'][0]
+        lines.append(f'assistance, {task} with {controller}: {figures["pairs"]} pair(s) of participant and scene')
+        for c in figures['conditions']:
+            lines.append(f'  {c}: median {_s(figures["seconds"]["median"][c])}, input effort median '
+                         f'{_s(figures["input_effort"]["median"][c])}; {figures["succeeded"][c]} of '
+                         f'{figures["trials"][c]} trial(s) succeeded')
+        for name, label in (('seconds', 'time'), ('input_effort', 'input effort')):
+            f = figures[name]
+            if f['lower_percent'] is not None:
+                p = '' if f['wilcoxon_p'] is None else f'; Wilcoxon signed-rank, paired, two-sided: p = {f["wilcoxon_p"]:.4g}'
+                lines.append(f'  {other} against {base}: median {label} {f["lower_percent"]:.0f}% lower'
+                             f'{p} (n = {f["pairs"]})')
         if figures['note']:
             lines.append(f'  {figures["note"]}')
     if summary['preferences']:

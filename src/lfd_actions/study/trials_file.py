@@ -3,7 +3,9 @@
 Rows are ``participant,controller,task,trial,seconds,success`` and then the
 extras a trial node knows (``EXTRAS``). A new file gets its header with its
 first row in one atomic replace; later rows are appended with one write each,
-so a file is never left half-written. ``check_writable`` refuses a file
+so a file is never left half-written. A file written before a column existed
+(``assist``, ``input_effort``) gets it, empty in its old rows, in one atomic
+rewrite when the first row that has it is appended: nothing is lost. ``check_writable`` refuses a file
 before a trial starts: a directory that does not exist or cannot be written,
 a file that cannot be written, or one whose header is not a trials file's.
 Reading skips a malformed row and says which (``FILE:LINE: why``).
@@ -22,7 +24,8 @@ from dataclasses import dataclass, field
 from typing import Dict, List, Mapping, Tuple
 
 FIELDS = ('participant', 'controller', 'task', 'trial', 'seconds', 'success')
-EXTRAS = ('operator', 'seed', 'time_limit', 'inputs', 'path_length', 'grasps', 'mode_changes', 'finished')
+EXTRAS = ('operator', 'seed', 'time_limit', 'inputs', 'path_length', 'grasps', 'mode_changes', 'finished',
+          'assist', 'input_effort')
 HEADER = FIELDS + EXTRAS
 PREFERENCE_FIELDS = ('participant', 'preferred')
 
@@ -75,16 +78,37 @@ def append_row(path: str, row: TrialRow) -> None:
     check_writable(path)
     line = _line(row_values(row))
     if os.path.exists(path) and os.path.getsize(path) > 0:
+        with open(path, encoding='utf-8', newline='') as handle:
+            header = tuple(next(csv.reader([handle.readline()]), []))
+        if header != HEADER:
+            _rewrite(path, header, line)
+            return
         with open(path, 'a', encoding='utf-8', newline='') as handle:
             handle.write(line)
             handle.flush()
             os.fsync(handle.fileno())
         return
+    _replace(path, _line(HEADER) + line)
+
+
+def _rewrite(path: str, header: Tuple[str, ...], line: str) -> None:
+    """An older file's rows under today's header (its own extra columns kept after it), then ``line``."""
+    columns = HEADER + tuple(name for name in header if name not in HEADER)
+    with open(path, encoding='utf-8', newline='') as handle:
+        records = list(csv.DictReader(handle))
+    text = _line(columns) + ''.join(
+        _line([record.get(name) or '' for name in columns]) for record in records)
+    if len(columns) > len(HEADER):
+        line = line[:-1] + ',' * (len(columns) - len(HEADER)) + '\n'
+    _replace(path, text + line)
+
+
+def _replace(path: str, text: str) -> None:
     folder = os.path.dirname(os.path.abspath(path))
     descriptor, temporary = tempfile.mkstemp(prefix='.trials.', dir=folder)
     try:
         with os.fdopen(descriptor, 'w', encoding='utf-8', newline='') as handle:
-            handle.write(_line(HEADER) + line)
+            handle.write(text)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(temporary, path)

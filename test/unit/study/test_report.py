@@ -90,3 +90,55 @@ def test_the_cli_text_and_an_unreadable_file(tmp_path, capsys):
     assert 'faster with xbox360: 6, with kinova_joystick: 1' in out and 'Wilcoxon' in out
     assert main([str(tmp_path / 'none.csv')]) == 2
     assert 'cannot read' in capsys.readouterr().err
+
+
+def assisted(times, task='place_in_bowl'):
+    """Rows from {(participant, seed): ((none s, effort), (blend s, effort))}; None s is a failure."""
+    rows = []
+    for (participant, seed), pair in times.items():
+        for assist, (seconds, effort) in zip(('none', 'blend'), pair):
+            rows.append(TrialRow(participant, PAD, task, 1, 300.0 if seconds is None else seconds,
+                                 seconds is not None, {'seed': str(seed), 'assist': assist,
+                                                       'input_effort': str(effort)}))
+    return rows
+
+
+PAIRS = {('U1', 1): ((50, 30), (35, 20)), ('U2', 2): ((42, 25), (30, 15)), ('U3', 3): ((61, 40), (40, 22)),
+         ('U4', 4): ((38, 20), (36, 19)), ('U5', 5): ((70, 45), (41, 25)), ('U6', 6): ((45, 28), (47, 27)),
+         ('U7', 7): ((None, 90), (52, 31))}
+
+
+def test_assistance_is_compared_paired_by_participant_and_scene():
+    rows = assisted(PAIRS)
+    rows.append(TrialRow('U1', PAD, 'place_in_bowl', 2, 99.0, True, {'seed': '9', 'assist': 'blend'}))  # no pair
+    figures = summarize(rows)['assistance']['place_in_bowl/xbox360/blend']
+    assert figures['pairs'] == 7 and figures['succeeded'] == {'none': 6, 'blend': 7}
+    both = [k for k, (n, b) in PAIRS.items() if n[0] is not None]
+    none, blend = [PAIRS[k][0][0] for k in both], [PAIRS[k][1][0] for k in both]
+    seconds = figures['seconds']
+    assert seconds['pairs'] == 6 and seconds['median'] == {'none': 47.5, 'blend': 38.0}
+    assert seconds['lower_percent'] == pytest.approx(20.0)
+    assert seconds['wilcoxon_p'] == pytest.approx(wilcoxon(blend, none).pvalue)
+    effort = figures['input_effort']
+    assert effort['median'] == {'none': 29.0, 'blend': 21.0}
+    assert effort['wilcoxon_p'] == pytest.approx(wilcoxon([PAIRS[k][1][1] for k in both],
+                                                          [PAIRS[k][0][1] for k in both]).pvalue)
+
+
+def test_controllers_are_compared_on_the_unassisted_rows_and_the_text_says_it_all(tmp_path, capsys):
+    rows = assisted(PAIRS) + [TrialRow(p, JOYSTICK, 'place_in_bowl', 1, 80.0, True, {'seed': str(s), 'assist': 'none'})
+                              for p, s in PAIRS]
+    summary = summarize(rows)
+    assert summary['tasks']['place_in_bowl']['trials'] == {PAD: 7, JOYSTICK: 7}  # the blend rows left out
+    assert list(summary['assistance']) == ['place_in_bowl/xbox360/blend']
+    from lfd_actions.study.report import text
+    lines = text(summary)
+    assert 'assistance, place_in_bowl with xbox360: 7 pair(s) of participant and scene' in lines
+    assert 'blend against none: median time 20% lower; Wilcoxon signed-rank, paired, two-sided: p = ' in lines
+    assert 'blend: median 38.0 s, input effort median 21.0 s; 7 of 7 trial(s) succeeded' in lines
+
+
+def test_files_without_the_assist_column_have_no_assistance_comparison():
+    assert summarize(trials(SEVEN))['assistance'] == {}
+    one = assisted({('U1', 1): ((50, 30), (35, 20))})
+    assert 'fewer than 2 complete pairs' in summarize(one)['assistance']['place_in_bowl/xbox360/blend']['note']

@@ -90,3 +90,28 @@ def test_preferences_skip_malformed_and_repeated_rows(tmp_path):
     preferred, problems = read_preferences(str(path))
     assert preferred == {'P01': 'xbox360', 'P03': 'kinova_joystick'}
     assert [p.split(': ')[0] for p in problems] == [f'{path}:3', f'{path}:5']
+
+
+def test_a_file_from_before_the_assistance_columns_gets_them_and_loses_nothing(tmp_path):
+    path = tmp_path / 'old.csv'
+    old = HEADER[:HEADER.index('assist')]
+    path.write_text(','.join(old) + '\n' + 'P01,xbox360,place_in_bowl,1,15.18,1,pad,0,300,234,0.945,1,0,'
+                    '2026-12-16T16:35:59\n')
+    append_row(str(path), TrialRow('S1', 'xbox360', 'place_in_bowl', 1, 30.0, True,
+                                   {'operator': 'simulated_user', 'assist': 'blend', 'input_effort': '12.5'}))
+    lines = path.read_text().splitlines()
+    assert lines[0] == ','.join(HEADER)
+    assert lines[1] == 'P01,xbox360,place_in_bowl,1,15.18,1,pad,0,300,234,0.945,1,0,2026-12-16T16:35:59,,'
+    rows, problems = read_rows(str(path))
+    assert problems == [] and [r.participant for r in rows] == ['P01', 'S1']
+    assert rows[1].extras['assist'] == 'blend' and rows[1].extras['input_effort'] == '12.5'
+    assert rows[0].extras['assist'] == '' and rows[0].extras['inputs'] == '234'
+    assert not [name for name in os.listdir(tmp_path) if name.startswith('.trials.')]
+
+
+def test_columns_of_a_newer_file_are_kept(tmp_path):
+    path = tmp_path / 'newer.csv'
+    path.write_text(','.join(HEADER) + ',layout\n' + 'P01,xbox360,pour,1,20.0,1' + ',' * (len(HEADER) - 5) + 'spread\n')
+    append_row(str(path), TrialRow('P02', 'xbox360', 'pour', 1, 21.0, True))
+    rows, problems = read_rows(str(path))
+    assert problems == [] and rows[0].extras['layout'] == 'spread' and rows[1].extras['layout'] == ''
