@@ -4,12 +4,15 @@
        trial node that times it, appends its row to the trials file and ends
        the launch.
          roslaunch lfd_actions study.launch task:=place_in_bowl controller:=xbox360 participant:=P01 trials:=$PWD/trials.csv
-         roslaunch lfd_actions study.launch task:=stack_three controller:=kinova_joystick participant:=S1 trials:=$PWD/t.csv operator:=scripted seed:=3 -->
+         roslaunch lfd_actions study.launch task:=stack_three controller:=kinova_joystick participant:=S1 trials:=$PWD/t.csv operator:=scripted seed:=3
+         roslaunch lfd_actions study.launch task:=place_in_bowl controller:=xbox360 participant:=U07 trials:=$PWD/t.csv operator:=simulated_user user:=7 assist:=blend -->
   <arg name="task" default="" doc="place_in_bowl, stack_three or pour"/>
   <arg name="controller" default="" doc="the layout under test, config/CONTROLLER.config.yaml: xbox360, kinova_joystick, ..."/>
   <arg name="participant" default="" doc="the participant's ID (never a name)"/>
   <arg name="trials" default="" doc="the trials file (CSV) the row is appended to"/>
-  <arg name="operator" default="pad" doc="pad (a person at the Xbox pad), scripted (plays the pad) or none"/>
+  <arg name="operator" default="pad" doc="pad (a person at the Xbox pad), scripted (plays the pad), simulated_user (an unpractised player, user:=N) or none"/>
+  <arg name="user" default="0" doc="operator:=simulated_user: which simulated user (its seed)"/>
+  <arg name="assist" default="none" doc="the teleop's assistance: none or blend (docs/assist.md)"/>
   <arg name="seed" default="0" doc="seeds where the scene's objects stand"/>
   <arg name="time_limit" default="300" doc="a trial not done this long (s) after the first input fails"/>
   <arg name="driver" default="jaco" doc="jaco (2016 lab driver) or kinova (kinova-ros noetic)"/>
@@ -40,13 +43,16 @@
   <node pkg="lfd_actions" type="xbox_teleop" name="xbox_teleop" output="screen" required="true">
     <param name="layout" value="$(arg controller)"/>
     <param name="driver" value="$(arg driver)"/>
+    <param name="assist" value="$(arg assist)"/>
   </node>
 
-  <node if="$(eval operator == 'scripted')" pkg="lfd_actions" type="scripted_operator"
+  <node if="$(eval operator in ('scripted', 'simulated_user'))" pkg="lfd_actions" type="scripted_operator"
         name="scripted_operator" output="screen">
     <param name="task" value="$(arg task)"/>
     <param name="layout" value="$(arg controller)"/>
     <param name="driver" value="$(arg driver)"/>
+    <param name="model" value="$(arg operator)"/>
+    <param name="user" value="$(arg user)"/>
   </node>
 
   <node pkg="lfd_actions" type="study_trial" name="study_trial" output="screen" required="$(arg end)">
@@ -58,5 +64,6 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="time_limit" value="$(arg time_limit)"/>
     <param name="driver" value="$(arg driver)"/>
+    <param name="assist" value="$(arg assist)"/>
   </node>
 </launch>

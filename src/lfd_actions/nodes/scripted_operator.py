@@ -7,6 +7,8 @@ layout's control mode (``xbox_teleop/control_mode``), and publishes
 ``joy`` (sensor_msgs/Joy) at ``~rate`` as the pad's driver would, so that
 the whole chain (xbox_teleop, driver, physics, detector) does the work.
 It rests the pad until it has seen all of these, and when its moves are done.
+With ``~model: simulated_user`` it is the unpractised participant ``~user``
+(``lfd_actions.study.simulated_user``) instead of the practised player.
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.nodes.study_messages import config_dir, objects_from_msg
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.study.operator import Observation, ScriptedOperator
+from lfd_actions.study.simulated_user import SimulatedUser
 from lfd_actions.study.tasks import TASK_NAMES, task
 from lfd_actions.teleop.joy_layout import layout_path, load_layout
 
@@ -36,6 +39,10 @@ PARAMETERS = [
     Parameter('rate', 20.0, 'Hz', 'Joy rate (the joy node\'s autorepeat)', minimum=1.0, maximum=100.0),
     Parameter('scale', 0.6, 'm/s or rad/s', 'the teleop\'s ~scale', minimum=0.01),
     Parameter('deadzone', 0.2, '', 'the teleop\'s ~deadzone', minimum=0.0, maximum=0.95),
+    Parameter('model', 'scripted', '', '`scripted` (a practised player) or `simulated_user` (an unpractised '
+              'one, `~user`)', choices=('scripted', 'simulated_user')),
+    Parameter('user', 0, '', 'the simulated user: its seed draws its reaction time, aim, speeds (docs/assist.md)',
+              minimum=0),
 ]
 
 
@@ -44,8 +51,12 @@ class ScriptedOperatorNode:
         profile = driver_profiles.profile(params['driver'])
         arm = params['arm'] or profile.node_name
         layout = load_layout(layout_path(config_dir(), params['layout']))
-        self.operator = ScriptedOperator(task(params['task']), layout, params['scale'], params['deadzone'],
-                                         profile.finger_open, profile.finger_closed)
+        if params['model'] == 'simulated_user':
+            self.operator = SimulatedUser(task(params['task']), layout, params['user'], params['scale'],
+                                          params['deadzone'], profile.finger_open, profile.finger_closed)
+        else:
+            self.operator = ScriptedOperator(task(params['task']), layout, params['scale'], params['deadzone'],
+                                             profile.finger_open, profile.finger_closed)
         self.lock = threading.Lock()
         self.pose = self.fingers = self.objects = None
         self.mode = layout.modes[0] if layout.modes else ''

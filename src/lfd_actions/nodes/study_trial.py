@@ -2,13 +2,13 @@
 
 Checks at start, before anything is timed, and stops with one FATAL line
 naming what is wrong: an unknown task or controller (naming the choices), an
-operator that is not ``pad``, ``scripted`` or ``none``, a trials file that
+operator that is not ``pad``, ``scripted``, ``simulated_user`` or ``none``, a trials file that
 cannot be written. Then it waits for the scene (``<arm>/objects``) to stand
 still for a second, and times from the first input on ``joy``
 (``lfd_actions.study.trial``) to the task's success (``lfd_actions.study.tasks``)
 or to ``~time_limit``; appends ``participant,controller,task,trial,seconds,
 success`` and the extras (operator, seed, time limit, inputs, path length,
-grasps, mode changes, when it finished) to ``~trials``, and shuts down
+grasps, mode changes, when it finished, assistance, input effort) to ``~trials``, and shuts down
 (``study.launch`` ends with it).
 """
 from __future__ import annotations
@@ -28,11 +28,11 @@ from lfd_actions.nodes.node_parameters import private_parameters
 from lfd_actions.nodes.study_messages import config_dir, objects_from_msg
 from lfd_actions.parameters import Parameter, describe
 from lfd_actions.study.tasks import Detector, resting, task
-from lfd_actions.study.trial import DEFAULT_TIME_LIMIT, TrialClock, joy_active
+from lfd_actions.study.trial import DEFAULT_TIME_LIMIT, InputEffort, TrialClock, joy_active
 from lfd_actions.study.trials_file import TrialRow, append_row, check_writable, next_trial
 from lfd_actions.teleop.joy_layout import layout_path, load_layout
 
-OPERATORS = ('pad', 'scripted', 'none')
+OPERATORS = ('pad', 'scripted', 'simulated_user', 'none')
 SETTLE = 1.0  # s the scene must stand still before the trial is ready
 
 PARAMETERS = [
@@ -40,12 +40,14 @@ PARAMETERS = [
     Parameter('controller', '', '', 'the layout under test, `config/NAME.config.yaml`'),
     Parameter('participant', '', '', 'who does the trial (an ID, never a name)'),
     Parameter('trials', '', '', 'the trials file to append the row to'),
-    Parameter('operator', 'pad', '', 'pad (a person), scripted or none'),
+    Parameter('operator', 'pad', '', 'pad (a person), scripted, simulated_user or none'),
     Parameter('seed', 0, '', 'the scene\'s seed (recorded in the row)'),
     Parameter('time_limit', DEFAULT_TIME_LIMIT, 's', 'a trial not done this long after the first input '
               'fails', minimum=1.0),
     Parameter('driver', 'jaco', '', 'driver generation of the arm', choices=('jaco', 'kinova')),
     Parameter('arm', '', '', 'the driver node\'s namespace; empty: mico_arm_driver or m1n6s200_driver'),
+    Parameter('assist', 'none', '', 'the teleop\'s assistance (none or blend), recorded in the row',
+              choices=('none', 'blend')),
 ]
 
 
@@ -69,6 +71,7 @@ class StudyTrial:
         profile = driver_profiles.profile(params['driver'])
         arm = params['arm'] or profile.node_name
         self.clock, self.detector = TrialClock(params['time_limit']), Detector(chosen)
+        self.effort = InputEffort(layout.trigger_axes)
         self.lock = threading.Lock()
         self.still_since = None
         self.path, self.last_position, self.grasps, self.mode_changes = 0.0, None, 0, 0
@@ -111,8 +114,14 @@ class StudyTrial:
     def on_joy(self, message):
         with self.lock:
             if self.clock.ready_at is not None:
-                self.clock.joy(rospy.get_time(), joy_active(message.axes, message.buttons,
-                                                            self.layout.trigger_axes))
+                now = rospy.get_time()
+                self.clock.joy(now, joy_active(message.axes, message.buttons, self.layout.trigger_axes))
+                if self.clock.started_at is not None:
+                    self.effort.add(message.axes, message.buttons, now)
+
+    def _effort(self, outcome) -> float:
+        start = self.clock.started_at
+        return 0.0 if start is None else self.effort.total(start, start + outcome.seconds)
 
     def on_mode(self, message):
         with self.lock:
@@ -135,7 +144,8 @@ class StudyTrial:
                            {'operator': p['operator'], 'seed': p['seed'], 'time_limit': f'{p["time_limit"]:g}',
                             'inputs': outcome.inputs, 'path_length': f'{self.path:.3f}',
                             'grasps': self.grasps, 'mode_changes': self.mode_changes,
-                            'finished': datetime.datetime.now().isoformat(timespec='seconds')})
+                            'finished': datetime.datetime.now().isoformat(timespec='seconds'),
+                            'assist': p['assist'], 'input_effort': f'{self._effort(outcome):.2f}'})
         try:
             append_row(p['trials'], row)
         except (OSError, ValueError) as error:

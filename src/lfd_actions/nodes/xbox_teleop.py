@@ -11,8 +11,11 @@ the robot's computer instead: stamped TwistStamped commands on
 ``<guard>/cartesian_velocity``, finger goals to ``<guard>/finger_positions``,
 home through ``<guard>/home_arm`` (lfd_actions/StampedHome). A layout with
 control modes (``config/kinova_joystick.config.yaml``) also publishes
-``~control_mode`` (std_msgs/String, latched). The logic lives in
-``lfd_actions.teleop``; parameters are in PARAMETERS (docs/teleop.md).
+``~control_mode`` (std_msgs/String, latched). With ``~assist: blend`` the
+arm commands are assisted (``assist_link``, docs/assist.md); with ``none``
+(the default) they are the teleop core's. The logic lives in
+``lfd_actions.teleop`` and ``lfd_actions.assist``; parameters are in
+PARAMETERS (docs/teleop.md).
 """
 from __future__ import annotations
 
@@ -82,6 +85,22 @@ PARAMETERS = [
     Parameter('guard', '', '', 'a `command_guard` node on the robot\'s computer to send through '
               '(stamped commands, finger goals, home requests: a remote operator); "" = straight '
               'to the driver'),
+    Parameter('assist', 'none', '', 'assistance: `none` (the commands as they are) or `blend` (bent '
+              'towards the most likely goal of the scene; docs/assist.md)', choices=('none', 'blend')),
+    Parameter('assist_threshold', 0.5, '', 'confidence up to which assistance takes no share',
+              minimum=0.0, maximum=0.99),
+    Parameter('assist_full', 0.8, '', 'confidence from which assistance takes `~assist_most`',
+              minimum=0.01, maximum=1.0),
+    Parameter('assist_most', 0.8, '', 'the largest share of the assistance in a command (< 1: the '
+              'operator\'s share is at least 1 - this)', minimum=0.0, maximum=0.95),
+    Parameter('assist_objects', '', '', 'the scene\'s objects (lfd_actions/SceneObjects); "" = '
+              '`<prefix>/objects` (mico_sim\'s)'),
+    Parameter('assist_objects_timeout', 1.0, 's', 'older object poses give no goals (said once)',
+              minimum=0.05),
+    Parameter('assist_block_size', 0.05, 'm', 'the edge of the scene\'s blocks (where a grasp and a place are)',
+              minimum=0.005),
+    Parameter('assist_recognition', 'recognize_live/state', '', 'the live recogniser\'s state, evidence of '
+              'the goal; "" = none'),
 ]
 
 
@@ -111,6 +130,11 @@ class XboxTeleop:
         action_type = types.fingers_action
         self.service_timeout = values['service_timeout']
         self.core = TeleopCore(layout, self.config.settings)
+        self.assist = None
+        if values['assist'] != 'none':
+            from lfd_actions.nodes.assist_link import AssistLink
+            prefix = (str(values['prefix']) or self.config.driver.prefix).rstrip('/')
+            self.assist = AssistLink(values, prefix, self.config.driver.name)
         self.lock = threading.Lock()
         self.stopped = False
         self.arm_pub = rospy.Publisher(self.config.velocity_topic, self.velocity_type, queue_size=1)
@@ -162,7 +186,10 @@ class XboxTeleop:
             if self.stopped:
                 return
             try:
-                commands = self.core.tick(rospy.get_time())
+                now = rospy.get_time()
+                commands = self.core.tick(now)
+                if self.assist is not None:
+                    commands = self.assist.apply(commands, now, 1.0 / self.config.settings.rate)
             except Exception as error:  # the loop must go on, and a fault stops the arm
                 rospy.logerr_throttle(5.0, f'xbox_teleop: command loop fault ({error!r}): '
                                            'commanding zero')

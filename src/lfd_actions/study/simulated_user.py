@@ -108,7 +108,8 @@ class SimulatedUser(ScriptedOperator):
         self._phase_key: Optional[Tuple[int, str, float]] = None
         self._bias = np.zeros(3)
         self._decoy: Optional[Tuple[str, float]] = None  # (object, until)
-        self._stroke: Optional[Tuple[Dict[str, float], float]] = None  # (fractions, until)
+        # (fractions, until, {target of a button: when it is let go}) of the stroke under way
+        self._stroke: Optional[Tuple[Dict[str, float], float, Dict[str, float]]] = None
         self._mode = ''
         self._blocked: Dict[int, float] = {}  # axis -> until when it is left alone (it did not move)
         self._pushing: Optional[Tuple[int, float, np.ndarray, np.ndarray]] = None
@@ -134,6 +135,12 @@ class SimulatedUser(ScriptedOperator):
             self._pause_until = seen.time + self.profile.pause * float(self.rng.uniform(0.7, 1.3))
             self._reading, self._next_decision = self.player.rest(), self._pause_until
             return self._reading
+        if self._stroke is not None:
+            fractions, _, buttons = self._stroke
+            for target in [t for t, until in buttons.items() if seen.time >= until]:
+                del buttons[target]  # a bumper's tap is over before the stick's stroke
+                fractions.pop(target, None)
+                self._reading = None
         if self._reading is None or seen.time >= self._next_decision:
             self._next_decision = seen.time + self.profile.decide_every
             self._reading = super().observe(self._seen[0])
@@ -301,7 +308,7 @@ class SimulatedUser(ScriptedOperator):
     def _fine(self, errors: np.ndarray) -> Dict[str, float]:
         p, now = self.profile, self._now
         if self._stroke is not None:
-            return self._stroke[0]
+            return dict(self._stroke[0])
         if now < self._pause_until:
             return {}
         chosen = self._chosen(errors, p.axes)
@@ -310,13 +317,15 @@ class SimulatedUser(ScriptedOperator):
         linear, angular = chosen[:3], chosen[3:]
         n, m = float(np.linalg.norm(linear)), float(np.linalg.norm(angular))
         # A button moves its axis at the button's speed, whatever is meant: a tap that long.
-        speeds = [self._button_speed(NAMES[i]) or (p.fine_speed if i < 3 else p.fine_turn)
-                  for i in range(6)]
-        duration = max(abs(e) / v for e, v in zip(chosen, speeds) if e)
-        duration = float(np.clip(duration * self.rng.normal(1.0, 0.3), 0.05, 0.8))
+        buttons = {i: self._button_speed(NAMES[i]) for i in range(6) if chosen[i]}
+        noise = float(self.rng.normal(1.0, 0.3))
+        durations = {i: float(np.clip(abs(chosen[i]) / (buttons[i] or (p.fine_speed if i < 3 else p.fine_turn))
+                                      * noise, 0.05, 0.8)) for i in buttons}
+        sticks = [d for i, d in durations.items() if not buttons[i]]
         self._new_aim()
         linear = linear / n * p.fine_speed if n else linear
         angular = angular / m * p.fine_turn if m else angular
         fractions = self._fractions(linear, angular)
-        self._stroke = (fractions, now + duration)
+        taps = {NAMES[i]: now + d for i, d in durations.items() if buttons[i]}
+        self._stroke = (fractions, now + max(sticks or durations.values()), taps)
         return fractions
