@@ -16,6 +16,7 @@
   <arg name="remote" default="false"
        doc="the operator's computer is not the robot's: send through command_guard there (command_guard.launch)"/>
   <arg name="guard" default="command_guard" doc="the command_guard node's name (with remote:=true)"/>
+  <arg name="assist" default="none" doc="assistance: none, or blend (towards the scene's most likely goal; docs/assist.md)"/>
 
   <node if="$(arg start_joy)" pkg="$(arg joy_package)" type="joy_node" name="joy_node">
     <param name="dev" value="$(arg joy_dev)"/>
@@ -31,5 +32,6 @@
     <param name="rate" value="$(arg rate)"/>
     <param name="scale" value="$(arg scale)"/>
     <param if="$(arg remote)" name="guard" value="$(arg guard)"/>
+    <param name="assist" value="$(arg assist)"/>
   </node>
 </launch>

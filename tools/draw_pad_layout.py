@@ -47,7 +47,8 @@ MOTION = {'linear_x': 'x', 'linear_y': 'y', 'linear_z': 'z', 'angular_x': 'roll'
 ACTION = {'fingers_open': 'open fingers fully', 'fingers_close': 'close fingers fully',
           'fingers_step_open': 'open fingers a step (held: repeats)',
           'fingers_step_close': 'close fingers a step (held: repeats)', 'home': 'home the arm',
-          'mode_switch': 'with {other}, held 1 s: arm / base mode', 'deadman': 'base deadman'}
+          'mode_switch': 'with {other}, held 1 s: arm / base mode', 'deadman': 'base deadman',
+          'assist_toggle': 'assistance on / off (~assist: blend)'}
 
 
 def labels_of(layout):
@@ -75,7 +76,7 @@ def labels_of(layout):
             other = 'Start' if control == 'Back' else 'Back'
             text = prefix + ACTION[entry.target].format(other=other)
         lines[control].append(f'{text}  [{where}]')
-    lines['A B X Y'].append('unmapped: free for experiments  [buttons 0-3]')
+    lines['A B X Y'].append('unmapped: free for experiments  [buttons 0-2]')
     return lines
 
 

@@ -11,14 +11,17 @@ the hand from its pose, as the careful operator does it:
 
 * straight at the goal from anywhere above the cone that rises at
   ``slope`` (1: 45 degrees) from it, or within ``over_radius`` of it across
-  the table; from lower than that, across to it (and up, if the hand is
-  lower than the goal), never down: a hand low beside the goal is not
-  swept down onto what stands around it;
+  the table; from lower than that, never down: across to it at the hand's
+  height if that is at least the goal's ``clearance`` (the height at which
+  the hand, and what it holds, passes over everything in the scene), else
+  up to that height first. A hand low beside the goal is neither swept down
+  onto what stands around it nor dragged across the table;
 * a detent: within ``hold_radius`` of the goal (``hold_turn`` of its
   rotation) there is nowhere left to go, the error is zero.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Optional
 
@@ -42,6 +45,7 @@ class Goal:
     rotation: Optional[np.ndarray] = None  # 3x3 tool orientation wanted; None: any
     item: str = ''  # the object grasped, or the one held and placed
     target: str = ''  # where a place puts it ('bowl', 'block_2'); '' for a grasp
+    clearance: float = -math.inf  # m: the tool point's height from which it crosses the scene safely
 
 
 def position_error(goal: Goal, position: np.ndarray, over_radius: float = OVER_RADIUS,
@@ -51,9 +55,12 @@ def position_error(goal: Goal, position: np.ndarray, over_radius: float = OVER_R
     if float(np.linalg.norm(error)) <= hold_radius:
         return np.zeros(3)
     across = float(np.hypot(error[0], error[1]))
-    if across > over_radius and -error[2] < slope * across:
-        error = np.array([error[0], error[1], max(error[2], 0.0)])
-    return error
+    if across <= over_radius or -error[2] >= slope * across:
+        return error
+    height = float(np.asarray(position, float)[2])
+    if height < goal.clearance:
+        return np.array([0.0, 0.0, goal.clearance - height])
+    return np.array([error[0], error[1], max(error[2], 0.0)])
 
 
 def turn_error(goal: Goal, rotation: np.ndarray, hold_turn: float = HOLD_TURN) -> np.ndarray:

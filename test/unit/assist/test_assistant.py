@@ -8,7 +8,7 @@ from lfd_actions.study.goals import goals_from_objects
 from lfd_actions.study.motion import down_orientation
 
 DOWN = down_orientation(0.0)
-HAND = np.array([0.2, -0.15, 0.05])
+HAND = np.array([0.2, -0.15, 0.15])  # above the clearance (the block's top, the fingers, a margin)
 BLOCK = ObjectState(np.array([0.45, -0.1, 0.025]), np.array([0, 0, 0, 1.0]), np.zeros(3), np.zeros(3))
 TICK = 0.025
 TOWARDS = (0.1, 0.0, 0.0, 0.0, 0.0, 0.0)  # +x: the block is ahead, a little to the left
