@@ -44,3 +44,20 @@ def test_nobody_at_the_pad_never_succeeds(client):
                          time_limit=8.0)
     assert not result.outcome.success and result.outcome.seconds == 8.0
     assert result.outcome.inputs == 0 and result.grasps == 0
+
+
+def test_nobody_at_the_pad_with_assistance_on_the_arm_does_not_move(client):
+    result = run_session(client, URDF, task('place_in_bowl'), load_layout(WIRED), 'none', seed=11,
+                         time_limit=8.0, assist='blend')
+    assert not result.outcome.success and result.outcome.inputs == 0
+    assert result.drift < 0.001 and result.input_effort == 0.0 and result.assist == 'blend'
+
+
+def test_a_simulated_user_does_the_task_with_assistance_and_its_effort_is_counted(client):
+    result = run_session(client, URDF, task('place_in_bowl'), load_layout(WIRED), 'simulated_user', seed=5,
+                         user=5, time_limit=120.0, assist='blend', trace=True)
+    assert result.outcome.success, (result.verdict, result.operator_log)
+    assert 0.0 < result.input_effort < result.outcome.seconds * 3
+    assisted = [share for _, goal, share in result.trace if goal]
+    assert assisted and max(assisted) > 0.5  # the assistance took a share
+    assert {goal for _, goal, _ in result.trace if goal} <= {'grasp block_1', 'place block_1 in bowl'}

@@ -9,7 +9,8 @@ linear and the angular part of the twist each (``v`` the operator's part,
 * ``u`` points the way ``policy`` takes the hand to the most likely goal
   (not down onto what stands beside it), at the operator's own speed,
   slower near the goal (``position_gain`` / ``turn_gain`` times the
-  distance left), and is zero within the goal's detent. ``out`` keeps the
+  distance left: the hand is braked as it comes to the goal), and is zero
+  at the goal. ``out`` keeps the
   blended direction at the blended speed ``(1 - a) |v| + a |u|``, so
   ``|out| <= |v|``: never faster than the operator's command, and no input
   (``v = 0``) gives no motion.
@@ -82,7 +83,7 @@ def arbitration(confidence: float, settings: BlendSettings) -> float:
 
 
 def agreement(command: np.ndarray, way: np.ndarray, settings: BlendSettings) -> float:
-    """1 near the way, 0 at a right angle and against it; 1 when there is no way left (the detent)."""
+    """1 near the way, 0 at a right angle and against it; 1 when there is no way left (at the goal)."""
     c = cosine(command, way)
     if c is None:
         return 1.0
@@ -105,6 +106,13 @@ def _part(command: np.ndarray, way: np.ndarray, gain: float, share: float) -> np
         return out
     # The direction blended, the speed blended too: turning the command does not slow it.
     return out * ((1.0 - share) * speed + share * assisted_speed) / size
+
+
+def _vertical(way: np.ndarray, command: np.ndarray) -> np.ndarray:
+    """The way without its up or down unless the operator already moves that way."""
+    if way[2] * command[2] > 0.0:
+        return way
+    return np.array([way[0], way[1], 0.0])
 
 
 def _confidence(best: Goal, ways: Mapping[str, np.ndarray], probabilities: Mapping[str, float],
@@ -134,12 +142,15 @@ def blend(command: Sequence[float], position: np.ndarray, rotation: np.ndarray, 
     linear_ways = {g.name: position_error(g, position, s.over_radius, s.hold_radius) for g in goals}
     turn_ways = {g.name: turn_error(g, rotation, s.hold_turn) for g in goals if g.rotation is not None}
     c_linear = _confidence(best, linear_ways, probabilities, goals, s)
-    a_linear = arbitration(c_linear, s) * agreement(v, linear_ways[best.name], s) if np.any(v) else 0.0
+    way = _vertical(linear_ways[best.name], v)
+    a_linear = 0.0
+    if np.any(v) and (np.any(way) or not np.any(linear_ways[best.name])):
+        a_linear = arbitration(c_linear, s) * agreement(v, way, s)
     c_angular, a_angular = 0.0, 0.0
     if best.rotation is not None:
         c_angular = _confidence(best, turn_ways, probabilities, goals, s)
         a_angular = arbitration(c_angular, s) * agreement(w, turn_ways[best.name], s) if np.any(w) else 0.0
-    out_v = _part(v, linear_ways[best.name], s.position_gain, a_linear)
+    out_v = _part(v, way, s.position_gain, a_linear)
     out_w = _part(w, turn_ways.get(best.name, np.zeros(3)), s.turn_gain, a_angular)
     assisted = best if (a_linear or a_angular) else None
     return Blended(tuple(float(x) for x in out_v) + tuple(float(x) for x in out_w), assisted,

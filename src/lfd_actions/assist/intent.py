@@ -12,11 +12,12 @@ command (the teleop's twist before any assistance), and it adds evidence:
   (nothing when heading straight for it); turning the wrist likewise with
   ``angular_weight`` and ``policy.turn_error``. ``FREE`` explains every
   command as well as a goal off by ``acos(free_agreement)`` would, and so
-  does a goal the hand is already at (within half its detent), or one that
-  wants any orientation when the wrist turns;
+  does a goal the hand is already at (within half of ``policy.HOLD_RADIUS``),
+  or one that wants any orientation when the wrist turns;
 * **the hand's pose**: the ways are measured from where the hand is at each
-  tick, and a goal the hand is near gets ``proximity`` nats (a Gaussian of
-  ``proximity_radius``), gone as soon as the hand leaves. The hand's
+  tick, and a goal the hand is over gets ``proximity`` nats (a Gaussian of
+  its distance across the table, ``proximity_radius``), gone as soon as the
+  hand leaves. The hand's
   *assisted* velocity is never evidence: assistance would confirm itself
   (the runaway belief the literature warns about);
 * **the live recogniser** (``observe_recognition``): a goal near the
@@ -53,10 +54,10 @@ class IntentSettings:
     linear_weight: float = 40.0  # nats per metre moved at a right angle to a goal's way
     angular_weight: float = 4.0  # nats per radian turned at a right angle to a goal's turn
     memory: float = 1.0  # s of moving over which evidence fades (time constant)
-    free_agreement: float = 0.5  # FREE explains a command as well as a goal this cos off
+    free_agreement: float = 0.0  # FREE explains a command as well as a goal this cos off
     floor: float = 0.05  # the share spread evenly: no probability reaches 1
-    proximity: float = 1.0  # nats for a goal the hand is at
-    proximity_radius: float = 0.03  # m
+    proximity: float = 2.0  # nats for a goal the hand is over
+    proximity_radius: float = 0.04  # m across the table
     prediction_weight: float = 1.0  # nats/s at the predicted end, per unit of the recogniser's confidence
     prediction_radius: float = 0.08  # m
     label_weight: float = 0.5  # nats/s for goals of the label's kind, per unit of confidence
@@ -146,7 +147,7 @@ class Intent:
         logits = dict(self.scores)
         if self._position is not None:
             for goal in self.goals:
-                d = float(np.linalg.norm(np.asarray(goal.position) - self._position))
+                d = float(np.hypot(*(np.asarray(goal.position) - self._position)[:2]))
                 logits[goal.name] += s.proximity * math.exp(-0.5 * (d / s.proximity_radius) ** 2)
         top = max(logits.values())
         weights = {name: math.exp(value - top) for name, value in logits.items()}

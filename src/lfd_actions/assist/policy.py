@@ -16,8 +16,9 @@ the hand from its pose, as the careful operator does it:
   the hand, and what it holds, passes over everything in the scene), else
   up to that height first. A hand low beside the goal is neither swept down
   onto what stands around it nor dragged across the table;
-* a detent: within ``hold_radius`` of the goal (``hold_turn`` of its
-  rotation) there is nowhere left to go, the error is zero.
+* at the goal (within ``hold_radius``, ``hold_turn`` of its rotation)
+  there is nowhere left to go: the error is zero. Anywhere else a command
+  past the goal points against the way back, and gets no assistance.
 """
 from __future__ import annotations
 
@@ -31,8 +32,8 @@ from ..arm import kinematics as kin
 
 OVER_RADIUS = 0.02  # m across the table within which the way to a goal may go down
 SLOPE = 1.0  # the cone above a goal from which the way leads straight to it (height over distance across)
-HOLD_RADIUS = 0.003  # m: the detent around a goal's position
-HOLD_TURN = 0.03  # rad: the detent around a goal's rotation
+HOLD_RADIUS = 0.001  # m: within this of a goal there is nowhere left to go
+HOLD_TURN = 0.01  # rad, of a goal's rotation
 
 
 @dataclass(frozen=True)

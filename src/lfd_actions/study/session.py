@@ -52,6 +52,7 @@ class SessionResult:
     # With ``trace``: (time, the goal assisted towards or '', its a on the linear part) per tick.
     trace: List[Tuple[float, str, float]] = field(default_factory=list)
     turned_at: Optional[float] = None  # a simulated user's forced change of mind: when it turned
+    drift: float = 0.0  # m, the farthest the tool got from where it was when the scene was ready
 
 
 OPERATORS = ('scripted', 'none', 'simulated_user')
@@ -92,6 +93,7 @@ def run_session(client: int, urdf: str, task: Task, layout: Layout, operator: st
     steps_trace: List[Tuple[float, str, float]] = []
     sim.run(SETTLE)
     clock.ready(sim.time)
+    ready_at, drift = sim.state.tool_position.copy(), 0.0
     path, last_position, mode_changes, tick = 0.0, None, 0, 0
     outcome = None
     while outcome is None:
@@ -127,6 +129,7 @@ def run_session(client: int, urdf: str, task: Task, layout: Layout, operator: st
             sim.request_home()
         sim.step(steps)
         tick += 1
+        drift = max(drift, float(np.linalg.norm(sim.state.tool_position - ready_at)))
         if clock.started_at is not None:
             if last_position is not None:
                 path += float(np.linalg.norm(sim.state.tool_position - last_position))
@@ -139,4 +142,4 @@ def run_session(client: int, urdf: str, task: Task, layout: Layout, operator: st
     end = clock.started_at + outcome.seconds if clock.started_at is not None else sim.time
     return SessionResult(outcome, path, sim.grasp.grasps, mode_changes, list(player.log), sim.time,
                          detector.verdict[1], effort.total(clock.started_at or 0.0, end), assist,
-                         steps_trace, getattr(player, 'turned_at', None))
+                         steps_trace, getattr(player, 'turned_at', None), drift)

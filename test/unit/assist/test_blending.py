@@ -93,7 +93,7 @@ def test_the_wrist_is_turned_towards_the_goals_orientation():
     w = np.array(out.command[3:])
     assert norm(w) <= 0.4 + 1e-12 and np.dot(w, error) > 0
     at_goal = blend(command, GOAL.position, GOAL.rotation, [GOAL, OTHER], SURE)
-    assert norm(at_goal.command[3:]) == pytest.approx(0.4 * (1 - S.most))  # the detent slows it
+    assert norm(at_goal.command[3:]) == pytest.approx(0.4 * (1 - S.most))  # at the goal: only the operator's share moves it
 
 
 def test_straight_from_above_the_cone_across_from_below_it():
@@ -106,7 +106,7 @@ def test_straight_from_above_the_cone_across_from_below_it():
     assert position_error(GOAL, over)[2] < 0  # over it: down
     low = np.array([0.3, 0.1, 0.0])
     assert position_error(GOAL, low)[2] > 0  # below its height: up as well
-    assert not np.any(position_error(GOAL, GOAL.position + [0.002, 0.0, 0.0]))  # the detent
+    assert not np.any(position_error(GOAL, GOAL.position + [0.0005, 0.0, 0.0]))  # at the goal
 
 
 def test_near_the_goal_the_assistance_slows_down():
@@ -136,4 +136,18 @@ def test_a_place_goal_leaves_the_wrist_alone():
     command = (0.1, 0.0, 0.0, 0.0, 0.0, 0.3)
     out = blend(command, HAND, DOWN, [place], {place.name: 0.95, 'free': 0.05})
     assert out.command[3:] == command[3:] and out.share[1] == 0.0
-    assert norm(out.command[:3]) <= 0.1 and out.command[2] > 0  # up to its height on the way
+    assert norm(out.command[:3]) <= 0.1 + 1e-12 and out.command[2] == 0.0  # up and down are the operator's
+
+
+def test_up_and_down_are_the_operators():
+    below = Goal('grasp block_1', 'grasp', np.array([0.5, 0.1, 0.05]), None, item='block_1')
+    high = np.array([0.49, 0.1, 0.2])  # over it (1 cm across), 15 cm up: the way is down
+    across = blend((0.0, 0.05, 0.0, 0, 0, 0), high, DOWN, [below], {below.name: 0.95, 'free': 0.05})
+    assert across.command[2] == 0.0  # moving across: not lowered
+    down = blend((0.0, 0.0, -0.05, 0, 0, 0), high, DOWN, [below], {below.name: 0.95, 'free': 0.05})
+    assert down.command[2] < 0 and down.command[0] > 0  # moving down: down, and over it
+    up = blend((0.0, 0.0, 0.05, 0, 0, 0), high, DOWN, [below], {below.name: 0.95, 'free': 0.05})
+    assert up.command == (0.0, 0.0, 0.05, 0.0, 0.0, 0.0)  # against the way: the operator's own
+    straight_below = np.array([0.5, 0.1, 0.2])
+    sideways = blend((0.05, 0.0, 0.0, 0, 0, 0), straight_below, DOWN, [below], {below.name: 0.95, 'free': 0.05})
+    assert sideways.command == (0.05, 0.0, 0.0, 0.0, 0.0, 0.0) and sideways.share == (0.0, 0.0)

@@ -1,0 +1,190 @@
+#!/usr/bin/env python3
+"""Assisted teleoperation against simulated users: time, input effort and success, assist none against blend.
+
+Every trial runs in-process (``lfd_actions.study.session``): the operator's
+Joy -> teleop core -> assistance (``assist.Assistant``, as ``xbox_teleop
+~assist``) -> simulated arm -> the task's detector, on simulated time, with
+the Xbox pad's layout. Rows:
+
+* 20 simulated users (``study.simulated_user``, users 1 to 20: the
+  reported fold; the method's settings were chosen on users 101 to 120) x
+  ``place_in_bowl`` and ``stack_three`` x assist none and blend, each user on
+  the scene of its own seed in both conditions: paired by participant and
+  scene;
+* the practised scripted operator on ten seeded scenes of each task, with
+  and without assistance;
+* a goal-change trial: simulated users head for block_3 first, then turn
+  for block_1 (``decoy``): how long after they turn the assistance still
+  pulls towards block_3;
+* nobody at the pad with assistance on: how far the tool moves.
+
+The rows go to a trials file and ``study_report`` compares the conditions.
+Targets (docs/benchmarks.md): simulated users' median time 25% lower and
+input effort 30% lower with blend, success not lower, paired Wilcoxon
+p < 0.01, both tasks; the scripted operator at most 5% slower; assistance
+towards the old goal over within 1.0 s of turning; nobody at the pad, no
+motion. ``./env.sh python benchmarks/bench_assist.py`` (make bench runs it).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import tempfile
+import time
+from multiprocessing import Pool
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
+TASKS = ('place_in_bowl', 'stack_three')
+CONDITIONS = ('none', 'blend')
+LAYOUT = 'xbox360'
+
+
+def trial(job):
+    """One trial in a process of its own: the figures of its row."""
+    kind, name, number, assist, limit = job
+    sys.path.insert(0, os.path.join(ROOT, 'src'))
+    from lfd_actions.arm.scene import connect, disconnect
+    from lfd_actions.study.session import run_session
+    from lfd_actions.study.tasks import task
+    from lfd_actions.teleop.joy_layout import load_layout
+    layout = load_layout(os.path.join(ROOT, 'config', f'{LAYOUT}.config.yaml'))
+    operator = {'user': 'simulated_user', 'scripted': 'scripted', 'change': 'simulated_user',
+                'nobody': 'none'}[kind]
+    decoy = (0, 'approach', 'block_3') if kind == 'change' else None
+    client = connect()
+    started = time.process_time()
+    try:
+        result = run_session(client, os.path.join(ROOT, 'urdf', 'mico.urdf'), task(name), layout, operator,
+                             seed=number, user=number, assist=assist, time_limit=limit, decoy=decoy,
+                             trace=kind == 'change')
+    finally:
+        disconnect(client)
+    row = {'kind': kind, 'task': name, 'number': number, 'assist': assist, 'success': result.outcome.success,
+           'seconds': result.outcome.seconds, 'input_effort': result.input_effort,
+           'path_length': result.path_length, 'drift': result.drift, 'grasps': result.grasps, 'sim_s': result.sim_seconds,
+           'cpu_s': time.process_time() - started, 'log': result.operator_log}
+    if kind == 'change':
+        row.update(goal_change(result.trace, result.turned_at))
+    return row
+
+
+def goal_change(trace, turned_at):
+    """How long after the turn the assistance still pulled towards the old goal (block_3)."""
+    old = 'grasp block_3'
+    if turned_at is None:
+        return {'turned_at': None, 'pulled_before': 0.0, 'after_turn_s': None}
+    before = [share for t, goal, share in trace if t < turned_at and goal == old]
+    after = [t for t, goal, share in trace if turned_at <= t <= turned_at + 5.0 and goal == old and share > 0]
+    return {'turned_at': turned_at, 'pulled_before': max(before, default=0.0),
+            'after_turn_s': (max(after) - turned_at) if after else 0.0}
+
+
+def quartiles(values):
+    values = sorted(values)
+    if len(values) < 2:
+        return values * 3 if values else [None] * 3
+    q = statistics.quantiles(values, n=4)
+    return [q[0], statistics.median(values), q[2]]
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--users', type=int, default=20)
+    parser.add_argument('--first-user', type=int, default=1)
+    parser.add_argument('--seeds', type=int, default=10, help='scenes of the scripted operator')
+    parser.add_argument('--changes', type=int, default=6, help='goal-change trials (users)')
+    parser.add_argument('--workers', type=int, default=2)
+    parser.add_argument('--output', help='write the figures as JSON here')
+    arguments = parser.parse_args(argv)
+    sys.path.insert(0, os.path.join(ROOT, 'src'))
+    from lfd_actions.study.report import summarize, text
+    from lfd_actions.study.trials_file import TrialRow, append_row, read_rows
+    users = range(arguments.first_user, arguments.first_user + arguments.users)
+    jobs = [('user', name, u, a, 300.0) for name in TASKS for u in users for a in CONDITIONS]
+    jobs += [('scripted', name, s, a, 300.0) for name in TASKS for s in range(arguments.seeds) for a in CONDITIONS]
+    jobs += [('change', 'stack_three', u, 'blend', 300.0) for u in users[:arguments.changes]]
+    jobs += [('nobody', 'place_in_bowl', 0, 'blend', 30.0)]
+    wall = time.time()
+    with Pool(arguments.workers) as pool:
+        rows = pool.map(trial, jobs, chunksize=1)
+    wall = time.time() - wall
+    results = {'machine': {'cpus': os.cpu_count(), 'load_average': os.getloadavg()}, 'wall_s': wall,
+               'trials': rows, 'table': {}}
+    trials_file = os.path.join(tempfile.mkdtemp(prefix='bench_assist.'), 'trials.csv')
+    for row in rows:
+        if row['kind'] in ('user', 'scripted'):
+            who = f'U{row["number"]:02d}' if row['kind'] == 'user' else f'S{row["number"]:02d}'
+            append_row(trials_file, TrialRow(who, LAYOUT, row['task'], 1, row['seconds'], row['success'],
+                                             {'operator': 'simulated_user' if row['kind'] == 'user' else 'scripted',
+                                              'seed': row['number'], 'assist': row['assist'],
+                                              'input_effort': f'{row["input_effort"]:.2f}'}))
+    report = summarize(read_rows(trials_file)[0])
+    met = {}
+    print(f'{"trials":44s} {"done":>6s} {"median s":>9s} {"quartiles s":>14s} {"effort s":>9s} {"CPU/trial":>9s}')
+    for kind in ('user', 'scripted'):
+        for name in TASKS:
+            for assist in CONDITIONS:
+                mine = [r for r in rows if (r['kind'], r['task'], r['assist']) == (kind, name, assist)]
+                done = [r for r in mine if r['success']]
+                q = quartiles([r['seconds'] for r in done])
+                key = f'{name}/{"simulated users" if kind == "user" else "scripted operator"}/{assist}'
+                results['table'][key] = {'done': len(done), 'trials': len(mine), 'quartiles_s': q,
+                                         'median_effort': statistics.median(r['input_effort'] for r in done) if done else None,
+                                         'cpu_s_per_trial': statistics.fmean(r['cpu_s'] for r in mine)}
+                f = results['table'][key]
+                quart = '-' if q[0] is None else f'{q[0]:.1f}-{q[2]:.1f}'
+                median = '-' if q[1] is None else f'{q[1]:.1f}'
+                effort = '-' if f['median_effort'] is None else f'{f["median_effort"]:.1f}'
+                print(f'{key:44s} {len(done):>3d}/{len(mine):<2d} {median:>9s} {quart:>14s} {effort:>9s} '
+                      f'{f["cpu_s_per_trial"]:>8.2f}s')
+    for name in TASKS:
+        users_figures = report['assistance'].get(f'{name}/{LAYOUT}/blend')
+        scripted_rows = {a: [r for r in rows if (r['kind'], r['task'], r['assist']) == ('scripted', name, a)]
+                         for a in CONDITIONS}
+        if users_figures is None:
+            met[name] = False
+            continue
+        t, e = users_figures['seconds'], users_figures['input_effort']
+        success = users_figures['succeeded']
+        scripted = [statistics.median(r['seconds'] for r in scripted_rows[a] if r['success'])
+                    if any(r['success'] for r in scripted_rows[a]) else None for a in CONDITIONS]
+        slower = None if None in scripted else 100.0 * (scripted[1] / scripted[0] - 1.0)
+        figures = {'time_lower_percent': t['lower_percent'], 'time_p': t['wilcoxon_p'],
+                   'effort_lower_percent': e['lower_percent'], 'effort_p': e['wilcoxon_p'],
+                   'succeeded': success, 'scripted_slower_percent': slower}
+        results[f'targets_{name}'] = figures
+        ok = (t['lower_percent'] is not None and t['lower_percent'] >= 25 and t['wilcoxon_p'] is not None
+              and t['wilcoxon_p'] < 0.01 and e['lower_percent'] is not None and e['lower_percent'] >= 30
+              and e['wilcoxon_p'] is not None and e['wilcoxon_p'] < 0.01 and success['blend'] >= success['none']
+              and slower is not None and slower <= 5.0)
+        met[name] = ok
+        print(f'{name}: simulated users time {t["lower_percent"]:.0f}% lower (p = {t["wilcoxon_p"]:.2g}), input effort '
+              f'{e["lower_percent"]:.0f}% lower (p = {e["wilcoxon_p"]:.2g}), succeeded {success["none"]} -> '
+              f'{success["blend"]}; scripted operator {slower:+.1f}% with blend: {"met" if ok else "MISSED"}')
+    changes = [r for r in rows if r['kind'] == 'change']
+    delays = [r['after_turn_s'] for r in changes if r['after_turn_s'] is not None]
+    change_ok = bool(delays) and max(delays) <= 1.0 and len(delays) == len(changes)
+    results['goal_change'] = {'after_turn_s': delays, 'pulled_before': [r['pulled_before'] for r in changes]}
+    print(f'goal change (block_3, then block_1), {len(changes)} users: assistance towards block_3 over '
+          f'{", ".join(f"{d:.2f}" for d in delays)} s after the turn (share before it at most '
+          f'{max((r["pulled_before"] for r in changes), default=0):.2f}): {"met" if change_ok else "MISSED"} (<= 1.0 s)')
+    nobody = next(r for r in rows if r['kind'] == 'nobody')
+    nobody_ok = nobody['drift'] < 0.001 and not nobody['success']
+    print(f'nobody at the pad, assistance on, {nobody["sim_s"]:.0f} s: the tool got at most '
+          f'{nobody["drift"] * 1000:.3f} mm from where it was: {"met" if nobody_ok else "MISSED"} (< 1 mm)')
+    results['report'] = report
+    print('\nstudy_report on these trials (simulated users U01.., the scripted operator S00..):')
+    print(text(report))
+    print(f'\nwall {wall:.0f} s with {arguments.workers} workers; load average {os.getloadavg()[0]:.2f} '
+          f'on {os.cpu_count()} CPUs')
+    if arguments.output:
+        with open(arguments.output, 'w', encoding='utf-8') as handle:
+            json.dump(results, handle, indent=2)
+    return 0 if all(met.values()) and change_ok and nobody_ok else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
