@@ -26,10 +26,11 @@ import numpy as np
 import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, TwistStamped
+from sensor_msgs.msg import Joy
 from visualization_msgs.msg import MarkerArray
 
 from lfd_actions.arm import driver_profiles
-from teleop_sim_check import LEFT_UP, NEUTRAL, Stream, pad, position_of, twist_values
+from teleop_sim_check import LEFT_UP, NEUTRAL, Stream, TeleopSimTest, pad, position_of, twist_values
 
 RT = 5
 TOWARDS = pad({LEFT_UP: 0.6, RT: 0.0})  # +x and down: the block is ahead and below, 30 deg off that
@@ -51,7 +52,6 @@ class AssistSimTest(unittest.TestCase):
         cls.poses = Stream(f'{node}/{cls.profile.tool_pose_topic}', PoseStamped, position_of)
         cls.markers = Stream('/xbox_teleop/assist_goals', MarkerArray,
                              lambda m: [(k.ns, k.text) for k in m.markers], stamped=False)
-        from sensor_msgs.msg import Joy
         cls.joy = rospy.Publisher('/joy', Joy, queue_size=10)
         deadline = rospy.get_time() + 60.0
         while (cls.joy.get_num_connections() == 0 or cls.poses.last() is None) and rospy.get_time() < deadline:
@@ -59,21 +59,8 @@ class AssistSimTest(unittest.TestCase):
         assert cls.joy.get_num_connections() > 0, 'xbox_teleop never subscribed to /joy'
         rospy.sleep(1.5)  # the scene settles; the teleop hears the objects
 
-    def send(self, state):
-        from sensor_msgs.msg import Joy
-        axes, buttons = state
-        message = Joy(axes=list(axes), buttons=list(buttons))
-        message.header.stamp = rospy.Time.now()
-        self.joy.publish(message)
-        return rospy.get_time()
-
-    def hold(self, state, seconds):
-        rate = rospy.Rate(20.0)
-        first = self.send(state)
-        while not rospy.is_shutdown() and rospy.get_time() < first + seconds:
-            rate.sleep()
-            self.send(state)
-        return first
+    send = TeleopSimTest.send  # the pad played as teleop_sim_check.py plays it
+    hold = TeleopSimTest.hold  # (the times of the first and the last message)
 
     def test_checks(self):
         for check in rospy.get_param('~checks'):
@@ -94,7 +81,7 @@ class AssistSimTest(unittest.TestCase):
         self.assertLess(travel, 0.002)
 
     def check_bends(self):
-        start = self.hold(TOWARDS, 3.0)
+        start, _ = self.hold(TOWARDS, 3.0)
         got = [v for t, v in self.commands.between(start) if np.any(v)]
         self.assertGreater(len(got), 40)
         bent = [v for v in got if not np.allclose(v, OPERATOR, atol=1e-9)]
@@ -118,7 +105,7 @@ class AssistSimTest(unittest.TestCase):
         self.hold(NEUTRAL, 0.5)
 
     def check_identical(self):
-        start = self.hold(TOWARDS, 3.0)
+        start, _ = self.hold(TOWARDS, 3.0)
         got = [v for t, v in self.commands.between(start) if np.any(v)]
         print(f'assistance {self.assist}, towards the block: {len(got)} commands, all the operator\'s: '
               f'{all(np.allclose(v, OPERATOR, rtol=0, atol=1e-12) for v in got)}')

@@ -5,7 +5,7 @@ Checks that the scene's objects are published (``~objects`` and TF), then waits
 for the row and checks it: who, which controller and task, trial 1,
 success as ``~success`` says, its seconds (within the time limit, and the
 limit itself for a failure), the operator, and the extras: inputs, grasps,
-path length.
+path length, assistance (``~assist``) and input effort.
 """
 import csv
 import os
@@ -57,6 +57,7 @@ class StudyTrialCheck(unittest.TestCase):
         self.assertEqual((row['participant'], row['task'], row['trial']), ('rostest', 'place_in_bowl', '1'))
         self.assertEqual(row['success'], '1' if success else '0', row)
         self.assertEqual(row['operator'], operator)
+        self.assertEqual(row['assist'], rospy.get_param('~assist', 'none'))
         seconds, limit = float(row['seconds']), float(row['time_limit'])
         if success:
             self.assertEqual(row['controller'], 'xbox360')
@@ -66,10 +67,12 @@ class StudyTrialCheck(unittest.TestCase):
             # miss and grasp again, as a person would (each counted).
             self.assertGreaterEqual(int(row['grasps']), 1, row)
             self.assertGreater(float(row['path_length']), 0.3)
+            self.assertTrue(0.0 < float(row['input_effort']) < 3 * seconds, row)
         else:
             self.assertEqual(row['controller'], 'kinova_joystick')
             self.assertEqual(seconds, limit)
-            self.assertEqual((row['inputs'], row['grasps'], row['path_length']), ('0', '0', '0.000'))
+            self.assertEqual((row['inputs'], row['grasps'], row['path_length'], row['input_effort']),
+                             ('0', '0', '0.000', '0.00'))
         os.unlink(path)
 
 

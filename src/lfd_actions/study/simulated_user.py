@@ -27,7 +27,9 @@ one in every condition it is run in:
   speed needs), and looks for ``pause`` s (0.3-0.6 s) between them; it is
   there when the error it sees is under ``tolerance`` (4-7 mm) and
   ``turn_tolerance`` (0.04-0.08 rad); fingers that stop closing for 1.5 s
-  without holding make it open and start the move again;
+  without holding make it open and start the move again, and 10 s without
+  coming 1 cm or 0.1 rad nearer its target (a hand caught where the arm will not go)
+  make it home the arm (Guide) and start the move again;
 * **a change of mind now and then**: with probability ``change_of_mind``
   (0.1-0.3) a move's approach or carry first heads for another object of the
   scene (1.5-4 s), then for the right one (``decoy`` forces one, for the
@@ -55,6 +57,7 @@ POSITION_UNIT, TURN_UNIT = 0.05, 0.3  # m, rad: how errors of the six axes are w
 FINE_TURN_RADIUS = 0.25  # rad
 PHASE_TIMEOUT = 45.0  # s: an unpractised hand takes longer before it starts a move again
 STALL = 1.5  # s of pushing with nothing moving (the hand, or the closing fingers) before trying otherwise
+STUCK = 10.0  # s without coming 1 cm or 0.1 rad nearer the target before homing the arm and starting again
 
 
 @dataclass(frozen=True)
@@ -114,6 +117,8 @@ class SimulatedUser(ScriptedOperator):
         self._blocked: Dict[int, float] = {}  # axis -> until when it is left alone (it did not move)
         self._pushing: Optional[Tuple[int, float, np.ndarray, np.ndarray]] = None
         self._fingers_seen: Optional[Tuple[float, float]] = None  # (counts, since) while closing
+        self._progress: Optional[Tuple[float, float, float]] = None  # (nearest so far: m, rad; when)
+        self._homing: Optional[Tuple[float, float, np.ndarray]] = None  # (pressed, last moved, where)
         self._pause_until = -math.inf
         self._aim = (0.0, 1.0)  # the stroke's direction error (rad) and speed factor
         self._now = 0.0
@@ -160,7 +165,7 @@ class SimulatedUser(ScriptedOperator):
         p = self.profile
         self._bias = self.rng.normal(0.0, p.perception, 3)
         self._stroke, self._pause_until = None, -math.inf
-        self._decoy = None
+        self._decoy, self._progress = None, None
         if self.state.phase not in ('approach', 'carry'):
             return
         move = self.moves[self.state.move]
@@ -188,6 +193,8 @@ class SimulatedUser(ScriptedOperator):
 
     def _phase(self, seen: Observation):
         state = self.state
+        if self._homing is not None:
+            return self._home(seen)
         if state.phase == 'close' and not self.done:
             item = seen.objects[self.moves[state.move].item]
             counts, since = self._fingers_seen or (seen.finger_counts, seen.time)
@@ -201,6 +208,33 @@ class SimulatedUser(ScriptedOperator):
         else:
             self._fingers_seen = None
         return super()._phase(seen)
+
+    def _home(self, seen: Observation):
+        """Guide pressed, then wait until the arm stands still at home; then the move starts again."""
+        pressed, moved, where = self._homing
+        if float(np.linalg.norm(seen.tool_position - where)) > 0.002:
+            moved, where = seen.time, seen.tool_position.copy()
+        self._homing = (pressed, moved, where)
+        if seen.time - pressed < 0.3:
+            return {}, {'home'}
+        if seen.time - moved < 1.0 and seen.time - pressed < 20.0:
+            return {}, set()
+        self._homing = None
+        self._retry(seen, 'homed the arm')
+        return {}, set()
+
+    def _stuck(self, seen: Observation, distance: float, turn: float) -> bool:
+        """Neither 1 cm nor 0.1 rad nearer the target for ``STUCK`` s: press Guide (home), start again."""
+        near, turned, since = self._progress or (distance, turn, seen.time)
+        if distance < near - 0.01 or turn < turned - 0.1:
+            near, turned, since = distance, turn, seen.time
+        self._progress = (near, turned, since)
+        if seen.time - since <= STUCK:
+            return False
+        self.log.append(f'{seen.time:.1f} s: no nearer for {STUCK:g} s: home')
+        self._progress = None
+        self._homing = (seen.time, seen.time, seen.tool_position.copy())
+        return True
 
     def _stalled(self, seen: Observation, axis: int) -> None:
         """Pushing ``axis`` for ``STALL`` s without the hand moving along it: leave it alone for a while."""
@@ -241,6 +275,8 @@ class SimulatedUser(ScriptedOperator):
                 and float(np.linalg.norm(turn)) <= FINE_TURN_RADIUS and self._decoy is None)
         if not near:
             self._stroke, self._pause_until = None, -math.inf
+            if self._stuck(seen, float(np.linalg.norm(distance)), float(np.linalg.norm(turn))):
+                return {}
             return self._gross(seen, errors)
         return self._fine(errors)
 
