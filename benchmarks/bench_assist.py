@@ -98,6 +98,7 @@ def main(argv=None) -> int:
     parser.add_argument('--changes', type=int, default=6, help='goal-change trials (users)')
     parser.add_argument('--workers', type=int, default=2)
     parser.add_argument('--output', help='write the figures as JSON here')
+    parser.add_argument('--rows', help="report on the trials of an earlier --output instead of running them")
     arguments = parser.parse_args(argv)
     sys.path.insert(0, os.path.join(ROOT, 'src'))
     from lfd_actions.study.report import summarize, text
@@ -107,21 +108,33 @@ def main(argv=None) -> int:
     jobs += [('scripted', name, s, a, 300.0) for name in TASKS for s in range(arguments.seeds) for a in CONDITIONS]
     jobs += [('change', 'stack_three', u, 'blend', 300.0) for u in users[:arguments.changes]]
     jobs += [('nobody', 'place_in_bowl', 0, 'blend', 30.0)]
-    wall = time.time()
-    with Pool(arguments.workers) as pool:
-        rows = pool.map(trial, jobs, chunksize=1)
-    wall = time.time() - wall
-    results = {'machine': {'cpus': os.cpu_count(), 'load_average': os.getloadavg()}, 'wall_s': wall,
+    if arguments.rows:
+        with open(arguments.rows, encoding='utf-8') as handle:
+            earlier = json.load(handle)
+        rows, wall = earlier['trials'], earlier['wall_s']
+    else:
+        wall = time.time()
+        with Pool(arguments.workers) as pool:
+            rows = pool.map(trial, jobs, chunksize=1)
+        wall = time.time() - wall
+    machine = earlier['machine'] if arguments.rows else {'cpus': os.cpu_count(), 'load_average': os.getloadavg()}
+    results = {'machine': machine, 'wall_s': wall,
                'trials': rows, 'table': {}}
-    trials_file = os.path.join(tempfile.mkdtemp(prefix='bench_assist.'), 'trials.csv')
-    for row in rows:
-        if row['kind'] in ('user', 'scripted'):
-            who = f'U{row["number"]:02d}' if row['kind'] == 'user' else f'S{row["number"]:02d}'
-            append_row(trials_file, TrialRow(who, LAYOUT, row['task'], 1, row['seconds'], row['success'],
-                                             {'operator': 'simulated_user' if row['kind'] == 'user' else 'scripted',
-                                              'seed': row['number'], 'assist': row['assist'],
-                                              'input_effort': f'{row["input_effort"]:.2f}'}))
-    report = summarize(read_rows(trials_file)[0])
+    folder = tempfile.mkdtemp(prefix='bench_assist.')
+    # One trials file per operator: the targets are the simulated users' pairs alone, the scripted
+    # operator's are a figure of their own (pooled, its ten practised pairs would dilute the users' twenty).
+    reports = {}
+    for kind in ('user', 'scripted'):
+        trials_file = os.path.join(folder, f'trials_{kind}.csv')
+        for row in rows:
+            if row['kind'] == kind:
+                who = f'U{row["number"]:02d}' if kind == 'user' else f'S{row["number"]:02d}'
+                append_row(trials_file, TrialRow(who, LAYOUT, row['task'], 1, row['seconds'], row['success'],
+                                                 {'operator': 'simulated_user' if kind == 'user' else 'scripted',
+                                                  'seed': row['number'], 'assist': row['assist'],
+                                                  'input_effort': f'{row["input_effort"]:.2f}'}))
+        reports[kind] = summarize(read_rows(trials_file)[0])
+    report = reports['user']
     met = {}
     print(f'{"trials":44s} {"done":>6s} {"median s":>9s} {"quartiles s":>14s} {"effort s":>9s} {"CPU/trial":>9s}')
     for kind in ('user', 'scripted'):
@@ -175,9 +188,10 @@ def main(argv=None) -> int:
     nobody_ok = nobody['drift'] < 0.001 and not nobody['success']
     print(f'nobody at the pad, assistance on, {nobody["sim_s"]:.0f} s: the tool got at most '
           f'{nobody["drift"] * 1000:.3f} mm from where it was: {"met" if nobody_ok else "MISSED"} (< 1 mm)')
-    results['report'] = report
-    print('\nstudy_report on these trials (simulated users U01.., the scripted operator S00..):')
-    print(text(report))
+    results['report'] = reports
+    for kind, who in (('user', 'simulated users U..'), ('scripted', 'the scripted operator S00..')):
+        print(f'\nstudy_report on the trials of {who}:')
+        print(text(reports[kind]))
     print(f'\nwall {wall:.0f} s with {arguments.workers} workers; load average {os.getloadavg()[0]:.2f} '
           f'on {os.cpu_count()} CPUs')
     if arguments.output:
