@@ -59,7 +59,12 @@ RAW_TO_JOINT_OFFSET = np.radians([180.0, -270.0, 90.0, 180.0, 180.0, 270.0])
 # Limits (raw angles; joints 1, 4, 5, 6 turn without end).
 RAW_LOWER = np.array([-np.inf, np.radians(50.0), np.radians(35.0), -np.inf, -np.inf, -np.inf])
 RAW_UPPER = np.array([np.inf, np.radians(310.0), np.radians(325.0), np.inf, np.inf, np.inf])
-MAX_JOINT_SPEED = np.radians([36.0, 36.0, 36.0, 48.0, 48.0, 48.0])  # rad/s
+# Joint speeds the real arm reached (99.9th percentile of each group over
+# test_set_1, test_set_2, demo_set and extra_set; the wrist joints top out at
+# 62.9 deg/s): Kinova's documented 36 and 48 deg/s were exceeded by 4% of
+# the real samples, and slowed the tool along x from home to 0.06 m/s at a
+# command of 0.1 (test/integration/test_kinematics_real.py checks the rest).
+MAX_JOINT_SPEED = np.radians([60.0, 60.0, 60.0, 63.0, 63.0, 63.0])  # rad/s
 MAX_JOINT_TORQUE = np.array([40.0, 80.0, 40.0, 20.0, 20.0, 20.0])  # N m
 FINGER_LOWER, FINGER_UPPER = 0.0, 1.51  # rad, finger joints
 
@@ -167,7 +172,7 @@ _JACOBIAN_SIGNS = np.array([row[3] for row in DH_TABLE]) * RAW_TO_JOINT_SIGN
 
 
 def damped_least_squares(jac: np.ndarray, twist: np.ndarray, threshold: float = 0.02,
-                         max_damping: float = 0.04) -> np.ndarray:
+                         max_damping: float = 0.04, keep_line: bool = False) -> np.ndarray:
     """Joint rates that best produce ``twist``, damped near singularities.
 
     Solves ``min |J qdot - twist|^2 + lambda^2 |qdot|^2`` through the SVD
@@ -178,14 +183,54 @@ def damped_least_squares(jac: np.ndarray, twist: np.ndarray, threshold: float = 
     real demonstrations the smallest singular value stays above 0.017 and
     above 0.027 in 95% of samples: the default threshold damps only the rare
     near-singular poses.
+
+    With ``keep_line``, what cannot be done exactly is given up mostly along
+    the twist, not across it. With fewer joints than the twist has
+    dimensions (some locked at their limits) a miss across the commanded
+    line costs ``LINE_WEIGHT`` (100) times one along it, so the tool slows
+    down and stops on its line instead of sliding off it. Damped near a
+    singularity, ``DAMPED_LINE_WEIGHT`` (3) times: the drift after the last
+    command along -x from home falls from 3.2 to 0.9 mm, and the hand still
+    goes on as far as before (at 10, it crept at the edge of the workspace
+    along +y, 2 cm in a second; at 100, it stopped short of the block on the
+    way from home to a grasp from above).
     """
     u, singular, vt = np.linalg.svd(jac, full_matrices=False)
     smallest = singular[-1]
     damping_sq = 0.0
     if smallest < threshold:
         damping_sq = (1.0 - (smallest / threshold) ** 2) * max_damping ** 2
+    short = jac.shape[1] < jac.shape[0]
+    if keep_line and (short or damping_sq > 0):
+        weights = _line_weights(twist, LINE_WEIGHT if short else DAMPED_LINE_WEIGHT)
+        if weights is not None:
+            weighted = weights @ jac
+            normal = weighted.T @ weighted + damping_sq * np.eye(jac.shape[1])
+            return np.linalg.solve(normal, weighted.T @ (weights @ twist))
     gains = singular / (singular ** 2 + damping_sq)
     return vt.T @ (gains * (u.T @ twist))
+
+
+# Plain least squares with a joint locked at its limit leaves the commanded
+# line: from home straight down, joint 3 reaches its limit after 9 cm and the
+# hand went 8 mm sideways in the 0.3 s after the last command (the driver's
+# 0.25 s of carrying on); along -x from home the damping near the wrist's
+# singular pose made 3.2 mm. Weighted (``keep_line``), it keeps to the line.
+LINE_WEIGHT = 100.0
+DAMPED_LINE_WEIGHT = 3.0
+TWIST_LENGTH = 0.1  # m: a turn rate (rad/s) weighs as this lever arm moving (m/s)
+_TWIST_METRIC = np.array([1.0, 1.0, 1.0, TWIST_LENGTH, TWIST_LENGTH, TWIST_LENGTH])
+
+
+def _line_weights(twist: np.ndarray, line_weight: float) -> Optional[np.ndarray]:
+    """W with |W e|^2 = |e along the twist|^2 + (line_weight |e across it|)^2 (None for no twist)."""
+    scaled = np.asarray(twist, dtype=np.float64) * _TWIST_METRIC
+    norm = float(np.linalg.norm(scaled))
+    if norm == 0.0:
+        return None
+    along = scaled / norm
+    weights = line_weight * np.eye(len(scaled)) - (line_weight - 1.0) * np.outer(along, along)
+    return weights * _TWIST_METRIC  # the metric applied first: W' = W diag(metric)
 
 
 def resolve_twist(joint_positions: Sequence[float], twist: Sequence[float], dt: float,
@@ -195,11 +240,13 @@ def resolve_twist(joint_positions: Sequence[float], twist: Sequence[float], dt: 
 
     ``twist`` is (vx, vy, vz, wx, wy, wz) in ``mico_link_base``. A joint that
     would come within ``margin`` (rad) of a position limit during ``dt`` while
-    moving towards it is locked and the twist re-solved with the others, so
-    the arm slides along the limit rather than through it. If a rate then
-    exceeds its joint's speed limit, all rates are scaled down together, so
-    the tool keeps its direction and goes slower. Returns the rates and that
-    scale (1 when nothing was limited).
+    moving towards it is locked and the twist re-solved with the others,
+    keeping the tool on its line (``damped_least_squares(keep_line=True)``):
+    at a joint's limit the tool slows down and stops on the line the twist
+    gives rather than sliding off it. If a rate then exceeds its joint's speed
+    limit, all rates are scaled down together, so the tool keeps its
+    direction and goes slower. Returns the rates and that scale (1 when
+    nothing was limited).
     """
     lower = JOINT_LOWER if lower is None else lower
     upper = JOINT_UPPER if upper is None else upper
@@ -213,7 +260,7 @@ def resolve_twist(joint_positions: Sequence[float], twist: Sequence[float], dt: 
         free = ~locked
         rates = np.zeros(N_ARM)
         if free.any():
-            rates[free] = damped_least_squares(jac[:, free], wanted)
+            rates[free] = damped_least_squares(jac[:, free], wanted, keep_line=True)
         after = positions + rates * dt
         hitting = free & (((after < lower + margin) & (rates < 0)) |
                           ((after > upper - margin) & (rates > 0)))
@@ -223,6 +270,75 @@ def resolve_twist(joint_positions: Sequence[float], twist: Sequence[float], dt: 
     peak = float(np.max(np.abs(rates) / max_speed))
     scale = 1.0 if peak <= 1.0 else 1.0 / peak
     return rates * scale, scale
+
+
+# --- many poses at once (the kinematic model following many plans: perform.model) --------
+
+def jacobians(joint_positions: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Tool frames (m, 4, 4) and geometric Jacobians (m, 6, 6) of ``m`` poses (m, 6), as ``tool_transform``
+    and ``jacobian`` give them one pose at a time."""
+    raw = joint_to_raw(np.asarray(joint_positions, dtype=np.float64))
+    count = len(raw)
+    theta = _DH_SIGN * raw + _DH_OFFSET
+    ct, st = np.cos(theta), np.sin(theta)
+    links = np.zeros((count, N_ARM, 4, 4))
+    links[..., 0, 0], links[..., 0, 1], links[..., 0, 2], links[..., 0, 3] = ct, -st * _DH_COS_ALPHA, st * _DH_SIN_ALPHA, _DH_A * ct
+    links[..., 1, 0], links[..., 1, 1], links[..., 1, 2], links[..., 1, 3] = st, ct * _DH_COS_ALPHA, -ct * _DH_SIN_ALPHA, _DH_A * st
+    links[..., 2, 1], links[..., 2, 2], links[..., 2, 3] = _DH_SIN_ALPHA, _DH_COS_ALPHA, _DH_D
+    links[..., 3, 3] = 1.0
+    frames = np.empty((count, N_ARM + 1, 4, 4))
+    frames[:, 0] = np.eye(4)
+    for k in range(N_ARM):
+        frames[:, k + 1] = frames[:, k] @ links[:, k]
+    tool = frames[:, -1, :3, 3]
+    axes = frames[:, :N_ARM, :3, 2]
+    arms = tool[:, None, :] - frames[:, :N_ARM, :3, 3]
+    linear = np.cross(axes, arms) * _JACOBIAN_SIGNS[None, :, None]
+    return frames[:, -1], np.concatenate([linear.transpose(0, 2, 1),
+                                          (axes * _JACOBIAN_SIGNS[None, :, None]).transpose(0, 2, 1)], axis=1)
+
+
+def resolve_twists(joint_positions: np.ndarray, twists: np.ndarray, dt: float,
+                   jacs: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """``resolve_twist`` for ``m`` poses (m, 6) and twists (m, 6) at once: the rates (m, 6), and each
+    Jacobian's smallest singular value (``manipulability_floor``, m,).
+
+    The least squares of all at once; a pose whose rates would take a joint
+    within the margin of a limit, or that is damped near a singularity, is
+    resolved alone by ``resolve_twist`` (which locks the joint and keeps the
+    tool on its line), the same numbers either way.
+    """
+    positions = np.asarray(joint_positions, dtype=np.float64)[:, :N_ARM]
+    wanted = np.asarray(twists, dtype=np.float64)
+    jacs = jacobians(positions)[1] if jacs is None else jacs
+    u, singular, vt = np.linalg.svd(jacs, full_matrices=False)
+    smallest = singular[:, -1]
+    threshold, max_damping = 0.02, 0.04
+    damping_sq = np.where(smallest < threshold, (1.0 - (smallest / threshold) ** 2) * max_damping ** 2, 0.0)
+    gains = singular / (singular ** 2 + damping_sq[:, None])
+    rates = np.einsum('mji,mj->mi', vt, gains * np.einsum('mji,mj->mi', u, wanted))
+    after = positions + rates * dt
+    margin = 0.02
+    hitting = (((after < JOINT_LOWER + margin) & (rates < 0)) | ((after > JOINT_UPPER - margin) & (rates > 0))).any(1)
+    peak = np.max(np.abs(rates) / MAX_JOINT_SPEED, axis=1)
+    rates = rates * np.where(peak > 1.0, 1.0 / np.maximum(peak, 1e-300), 1.0)[:, None]
+    for row in np.flatnonzero(hitting | (damping_sq > 0)):
+        rates[row] = resolve_twist(positions[row], wanted[row], dt)[0]
+    return rates, smallest
+
+
+def rotation_vectors(rotations: np.ndarray) -> np.ndarray:
+    """``rotation_vector`` of ``m`` rotation matrices (m, 3, 3) at once: (m, 3)."""
+    cosine = (np.trace(rotations, axis1=1, axis2=2) - 1.0) / 2.0
+    angle = np.arccos(np.clip(cosine, -1.0, 1.0))
+    skew = np.stack([rotations[:, 2, 1] - rotations[:, 1, 2], rotations[:, 0, 2] - rotations[:, 2, 0],
+                     rotations[:, 1, 0] - rotations[:, 0, 1]], axis=1)
+    small = angle < 1e-9
+    factor = np.where(small, 0.5, angle / (2.0 * np.sin(np.where(small, 1.0, angle))))
+    vectors = factor[:, None] * skew
+    for row in np.flatnonzero(np.pi - angle < 1e-6):
+        vectors[row] = rotation_vector(rotations[row])
+    return vectors
 
 
 def manipulability_floor(joint_positions: Sequence[float]) -> float:
@@ -262,6 +378,29 @@ def quaternion_to_matrix(quaternion: Sequence[float]) -> np.ndarray:
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
     ])
+
+
+def rotation_matrices(rotation_vectors: np.ndarray) -> np.ndarray:
+    """``rotation_matrix`` of (n, 3) axis-angle vectors at once: (n, 3, 3)."""
+    vectors = np.asarray(rotation_vectors, dtype=np.float64)
+    angle = np.linalg.norm(vectors, axis=1)
+    axis = vectors / np.where(angle < 1e-12, 1.0, angle)[:, None]
+    skew = np.zeros((len(vectors), 3, 3))
+    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -axis[:, 2], axis[:, 1], -axis[:, 0]
+    skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = axis[:, 2], -axis[:, 1], axis[:, 0]
+    return (np.eye(3)[None] + np.sin(angle)[:, None, None] * skew
+            + (1 - np.cos(angle))[:, None, None] * skew @ skew)
+
+
+def quaternions_to_matrices(quaternions: np.ndarray) -> np.ndarray:
+    """``quaternion_to_matrix`` of (n, 4) quaternions at once: (n, 3, 3)."""
+    q = np.asarray(quaternions, dtype=np.float64)
+    x, y, z, w = (q / np.linalg.norm(q, axis=1, keepdims=True)).T
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], axis=1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], axis=1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=1),
+    ], axis=1)
 
 
 def rotation_angle(a: np.ndarray, b: np.ndarray) -> float:
