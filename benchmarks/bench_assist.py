@@ -64,7 +64,8 @@ def trial(job):
         disconnect(client)
     row = {'kind': kind, 'task': name, 'number': number, 'assist': assist, 'success': result.outcome.success,
            'seconds': result.outcome.seconds, 'input_effort': result.input_effort,
-           'path_length': result.path_length, 'drift': result.drift, 'grasps': result.grasps, 'sim_s': result.sim_seconds,
+           'path_length': result.path_length, 'drift': result.drift, 'grasps': result.grasps,
+           'sim_s': result.sim_seconds,
            'cpu_s': time.process_time() - started, 'log': result.operator_log}
     if kind == 'change':
         row.update(goal_change(result.trace, result.turned_at))
@@ -145,7 +146,8 @@ def main(argv=None) -> int:
                 q = quartiles([r['seconds'] for r in done])
                 key = f'{name}/{"simulated users" if kind == "user" else "scripted operator"}/{assist}'
                 results['table'][key] = {'done': len(done), 'trials': len(mine), 'quartiles_s': q,
-                                         'median_effort': statistics.median(r['input_effort'] for r in done) if done else None,
+                                         'median_effort': (statistics.median(r['input_effort'] for r in done)
+                                                           if done else None),
                                          'cpu_s_per_trial': statistics.fmean(r['cpu_s'] for r in mine)}
                 f = results['table'][key]
                 quart = '-' if q[0] is None else f'{q[0]:.1f}-{q[2]:.1f}'
@@ -183,7 +185,8 @@ def main(argv=None) -> int:
     results['goal_change'] = {'after_turn_s': delays, 'pulled_before': [r['pulled_before'] for r in changes]}
     print(f'goal change (block_3, then block_1), {len(changes)} users: assistance towards block_3 over '
           f'{", ".join(f"{d:.2f}" for d in delays)} s after the turn (share before it at most '
-          f'{max((r["pulled_before"] for r in changes), default=0):.2f}): {"met" if change_ok else "MISSED"} (<= 1.0 s)')
+          f'{max((r["pulled_before"] for r in changes), default=0):.2f}): '
+          f'{"met" if change_ok else "MISSED"} (<= 1.0 s)')
     nobody = next(r for r in rows if r['kind'] == 'nobody')
     nobody_ok = nobody['drift'] < 0.001 and not nobody['success']
     print(f'nobody at the pad, assistance on, {nobody["sim_s"]:.0f} s: the tool got at most '

@@ -137,6 +137,7 @@ def sequence(setting, count: int, rng, reach: float, checked: bool, max_repositi
     """``count`` random primitives one after another; with ``checked`` false the kinematic check
     only says what it would refuse, and the plan is performed anyway (how far off it ends)."""
     from lfd_actions.arm import demonstrator, plans
+    from lfd_actions.arm import kinematics as kin
     from lfd_actions.perform import library as library_module
     from lfd_actions.perform.performer import Options, Performer, Request
     from lfd_actions.perform.primitive import Workspace, kinematic_check
@@ -172,7 +173,7 @@ def sequence(setting, count: int, rng, reach: float, checked: bool, max_repositi
             step = {'label': label, 'success': outcome.success, 'message': outcome.message,
                     'recognized': recognized, 'scale': outcome.plan.scale if outcome.plan else 0.0,
                     'z': float(position[2]), 'radius': float(np.hypot(position[0], position[1])),
-                    'from_shoulder': float(np.linalg.norm(position - plans.SHOULDER)),
+                    'from_shoulder': float(np.linalg.norm(position - kin.SHOULDER)),
                     'error_max_mm': 1000 * outcome.tracking_error_max,
                     'repositioned': moved is not None, 'reposition_m': outcome.reposition_distance,
                     'reposition_error_max_mm': 1000 * moved.max if moved is not None else 0.0,
@@ -293,7 +294,8 @@ def merge(results, args) -> dict:
         figures.setdefault('sequence', []).append(entry)
     kinds = {(e['reach'], e['checked'], e['max_reposition']) for e in figures.get('sequence', [])}
     for reach, checked, moving in sorted(kinds, key=lambda kind: (not kind[1], kind[0], -kind[2])):
-        same = [e for e in figures['sequence'] if (e['reach'], e['checked'], e['max_reposition']) == (reach, checked, moving)]
+        same = [e for e in figures['sequence']
+                if (e['reach'], e['checked'], e['max_reposition']) == (reach, checked, moving)]
         figures.setdefault('sequence_totals', []).append(sequence_total(same, reach, checked, moving))
     rows = sorted((row for r in results if r['kind'] == 'grasps' for row in r['rows']), key=lambda row: row['seed'])
     if rows:
@@ -369,7 +371,8 @@ def report(figures) -> None:
               f'requested {100 * total["recognised"]:.1f}%, tracked within {total["performed_error_max_mm"]:.1f} mm '
               f'(max)')
         if total['repositioned']:
-            print(f'    {total["repositioned"]} repositioning moves ({total["repositioned_performed"]} then performed): '
+            print(f'    {total["repositioned"]} repositioning moves '
+                  f'({total["repositioned_performed"]} then performed): '
                   f'{100 * total["reposition_m_median"]:.0f} cm median, {100 * total["reposition_m_max"]:.0f} cm max, '
                   f'{total["reposition_seconds_median"]:.1f} s median, tracked within '
                   f'{total["reposition_error_max_mm"]:.1f} mm')

@@ -29,7 +29,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from sensor_msgs.msg import Joy
 from visualization_msgs.msg import MarkerArray
 
-from lfd_actions.arm import driver_profiles
+from lfd_actions.drivers import driver_facts
 from teleop_sim_check import LEFT_UP, NEUTRAL, Stream, TeleopSimTest, pad, position_of, twist_values
 
 RT = 5
@@ -44,7 +44,7 @@ AWAY_COMMAND = np.array([-0.6 * (STICK - 0.2) / 0.8, 0.0, 0.0, 0.0, 0.0, 0.0])
 class AssistSimTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.profile = driver_profiles.profile('jaco')
+        cls.profile = driver_facts('jaco')
         node = '/' + cls.profile.node_name
         cls.assist = rospy.get_param('~assist', 'blend')
         topic = rospy.get_param('~velocity', f'{node}/{cls.profile.velocity_topic}')

@@ -29,14 +29,16 @@ import math
 import threading
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..drivers import JACO
+from ..rotations import quaternion_to_matrix, rotation_matrix, rotation_vector
 from . import kinematics as kin
 from .grasp import Grasp, opening, squeezing
-from .objects import ObjectAccess
-from .scene import Scene, build_world
+from .objects import SceneObjects
+from .scene import ObjectState, Scene, build_world
 
 # Commands faster than this (the lab joystick tops out near 1 m/s) are
 # nonsense (a unit mix-up, a corrupted message): refused, not clamped.
@@ -108,7 +110,7 @@ class _Inbox:
     events: List[str] = field(default_factory=list)  # what the grasp did, for the node's log
 
 
-class MicoSimulation(ObjectAccess):
+class MicoSimulation:
     """The simulated arm and its world, stepped explicitly.
 
     Parameters
@@ -135,13 +137,13 @@ class MicoSimulation(ObjectAccess):
     """
 
     def __init__(self, client: int, urdf_path: str, *, initial_joints: Sequence[float] = tuple(kin.HOME_JOINTS),
-                 initial_fingers: float = kin.JACO_FINGER_CLOSED * kin.JACO_RAD_PER_COUNT,
+                 initial_fingers: float = JACO.closed_angle,
                  scene: Scene = Scene(), seed: int = 0, time_step: float = 0.005,
                  control_period: float = 0.005, command_timeout: float = 0.25,
                  max_linear_speed: float = 0.2, max_angular_speed: float = 1.0,
                  finger_speed: float = 0.85, home_speed: float = math.radians(20.0),
                  joint_noise: float = 0.0,
-                 home_fingers: float = kin.JACO_FINGER_OPEN * kin.JACO_RAD_PER_COUNT,
+                 home_fingers: float = JACO.open_angle,
                  grasp_constraint: bool = True):
         import pybullet
         self._pb = pybullet
@@ -181,6 +183,28 @@ class MicoSimulation(ObjectAccess):
         self.tool_link = world.tool_link
         self.grasp = Grasp(self._pb, self.client, self.robot, world.hand_link, self.finger_indices,
                            self.objects, enabled=self.grasp_constraint)
+        self.scene_objects = SceneObjects(self._pb, self.client, self.objects, self.grasp)
+
+    # The scene's objects, as the simulation's own (see objects.SceneObjects).
+
+    def object_pose(self, name: str) -> Tuple[np.ndarray, np.ndarray]:
+        return self.scene_objects.pose(name)
+
+    @property
+    def held_object(self) -> Optional[str]:
+        return self.scene_objects.held
+
+    def object_states(self) -> Dict[str, ObjectState]:
+        return self.scene_objects.states()
+
+    def place_object(self, name: str, position: Sequence[float], orientation=(0.0, 0.0, 0.0, 1.0)) -> None:
+        self.scene_objects.place(name, position, orientation)
+
+    def take_events(self) -> List[str]:
+        """What the grasp did since the last call (any thread), oldest first."""
+        with self._lock:
+            events, self._inbox.events = self._inbox.events, []
+        return events
 
     def _reset_state(self) -> None:
         pb, client = self._pb, self.client
@@ -349,7 +373,7 @@ class MicoSimulation(ObjectAccess):
         return remaining * (speed / farthest)
 
     def _twist_rates(self, twist: np.ndarray, dt: float) -> np.ndarray:
-        position, orientation = self.state.tool_position, kin.quaternion_to_matrix(self.state.tool_orientation)
+        position, orientation = self.state.tool_position, quaternion_to_matrix(self.state.tool_orientation)
         if self._reference is None:
             self._reference = (position.copy(), orientation.copy())
         ref_position, ref_orientation = self._reference
@@ -358,11 +382,11 @@ class MicoSimulation(ObjectAccess):
         if lag > MAX_POSITION_LAG:
             position_error *= MAX_POSITION_LAG / lag
             ref_position = position + position_error
-        orientation_error = kin.rotation_vector(ref_orientation @ orientation.T)
+        orientation_error = rotation_vector(ref_orientation @ orientation.T)
         turn = np.linalg.norm(orientation_error)
         if turn > MAX_ORIENTATION_LAG:
             orientation_error *= MAX_ORIENTATION_LAG / turn
-            ref_orientation = kin.rotation_matrix(orientation_error) @ orientation
+            ref_orientation = rotation_matrix(orientation_error) @ orientation
         wanted = twist + np.concatenate([POSITION_GAIN * position_error, ORIENTATION_GAIN * orientation_error])
         rates, scale = kin.resolve_twist(self.state.joint_positions[:6], wanted, dt)
         self.last_twist_scale = scale
@@ -370,7 +394,7 @@ class MicoSimulation(ObjectAccess):
         # slowed-down arm is not chased by a reference running away from it.
         achieved = twist * scale
         self._reference = (ref_position + achieved[:3] * dt,
-                           kin.rotation_matrix(achieved[3:] * dt) @ ref_orientation)
+                           rotation_matrix(achieved[3:] * dt) @ ref_orientation)
         return rates
 
     def _apply_motors(self) -> None:

@@ -28,7 +28,7 @@ from typing import Optional
 
 import numpy as np
 
-from ..arm import kinematics as kin
+from ..rotations import rotation_vector
 
 OVER_RADIUS = 0.02  # m across the table within which the way to a goal may go down
 SLOPE = 1.0  # the cone above a goal from which the way leads straight to it (height over distance across)
@@ -68,7 +68,7 @@ def turn_error(goal: Goal, rotation: np.ndarray, hold_turn: float = HOLD_TURN) -
     """The rotation vector (rad, base frame) from the hand's orientation to ``goal``'s; 0 for any."""
     if goal.rotation is None:
         return np.zeros(3)
-    error = kin.rotation_vector(np.asarray(goal.rotation) @ np.asarray(rotation).T)
+    error = rotation_vector(np.asarray(goal.rotation) @ np.asarray(rotation).T)
     if float(np.linalg.norm(error)) <= hold_turn:
         return np.zeros(3)
     return error

@@ -19,7 +19,8 @@ import rospy
 from geometry_msgs.msg import PoseStamped
 from visualization_msgs.msg import Marker, MarkerArray
 
-from lfd_actions.arm import driver_profiles, kinematics
+from lfd_actions.drivers import DriverFacts
+from lfd_actions.rotations import quaternion_to_matrix
 from lfd_actions.assist.assistant import AssistSettings, Assistant, goal_markers
 from lfd_actions.assist.blending import BlendSettings
 from lfd_actions.msg import LiveRecognition, SceneObjects
@@ -32,19 +33,18 @@ MARKER_PERIOD = 0.2  # s between two publications of the goals' markers
 class AssistLink:
     """The topics of assistance, and each tick's command through the assistant."""
 
-    def __init__(self, values, prefix: str, driver: str, frame: str = ''):
+    def __init__(self, values, prefix: str, driver: DriverFacts, frame: str = ''):
         settings = AssistSettings(
             mode=values['assist'], objects_timeout=values['assist_objects_timeout'],
             blend=BlendSettings(threshold=values['assist_threshold'], full=values['assist_full'],
                                 most=values['assist_most']))
         self.assistant = Assistant(settings, partial(goals_from_objects, block_size=values['assist_block_size']))
         self.lock = threading.Lock()
-        self.frame = frame or driver_profiles.profile(driver).prefix + 'link_base'
+        self.frame = frame or driver.base_frame
         self.markers_pub = rospy.Publisher('~assist_goals', MarkerArray, queue_size=1)
         self.next_markers = 0.0
         self.shown = 0
-        profile = driver_profiles.profile(driver)
-        rospy.Subscriber(f'{prefix}/{profile.tool_pose_topic}', PoseStamped, self.on_pose, queue_size=1)
+        rospy.Subscriber(f'{prefix}/{driver.tool_pose_topic}', PoseStamped, self.on_pose, queue_size=1)
         rospy.Subscriber(values['assist_objects'] or f'{prefix}/objects', SceneObjects, self.on_objects,
                          queue_size=1)
         if values['assist_recognition']:
@@ -52,7 +52,7 @@ class AssistLink:
 
     def on_pose(self, message) -> None:
         p, q = message.pose.position, message.pose.orientation
-        rotation = kinematics.quaternion_to_matrix((q.x, q.y, q.z, q.w))
+        rotation = quaternion_to_matrix((q.x, q.y, q.z, q.w))
         with self.lock:
             self.assistant.set_hand((p.x, p.y, p.z), rotation, rospy.get_time())
 

@@ -21,7 +21,6 @@ import threading
 import time
 
 import genpy
-import message_filters
 import rospkg
 import rospy
 from geometry_msgs.msg import Point, PoseStamped
@@ -30,20 +29,22 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from lfd_actions.arm import driver_profiles
 from lfd_actions.dataset import DatasetError
+from lfd_actions.drivers import GENERATIONS
 from lfd_actions.live.options import LIVE_PARAMETERS, LiveOptions
 from lfd_actions.live.recogniser import EMPTY_DATASET, LiveRecogniser, LiveState, warm_up
 from lfd_actions.live.stored import FileWatch, fitted, load
 from lfd_actions.msg import ClassifiedSegment, LiveRecognition
 from lfd_actions.nodes.classify_action import segmentation_options
 from lfd_actions.nodes.conversions import TOOL_FRAME
-from lfd_actions.nodes.node_parameters import private_parameters
-from lfd_actions.parameters import Parameter, describe, resolve_overrides
+from lfd_actions.nodes.driver_link import RECORDER_QUEUE, pair_with_tool_pose, sample_values
+from lfd_actions.nodes.node_parameters import run_adapter
+from lfd_actions.parameters import Parameter, resolve_overrides
 from lfd_actions.record.recording import JOINT_SUFFIXES, SampleConverter
-from lfd_actions.record.recording_session import check_joint_names
+from lfd_actions.record.recording_session import joint_names_problem
 
 PARAMETERS = [
     Parameter('driver', 'jaco', '', 'driver generation: its tool pose topic and joint state '
-              'convention (as record_demonstration\'s)', choices=('jaco', 'kinova')),
+              'convention (as record_demonstration\'s)', choices=GENERATIONS),
     Parameter('prefix', '', '', 'the driver\'s namespace; "" = `mico_arm_driver` (jaco) or '
               '`m1n6s200_driver` (kinova)'),
     Parameter('dataset', '', '', 'dataset file compared with, read again whenever it changes '
@@ -98,13 +99,9 @@ class RecognizeLive:
         self._names, self._names_problem = None, ''
         self.state_publisher = rospy.Publisher('~state', LiveRecognition, queue_size=10)
         self.marker_publisher = rospy.Publisher('~markers', MarkerArray, queue_size=2)
-        joints = message_filters.Subscriber(profile.joint_states_topic(prefix), JointState, queue_size=50)
-        poses = message_filters.Subscriber(f'{prefix}/{profile.tool_pose_topic}', PoseStamped,
-                                           queue_size=50)
-        self.topics = (joints.name, poses.name)
-        joints.registerCallback(self.on_joints)
-        self.sync = message_filters.ApproximateTimeSynchronizer([joints, poses], 50, params['slop'])
-        self.sync.registerCallback(self.on_pair)
+        self.pairing = pair_with_tool_pose(profile, prefix, params['slop'], self.on_pair,
+                                           on_joints=self.on_joints, queue_size=RECORDER_QUEUE)
+        self.topics = self.pairing.topics
         self.next_poll = time.monotonic() + params['poll']
         threading.Thread(target=self._loop, daemon=True).start()
         rospy.loginfo(f'recognize_live: pairing {self.topics[0]} with {self.topics[1]}; '
@@ -126,7 +123,7 @@ class RecognizeLive:
         names = tuple(message.name)
         if names != self._names:
             self._names = names
-            self._names_problem = check_joint_names(names, self.convention)
+            self._names_problem = joint_names_problem(names, self.convention)
             if not self._names_problem and not self.joint_names <= set(names):
                 self._names_problem = (f'joint names other than the MICO\'s ({", ".join(names)}; '
                                        f'expected {", ".join(sorted(self.joint_names))})')
@@ -139,11 +136,8 @@ class RecognizeLive:
         if tuple(joints.name) == self._names and self._names_problem:
             return  # warned about in on_joints
         self.frame_id = pose.header.frame_id or TOOL_FRAME
-        p, q = pose.pose.position, pose.pose.orientation
         try:
-            row = self.converter.row(joints.header.stamp.to_sec(), joints.name, joints.position,
-                                     joints.velocity, joints.effort, (p.x, p.y, p.z),
-                                     (q.x, q.y, q.z, q.w))
+            row = self.converter.row(*sample_values(joints, pose))
         except ValueError as error:
             rospy.logwarn_throttle(WARN_EVERY, f'recognize_live: sample ignored: {error}')
             return
@@ -273,13 +267,4 @@ def markers(state: LiveState, header) -> MarkerArray:
 
 
 def main() -> int:
-    rospy.init_node('recognize_live')
-    try:
-        params = private_parameters(PARAMETERS)
-        rospy.loginfo('recognize_live parameters:\n' + describe(PARAMETERS, params))
-        RecognizeLive(params)
-    except (DatasetError, ValueError) as error:
-        rospy.logfatal(f'recognize_live: {error}')
-        return 1
-    rospy.spin()
-    return 0
+    return run_adapter('recognize_live', PARAMETERS, RecognizeLive, (DatasetError, ValueError))

@@ -11,9 +11,9 @@ from typing import Optional
 
 import numpy as np
 
-from ..arm import kinematics as kin
 from ..arm.driver_profiles import JACO, DriverProfile, FingerGoal
 from ..record.recording import DemonstrationRecorder
+from ..rotations import quaternion_to_matrix
 from .tracking import Arm
 
 
@@ -32,7 +32,7 @@ class SimulatedArm(Arm):
 
     def _report(self) -> None:
         state = self.sim.state
-        self._pose = (state.time, state.tool_position.copy(), kin.quaternion_to_matrix(state.tool_orientation))
+        self._pose = (state.time, state.tool_position.copy(), quaternion_to_matrix(state.tool_orientation))
         self._joints = state.joint_positions[:6].copy()
         self._fingers = state.finger_angles.copy()
         positions, velocities, efforts = JACO.joint_state(state.joint_positions, state.joint_velocities,
@@ -106,8 +106,7 @@ class DemonstratorView:
         self.arm.wait_until(time)
 
     def fingers(self, goal: str) -> bool:
-        angle = kin.JACO_FINGER_OPEN * kin.JACO_RAD_PER_COUNT if goal == 'open' else \
-            kin.JACO_FINGER_CLOSED * kin.JACO_RAD_PER_COUNT
+        angle = JACO.open_angle if goal == 'open' else JACO.closed_angle
         self.arm.send_fingers(np.array([angle, angle]))
         deadline = self.arm.now() + 5.0
         while self.arm.fingers_busy() and self.arm.now() < deadline:

@@ -43,9 +43,11 @@ from typing import Callable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .. import rotations as rot
+from ..rotations import quaternion_multiply, rot_z
 from ..arm import kinematics as kin
-from ..arm.plans import HOME_AZIMUTH, HOME_POSITION, HOME_ROTATION, SHOULDER, rot_z
-from ..classify.features import quaternion_multiply
+from ..arm.plans import HOME_AZIMUTH, HOME_POSITION, HOME_ROTATION
+
 from . import model
 from .primitive import DT, MIN_POINTING, Plan, Primitive, Refused, Workspace, kinematic_follow
 
@@ -125,7 +127,7 @@ def candidate_starts(position: np.ndarray, rotation: np.ndarray, displacement: n
     kept = position + offsets
     straight = np.concatenate([position[None], kept])
     turned = upright(straight)
-    angles = np.array([kin.rotation_angle(rotation, other) for other in turned])
+    angles = np.array([rot.rotation_angle(rotation, other) for other in turned])
     differ = angles > 0.05
     starts = np.concatenate([kept, straight[differ]])
     rotations = np.concatenate([np.repeat(rotation[None], len(kept), 0), turned[differ]])
@@ -159,7 +161,7 @@ def shifted(plan: Plan, position: np.ndarray, rotation: np.ndarray, start: np.nd
     """``plan`` (from ``position``, the hand at ``rotation``) as ``primitive.plan_from`` would plan it from the
     start pose: its path turned by ``turn`` more, its orientation composed with the start's."""
     turning, change = rot_z(turn), start_rotation @ rotation.T
-    quaternions = quaternion_multiply(kin.matrix_to_quaternion(change)[None, :], plan.quaternions)
+    quaternions = quaternion_multiply(rot.matrix_to_quaternion(change)[None, :], plan.quaternions)
     return Plan(plan.label, plan.source, plan.times, start + (plan.positions - position) @ turning.T,
                 plan.velocities @ turning.T, quaternions, plan.angular_velocities @ change.T, plan.fingers,
                 list(plan.finger_moves), plan.scale, plan.speed, list(plan.notes), primitive=plan.primitive)
@@ -183,7 +185,7 @@ def move_plan(position: np.ndarray, rotation: np.ndarray, target: np.ndarray, ta
     ``rotation`` to ``target_rotation`` about one axis at the same pace; the fingers kept.
     ``move_duration`` long (``limits``: the linear and angular speed limits)."""
     offset = np.asarray(target, float) - np.asarray(position, float)
-    turn = kin.rotation_vector(rotation.T @ target_rotation)  # in the hand's frame
+    turn = rot.rotation_vector(rotation.T @ target_rotation)  # in the hand's frame
     duration = move_duration(float(np.linalg.norm(offset)), float(np.linalg.norm(turn)), *limits)
     n = int(math.ceil(duration / DT)) + 1
     times = np.arange(n) * DT
@@ -192,7 +194,7 @@ def move_plan(position: np.ndarray, rotation: np.ndarray, target: np.ndarray, ta
     axis = turn / angle if angle > 1e-12 else np.zeros(3)
     halves = share * angle / 2
     steps = np.concatenate([np.sin(halves)[:, None] * axis, np.cos(halves)[:, None]], axis=1)
-    quaternions = quaternion_multiply(kin.matrix_to_quaternion(rotation)[None, :], steps)
+    quaternions = quaternion_multiply(rot.matrix_to_quaternion(rotation)[None, :], steps)
     return Plan(label, 'the move to a start from which it fits', times, position + share[:, None] * offset,
                 (rate / duration)[:, None] * offset, quaternions, (rate / duration)[:, None] * (rotation @ turn),
                 np.repeat(np.asarray(fingers, float)[None, :2], n, 0), [])
@@ -200,7 +202,7 @@ def move_plan(position: np.ndarray, rotation: np.ndarray, target: np.ndarray, ta
 
 def _move_workspace(workspace: Workspace, position: np.ndarray) -> Workspace:
     """The workspace the move must keep to: the arm's own, widened to where the hand already is."""
-    return Workspace(max(workspace.reach, float(np.linalg.norm(position - SHOULDER))),
+    return Workspace(max(workspace.reach, float(np.linalg.norm(position - kin.SHOULDER))),
                      min(workspace.floor, float(position[2])),
                      min(workspace.min_radius, float(math.hypot(position[0], position[1]))))
 
@@ -218,7 +220,7 @@ class Candidates:
         self.relative = positions - position
         self.offsets = starts - position
         self.changes = rotations @ rotation.T                                  # base frame
-        self.angles = kin.rotation_vectors(np.einsum('ji,mjk->mik', rotation, rotations))  # the hand's frame
+        self.angles = rot.rotation_vectors(np.einsum('ji,mjk->mik', rotation, rotations))  # the hand's frame
         self.durations = np.array([move_duration(float(np.linalg.norm(d)), float(np.linalg.norm(a)), *limits)
                                    for d, a in zip(self.offsets, self.angles)])
         # the steps of each move as ``primitive.kinematic_check`` would follow its plan
@@ -244,7 +246,7 @@ class Candidates:
                                  self.starts[rows] + np.einsum('rij,rj->ri', turning, self.relative[k]))
             velocities = np.where(moving, pace * self.offsets[rows],
                                   np.einsum('rij,rj->ri', turning, self.velocities[k]))
-            on_way = self.rotation[None] @ kin.rotation_matrices(share[:, None] * self.angles[rows])
+            on_way = self.rotation[None] @ rot.rotation_matrices(share[:, None] * self.angles[rows])
             rotations = np.where(moving[:, :, None], on_way, change @ self.plan_rotations[k])
             omegas = np.where(moving, pace * (self.angles[rows] @ self.rotation.T),
                               np.einsum('rij,rj->ri', change, self.omegas[k]))
@@ -350,7 +352,7 @@ def home_move(joints: np.ndarray, position: np.ndarray, fingers: np.ndarray, lab
         if excess <= 1.0:
             break
         duration *= excess * 1.02
-    quaternions = np.array([kin.matrix_to_quaternion(tool[:3, :3]) for tool in tools])
+    quaternions = np.array([rot.matrix_to_quaternion(tool[:3, :3]) for tool in tools])
     return Plan(label, 'the way back to home\'s shape', times, tools[:, :3, 3].copy(), twists[:, :3], quaternions,
                 twists[:, 3:], np.repeat(np.asarray(fingers, float)[None, :2], n, 0), [])
 
@@ -366,7 +368,7 @@ def _via_home(primitives, position, rotation, fingers, joints, workspace, planne
     trouble, reached = kinematic_follow(move, joints)
     if trouble:
         return None
-    start, start_rotation = move.positions[-1], kin.quaternion_to_matrix(move.quaternions[-1])
+    start, start_rotation = move.positions[-1], rot.quaternion_to_matrix(move.quaternions[-1])
     for primitive in primitives:
         turn = float(turn_at(primitive, start[None], start_rotation[None])[0]
                      - turn_at(primitive, position[None], rotation[None])[0])

@@ -16,10 +16,11 @@ Two stages:
    then a part costs nothing for being one). Parts are at
    least ``min_segment`` long, at most ``max_segments`` many, compared only
    with stored primitives at most ``max_stretch`` times longer or shorter,
-   and never share a label with their neighbour unless ``allow_repeats``
-   (across a pause). A still span may lie between two parts and belong to
-   neither. Open-ended DTW (``open_dtw``) scores every end of a part that
-   starts at one candidate in one pass per stored primitive, on every
+   and share a label with their neighbour only where the arm rests between
+   them (``allow_repeats``: a pause, a stop, or a grasp's start or end). A
+   still span may lie between two parts and belong to neither. Open-ended
+   DTW (``open_dtw``) scores every end of a part that starts at one
+   candidate in one pass per stored primitive, on every
    ``search_stride``-th sample. Each chosen part is then classified by the
    classifier itself (k-NN vote, all samples): its label and confidence.
 
@@ -155,7 +156,7 @@ def _without_repeats(voted: List[str], parts, motion: Motion, options: Segmentat
     search's label (of the two, the one the search named otherwise).
     """
     names = list(voted)
-    at_pause = set(motion.pause_candidates)
+    at_pause = set(motion.rest_candidates)
     for i in range(1, len(parts)):
         if names[i] != names[i - 1]:
             continue
@@ -270,22 +271,23 @@ def _best_partition(classifier, demo: Demonstration, motion: Motion, first: int,
     gap_from = {s: [a for a in range(s) if still[nodes[a]:nodes[s]].all()] for s in range(len(nodes))}
     for stretch in (options.max_stretch, np.inf):
         labels, table = _label_costs(classifier, demo, nodes, options, stretch)
-        parts = _cheapest(nodes, labels, table, gap_from, set(motion.pause_candidates), options)
+        parts = _cheapest(nodes, labels, table, gap_from, set(motion.rest_candidates), options)
         if parts:
-            return [(a, b, labels[l]) for a, b, l in parts]
+            return [(a, b, labels[label]) for a, b, label in parts]
     return [(first, last, None)]
 
 
 def _cheapest(nodes, labels, table, gap_from, at_pause, options) -> List[Tuple[int, int, int]]:
     """Dynamic programming over parts: (start, end, label index) each; [] when none is possible.
 
-    With ``allow_repeats`` two neighbouring parts may share a label when a
-    pause separates them (a rest between them, or a cut at a pause's edge).
+    With ``allow_repeats`` two neighbouring parts may share a label where the
+    arm rests between them (a rest between them, or a cut at a pause's edge,
+    at a stop, or at a grasp's start or end: ``Motion.rest_candidates``).
     """
     count = len(nodes)
     n_labels = len(labels)
     limit = options.max_segments
-    # ending[e, k, l]: cheapest k+1 parts covering up to node e, the last labelled l.
+    # ending[e, k, label]: cheapest k+1 parts covering up to node e, the last labelled labels[label].
     ending = np.full((count, limit, n_labels), np.inf)
     back: Dict[Tuple[int, int, int], Tuple[int, int, int]] = {}
     for e in range(1, count):
@@ -297,8 +299,8 @@ def _cheapest(nodes, labels, table, gap_from, at_pause, options) -> List[Tuple[i
             if s == 0:
                 better = cost < ending[e, 0]
                 ending[e, 0] = np.where(better, cost, ending[e, 0])
-                for l in np.flatnonzero(better):
-                    back[(e, 0, int(l))] = (-1, s, -1)
+                for label in np.flatnonzero(better):
+                    back[(e, 0, int(label))] = (-1, s, -1)
                 continue
             # The previous part ends at s, or at a node before s with rest in between.
             for a in [s] + gap_from[s]:
@@ -309,27 +311,27 @@ def _cheapest(nodes, labels, table, gap_from, at_pause, options) -> List[Tuple[i
                     previous = ending[a, k - 1]
                     if not np.isfinite(previous).any():
                         continue
-                    for l in range(n_labels):
-                        if not np.isfinite(cost[l]):
+                    for label in range(n_labels):
+                        if not np.isfinite(cost[label]):
                             continue
                         allowed = previous.copy()
                         if not repeat:
-                            allowed[l] = np.inf
+                            allowed[label] = np.inf
                         p = int(np.argmin(allowed))
-                        total = allowed[p] + cost[l]
-                        if total < ending[e, k, l]:
-                            ending[e, k, l] = total
-                            back[(e, k, l)] = (a, s, p)
+                        total = allowed[p] + cost[label]
+                        if total < ending[e, k, label]:
+                            ending[e, k, label] = total
+                            back[(e, k, label)] = (a, s, p)
     final = ending[count - 1]
     if not np.isfinite(final).any():
         return []
-    k, l = (int(v) for v in np.unravel_index(int(np.argmin(final)), final.shape))
+    k, label = (int(v) for v in np.unravel_index(int(np.argmin(final)), final.shape))
     parts = []
     e = count - 1
     while True:
-        a, s, p = back[(e, k, l)]
-        parts.append((nodes[s], nodes[e], l))
+        a, s, p = back[(e, k, label)]
+        parts.append((nodes[s], nodes[e], label))
         if a < 0:
             break
-        e, k, l = a, k - 1, p
+        e, k, label = a, k - 1, p
     return parts[::-1]

@@ -123,7 +123,8 @@ def compare_assistance(rows: Sequence[TrialRow], other: str, base: str = 'none')
     summary = {'pairs': len(keys), 'conditions': [base, other], 'note': ''}
     summary['succeeded'] = {c: sum(r.success for k in keys for r in cells[c][k]) for c in (base, other)}
     summary['trials'] = {c: sum(len(cells[c][k]) for k in keys) for c in (base, other)}
-    for name, value in (('seconds', lambda r: r.seconds), ('input_effort', lambda r: _number(r.extras.get('input_effort')))):
+    for name, value in (('seconds', lambda r: r.seconds),
+                        ('input_effort', lambda r: _number(r.extras.get('input_effort')))):
         pairs = []
         for key in keys:
             means = [[value(r) for r in cells[c][key] if r.success and value(r) is not None] for c in (base, other)]
@@ -210,7 +211,8 @@ def text(summary: dict) -> str:
         for name, label in (('seconds', 'time'), ('input_effort', 'input effort')):
             f = figures[name]
             if f['lower_percent'] is not None:
-                p = '' if f['wilcoxon_p'] is None else f'; Wilcoxon signed-rank, paired, two-sided: p = {f["wilcoxon_p"]:.4g}'
+                p = ('' if f['wilcoxon_p'] is None
+                     else f'; Wilcoxon signed-rank, paired, two-sided: p = {f["wilcoxon_p"]:.4g}')
                 lines.append(f'  {other} against {base}: median {label} {f["lower_percent"]:.0f}% lower'
                              f'{p} (n = {f["pairs"]})')
         if figures['note']:

@@ -8,7 +8,8 @@ With ``assist='blend'`` an ``assist.Assistant`` bends the teleop's arm
 commands towards the goals the scene offers (``goals``), as ``xbox_teleop
 ~assist: blend`` does; ``operator='simulated_user'`` is the unpractised
 participant ``user`` (``simulated_user``). The simulation runs as fast as
-it can, so a benchmark can run many seeded trials (``test/integration/test_study_sessions.py`` a few); ``test/ros/study_trial.test``
+it can, so a benchmark can run many seeded trials
+(``test/integration/test_study_sessions.py`` a few); ``test/ros/study_trial.test``
 runs one through the ROS nodes.
 """
 from __future__ import annotations
@@ -19,10 +20,10 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from ..arm import kinematics as kin
 from ..arm.driver_profiles import JACO
 from ..arm.simulation import MicoSimulation
 from ..assist.assistant import AssistSettings, Assistant
+from ..rotations import quaternion_to_matrix
 from ..teleop.config import TeleopSettings
 from ..teleop.core import TeleopCore
 from ..teleop.joy_layout import Layout
@@ -100,7 +101,7 @@ def run_session(client: int, urdf: str, task: Task, layout: Layout, operator: st
         state = sim.state
         counts = float(JACO.angle_to_counts(state.finger_angles[0]))
         core.set_finger_position(counts)
-        rotation = kin.quaternion_to_matrix(state.tool_orientation)
+        rotation = quaternion_to_matrix(state.tool_orientation)
         assistant.set_hand(state.tool_position, rotation, sim.time)
         if tick % JOY_EVERY == 0:
             objects = sim.object_states()

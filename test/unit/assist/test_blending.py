@@ -93,7 +93,8 @@ def test_the_wrist_is_turned_towards_the_goals_orientation():
     w = np.array(out.command[3:])
     assert norm(w) <= 0.4 + 1e-12 and np.dot(w, error) > 0
     at_goal = blend(command, GOAL.position, GOAL.rotation, [GOAL, OTHER], SURE)
-    assert norm(at_goal.command[3:]) == pytest.approx(0.4 * (1 - S.most))  # at the goal: only the operator's share moves it
+    # at the goal: only the operator's share moves it
+    assert norm(at_goal.command[3:]) == pytest.approx(0.4 * (1 - S.most))
 
 
 def test_straight_from_above_the_cone_across_from_below_it():

@@ -6,12 +6,12 @@ longer than the Joy timeout) through ``TeleopCore`` and lists, tick by
 tick, every command it gave. The file was written by the TeleopCore of
 commit 51b319a (before assistance existed):
 
-    ./env.sh python test/unit/teleop/teleop_golden.py | gzip -n > test/unit/teleop/data/teleop_commands_51b319a.json.gz.gz
+    ./env.sh python test/unit/teleop/teleop_golden.py \
+        | gzip -n > test/unit/teleop/data/teleop_commands_51b319a.json.gz
 
 ``test_assist_none.py`` replays its inputs through today's chain and asks
 for the very same commands.
 """
-import gzip
 import json
 import os
 import random
