@@ -117,6 +117,20 @@ def test_near_the_goal_the_assistance_slows_down():
     assert norm(near.command[:3]) < norm(far.command[:3]) == pytest.approx(0.02)
 
 
+def test_centring_over_a_goal_is_braked_by_what_is_left_across():
+    # High over a goal, 4 mm off across, the operator moving across only: the assistance moves the hand
+    # across (up and down are the operator's), so it brakes by the 4 mm left across, not by the 15 cm to
+    # the goal below (braked by those, it pushed at the operator's speed and overshot; on the development
+    # users it cost stack_three 8 points of input effort, 2026-12-24).
+    below = Goal('grasp block_1', 'grasp', np.array([0.5, 0.1, 0.05]), None, item='block_1')
+    command = (0.02, 0.0, 0.0, 0.0, 0.0, 0.0)
+    high = below.position + [-0.004, 0.0, 0.15]
+    out = blend(command, high, DOWN, [below], {below.name: 0.95, 'free': 0.05})
+    assert out.share[0] == pytest.approx(S.most)
+    braked = (1 - S.most) * 0.02 + S.most * S.position_gain * 0.004
+    assert norm(out.command[:3]) == pytest.approx(braked) and out.command[2] == 0.0
+
+
 def test_goals_in_the_same_direction_add_up_their_confidence():
     behind = Goal('grasp block_3', 'grasp', GOAL.position + [0.1, 0.0, 0.0], DOWN, item='block_3')
     split = {GOAL.name: 0.45, behind.name: 0.45, 'free': 0.1}
