@@ -211,15 +211,6 @@ class DemonstrationRecorder:
         return result
 
 
-def count_lines(path: str) -> int:
-    """Number of lines of a dataset file (0 if it does not exist)."""
-    try:
-        with open(path, 'rb') as handle:
-            return sum(1 for _ in handle)
-    except FileNotFoundError:
-        return 0
-
-
 def append_boundaries(path: str, record: Dict) -> None:
     """Append one JSON object as a line of the sidecar ``path`` (JSON Lines), flushed to disk.
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import partial
-from typing import List, Optional, Tuple
+from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 
@@ -63,11 +63,13 @@ def run_session(client: int, urdf: str, task: Task, layout: Layout, operator: st
                 seed: int = 0, time_limit: float = 300.0,
                 settings: Optional[TeleopSettings] = None, assist: str = 'none', user: int = 0,
                 assist_settings: Optional[AssistSettings] = None, decoy=None,
-                trace: bool = False) -> SessionResult:
+                trace: bool = False,
+                on_tick: Optional[Callable[[MicoSimulation], None]] = None) -> SessionResult:
     """Run one trial of ``task`` with ``layout``, ``operator`` (``OPERATORS``) and ``assist``.
 
     ``user`` is the simulated user's seed, ``decoy`` its forced change of mind
     (``SimulatedUser``); ``assist_settings`` replace the defaults (their ``mode`` is ``assist``).
+    ``on_tick(sim)``, if given, is called after each tick's steps (a recorder: ``task.recording``).
     """
     settings = settings or TeleopSettings(rate=1.0 / TICK)
     sim = MicoSimulation(client, urdf, scene=task.scene, seed=seed,
@@ -129,6 +131,8 @@ def run_session(client: int, urdf: str, task: Task, layout: Layout, operator: st
         if commands.home:
             sim.request_home()
         sim.step(steps)
+        if on_tick is not None:
+            on_tick(sim)
         tick += 1
         drift = max(drift, float(np.linalg.norm(sim.state.tool_position - ready_at)))
         if clock.started_at is not None:

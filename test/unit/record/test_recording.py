@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from lfd_actions.arm import kinematics as kin
-from lfd_actions.dataset import JOINT_NAMES
+from lfd_actions.dataset import JOINT_NAMES, count_lines
 from lfd_actions.drivers import JACO, KINOVA
 from lfd_actions.record.recording import (DemonstrationRecorder, SampleConverter, append_boundaries,
-                                          boundaries_path, count_lines, joint_order)
+                                          boundaries_path, joint_order)
 
 KINOVA_NAMES = [f'm1n6s200_joint_{i}' for i in range(1, 7)] + [
     'm1n6s200_joint_finger_1', 'm1n6s200_joint_finger_2', 'm1n6s200_joint_finger_tip_1',
