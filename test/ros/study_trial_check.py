@@ -5,7 +5,8 @@ Checks that the scene's objects are published (``~objects`` and TF), then waits
 for the row and checks it: who, which controller and task, trial 1,
 success as ``~success`` says, its seconds (within the time limit, and the
 limit itself for a failure), the operator, and the extras: inputs, grasps,
-path length, assistance (``~assist``) and input effort.
+path length, assistance (``~assist``) and input effort. With ``~assist``
+blend, the teleop's assistance shows the scene's goals.
 """
 import csv
 import os
@@ -19,6 +20,22 @@ from lfd_actions.study.trials_file import HEADER
 
 
 class StudyTrialCheck(unittest.TestCase):
+    def test_the_assistance_has_the_scenes_goals(self):
+        # With ~assist blend the teleop's assistance hears the hand and the objects through the
+        # launch's topics and shows the block's grasp among its goals; with none it publishes nothing.
+        from visualization_msgs.msg import MarkerArray
+        topic = '/xbox_teleop/assist_goals'
+        if rospy.get_param('~assist', 'none') == 'none':
+            rospy.sleep(2.0)
+            self.assertNotIn(topic, [name for name, _ in rospy.get_published_topics()])
+            return
+        texts = []
+        deadline = time.monotonic() + 60.0
+        while not any(t.startswith('grasp block_1') for t in texts) and time.monotonic() < deadline:
+            message = rospy.wait_for_message(topic, MarkerArray, timeout=60.0)
+            texts = [m.text for m in message.markers if m.text]
+        self.assertTrue(any(t.startswith('grasp block_1') for t in texts), texts)
+
     def test_the_objects_are_published_and_in_tf(self):
         from tf2_msgs.msg import TFMessage
 

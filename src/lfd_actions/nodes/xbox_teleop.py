@@ -137,7 +137,7 @@ class XboxTeleop:
         self.assist = None
         if values['assist'] != 'none':
             from lfd_actions.nodes.assist_link import AssistLink
-            prefix = (str(values['prefix']) or self.config.driver.prefix).rstrip('/')
+            prefix = (str(values['prefix']) or self.config.driver.node_name).rstrip('/')
             self.assist = AssistLink(values, prefix, self.config.driver)
         self.lock = threading.Lock()
         self.stopped = False
