@@ -5,6 +5,7 @@
        the launch.
          roslaunch lfd_actions study.launch task:=place_in_bowl controller:=xbox360 participant:=P01 trials:=$PWD/trials.csv
          roslaunch lfd_actions study.launch task:=stack_three controller:=kinova_joystick participant:=S1 trials:=$PWD/t.csv operator:=scripted seed:=3
+         roslaunch lfd_actions study.launch task:=place_in_bowl controller:=xbox360 participant:=U07 trials:=$PWD/t.csv operator:=simulated_user user:=7 assist:=blend
        A task taught by demonstration (docs/tasks.md): record a trial, learn its program, let the robot do it
          roslaunch lfd_actions study.launch task:=place_in_bowl controller:=xbox360 participant:=S1 trials:=$PWD/t.csv operator:=scripted record:=$PWD/demos.csv
          (then learn_task writes the program place.yaml from demos.csv, docs/tasks.md)
@@ -13,7 +14,9 @@
   <arg name="controller" default="" doc="the layout under test, config/CONTROLLER.config.yaml: xbox360, kinova_joystick, ..."/>
   <arg name="participant" default="" doc="the participant's ID (never a name)"/>
   <arg name="trials" default="" doc="the trials file (CSV) the row is appended to"/>
-  <arg name="operator" default="pad" doc="pad (a person at the Xbox pad), scripted (plays the pad), none, or program (the robot performs program)"/>
+  <arg name="operator" default="pad" doc="pad (a person at the Xbox pad), scripted (plays the pad), simulated_user (an unpractised player, user:=N), none, or program (the robot performs program)"/>
+  <arg name="user" default="0" doc="operator:=simulated_user: which simulated user (its seed)"/>
+  <arg name="assist" default="none" doc="the teleop's assistance: none or blend (docs/assist.md)"/>
   <arg name="program" default="" doc="with operator:=program: the task's program (learn_task's YAML file)"/>
   <arg name="seed" default="0" doc="seeds where the scene's objects stand"/>
   <arg name="spread" default="0" doc="each object uniformly within this (m) of its place, 12 cm apart (drawn from seed); 0: the task's own scene"/>
@@ -48,13 +51,16 @@
   <node pkg="lfd_actions" type="xbox_teleop" name="xbox_teleop" output="screen" required="true">
     <param name="layout" value="$(arg controller)"/>
     <param name="driver" value="$(arg driver)"/>
+    <param name="assist" value="$(arg assist)"/>
   </node>
 
-  <node if="$(eval operator == 'scripted')" pkg="lfd_actions" type="scripted_operator"
+  <node if="$(eval operator in ('scripted', 'simulated_user'))" pkg="lfd_actions" type="scripted_operator"
         name="scripted_operator" output="screen">
     <param name="task" value="$(arg task)"/>
     <param name="layout" value="$(arg controller)"/>
     <param name="driver" value="$(arg driver)"/>
+    <param name="model" value="$(arg operator)"/>
+    <param name="user" value="$(arg user)"/>
   </node>
 
   <node if="$(eval operator == 'program')" pkg="lfd_actions" type="perform_action" name="perform_action"
@@ -82,5 +88,6 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="time_limit" value="$(arg time_limit)"/>
     <param name="driver" value="$(arg driver)"/>
+    <param name="assist" value="$(arg assist)"/>
   </node>
 </launch>

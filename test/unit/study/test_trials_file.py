@@ -92,6 +92,30 @@ def test_preferences_skip_malformed_and_repeated_rows(tmp_path):
     assert [p.split(': ')[0] for p in problems] == [f'{path}:3', f'{path}:5']
 
 
+def test_a_file_from_before_the_layout_and_assistance_columns_gets_them_and_loses_nothing(tmp_path):
+    path = tmp_path / 'old.csv'
+    old = HEADER[:HEADER.index('layout')]
+    path.write_text(','.join(old) + '\n' + 'P01,xbox360,place_in_bowl,1,15.18,1,pad,0,300,234,0.945,1,0,'
+                    '2026-12-16T16:35:59\n')
+    append_row(str(path), TrialRow('S1', 'xbox360', 'place_in_bowl', 1, 30.0, True,
+                                   {'operator': 'simulated_user', 'assist': 'blend', 'input_effort': '12.5'}))
+    lines = path.read_text().splitlines()
+    assert lines[0] == ','.join(HEADER)
+    assert lines[1] == 'P01,xbox360,place_in_bowl,1,15.18,1,pad,0,300,234,0.945,1,0,2026-12-16T16:35:59,,,'
+    rows, problems = read_rows(str(path))
+    assert problems == [] and [r.participant for r in rows] == ['P01', 'S1']
+    assert rows[1].extras['assist'] == 'blend' and rows[1].extras['input_effort'] == '12.5'
+    assert rows[0].extras['assist'] == '' and rows[0].extras['inputs'] == '234'
+    assert not [name for name in os.listdir(tmp_path) if name.startswith('.trials.')]
+
+
+def test_columns_of_a_newer_file_are_kept(tmp_path):
+    path = tmp_path / 'newer.csv'
+    path.write_text(','.join(HEADER) + ',notes\n' + 'P01,xbox360,pour,1,20.0,1' + ',' * (len(HEADER) - 5) + 'spilt\n')
+    append_row(str(path), TrialRow('P02', 'xbox360', 'pour', 1, 21.0, True))
+    rows, problems = read_rows(str(path))
+    assert problems == [] and rows[0].extras['notes'] == 'spilt' and rows[1].extras['notes'] == ''
+
 def test_a_layout_is_written_and_read_back_and_a_bad_one_is_named(tmp_path):
     from lfd_actions.study.trials_file import format_layout, parse_layout
     text = format_layout({'bowl': (0.4, 0.16), 'block_1': (0.38123, -0.15)})
