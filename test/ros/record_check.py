@@ -18,7 +18,7 @@ import rosbag
 import rospy
 import rostest
 from geometry_msgs.msg import TwistStamped
-from sensor_msgs.msg import Joy
+from sensor_msgs.msg import JointState, Joy
 from std_srvs.srv import Trigger
 
 from lfd_actions.dataset import read_dataset
@@ -45,6 +45,8 @@ class RecordTest(unittest.TestCase):
         cls.start = rospy.ServiceProxy(f'{NODE}/start', Trigger)
         cls.stop = rospy.ServiceProxy(f'{NODE}/stop', Trigger)
         cls.save = rospy.ServiceProxy(f'{NODE}/save', SaveDemonstration)
+        cls.joint_stamps = []
+        rospy.Subscriber('/joint_states', JointState, cls.on_joint_states)
         rospy.wait_for_message('/joint_states', rospy.AnyMsg, 30)
         deadline = time.monotonic() + 10
         while cls.velocity.get_num_connections() == 0 and time.monotonic() < deadline:
@@ -55,6 +57,15 @@ class RecordTest(unittest.TestCase):
         shutil.rmtree(os.path.dirname(cls.dataset), ignore_errors=True)
 
     @classmethod
+    def on_joint_states(cls, message):
+        with cls.lock:
+            cls.joint_stamps.append(message.header.stamp.to_sec())
+
+    def joint_states_seen(self):
+        with self.lock:
+            return len(self.joint_stamps)
+
+    @classmethod
     def on_demonstration(cls, message):
         with cls.lock:
             cls.published.append(message)
@@ -62,11 +73,14 @@ class RecordTest(unittest.TestCase):
     def lines(self):
         return len(read_dataset(self.dataset, strict=True)) if os.path.exists(self.dataset) else 0
 
-    def move(self, z_speed, seconds):
-        """Twists at the pad's 40 Hz, then one zero."""
+    def move(self, z_speed, seconds, samples=0):
+        """Twists at the pad's 40 Hz for ``seconds``, and on until the arm has published ``samples``
+        joint states since (a simulator that falls behind on a busy machine publishes fewer), then one zero."""
         rate = rospy.Rate(40)
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
+        first = self.joint_states_seen()
+        start = time.monotonic()
+        end, limit = start + seconds, start + 4 * seconds
+        while time.monotonic() < end or (self.joint_states_seen() - first < samples and time.monotonic() < limit):
             message = TwistStamped()
             message.header.stamp = rospy.Time.now()
             message.twist.linear.z = z_speed
@@ -86,7 +100,7 @@ class RecordTest(unittest.TestCase):
     def test_a_scripted_lift_is_saved_published_bagged_and_classified(self):
         before, seen = self.lines(), len(self.published)
         self.assertTrue(self.start().success)
-        self.move(0.1, 2.5)
+        self.move(0.1, 2.5, samples=100)
         stopped = self.stop()
         self.assertTrue(stopped.success, stopped.message)
         self.assertIn('none dropped', stopped.message)  # the simulator pairs every message
@@ -111,7 +125,10 @@ class RecordTest(unittest.TestCase):
         np.testing.assert_allclose(demo.samples, published.samples, rtol=1e-12, atol=1e-12)
         rise = demo.tool_positions[-1, 2] - demo.tool_positions[0, 2]
         self.assertGreater(rise, 0.15, f'the hand rose {rise:.3f} m')
-        self.assertAlmostEqual((len(demo) - 1) / (demo.times[-1] - demo.times[0]), 40.0, delta=2.0)
+        # every joint state the arm published meanwhile, at the arm's rate (40 Hz unless the machine is busy)
+        with self.lock:
+            during = [t for t in self.joint_stamps if demo.times[0] - 1e-6 <= t <= demo.times[-1] + 1e-6]
+        self.assertEqual(len(demo), len(during))
         # its own bag: indexed, every paired message, at their stamps
         self.assertTrue(saved.bag_path.endswith('.bag') and os.path.isfile(saved.bag_path))
         with rosbag.Bag(saved.bag_path) as bag:
@@ -143,7 +160,7 @@ class RecordTest(unittest.TestCase):
         self.assertIn('nothing to save', nothing.message)
         # a bad label is refused and the demonstration waits for a good one
         self.assertTrue(self.start().success)
-        self.move(-0.05, 2.0)
+        self.move(-0.05, 2.0, samples=self.min_samples + 20)
         for label, reason in (('a,b', 'single token'), ('two words', 'whitespace'),
                               ('', 'needs a label')):
             refused = self.save(label=label, bag=False)
@@ -170,7 +187,7 @@ class RecordTest(unittest.TestCase):
         for pressed in (True, False, True, False):  # a press that bounces
             self.press(pressed)
             time.sleep(0.05)
-        self.move(0.05, 2.0)
+        self.move(0.05, 2.0, samples=self.min_samples + 20)
         for pressed in (True, True, False):  # a press, repeated while held
             self.press(pressed)
             time.sleep(0.05)
