@@ -35,6 +35,7 @@ import sys
 import tempfile
 import time
 from multiprocessing import Pool
+from figures import write_figures
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 TASKS = ('place_in_bowl', 'stack_three')
@@ -197,9 +198,7 @@ def main(argv=None) -> int:
         print(text(reports[kind]))
     print(f'\nwall {wall:.0f} s with {arguments.workers} workers; load average {os.getloadavg()[0]:.2f} '
           f'on {os.cpu_count()} CPUs')
-    if arguments.output:
-        with open(arguments.output, 'w', encoding='utf-8') as handle:
-            json.dump(results, handle, indent=2)
+    write_figures(arguments.output, results, indent=2)
     return 0 if all(met.values()) and change_ok and nobody_ok else 1
 
 

@@ -53,6 +53,7 @@ if not os.environ.get('LFD_ACTIONS_ROOT'):
 
 from lfd_actions.classify.classifier import KNeighborsDTW, warm_up  # noqa: E402
 from lfd_actions.dataset import Demonstration, read_dataset  # noqa: E402
+from figures import write_figures  # noqa: E402
 
 REAL_DATA = os.environ.get('LFD_REAL_DATA', os.path.join(ROOT, '..', 'shared', 'data', 'real'))
 TRAIN = ('test_set_1.csv', 'demo_set.csv')
@@ -354,9 +355,7 @@ def main(argv=None) -> int:
         figures['cold_start'] = cold_start()
     figures['machine']['load_average_at_end'] = os.getloadavg()
     print_tables(figures)
-    if arguments.output:
-        with open(arguments.output, 'w') as out:
-            json.dump(figures, out, indent=1, sort_keys=True)
+    write_figures(arguments.output, figures, indent=1, sort_keys=True)
     return 0
 
 

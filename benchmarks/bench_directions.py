@@ -20,11 +20,11 @@ same figures on any machine.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 
 import numpy as np
+from figures import write_figures
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 DIRECTIONS = {'+x': (1, 0, 0), '-x': (-1, 0, 0), '+y': (0, 1, 0), '-y': (0, -1, 0), '+z': (0, 0, 1),
@@ -85,9 +85,7 @@ def main(argv=None) -> int:
         travels = {n: r['travel_m'] for n, r in results[kind].items()}
         others = min(v for n, v in travels.items() if n != '-x')
         print(f'{kind}: -x travels {travels["-x"] / others:.2f} of the shortest other direction')
-    if arguments.output:
-        with open(arguments.output, 'w', encoding='utf-8') as handle:
-            json.dump(results, handle, indent=2)
+    write_figures(arguments.output, results, indent=2)
     return 0
 
 

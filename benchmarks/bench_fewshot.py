@@ -50,6 +50,7 @@ from lfd_actions.classify.features import FeatureOptions, clean_samples, feature
 from lfd_actions.classify.few_shot import draw_training, few_shot  # noqa: E402
 from lfd_actions.classify.voting import Neighbour, vote  # noqa: E402
 from lfd_actions.dataset import Demonstration, read_dataset  # noqa: E402
+from figures import write_figures  # noqa: E402
 
 REAL = os.path.normpath(os.environ.get('LFD_REAL_DATA', os.path.join(ROOT, '..', 'shared', 'data', 'real')))
 FILES = ['test_set_1', 'test_set_2', 'test_set_3', 'demo_set', 'extra_set']
@@ -287,9 +288,7 @@ def main(argv=None) -> int:
         figures['pairs'] = pairs(data, arguments.draws, arguments.seed)
     figures['seconds'] = time.perf_counter() - started
     print_tables(figures)
-    if arguments.output:
-        with open(arguments.output, 'w') as handle:
-            json.dump(figures, handle, indent=1, sort_keys=True)
+    write_figures(arguments.output, figures, indent=1, sort_keys=True)
     return 0
 
 

@@ -12,11 +12,11 @@ slipped in the hand and landed from their place, and the CPU each took.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import statistics
 import sys
 import time
+from figures import write_figures
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 TARGET = 19
@@ -76,9 +76,7 @@ def main(argv=None) -> int:
     met = results['constraint_summary']['held_and_placed'] >= min(TARGET, arguments.trials)
     print(f'target: at least {TARGET} of 20 hold with the grasp as simulated: {"met" if met else "MISSED"}')
     print(f'load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs')
-    if arguments.output:
-        with open(arguments.output, 'w', encoding='utf-8') as handle:
-            json.dump(results, handle, indent=2)
+    write_figures(arguments.output, results, indent=2)
     return 0 if met else 1
 
 

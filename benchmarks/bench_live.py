@@ -32,7 +32,6 @@ Usage: ./env.sh python benchmarks/bench_live.py [--output PATH] [--count N] [--s
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import tempfile
@@ -56,6 +55,7 @@ from lfd_actions.segment.folds import HOLDS, unseen  # noqa: E402
 from lfd_actions.segment.options import SegmentationOptions  # noqa: E402
 from real_folds import SELECT_SEED, available, classifier_for, load, real_folds, report_cases  # noqa: E402
 from lfd_actions.segment.segmentation import segment_and_classify  # noqa: E402
+from figures import write_figures  # noqa: E402
 
 TARGETS = {'frame_accuracy': ('>=', 0.90), 'median_delay': ('<=', 1.0), 'early_fraction': ('>=', 0.8),
            'flips_per_primitive': ('<=', 0.3)}
@@ -245,9 +245,7 @@ def main(argv=None) -> int:
         results['sim'] = sim_section(arguments)
     if 'cost' in sections:
         results['cost'] = cost_section(arguments)
-    if arguments.output:
-        with open(arguments.output, 'w') as handle:
-            json.dump(results, handle, indent=1, sort_keys=True)
+    write_figures(arguments.output, results, indent=1, sort_keys=True)
     return 0
 
 

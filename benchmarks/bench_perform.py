@@ -42,13 +42,13 @@ from __future__ import annotations
 
 import argparse
 import glob
-import json
 import multiprocessing
 import os
 import sys
 import time
 
 import numpy as np
+from figures import write_figures
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 REAL = os.path.join(ROOT, '..', 'shared', 'data', 'real')
@@ -418,9 +418,7 @@ def main() -> int:
     figures['wall_seconds'] = time.perf_counter() - started
     figures['jobs'] = args.jobs
     report(figures)
-    if args.output:
-        with open(args.output, 'w', encoding='utf-8') as handle:
-            json.dump(figures, handle, indent=2)
+    write_figures(args.output, figures, indent=2)
     return 0
 
 

@@ -41,7 +41,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import os
 import sys
 import tempfile
@@ -65,6 +64,7 @@ from lfd_actions.segment.options import SegmentationOptions  # noqa: E402
 from lfd_actions.segment.segmentation import segment_and_classify  # noqa: E402
 from real_folds import (FOLD_FILES, REAL, SELECT_SEED, available, classifier_for, load,  # noqa: E402
                         real_folds, report_cases)
+from figures import write_figures  # noqa: E402
 
 DEFAULT_DATASET = os.path.join(ROOT, 'data', 'default_demonstrations.csv')
 CANDIDATES = {
@@ -388,9 +388,7 @@ def main(argv=None) -> int:
         results['timing'] = timing_section(options)
     if 'group' in sections:
         results['group'] = group_section(options)
-    if arguments.output:
-        with open(arguments.output, 'w') as handle:
-            json.dump(results, handle, indent=1, sort_keys=True)
+    write_figures(arguments.output, results, indent=1, sort_keys=True)
     return 0
 
 

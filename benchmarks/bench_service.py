@@ -15,7 +15,6 @@ Usage: ./env.sh python benchmarks/bench_service.py [--output PATH] [--sizes 100 
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shutil
 import signal
@@ -34,6 +33,7 @@ from lfd_actions.dataset import Demonstration, read_dataset, write_dataset  # no
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_classifier import warped_copy  # noqa: E402
+from figures import write_figures  # noqa: E402
 
 REAL = os.environ.get('LFD_REAL_DATA', os.path.join(ROOT, '..', 'shared', 'data', 'real'))
 REAL_FILES = ['test_set_1.csv', 'test_set_2.csv', 'test_set_3.csv', 'demo_set.csv', 'extra_set.csv']
@@ -186,9 +186,7 @@ def main(argv=None) -> int:
     if at_largest is not None:
         print(f'target: median under {TARGET_MS:.0f} ms at 1000: '
               f'{"met" if report["target_met"] else "NOT met"} ({at_largest["median_ms"]:.1f} ms)')
-    if arguments.output:
-        with open(arguments.output, 'w') as handle:
-            json.dump(report, handle, indent=2, sort_keys=True)
+    write_figures(arguments.output, report, indent=2, sort_keys=True)
     return 0
 
 

@@ -24,7 +24,6 @@ project's environment: ``./env.sh python benchmarks/bench_simulator.py``
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import socket
@@ -33,6 +32,7 @@ import sys
 import tempfile
 import threading
 import time
+from figures import write_figures
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 TICKS = os.sysconf('SC_CLK_TCK')
@@ -218,9 +218,7 @@ def main(argv=None) -> int:
           f'({demos["wall_s_per_demonstration"]:.1f} s each, start-up included)')
     print(f'load average {results["machine"]["load_average"][0]:.2f} on {os.cpu_count()} CPUs '
           '(shared machine: wall-clock figures are noisy)')
-    if arguments.output:
-        with open(arguments.output, 'w', encoding='utf-8') as handle:
-            json.dump(results, handle, indent=2)
+    write_figures(arguments.output, results, indent=2)
     return 0
 
 

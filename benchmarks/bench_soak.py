@@ -23,7 +23,6 @@ Usage: ./env.sh python benchmarks/bench_soak.py [--sim-minutes 60] [--real-time-
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import shutil
@@ -37,6 +36,7 @@ from typing import Dict, List
 import numpy as np
 
 from bench_service import free_port, start, stop  # a private roscore's plumbing, shared
+from figures import write_figures
 
 NODES = ['/mico_arm_driver', '/record_demonstration', '/command_guard', '/classify_action',
          '/demonstrator', '/robot_state_publisher', '/rosout']
@@ -333,9 +333,7 @@ def main(argv=None) -> int:
     figures['date'] = time.strftime('%Y-%m-%d')
     figures['load_average'] = os.getloadavg()
     report(figures, arguments)
-    if arguments.output:
-        with open(arguments.output, 'w') as handle:
-            json.dump(figures, handle, indent=2, sort_keys=True)
+    write_figures(arguments.output, figures, indent=2, sort_keys=True)
     failed = figures['processes_ended'] or figures['nodes_unregistered']
     if failed or os.environ.get('LFD_SOAK_KEEP'):
         print(f'logs kept in {folder}')

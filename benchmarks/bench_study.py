@@ -14,11 +14,11 @@ the report of a study whose participants are one scripted operator.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import tempfile
 import time
+from figures import write_figures
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 TARGETS = {'place_in_bowl': 9, 'stack_three': 8}
@@ -91,9 +91,7 @@ def main(argv=None) -> int:
     print('\nstudy_report on these trials (each seed a participant):')
     print(text(report))
     print(f'\nload average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs')
-    if arguments.output:
-        with open(arguments.output, 'w', encoding='utf-8') as handle:
-            json.dump(results, handle, indent=2)
+    write_figures(arguments.output, results, indent=2)
     return 0 if met and never else 1
 
 

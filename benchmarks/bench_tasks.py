@@ -31,12 +31,12 @@ bench`` runs only this one).
 from __future__ import annotations
 
 import argparse
-import json
 import multiprocessing
 import os
 import statistics
 import sys
 import time
+from figures import write_figures
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 TASKS = ('place_in_bowl', 'stack_three')
@@ -186,9 +186,7 @@ def main(argv=None) -> int:
           f'({learned:.0f} s demonstrating and learning), {arguments.jobs} jobs, load average '
           f'{os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs')
     results['wall_seconds'] = elapsed
-    if arguments.output:
-        with open(arguments.output, 'w', encoding='utf-8') as handle:
-            json.dump(results, handle, indent=2)
+    write_figures(arguments.output, results, indent=2)
     return 0 if met else 1
 
 

@@ -20,7 +20,6 @@ Wall-clock figures: noisy on a shared machine.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import random
@@ -32,6 +31,7 @@ import threading
 import time
 
 from lfd_actions.drivers import DRIVERS  # run inside ./env.sh: the package and its messages
+from figures import write_figures
 NEUTRAL = ([0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0] * 11)
 PUSHED = ([0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0], [0] * 11)   # left stick up: +x
 
@@ -213,9 +213,7 @@ def main(argv=None):
             print(f'{"":8} {"(stamps)":>8} {s["rate_hz"]:6.2f}Hz {s["jitter_ms_std"]:8.2f}ms '
                   f'{s["p99_deviation_ms"]:6.2f}ms {s["max_interval_ms"]:6.1f}ms')
     print(f'core tick (on_joy + tick): {report["core_tick_us"]:.1f} us')
-    if args.output:
-        with open(args.output, 'w') as handle:
-            json.dump(report, handle, indent=2)
+    write_figures(args.output, report, indent=2)
     return 0
 
 

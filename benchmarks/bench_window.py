@@ -22,7 +22,6 @@ bench does). Wall-clock figures: noisy on a shared machine.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import shutil
@@ -32,6 +31,7 @@ import threading
 import time
 
 from bench_simulator import child_cpu, cpu_seconds, free_port
+from figures import write_figures
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..')
 URDF = os.path.join(ROOT, 'urdf', 'mico.urdf')
@@ -221,9 +221,7 @@ def main(argv=None) -> int:
           f'"{warning["message"]}"')
     print(f'load average {results["machine"]["load_average_before"][0]:.2f} before, '
           f'{results["machine"]["load_average_after"][0]:.2f} after, on {os.cpu_count()} CPUs')
-    if arguments.output:
-        with open(arguments.output, 'w', encoding='utf-8') as handle:
-            json.dump(results, handle, indent=2)
+    write_figures(arguments.output, results, indent=2)
     return 0
 
 
