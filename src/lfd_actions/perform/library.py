@@ -179,13 +179,20 @@ def replan(plan: Plan, position: np.ndarray, rotation: np.ndarray, fingers: np.n
     """
     again = plan_from(plan.primitive, position, rotation, fingers, plan.scale, None, plan.speed)
     again.notes = list(plan.notes)
-    why = workspace.violation(again.positions)
-    if why:
-        raise Refused(f'after repositioning it would go {why}')
-    problem = kinematic_check(again, joints) if joints is not None else ''
-    if problem:
-        raise Refused(f'after repositioning, {problem}')
+    _refuse_unless_it_fits(again, workspace, joints, 'after repositioning it would go', 'after repositioning,')
     return again
+
+
+def _refuse_unless_it_fits(plan: Plan, workspace: Workspace, joints: Optional[np.ndarray], leaves: str,
+                           cannot_follow: str) -> None:
+    """Refused, the reason after ``leaves`` or ``cannot_follow``, if ``plan`` leaves the workspace or the joints
+    (from ``joints``; None: not checked) cannot follow it."""
+    why = workspace.violation(plan.positions)
+    if why:
+        raise Refused(f'{leaves} {why}')
+    problem = kinematic_check(plan, joints) if joints is not None else ''
+    if problem:
+        raise Refused(f'{cannot_follow} {problem}')
 
 
 def fit_scales(primitive: Primitive, position: np.ndarray, rotation: np.ndarray,
@@ -230,12 +237,7 @@ def _towards_goal(primitive, position, rotation, fingers, joints, workspace, spe
         raise Refused(f'goal pose out of reach: {why}')
     plan = _within_limits(primitive, position, rotation, fingers, 1.0, speed, limits,
                           (goal_position, goal_quaternion))
-    why = workspace.violation(plan.positions)
-    if why:
-        raise Refused(f'the way to the goal pose would go {why}')
-    problem = kinematic_check(plan, joints) if joints is not None else ''
-    if problem:
-        raise Refused(f'goal pose out of reach: {problem}')
+    _refuse_unless_it_fits(plan, workspace, joints, 'the way to the goal pose would go', 'goal pose out of reach:')
     return plan
 
 
