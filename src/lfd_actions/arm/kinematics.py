@@ -299,9 +299,10 @@ def jacobians(joint_positions: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
 
 
 def resolve_twists(joint_positions: np.ndarray, twists: np.ndarray, dt: float,
-                   jacs: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray]:
-    """``resolve_twist`` for ``m`` poses (m, 6) and twists (m, 6) at once: the rates (m, 6), and each
-    Jacobian's smallest singular value (``manipulability_floor``, m,).
+                   jacs: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``resolve_twist`` for ``m`` poses (m, 6) and twists (m, 6) at once: the rates (m, 6), each
+    Jacobian's smallest singular value (``manipulability_floor``, m,), and how fast each twist needs its
+    fastest joint, as a share of that joint's speed limit (m,: above 1, the rates were scaled down by it).
 
     The least squares of all at once; a pose whose rates would take a joint
     within the margin of a limit, or that is damped near a singularity, is
@@ -323,8 +324,9 @@ def resolve_twists(joint_positions: np.ndarray, twists: np.ndarray, dt: float,
     peak = np.max(np.abs(rates) / MAX_JOINT_SPEED, axis=1)
     rates = rates * np.where(peak > 1.0, 1.0 / np.maximum(peak, 1e-300), 1.0)[:, None]
     for row in np.flatnonzero(hitting | (damping_sq > 0)):
-        rates[row] = resolve_twist(positions[row], wanted[row], dt)[0]
-    return rates, smallest
+        rates[row], scale = resolve_twist(positions[row], wanted[row], dt)
+        peak[row] = 1.0 / scale if scale < 1.0 else float(np.max(np.abs(rates[row]) / MAX_JOINT_SPEED))
+    return rates, smallest, peak
 
 
 def manipulability_floor(joint_positions: Sequence[float]) -> float:

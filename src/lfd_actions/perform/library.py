@@ -26,9 +26,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from ..dataset import GROUP_SEPARATOR, Demonstration
-from ..rotations import quaternion_exp, quaternion_log, rot_z
+from ..rotations import quaternion_exp, quaternion_log, quaternion_to_matrix, rot_z
 from .primitive import (Plan, Primitive, Refused, Workspace, heading, heading_change, kinematic_check,
-                        learn, plan_from, start_distance)
+                        kinematic_need, learn, plan_from, start_distance)
 from .start import MAX_DISTANCE, find_start
 
 MODES = ('nearest', 'all')
@@ -39,6 +39,9 @@ MIN_SCALE = SCALES[-1]
 # demonstration of the label could do, near the edges; docs/perform.md).
 PER_SCALE = 4
 KINEMATIC_TRIES = PER_SCALE * len(SCALES)
+# The most of its speed limit a primitive may need of any joint on the kinematic model; a plan
+# needing more is slowed down until it does not (measured: docs/perform.md).
+JOINT_SPEED_SHARE = 0.8
 
 
 class Library:
@@ -181,6 +184,33 @@ def replan(plan: Plan, position: np.ndarray, rotation: np.ndarray, fingers: np.n
     again.notes = list(plan.notes)
     _refuse_unless_it_fits(again, workspace, joints, 'after repositioning it would go', 'after repositioning,')
     return again
+
+
+def within_joint_speeds(plan: Plan, fingers: np.ndarray, joints: Optional[np.ndarray],
+                        share: float = JOINT_SPEED_SHARE) -> Plan:
+    """``plan`` (a primitive's, from where the arm is now, at ``joints``) slowed down if, on the kinematic
+    model, it needs any joint faster than ``share`` of its speed limit: there the arm's rates are scaled
+    down and the tool falls behind the plan, further than the model (no dynamics) says. The same path;
+    ``plan`` itself if it needs no more, or if no slower plan the model follows does."""
+    if joints is None or plan.primitive is None:
+        return plan
+    problem, _, need = kinematic_need(plan, joints)
+    if problem or need <= share:
+        return plan
+    rotation = quaternion_to_matrix(plan.quaternions[0])
+    slower = plan
+    for _ in range(3):
+        speed = slower.speed * share / (need * 1.02)
+        slower = plan_from(plan.primitive, plan.positions[0], rotation, fingers, plan.scale, None, speed)
+        problem, _, need = kinematic_need(slower, joints)
+        if problem:
+            return plan
+        if need <= share:
+            slower.notes = list(plan.notes) + [
+                f'slowed to {speed:.2f} of the demonstrated speed for the joints to stay within '
+                f'{share:g} of their speed limits']
+            return slower
+    return plan
 
 
 def _refuse_unless_it_fits(plan: Plan, workspace: Workspace, joints: Optional[np.ndarray], leaves: str,

@@ -36,18 +36,21 @@ Reference = Callable[[int, np.ndarray], Tuple[np.ndarray, np.ndarray, np.ndarray
 
 def follow(reference: Reference, joints: np.ndarray, steps: int, rate: float = RATE,
            tolerance: float = TOLERANCE, floor: float = SINGULAR_FLOOR
-           ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+           ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Rows of references followed from ``joints`` (m, 6) over ``steps`` steps.
 
     Returns, per row, the step at which it failed (-1: followed), the worst
     error up to then (m), the joints where it ended (at the failure for a
-    failed row), and whether it failed at a singularity.
+    failed row), whether it failed at a singularity, and the most of its
+    speed limit any joint was asked for (a share: above 1, the rates were
+    scaled down to the limit and the tool slowed; up to the failure).
     """
     q = np.array(joints, dtype=np.float64)[:, :6]
     count = len(q)
     failed_at = np.full(count, -1)
     worst = np.zeros(count)
     singular = np.zeros(count, dtype=bool)
+    needs = np.zeros(count)
     lowest = np.full(count, floor)  # each row's floor
     rows = np.arange(count)
     dt = 1.0 / rate
@@ -72,7 +75,8 @@ def follow(reference: Reference, joints: np.ndarray, steps: int, rate: float = R
                 break
         rotation_error = rot.rotation_vectors(rotations @ tools[:, :3, :3].transpose(0, 2, 1))
         twists = np.concatenate([velocities + GAIN * error, omegas + GAIN * rotation_error], axis=1)
-        rates, smallest = kin.resolve_twists(q[rows], twists, dt, jacs)
+        rates, smallest, need = kin.resolve_twists(q[rows], twists, dt, jacs)
+        needs[rows] = np.maximum(needs[rows], need)
         if step == 0:
             lowest[rows] = np.minimum(floor, 0.9 * smallest)
         near = smallest < lowest[rows]
@@ -80,7 +84,7 @@ def follow(reference: Reference, joints: np.ndarray, steps: int, rate: float = R
             failed_at[rows[near]], singular[rows[near]] = step, True
             rows, rates = rows[~near], rates[~near]
         q[rows] = q[rows] + rates * dt
-    return failed_at, worst, q, singular
+    return failed_at, worst, q, singular, needs
 
 
 def problem(worst: float, seconds: float, singular: bool = False) -> str:

@@ -19,7 +19,7 @@ from typing import Callable, List, Optional, Sequence, Tuple
 import numpy as np
 
 from ..dataset import Demonstration
-from .library import Library, Limits, choose, replan
+from .library import Library, Limits, choose, replan, within_joint_speeds
 from .primitive import Plan, Refused, Workspace, learn
 from .start import MAX_DISTANCE
 from .tracking import Arm, Gains, Tracking, track
@@ -144,6 +144,8 @@ class Performer:
             except Refused as error:
                 return Outcome(request.label, False, f'refused: {error}', arm.now(), arm.now(),
                                reposition=moved, reposition_distance=distance)
+        if request.goal is None:
+            plan = within_joint_speeds(plan, arm.fingers(), arm.joints())
         on_start(index, request.label, arm.now())
         tracking = track(plan, arm, self.options.limits, self.options.gains, should_stop,
                          lambda progress, error: feedback(index, progress, error, False))

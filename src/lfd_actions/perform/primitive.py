@@ -337,6 +337,13 @@ def kinematic_follow(plan: Plan, joints: Sequence[float], rate: float = model.RA
                      tolerance: float = model.TOLERANCE) -> Tuple[str, np.ndarray]:
     """``plan`` followed on the kinematic model from ``joints`` (``model.follow``): why the arm could not,
     or '', and the joints where it ended."""
+    problem, reached, _ = kinematic_need(plan, joints, rate, tolerance)
+    return problem, reached
+
+
+def kinematic_need(plan: Plan, joints: Sequence[float], rate: float = model.RATE,
+                   tolerance: float = model.TOLERANCE) -> Tuple[str, np.ndarray, float]:
+    """``kinematic_follow``, and the most of its speed limit any joint needed on the way (``model.follow``)."""
     times = np.arange(0.0, plan.duration + 1.0 / rate, 1.0 / rate)
     positions, velocities, rotations, omegas = plan.sample(times)
     one = np.ones(1, dtype=bool)
@@ -344,8 +351,9 @@ def kinematic_follow(plan: Plan, joints: Sequence[float], rate: float = model.RA
     def reference(step, rows):
         return (positions[step][None], velocities[step][None], rotations[step][None], omegas[step][None], one)
 
-    failed_at, worst, reached, singular = model.follow(reference, np.asarray(joints, dtype=np.float64)[None, :6],
-                                                       len(times), rate, tolerance)
+    failed_at, worst, reached, singular, needs = model.follow(
+        reference, np.asarray(joints, dtype=np.float64)[None, :6], len(times), rate, tolerance)
     if failed_at[0] >= 0:
-        return model.problem(float(worst[0]), float(times[failed_at[0]]), bool(singular[0])), reached[0]
-    return '', reached[0]
+        return (model.problem(float(worst[0]), float(times[failed_at[0]]), bool(singular[0])), reached[0],
+                float(needs[0]))
+    return '', reached[0], float(needs[0])

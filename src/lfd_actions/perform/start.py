@@ -298,7 +298,7 @@ def find_start(primitives: Sequence[Primitive], position: np.ndarray, rotation: 
             if not len(rows) or joints is None:
                 passed.update((index, row) for row in rows)
                 continue
-            failed_at, worst, _, singular = model.follow(
+            failed_at, worst, _, singular, _ = model.follow(
                 group.reference(rows), np.repeat(np.asarray(joints, float)[None, :6], len(rows), 0), group.steps(rows))
             passed.update((index, row) for row, fail in zip(rows, failed_at) if fail < 0)
             if (failed_at >= 0).any():

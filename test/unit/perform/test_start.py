@@ -123,7 +123,7 @@ def test_the_kinematic_model_follows_many_candidates_as_it_follows_each(lifts):
     turns = turn_at(lift, starts, rotations) - turn_at(lift, HOME_POSITION[None], HOME_ROTATION[None])[0]
     group = Candidates(base, HOME_POSITION, HOME_ROTATION, starts, rotations, turns, LIMITS)
     rows = np.arange(len(starts))
-    failed_at, _, _, _ = model.follow(group.reference(rows), np.repeat(kin.HOME_JOINTS[None], len(rows), 0),
+    failed_at, _, _, _, _ = model.follow(group.reference(rows), np.repeat(kin.HOME_JOINTS[None], len(rows), 0),
                                       group.steps(rows))
     verdicts = []
     for start, rotation, turn in zip(starts, rotations, turns):
@@ -143,7 +143,7 @@ def test_many_poses_at_once_are_the_poses_one_at_a_time():
     twists = rng.normal(0.0, 0.3, (20, 6))
     twists[4] = kin.jacobian(joints[4])[:, 1] * 0.5
     tools, jacobians = kin.jacobians(joints)
-    rates, smallest = kin.resolve_twists(joints, twists, 0.04)
+    rates, smallest, peaks = kin.resolve_twists(joints, twists, 0.04)
     vectors = rng.normal(0.0, 1.0, (20, 3))
     rotations = np.array([rot.rotation_matrix(v) for v in vectors])
     np.testing.assert_allclose(rot.rotation_matrices(vectors), rotations, atol=1e-12)
@@ -151,7 +151,10 @@ def test_many_poses_at_once_are_the_poses_one_at_a_time():
     for k in range(20):
         np.testing.assert_allclose(tools[k], kin.tool_transform(joints[k]), atol=1e-12)
         np.testing.assert_allclose(jacobians[k], kin.jacobian(joints[k]), atol=1e-12)
-        np.testing.assert_allclose(rates[k], kin.resolve_twist(joints[k], twists[k], 0.04)[0], atol=1e-9)
+        alone, scale = kin.resolve_twist(joints[k], twists[k], 0.04)
+        np.testing.assert_allclose(rates[k], alone, atol=1e-9)
+        np.testing.assert_allclose(peaks[k], 1.0 / scale if scale < 1.0 else np.max(np.abs(alone) / kin.MAX_JOINT_SPEED),
+                                   rtol=1e-9)
         np.testing.assert_allclose(smallest[k], kin.manipulability_floor(joints[k]), atol=1e-12)
         np.testing.assert_allclose(rot.rotation_vectors(rotations)[k], rot.rotation_vector(rotations[k]), atol=1e-9)
     assert rates[4][1] <= 0.0
