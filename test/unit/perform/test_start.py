@@ -153,8 +153,8 @@ def test_many_poses_at_once_are_the_poses_one_at_a_time():
         np.testing.assert_allclose(jacobians[k], kin.jacobian(joints[k]), atol=1e-12)
         alone, scale = kin.resolve_twist(joints[k], twists[k], 0.04)
         np.testing.assert_allclose(rates[k], alone, atol=1e-9)
-        np.testing.assert_allclose(peaks[k], 1.0 / scale if scale < 1.0 else np.max(np.abs(alone) / kin.MAX_JOINT_SPEED),
-                                   rtol=1e-9)
+        need = 1.0 / scale if scale < 1.0 else np.max(np.abs(alone) / kin.MAX_JOINT_SPEED)
+        np.testing.assert_allclose(peaks[k], need, rtol=1e-9)
         np.testing.assert_allclose(smallest[k], kin.manipulability_floor(joints[k]), atol=1e-12)
         np.testing.assert_allclose(rot.rotation_vectors(rotations)[k], rot.rotation_vector(rotations[k]), atol=1e-9)
     assert rates[4][1] <= 0.0
