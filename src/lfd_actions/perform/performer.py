@@ -25,6 +25,7 @@ from .start import MAX_DISTANCE
 from .tracking import Arm, Gains, Tracking, track
 
 MAX_SPEED_SCALE = 3.0
+MOVES = 2  # repositioning moves before one primitive, at most
 
 
 @dataclass
@@ -132,15 +133,18 @@ class Performer:
         except Refused as error:
             return Outcome(request.label, False, f'refused: {error}', now, now)
         moved, distance = None, 0.0
-        if plan.reposition is not None:
-            distance = float(np.linalg.norm(plan.reposition.positions[-1] - plan.reposition.positions[0]))
-            moved = track(plan.reposition, arm, self.options.limits, self.options.gains, should_stop,
-                          lambda progress, error: feedback(index, progress, error, True))
+        for move in range(MOVES):
+            if plan.reposition is None:
+                break
+            distance += float(np.linalg.norm(plan.reposition.positions[-1] - plan.reposition.positions[0]))
+            step = track(plan.reposition, arm, self.options.limits, self.options.gains, should_stop,
+                         lambda progress, error: feedback(index, progress, error, True))
+            moved = step if moved is None else joined(moved, step)
             if moved.stopped:
                 return Outcome(request.label, False, f'stopped while repositioning: {moved.stopped}', moved.start,
                                moved.end, None, None, reposition=moved, reposition_distance=distance)
             try:
-                plan = self._again(arm, plan, primitives, speed)
+                plan = self._again(arm, plan, primitives, speed, move + 1 < MOVES)
             except Refused as error:
                 return Outcome(request.label, False, f'refused: {error}', arm.now(), arm.now(),
                                reposition=moved, reposition_distance=distance)
@@ -158,8 +162,10 @@ class Performer:
         return Outcome(request.label, success, message, tracking.start, tracking.end, plan, tracking,
                        reposition=moved, reposition_distance=distance)
 
-    def _again(self, arm, plan: Plan, primitives, speed: float) -> Plan:
-        """``plan`` from where the move to its start ended; otherwise chosen afresh there, not moving again."""
+    def _again(self, arm, plan: Plan, primitives, speed: float, move: bool) -> Plan:
+        """``plan`` from where the move to its start ended; otherwise chosen afresh there (with a move of its
+        own only if ``move``: the arm can end a move a little off its plan, and a start the model found
+        may then be just too far for the joints)."""
         pose, fingers = arm.pose(), arm.fingers()
         if pose is None or fingers is None:
             raise Refused('no driver: no tool pose or finger angles after repositioning')
@@ -168,9 +174,17 @@ class Performer:
             return replan(plan, position, rotation, fingers, arm.joints(), self.options.workspace)
         except Refused as error:
             again = choose(primitives, position, rotation, fingers, arm.joints(), self.options.workspace,
-                           self.options.mode, speed, self.options.limits, None, 0.0)
+                           self.options.mode, speed, self.options.limits, None,
+                           self.options.max_reposition if move else 0.0)
             again.notes.insert(0, f'{plan.notes[0]}, but {error}: chosen again from there')
             return again
+
+
+def joined(first: Tracking, second: Tracking) -> Tracking:
+    """Two trackings one after the other as one (two moves to a start: the outcome's ``reposition``)."""
+    offset = second.start - first.start
+    return Tracking(first.start, second.end, first.times + [t + offset for t in second.times],
+                    first.errors + second.errors, first.angle_errors + second.angle_errors, second.stopped)
 
 
 def stretches(repositioned: Sequence[bool]) -> List[List[int]]:
