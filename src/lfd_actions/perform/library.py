@@ -15,7 +15,9 @@ for it. ``choose`` plans one of them from the current pose:
 
 The plan is then followed on the arm's kinematic model; a plan the joints
 cannot follow (limits, singularities) gives way to the next candidate.
-Its speed is lowered, if need be, to stay within the speed limits.
+Its speed is lowered, if need be, to stay within the speed limits, and
+(``within_joint_speeds``, when it begins) for its joints to stay within
+``JOINT_SPEED_SHARE`` of theirs.
 """
 from __future__ import annotations
 

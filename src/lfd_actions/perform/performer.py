@@ -6,8 +6,10 @@ arm is in when its turn comes (``library.choose``) and follows it
 (``tracking.track``). When it fits only from another start, the hand is
 first moved there (the plan's ``reposition``, tracked as a plan is, with the
 same limits and stop rules), and the primitive planned again from where that
-move ended; the move is the outcome's ``reposition``, apart from the
-primitive's ``start``..``end``. A refused or failed primitive does not stop the rest;
+move ended (slowed, if need be, for its joints to keep within their
+speed limits: ``library.within_joint_speeds``); the move is the outcome's
+``reposition``, apart from the primitive's ``start``..``end``. If it no
+longer fits from there, one more move is allowed. A refused or failed primitive does not stop the rest;
 a stop (cancel, the operator taking over, the driver gone) ends the whole
 list, the primitives not yet begun answered as not performed.
 """
