@@ -10,9 +10,11 @@ from lfd_actions import rotations as rot
 from lfd_actions.arm import kinematics as kin
 from lfd_actions.arm.scene import connect, disconnect
 from lfd_actions.dataset import TOOL_POSITION, read_dataset
+from lfd_actions.perform import library as library_module
 from lfd_actions.perform.library import Library
-from lfd_actions.perform.performer import Performer, Request, stretches
-from lfd_actions.perform.primitive import Workspace, plan_from
+from lfd_actions.perform.performer import Performer, Request, joined, stretches
+from lfd_actions.perform.primitive import Refused, Workspace, plan_from
+from lfd_actions.perform.tracking import Tracking
 from lfd_actions.perform.simulated import DemonstratorView
 from watched_arm import watched_arm
 
@@ -99,3 +101,51 @@ def test_parts_are_segmented_in_runs_unbroken_by_a_repositioning():
     assert stretches([False, False]) == [[0, 1]]
     assert stretches([False, True, False]) == [[0], [1, 2]]
     assert stretches([True, True]) == [[0], [1]]
+
+
+class _Still:
+    """An arm at rest (what ``Performer._again`` reads of it: the pose, fingers and joints)."""
+
+    def __init__(self, joints):
+        tool = kin.tool_transform(joints)
+        self._pose, self._joints = (0.0, tool[:3, 3].copy(), tool[:3, :3].copy()), np.asarray(joints, float)
+
+    def pose(self):
+        return self._pose
+
+    def fingers(self):
+        return np.array([1.0, 1.0])
+
+    def joints(self):
+        return self._joints
+
+
+def test_a_primitive_that_no_longer_fits_where_the_move_ended_may_move_once_more(library, monkeypatch):
+    """The arm ends a move within the tracking's 2 mm of its end, and a start found just within the model's
+    4 mm may then be just outside: chosen afresh from there, with one more move (not refused)."""
+    arm = _Still(kin.HOME_JOINTS)
+    _, here, rotation = arm.pose()
+
+    def check(plan, joints):  # as if from exactly where the move ended the joints could follow nothing
+        return 'the arm cannot follow it' if np.linalg.norm(plan.positions[0] - here) < 0.005 else ''
+    monkeypatch.setattr(library_module, 'kinematic_check', check)
+    lifts = library.primitives('lift')
+    moved_there = plan_from(lifts[0], here, rotation, arm.fingers())
+    moved_there.notes = ['repositioned first: the hand moved 3 cm to a start from which it fits']
+    performer = Performer(library)
+    again = performer._again(arm, moved_there, lifts, 1.0, True)
+    assert again.reposition is not None, 'a second move'
+    assert np.linalg.norm(again.reposition.positions[-1] - here) >= 0.015
+    assert np.linalg.norm(again.positions[0] - again.reposition.positions[-1]) < 1e-6
+    assert again.notes[0].startswith('repositioned first: the hand moved 3 cm') and 'chosen again' in again.notes[0]
+    with pytest.raises(Refused):
+        performer._again(arm, moved_there, lifts, 1.0, False)
+
+
+def test_two_moves_are_one_repositioning():
+    first = Tracking(1.0, 2.0, [0.0, 0.5], [0.001, 0.002], [0.0, 0.0])
+    second = Tracking(2.5, 3.0, [0.0], [0.003], [0.1])
+    both = joined(first, second)
+    assert (both.start, both.end, both.times, both.max) == (1.0, 3.0, [0.0, 0.5, 1.5], 0.003)
+    assert both.errors == [0.001, 0.002, 0.003]
+    assert both.angle_errors == [0.0, 0.0, 0.1] and both.stopped == ''
