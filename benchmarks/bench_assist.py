@@ -98,6 +98,8 @@ def main(argv=None) -> int:
     parser.add_argument('--first-user', type=int, default=1)
     parser.add_argument('--seeds', type=int, default=10, help='scenes of the scripted operator')
     parser.add_argument('--changes', type=int, default=6, help='goal-change trials (users)')
+    parser.add_argument('--tasks', nargs='+', choices=TASKS, default=list(TASKS),
+                        help='the tasks to run (default both; the goal change and nobody rows run with any)')
     parser.add_argument('--workers', type=int, default=2)
     parser.add_argument('--output', help='write the figures as JSON here')
     parser.add_argument('--rows', help="report on the trials of an earlier --output instead of running them")
@@ -106,8 +108,9 @@ def main(argv=None) -> int:
     from lfd_actions.study.report import summarize, text
     from lfd_actions.study.trials_file import TrialRow, append_row, read_rows
     users = range(arguments.first_user, arguments.first_user + arguments.users)
-    jobs = [('user', name, u, a, 300.0) for name in TASKS for u in users for a in CONDITIONS]
-    jobs += [('scripted', name, s, a, 300.0) for name in TASKS for s in range(arguments.seeds) for a in CONDITIONS]
+    tasks = [name for name in TASKS if name in arguments.tasks]
+    jobs = [('user', name, u, a, 300.0) for name in tasks for u in users for a in CONDITIONS]
+    jobs += [('scripted', name, s, a, 300.0) for name in tasks for s in range(arguments.seeds) for a in CONDITIONS]
     jobs += [('change', 'stack_three', u, 'blend', 300.0) for u in users[:arguments.changes]]
     jobs += [('nobody', 'place_in_bowl', 0, 'blend', 30.0)]
     if arguments.rows:
@@ -140,9 +143,11 @@ def main(argv=None) -> int:
     met = {}
     print(f'{"trials":44s} {"done":>6s} {"median s":>9s} {"quartiles s":>14s} {"effort s":>9s} {"CPU/trial":>9s}')
     for kind in ('user', 'scripted'):
-        for name in TASKS:
+        for name in tasks:
             for assist in CONDITIONS:
                 mine = [r for r in rows if (r['kind'], r['task'], r['assist']) == (kind, name, assist)]
+                if not mine:
+                    continue
                 done = [r for r in mine if r['success']]
                 q = quartiles([r['seconds'] for r in done])
                 key = f'{name}/{"simulated users" if kind == "user" else "scripted operator"}/{assist}'
@@ -156,7 +161,7 @@ def main(argv=None) -> int:
                 effort = '-' if f['median_effort'] is None else f'{f["median_effort"]:.1f}'
                 print(f'{key:44s} {len(done):>3d}/{len(mine):<2d} {median:>9s} {quart:>14s} {effort:>9s} '
                       f'{f["cpu_s_per_trial"]:>8.2f}s')
-    for name in TASKS:
+    for name in tasks:
         users_figures = report['assistance'].get(f'{name}/{LAYOUT}/blend')
         scripted_rows = {a: [r for r in rows if (r['kind'], r['task'], r['assist']) == ('scripted', name, a)]
                          for a in CONDITIONS}
@@ -179,7 +184,7 @@ def main(argv=None) -> int:
         met[name] = ok
         print(f'{name}: simulated users time {t["lower_percent"]:.0f}% lower (p = {t["wilcoxon_p"]:.2g}), input effort '
               f'{e["lower_percent"]:.0f}% lower (p = {e["wilcoxon_p"]:.2g}), succeeded {success["none"]} -> '
-              f'{success["blend"]}; scripted operator {slower:+.1f}% with blend: {"met" if ok else "MISSED"}')
+              f'{success["blend"]}; scripted operator {"-" if slower is None else f"{slower:+.1f}%"} with blend: {"met" if ok else "MISSED"}')
     changes = [r for r in rows if r['kind'] == 'change']
     delays = [r['after_turn_s'] for r in changes if r['after_turn_s'] is not None]
     change_ok = bool(delays) and max(delays) <= 1.0 and len(delays) == len(changes)

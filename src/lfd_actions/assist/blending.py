@@ -93,19 +93,35 @@ def agreement(command: np.ndarray, way: np.ndarray, settings: BlendSettings) -> 
     return min(1.0, c / full)
 
 
-def _part(command: np.ndarray, way: np.ndarray, gain: float, share: float) -> np.ndarray:
+def _part(command: np.ndarray, way: np.ndarray, gain: float, share: float,
+          left: Optional[float] = None) -> np.ndarray:
     speed = float(np.linalg.norm(command))
     if speed == 0.0 or share == 0.0:
         return command
-    left = float(np.linalg.norm(way))
+    size = float(np.linalg.norm(way))
+    left = size if left is None else left
     assisted_speed = min(speed, gain * left)
-    assisted = np.zeros(3) if left == 0.0 else way / left * assisted_speed
+    assisted = np.zeros(3) if size == 0.0 else way / size * assisted_speed
     out = (1.0 - share) * command + share * assisted
     size = float(np.linalg.norm(out))
     if size == 0.0:
         return out
     # The direction blended, the speed blended too: turning the command does not slow it.
     return out * ((1.0 - share) * speed + share * assisted_speed) / size
+
+
+def way_left(goal: Goal, position: np.ndarray, way: np.ndarray, over_radius: float = OVER_RADIUS) -> float:
+    """How far the assisted ``way`` still goes to ``goal`` (m): what the hand is braked by.
+
+    A way up first (the hand below the goal's clearance, away from it across the table)
+    goes on across once the hand is high enough: it is braked by the whole of it, up and
+    across, not as if the hand were to stop at the top of the rise. Any other way ends at
+    the goal (or, with up and down the operator's, over it): its own length.
+    """
+    across = float(np.hypot(*(np.asarray(goal.position, float) - np.asarray(position, float))[:2]))
+    if way[0] == 0.0 and way[1] == 0.0 and way[2] > 0.0 and across > over_radius:
+        return float(way[2]) + across
+    return float(np.linalg.norm(way))
 
 
 def _vertical(way: np.ndarray, command: np.ndarray) -> np.ndarray:
@@ -150,7 +166,7 @@ def blend(command: Sequence[float], position: np.ndarray, rotation: np.ndarray, 
     if best.rotation is not None:
         c_angular = _confidence(best, turn_ways, probabilities, goals, s)
         a_angular = arbitration(c_angular, s) * agreement(w, turn_ways[best.name], s) if np.any(w) else 0.0
-    out_v = _part(v, way, s.position_gain, a_linear)
+    out_v = _part(v, way, s.position_gain, a_linear, way_left(best, position, way, s.over_radius))
     out_w = _part(w, turn_ways.get(best.name, np.zeros(3)), s.turn_gain, a_angular)
     assisted = best if (a_linear or a_angular) else None
     return Blended(tuple(float(x) for x in out_v) + tuple(float(x) for x in out_w), assisted,

@@ -41,7 +41,7 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .policy import HOLD_RADIUS, HOLD_TURN, Goal, cosine, turn_error
+from .policy import HOLD_RADIUS, HOLD_TURN, Goal, cosine, position_error, turn_error
 
 FREE = 'free'
 # The live recogniser's labels (arm.plans.PRIMITIVES) that say which kind of goal is near:
@@ -109,12 +109,22 @@ class Intent:
         for goal in self.goals:
             cost = 0.0
             if speed:
-                c = cosine(v, self._straight(goal, position))
+                c = self._agreement(v, goal, position)
                 cost += s.linear_weight * speed * (1.0 - (s.free_agreement if c is None else c))
             if rate:
                 c = None if goal.rotation is None else cosine(w, turn_error(goal, rotation, HOLD_TURN / 2))
                 cost += s.angular_weight * rate * (1.0 - (s.free_agreement if c is None else c))
             self.scores[goal.name] -= cost * dt
+
+    @classmethod
+    def _agreement(cls, v: np.ndarray, goal: Goal, position: np.ndarray) -> Optional[float]:
+        """cos of the angle between the command and the nearer of the straight line and the way to ``goal``."""
+        straight = cls._straight(goal, position)
+        c = cosine(v, straight)
+        if c is None:
+            return None
+        way = cosine(v, position_error(goal, position))
+        return c if way is None else max(c, way)
 
     @staticmethod
     def _straight(goal: Goal, position: np.ndarray) -> np.ndarray:

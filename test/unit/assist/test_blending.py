@@ -131,6 +131,23 @@ def test_centring_over_a_goal_is_braked_by_what_is_left_across():
     assert norm(out.command[:3]) == pytest.approx(braked) and out.command[2] == 0.0
 
 
+def test_a_rise_to_the_clearance_is_not_braked_as_if_the_hand_stopped_there():
+    # Holding a block low beside the stack, the operator lifting: the way is up to the clearance, then
+    # across. Near the top of the rise the hand still has the whole way across to go: it is braked by
+    # that, not by the centimetre left up (braked by that, a lift slowed to a crawl just under the
+    # clearance; on the development users it cost stack_three's lifts time, 2026-12-24).
+    place = Goal('place block_1 on block_2', 'place', np.array([0.5, 0.1, 0.12]), item='block_1',
+                 target='block_2', clearance=0.2)
+    lifting = (0.0, 0.0, 0.08, 0.0, 0.0, 0.0)
+    low = np.array([0.3, 0.1, 0.19])  # 1 cm under the clearance, 20 cm across from the place
+    out = blend(lifting, low, DOWN, [place], {place.name: 0.95, 'free': 0.05})
+    assert out.share[0] == pytest.approx(S.most)
+    assert out.command[:3] == pytest.approx((0.0, 0.0, 0.08))  # up at the operator's speed
+    over = np.array([0.5, 0.1, 0.125])  # over the place, 5 mm above it, lowering: braked by the 5 mm
+    down = blend((0.0, 0.0, -0.02, 0.0, 0.0, 0.0), over, DOWN, [place], {place.name: 0.95, 'free': 0.05})
+    assert norm(down.command[:3]) == pytest.approx((1 - S.most) * 0.02 + S.most * S.position_gain * 0.005)
+
+
 def test_goals_in_the_same_direction_add_up_their_confidence():
     behind = Goal('grasp block_3', 'grasp', GOAL.position + [0.1, 0.0, 0.0], DOWN, item='block_3')
     split = {GOAL.name: 0.45, behind.name: 0.45, 'free': 0.1}

@@ -121,3 +121,19 @@ def test_goals_that_stay_keep_their_scores_and_new_ones_start_even():
     assert RIGHT.name not in intent.scores
     intent.update([], HAND, DOWN, (0, 0, 0), (0, 0, 0), TICK)
     assert intent.best() == (None, 0.0)
+
+
+def test_lifting_a_held_block_beside_a_place_is_heading_for_it():
+    # Holding a block low beside the stack, a little over the place (so the straight line to it leads
+    # across and down) but under the height at which the block clears the scene: lifting is the way
+    # there (up first, then across), and is evidence for the place, not against it.
+    place = Goal('place block_3 on block_1', 'place', np.array([0.5, 0.1, 0.12]), item='block_3',
+                 target='block_1', clearance=0.2)
+    intent = Intent()
+    drive(intent, [place], (0.0, 0.0, 0.05), 1.0, position=np.array([0.3, 0.1, 0.15]))
+    lifted = intent.probabilities()
+    assert lifted[place.name] > 0.6 > lifted[FREE]
+    # Lowering there leads down, the way never does: it is no more than the straight line says.
+    intent = Intent()
+    drive(intent, [place], (0.0, 0.0, -0.05), 1.0, position=np.array([0.3, 0.1, 0.15]))
+    assert intent.probabilities()[place.name] < lifted[place.name] - 0.2
