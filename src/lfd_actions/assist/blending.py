@@ -9,7 +9,8 @@ linear and the angular part of the twist each (``v`` the operator's part,
 * ``u`` points the way ``policy`` takes the hand to the most likely goal
   (not down onto what stands beside it), at the operator's own speed,
   slower near the goal (``position_gain`` / ``turn_gain`` times the
-  distance left: the hand is braked as it comes to the goal), and is zero
+  distance left, ``way_left``: the hand is braked as it comes to the goal,
+  not at the top of a rise that goes on across), and is zero
   at the goal. ``out`` keeps the
   blended direction at the blended speed ``(1 - a) |v| + a |u|``, so
   ``|out| <= |v|``: never faster than the operator's command, and no input

@@ -9,7 +9,10 @@ command (the teleop's twist before any assistance), and it adds evidence:
   blending (Dragan and Srinivasa 2013, the distance left as the cost to
   go): moving the hand by ``ds`` at an angle ``theta`` to the straight line
   to a goal costs that goal ``linear_weight * ds * (1 - cos theta)``
-  (nothing when heading straight for it); turning the wrist likewise with
+  (nothing when heading straight for it); from low beside a goal, where
+  ``policy.position_error`` leads up first, the angle to that way up counts
+  if it is the smaller (lifting a held block to carry it over is heading for
+  the places across the table, not away from them); turning the wrist likewise with
   ``angular_weight`` and ``policy.turn_error``. ``FREE`` explains every
   command as well as a goal off by ``acos(free_agreement)`` would, and so
   does a goal the hand is already at (within half of ``policy.HOLD_RADIUS``),
@@ -118,13 +121,16 @@ class Intent:
 
     @classmethod
     def _agreement(cls, v: np.ndarray, goal: Goal, position: np.ndarray) -> Optional[float]:
-        """cos of the angle between the command and the nearer of the straight line and the way to ``goal``."""
+        """cos of the angle between the command and the straight line to ``goal``, or the way up first."""
         straight = cls._straight(goal, position)
         c = cosine(v, straight)
         if c is None:
             return None
-        way = cosine(v, position_error(goal, position))
-        return c if way is None else max(c, way)
+        way = position_error(goal, position)
+        if way[0] != 0.0 or way[1] != 0.0 or not way[2] > 0.0:
+            return c  # not a way up first: the straight line says it
+        up = cosine(v, way)
+        return c if up is None else max(c, up)
 
     @staticmethod
     def _straight(goal: Goal, position: np.ndarray) -> np.ndarray:
