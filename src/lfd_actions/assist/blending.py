@@ -45,7 +45,7 @@ class BlendSettings:
     threshold: float = 0.5  # confidence up to which a = 0
     full: float = 0.8  # confidence from which a = most
     most: float = 0.8  # the largest share of the assistance: the operator keeps 1 - most at least
-    agree_full: float = 45.0  # deg: the operator's part this close to the way gets the full a
+    agree_full: float = 60.0  # deg: the operator's part this close to the way gets the full a
     same_way: float = 20.0  # deg: goals whose ways agree this well count for the best one's confidence
     position_gain: float = 3.0  # 1/s: the assistance's speed near a goal, per metre left
     turn_gain: float = 2.0  # 1/s, per radian left
