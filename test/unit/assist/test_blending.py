@@ -32,7 +32,8 @@ def test_the_arbitration_curve():
 def test_agreement_is_full_near_the_way_and_nothing_against_it():
     way = np.array([1.0, 0.0, 0.0])
     assert agreement(np.array([1.0, 0.5, 0.0]), way, S) == 1.0  # 27 deg
-    assert 0.0 < agreement(np.array([1.0, 1.5, 0.0]), way, S) < 1.0  # 56 deg
+    assert agreement(np.array([1.0, 1.5, 0.0]), way, S) == 1.0  # 56 deg
+    assert 0.0 < agreement(np.array([1.0, 3.0, 0.0]), way, S) < 1.0  # 72 deg
     assert agreement(np.array([0.0, 1.0, 0.0]), way, S) == 0.0
     assert agreement(np.array([-1.0, 0.2, 0.0]), way, S) == 0.0
     assert agreement(way, np.zeros(3), S) == 1.0  # at the goal: nothing to disagree with
