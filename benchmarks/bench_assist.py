@@ -6,8 +6,10 @@ Joy -> teleop core -> assistance (``assist.Assistant``, as ``xbox_teleop
 ~assist``) -> simulated arm -> the task's detector, on simulated time, with
 the Xbox pad's layout. Rows:
 
-* 20 simulated users (``study.simulated_user``, users 1 to 20: the
-  reported fold; the method's settings were chosen on users 101 to 120) x
+* 20 simulated users (``study.simulated_user``, users 1 to 20 by default,
+  ``--first-user`` for others; the method's settings were chosen on users
+  101 to 120, and users 201 to 220 are the report fold of the second round,
+  docs/benchmarks.md) x
   ``place_in_bowl`` and ``stack_three`` x assist none and blend, each user on
   the scene of its own seed in both conditions: paired by participant and
   scene;
@@ -23,7 +25,9 @@ Targets (docs/benchmarks.md): simulated users' median time 25% lower and
 input effort 30% lower with blend, success not lower, paired Wilcoxon
 p < 0.01, both tasks; the scripted operator at most 5% slower; assistance
 towards the old goal over within 1.0 s of turning; nobody at the pad, no
-motion. ``./env.sh python benchmarks/bench_assist.py`` (make bench runs it).
+motion. ``./env.sh python benchmarks/bench_assist.py`` (make bench runs it);
+``--tasks stack_three`` runs one task's rows (and the goal change and nobody
+rows), ``--workers 1`` one trial at a time.
 """
 from __future__ import annotations
 
@@ -182,9 +186,10 @@ def main(argv=None) -> int:
               and e['wilcoxon_p'] is not None and e['wilcoxon_p'] < 0.01 and success['blend'] >= success['none']
               and slower is not None and slower <= 5.0)
         met[name] = ok
+        scripted_change = '-' if slower is None else f'{slower:+.1f}%'
         print(f'{name}: simulated users time {t["lower_percent"]:.0f}% lower (p = {t["wilcoxon_p"]:.2g}), input effort '
               f'{e["lower_percent"]:.0f}% lower (p = {e["wilcoxon_p"]:.2g}), succeeded {success["none"]} -> '
-              f'{success["blend"]}; scripted operator {"-" if slower is None else f"{slower:+.1f}%"} with blend: {"met" if ok else "MISSED"}')
+              f'{success["blend"]}; scripted operator {scripted_change} with blend: {"met" if ok else "MISSED"}')
     changes = [r for r in rows if r['kind'] == 'change']
     delays = [r['after_turn_s'] for r in changes if r['after_turn_s'] is not None]
     change_ok = bool(delays) and max(delays) <= 1.0 and len(delays) == len(changes)
