@@ -9,7 +9,10 @@ command (the teleop's twist before any assistance), and it adds evidence:
   blending (Dragan and Srinivasa 2013, the distance left as the cost to
   go): moving the hand by ``ds`` at an angle ``theta`` to the straight line
   to a goal costs that goal ``linear_weight * ds * (1 - cos theta)``
-  (nothing when heading straight for it); turning the wrist likewise with
+  (nothing when heading straight for it); from low beside a goal, where
+  ``policy.position_error`` leads up first, the angle to that way up counts
+  if it is the smaller (lifting a held block to carry it over is heading for
+  the places across the table, not away from them); turning the wrist likewise with
   ``angular_weight`` and ``policy.turn_error``. ``FREE`` explains every
   command as well as a goal off by ``acos(free_agreement)`` would, and so
   does a goal the hand is already at (within half of ``policy.HOLD_RADIUS``),
@@ -41,7 +44,7 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .policy import HOLD_RADIUS, HOLD_TURN, Goal, cosine, turn_error
+from .policy import HOLD_RADIUS, HOLD_TURN, Goal, cosine, position_error, turn_error
 
 FREE = 'free'
 # The live recogniser's labels (arm.plans.PRIMITIVES) that say which kind of goal is near:
@@ -109,12 +112,25 @@ class Intent:
         for goal in self.goals:
             cost = 0.0
             if speed:
-                c = cosine(v, self._straight(goal, position))
+                c = self._agreement(v, goal, position)
                 cost += s.linear_weight * speed * (1.0 - (s.free_agreement if c is None else c))
             if rate:
                 c = None if goal.rotation is None else cosine(w, turn_error(goal, rotation, HOLD_TURN / 2))
                 cost += s.angular_weight * rate * (1.0 - (s.free_agreement if c is None else c))
             self.scores[goal.name] -= cost * dt
+
+    @classmethod
+    def _agreement(cls, v: np.ndarray, goal: Goal, position: np.ndarray) -> Optional[float]:
+        """cos of the angle between the command and the straight line to ``goal``, or the way up first."""
+        straight = cls._straight(goal, position)
+        c = cosine(v, straight)
+        if c is None:
+            return None
+        way = position_error(goal, position)
+        if way[0] != 0.0 or way[1] != 0.0 or not way[2] > 0.0:
+            return c  # not a way up first: the straight line says it
+        up = cosine(v, way)
+        return c if up is None else max(c, up)
 
     @staticmethod
     def _straight(goal: Goal, position: np.ndarray) -> np.ndarray:
