@@ -37,7 +37,7 @@ from typing import Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .policy import HOLD_RADIUS, HOLD_TURN, OVER_RADIUS, Goal, cosine, position_error, turn_error
+from .policy import HOLD_RADIUS, HOLD_TURN, OVER_RADIUS, Goal, cosine, position_error, rises_first, turn_error
 
 
 @dataclass(frozen=True)
@@ -120,7 +120,7 @@ def way_left(goal: Goal, position: np.ndarray, way: np.ndarray, over_radius: flo
     the goal (or, with up and down the operator's, over it): its own length.
     """
     across = float(np.hypot(*(np.asarray(goal.position, float) - np.asarray(position, float))[:2]))
-    if way[0] == 0.0 and way[1] == 0.0 and way[2] > 0.0 and across > over_radius:
+    if rises_first(way) and across > over_radius:
         return float(way[2]) + across
     return float(np.linalg.norm(way))
 

@@ -44,7 +44,7 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .policy import HOLD_RADIUS, HOLD_TURN, Goal, cosine, position_error, turn_error
+from .policy import HOLD_RADIUS, HOLD_TURN, Goal, cosine, position_error, rises_first, turn_error
 
 FREE = 'free'
 # The live recogniser's labels (arm.plans.PRIMITIVES) that say which kind of goal is near:
@@ -127,7 +127,7 @@ class Intent:
         if c is None:
             return None
         way = position_error(goal, position)
-        if way[0] != 0.0 or way[1] != 0.0 or not way[2] > 0.0:
+        if not rises_first(way):
             return c  # not a way up first: the straight line says it
         up = cosine(v, way)
         return c if up is None else max(c, up)

@@ -64,6 +64,12 @@ def position_error(goal: Goal, position: np.ndarray, over_radius: float = OVER_R
     return np.array([error[0], error[1], max(error[2], 0.0)])
 
 
+def rises_first(way: np.ndarray) -> bool:
+    """Whether ``way`` (``position_error``'s) is the way up first: straight up to the goal's clearance,
+    from below it and away from the goal across the table, to go on across once high enough."""
+    return bool(way[0] == 0.0 and way[1] == 0.0 and way[2] > 0.0)
+
+
 def turn_error(goal: Goal, rotation: np.ndarray, hold_turn: float = HOLD_TURN) -> np.ndarray:
     """The rotation vector (rad, base frame) from the hand's orientation to ``goal``'s; 0 for any."""
     if goal.rotation is None:
