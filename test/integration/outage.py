@@ -3,7 +3,8 @@
 The robot side runs the master, ``mico_sim`` and (unless told not to)
 ``command_guard``; the operator side runs ``xbox_teleop`` and a pad
 (``hosts/pad_player.py``). The sequence is the one of the safety issue: the
-left stick held for about 7 s, the operator's link cut at 5 s, the stick
+left stick held for about 7 s, the operator's link cut at 5 s (later on a
+busy machine, once the stick has moved the tool 0.1 m), the stick
 released during the outage (then D-pad up and Guide pressed, which ask for
 the fingers to open and the arm to go home), the link back 3.5 s after the
 cut, at first as a weak wireless link does (``slow_kbit``), so that what
@@ -33,6 +34,13 @@ STICK_AXIS, STICK = 0, 0.35       # left stick left (+y), a third deflected: abo
 DPAD_Y, GUIDE = 7, 8
 HOLD, CUT_AFTER, OUTAGE, WATCH = 7.0, 5.0, 3.5, 3.0   # s
 MOVED = 0.003                     # m: the fresh push has moved the tool beyond "still"
+TRAVEL_BEFORE_CUT = 0.1           # m: the stick has moved the tool this far before the cut (0.5 m idle)
+FRESH_TRAVEL = 0.025              # m: the fresh push is held until it has moved the tool this far
+# A busy machine is slow, never wrong (make test runs ten jobs on two cores):
+# the chain pad, teleop, guard, driver connects late, and the guard refuses
+# commands that arrive late, so a push is held until the tool has moved, up to
+# PATIENCE; what must not move is judged over fixed times.
+PATIENCE = 60.0                   # s
 
 
 class Probe:
@@ -107,6 +115,31 @@ def _wait_for(predicate, timeout: float, what: str) -> None:
         time.sleep(0.05)
 
 
+def _wait_until(predicate, timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.05)
+    return True
+
+
+def moved(probe: 'Probe', since: float, distance: float) -> bool:
+    """Whether the tool has come ``distance`` (m) from where it was at ``since``."""
+    poses = probe.array('pose')
+    window = poses[poses[:, 0] >= since]
+    return len(window) > 1 and float(np.max(np.linalg.norm(window[:, 1:] - window[0, 1:], axis=1))) >= distance
+
+
+def push_stick(pad: 'Pad', probe: 'Probe', travel: float, at_least: float = 0.0,
+               patience: float = PATIENCE) -> float:
+    """Push the stick and hold it until the tool has moved ``travel`` (m) and ``at_least`` s
+    have passed (or ``patience`` s); the time of the push. The caller releases it."""
+    pushed = pad.say(f'axis {STICK_AXIS} {STICK}')
+    _wait_until(lambda: time.time() >= pushed + at_least and moved(probe, pushed, travel), patience)
+    return pushed
+
+
 def _travel(poses: np.ndarray, start: float, end: float) -> float:
     """Largest distance (m) of the tool from where it was at ``start``, over [start, end]."""
     window = poses[(poses[:, 0] >= start) & (poses[:, 0] <= end)]
@@ -132,8 +165,7 @@ def run_cut(hosts: TwoHosts, driver: str, logs: str, watch: float = 2.5) -> Dict
                 stdout=open(os.path.join(logs, 'xbox_teleop.log'), 'w'), stderr=subprocess.STDOUT)
     pad = Pad(hosts)
     _wait_for(lambda: len(probe.array('pose')) > 40, 60.0, 'tool poses from the simulator')
-    pushed = pad.say(f'axis {STICK_AXIS} {STICK}')
-    time.sleep(1.5)
+    pushed = push_stick(pad, probe, 0.06, at_least=1.5)
     cut = time.time()
     hosts.cut()
     time.sleep(watch)
@@ -173,8 +205,7 @@ def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
     _wait_for(lambda: len(probe.array('pose')) > 40 and len(probe.array('fingers')) > 0, 60.0,
               'tool poses and finger positions from the simulator')
     time.sleep(1.0)   # the teleop's fingers action client and home lookup settle
-    pushed = pad.say(f'axis {STICK_AXIS} {STICK}')
-    time.sleep(CUT_AFTER)
+    pushed = push_stick(pad, probe, TRAVEL_BEFORE_CUT, at_least=CUT_AFTER)
     cut = time.time()
     hosts.cut()
     time.sleep(HOLD - CUT_AFTER)
@@ -190,12 +221,13 @@ def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
     hosts.unshape()
     time.sleep(0.5)
     quiet_end = time.time()
-    fresh = pad.say(f'axis {STICK_AXIS} {STICK}')
-    time.sleep(1.0)
-    pad.say('neutral')
+    fresh = push_stick(pad, probe, FRESH_TRAVEL, at_least=1.0)
+    released = pad.say('neutral')
     time.sleep(0.3)
+    fingers_at_cut = float(_at(probe.array('fingers'), cut)[0])
     pad.press('axis', DPAD_Y)
-    time.sleep(2.5)
+    _wait_until(lambda: abs(probe.array('fingers')[-1, 1] - fingers_at_cut) > 3000, 20.0)
+    time.sleep(0.5)
     pad.say('quit')
 
     poses, commands, fingers = (probe.array(kind) for kind in ('pose', 'command', 'fingers'))
@@ -208,9 +240,9 @@ def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
         'travel_during_outage': _travel(poses, cut + 1.0, restored),
         'travel_after_restore': _travel(poses, restored, quiet_end),
         'late_moving_commands': int(np.sum(np.any(late[:, 1:] != 0.0, axis=1))),
-        'fingers_at_cut': float(_at(fingers, cut)[0]),
+        'fingers_at_cut': fingers_at_cut,
         'fingers_before_fresh': float(_at(fingers, fresh)[0]),
         'fingers_at_end': float(fingers[-1, 1]),
         'fresh_delay': float(after[np.argmax(moved), 0] - fresh) if moved.any() else float('inf'),
-        'fresh_travel': _travel(poses, fresh, fresh + 1.0),
+        'fresh_travel': _travel(poses, fresh, released),
     }

@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from outage import DPAD_Y, HERE, STICK, STICK_AXIS, Pad, Probe, _travel, _wait_for
+from outage import DPAD_Y, HERE, Pad, Probe, _travel, _wait_for, push_stick
 from two_hosts import OPERATOR, ROBOT, OneHost
 
 OPEN_BELOW = 1000.0  # counts: open is 100, the simulator starts closed (7200)
@@ -26,14 +26,15 @@ def _start_driver(hosts, log):
 
 
 def _drive_and_open(pad, probe):
-    """Push the stick for a second, then D-pad up; the travel (m) and the fingers at the end."""
-    pushed = pad.say(f'axis {STICK_AXIS} {STICK}')
-    time.sleep(1.0)
+    """Push the stick for a second (or until it moves the tool 3 cm, on a busy machine up to a
+    minute: the teleop's publisher connects to the new driver late), then D-pad up; the travel
+    (m) and the fingers at the end."""
+    pushed = push_stick(pad, probe, 0.03, at_least=1.0)
     released = pad.say('neutral')
     time.sleep(0.3)
     pad.press('axis', DPAD_Y)
     opened = time.time()
-    _wait_for(lambda: probe.array('fingers')[-1, 1] < OPEN_BELOW, 20.0,
+    _wait_for(lambda: probe.array('fingers')[-1, 1] < OPEN_BELOW, 60.0,
               'the fingers to open after D-pad up')
     fingers = probe.array('fingers')
     return _travel(probe.array('pose'), pushed, released), fingers[fingers[:, 0] > opened]

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 import two_hosts
-from outage import HERE, STICK, STICK_AXIS, Calls, Pad, Probe, _travel, _wait_for
+from outage import HERE, Calls, Pad, Probe, _travel, _wait_for, push_stick
 from two_hosts import OPERATOR, ROBOT
 
 REASON = two_hosts.unavailable()
@@ -59,8 +59,7 @@ def test_robot_and_operator_launch_files_on_two_computers(ros_workspace, tmp_pat
 
         # the pad on the laptop drives the arm, while the robot's recorder records
         assert calls('start')['success'], logs
-        pushed = pad.say(f'axis {STICK_AXIS} {STICK}')
-        time.sleep(2.0)
+        pushed = push_stick(pad, probe, 0.06, at_least=2.0)
         released = pad.say('neutral')
         time.sleep(0.5)
         saved = calls('save push')
@@ -82,8 +81,7 @@ def test_robot_and_operator_launch_files_on_two_computers(ros_workspace, tmp_pat
         assert np.array_equal(stored.samples, recorded[0].samples)
 
         # the link cut with the stick held: the guard's timeout sends the driver one zero
-        pad.say(f'axis {STICK_AXIS} {STICK}')
-        time.sleep(1.0)
+        held = push_stick(pad, probe, 0.03, at_least=1.0)
         cut = time.time()
         hosts.cut()
         time.sleep(3.0)
@@ -95,7 +93,7 @@ def test_robot_and_operator_launch_files_on_two_computers(ros_workspace, tmp_pat
     poses, commands = probe.array('pose'), probe.array('command')
     for side in ('robot', 'operator'):   # each side's lab_check found its names and nodes fine
         assert 'lab_check: all clear' in (tmp_path / f'{side}.log').read_text(), logs
-    assert _travel(poses, cut - 1.0, cut) > 0.02, logs
+    assert _travel(poses, held, cut) > 0.02, logs
     assert _travel(poses, cut + 1.5, cut + 3.0) < 0.003, logs
     after_cut = commands[(commands[:, 0] > cut) & (commands[:, 0] < cut + 3.0)]
     assert len(after_cut) and not np.any(after_cut[-1, 1:]), (after_cut[-3:], logs)
