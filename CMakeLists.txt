@@ -54,6 +54,7 @@ catkin_install_python(PROGRAMS
   scripts/lab_check
   scripts/learn_task
   scripts/mico_sim
+  scripts/pad
   scripts/recognize_live
   scripts/perform
   scripts/perform_action

@@ -7,7 +7,8 @@ fresh ``HOME``: a ``roslaunch`` line is started in the background (its own
 terminal in the README) and must still be running at the end; every other line
 runs to completion and must exit 0. Before a command the test waits, as a
 person waits for a terminal to come up, for what the command uses: the service
-of ``rosservice call``, a subscriber on the topic of ``rostopic pub``. No sleeps.
+of ``rosservice call``, a subscriber on the topic of ``rostopic pub`` (``pad``
+waits for its listeners itself). No sleeps.
 
 Then the answers must make sense: no service answers ``success: False``; the
 classifier names a demonstration as it was saved; a confirmation adds one line
@@ -58,7 +59,7 @@ def test_the_walkthrough_has_the_steps_of_a_session():
         commands = walkthrough_commands(handle.read())
     joined = '\n'.join(commands)
     for step in ('roslaunch lfd_actions sim.launch', 'roslaunch lfd_actions teleop.launch',
-                 'roslaunch lfd_actions record.launch', 'rostopic pub', 'classify_action -d'):
+                 'roslaunch lfd_actions record.launch', 'rosrun lfd_actions pad', 'classify_action -d'):
         assert step in joined, f'the walkthrough lacks {step!r}'
     services = {service_of(command) for command in commands}
     assert {'/record_demonstration/start', '/record_demonstration/stop',
@@ -224,8 +225,8 @@ def test_the_walkthrough_runs_against_the_simulator(ros_workspace, tmp_path):
     with open(path) as handle:
         labels = [line.rstrip('\n').rsplit(',', 1)[-1] for line in handle]
     assert labels == [label for _, label in saved]
-    # "hold LT for 3 s (the hand rises)": each held trigger reached the arm (once,
-    # on a busy machine, a hold timed from rostopic's start delivered nothing).
+    # "hold LT for 3 s (the hand rises)": each held trigger reached the arm (on a
+    # busy machine, rostopic pub's holds once delivered nothing: it waits 5 s at most).
     for demo in read_dataset(path):
         if 'lift' in demo.label.split('|'):
             rise = demo.tool_positions[-1, 2] - demo.tool_positions[0, 2]

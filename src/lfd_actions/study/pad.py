@@ -15,13 +15,18 @@ the teleop, reading them through the same layout, gets just that.
 * Only entries of the layout's current control ``mode`` are used; the
   operator switches modes itself (``next_mode``).
 * Everything else rests: sticks at 0, triggers (``trigger_axes``) at +1.
+
+``parse_step`` and ``pad_readings`` are the ``pad`` command's: steps typed
+as ``linear_z:3`` (up at full speed for 3 s) or ``fingers_open:2``, played
+through the same layout.
 """
 from __future__ import annotations
 
 import math
-from typing import Dict, Iterable, List, Optional, Tuple
+from dataclasses import dataclass, field
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
-from ..teleop.joy_layout import MOTION_TARGETS, PRESS_THRESHOLD, Entry, Layout
+from ..teleop.joy_layout import ACTION_TARGETS, ARM_TARGETS, MOTION_TARGETS, PRESS_THRESHOLD, Entry, Layout
 
 Reading = Tuple[List[float], List[int]]
 BUTTON_THRESHOLD = 0.15
@@ -103,3 +108,69 @@ class PadPlayer:
                 axes[entry.index] = reading
                 return
         raise ValueError(f'{entry.describe()} can never be pressed')
+
+
+# A pad played from a terminal (the ``pad`` command): steps of what the teleop
+# is to do, each held for a time, as a person without a pad would script it.
+MAX_STEP = 600.0  # s: a longer step is a typing mistake
+
+
+@dataclass(frozen=True)
+class PadStep:
+    """``fractions`` of full speed and ``presses`` held for ``seconds``; both empty: rest."""
+
+    seconds: float
+    fractions: Dict[str, float] = field(default_factory=dict)
+    presses: Tuple[str, ...] = ()
+
+
+def parse_step(word: str) -> PadStep:
+    """One step, ``TARGET[=FRACTION][,TARGET...]:SECONDS`` or ``rest:SECONDS``.
+
+    A motion target (``linear_x`` .. ``angular_z``) runs at FRACTION of full
+    speed (-1 to 1, default 1); an action target (``fingers_open``, ``home``,
+    ...) is pressed. ValueError says what is wrong with the word.
+    """
+    what, colon, seconds_text = word.rpartition(':')
+    if not colon or not what:
+        raise ValueError(f'{word!r}: a step is TARGET[=FRACTION][,TARGET...]:SECONDS, '
+                         'for example linear_z:3 or fingers_open:2')
+    try:
+        seconds = float(seconds_text)
+    except ValueError:
+        raise ValueError(f'{word!r}: {seconds_text!r} is not a number of seconds') from None
+    if not 0.0 < seconds <= MAX_STEP:
+        raise ValueError(f'{word!r}: a step lasts more than 0 and at most {MAX_STEP:g} s')
+    if what == 'rest':
+        return PadStep(seconds)
+    fractions: Dict[str, float] = {}
+    presses: List[str] = []
+    for item in what.split(','):
+        target, equals, fraction_text = item.partition('=')
+        if target in ARM_TARGETS:
+            try:
+                fraction = float(fraction_text) if equals else 1.0
+            except ValueError:
+                raise ValueError(f'{word!r}: {fraction_text!r} is not a fraction of full speed') from None
+            if not -1.0 <= fraction <= 1.0 or math.isnan(fraction):
+                raise ValueError(f'{word!r}: {target} takes a fraction of full speed from -1 to 1')
+            fractions[target] = fraction
+        elif target in ACTION_TARGETS and target not in ('deadman', 'mode_switch'):
+            if equals:
+                raise ValueError(f'{word!r}: {target} is pressed, it takes no fraction')
+            presses.append(target)
+        else:
+            raise ValueError(f'{word!r}: unknown target {target!r} (motion: {", ".join(ARM_TARGETS)}; '
+                             f'pressed: {", ".join(t for t in ACTION_TARGETS if t not in ("deadman", "mode_switch"))})')
+    return PadStep(seconds, fractions, tuple(presses))
+
+
+def pad_readings(player: PadPlayer, steps: Sequence[PadStep], rate: float,
+                 mode: str = '') -> List[Reading]:
+    """The Joy readings, one per tick at ``rate`` (Hz), that play ``steps``; ValueError for a
+    target the layout does not map."""
+    readings: List[Reading] = []
+    for step in steps:
+        reading = player.reading(step.fractions, step.presses, mode)
+        readings.extend([reading] * max(1, int(round(step.seconds * rate))))
+    return readings

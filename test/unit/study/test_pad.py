@@ -1,7 +1,7 @@
 """Playing the pad: the readings the teleop turns back into the speeds and presses asked for."""
 import pytest
 
-from lfd_actions.study.pad import PadPlayer
+from lfd_actions.study.pad import PadPlayer, pad_readings, parse_step
 from lfd_actions.teleop.config import TeleopSettings
 from lfd_actions.teleop.core import TeleopCore
 from lfd_actions.teleop.joy_layout import load_layout
@@ -60,3 +60,55 @@ def test_the_rest_reading_is_no_input():
         assert not joy_active(axes, buttons, layout.trigger_axes)
         assert joy_active(*PadPlayer(layout).reading({'linear_x': 0.3}, mode=layout.modes[0] if layout.modes
                                                       else ''), layout.trigger_axes)
+
+
+@pytest.mark.parametrize('word, seconds, fractions, presses', [
+    ('linear_z:3', 3.0, {'linear_z': 1.0}, ()),
+    ('linear_z=-1:2.5', 2.5, {'linear_z': -1.0}, ()),
+    ('linear_x=0.5,linear_z=0.25:2', 2.0, {'linear_x': 0.5, 'linear_z': 0.25}, ()),
+    ('fingers_open:2', 2.0, {}, ('fingers_open',)),
+    ('home,linear_y=-0.3:1', 1.0, {'linear_y': -0.3}, ('home',)),
+    ('rest:0.5', 0.5, {}, ()),
+])
+def test_a_typed_step_names_targets_and_a_time(word, seconds, fractions, presses):
+    step = parse_step(word)
+    assert (step.seconds, step.fractions, step.presses) == (seconds, fractions, presses)
+
+
+@pytest.mark.parametrize('word, message', [
+    ('linear_z', 'a step is TARGET'),
+    (':3', 'a step is TARGET'),
+    ('linear_z:soon', "'soon' is not a number of seconds"),
+    ('linear_z:0', 'more than 0'),
+    ('linear_z:900', 'at most 600'),
+    ('linear_z=2:1', 'from -1 to 1'),
+    ('linear_z=fast:1', "'fast' is not a fraction"),
+    ('fingers_open=0.5:1', 'takes no fraction'),
+    ('lift:1', "unknown target 'lift'"),
+    ('deadman:1', "unknown target 'deadman'"),
+])
+def test_a_bad_step_says_what_is_wrong(word, message):
+    with pytest.raises(ValueError, match=message):
+        parse_step(word)
+
+
+def test_typed_steps_play_through_the_teleop_for_their_time():
+    layout = load_layout(WIRED)
+    player = PadPlayer(layout)
+    readings = pad_readings(player, [parse_step('linear_z:3'), parse_step('rest:1'),
+                                     parse_step('fingers_close:0.5')], rate=20.0)
+    assert len(readings) == 60 + 20 + 10
+    core = TeleopCore(layout, TeleopSettings(rate=20.0, **NO_RAMP))
+    outputs = []
+    for tick, reading in enumerate(readings):
+        core.on_joy(*reading, tick * 0.05)
+        outputs.append(core.tick(tick * 0.05 + 0.01))
+    assert all(o.arm == pytest.approx((0, 0, 0.6, 0, 0, 0)) for o in outputs[1:60])
+    assert outputs[60].arm == pytest.approx((0,) * 6) and all(o.arm is None for o in outputs[61:80])
+    assert outputs[80].fingers == 7200.0
+
+
+def test_a_step_the_layout_cannot_play_is_refused():
+    player = PadPlayer(load_layout(KINOVA_JOYSTICK))
+    with pytest.raises(ValueError, match='maps no angular_z in translation mode'):
+        pad_readings(player, [parse_step('angular_z:1')], rate=20.0, mode='translation')
