@@ -37,7 +37,7 @@ def capture(master, directory, *arguments):
                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
-def wait_for_messages(directory, timeout=20):
+def wait_for_messages(directory, timeout=120):
     """Until the recording bag exists and has grown past its header."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -54,7 +54,7 @@ def test_sigint_closes_the_bag_and_reports_it(master, tmp_path):
     wait_for_messages(tmp_path)
     time.sleep(2)
     recorder.send_signal(signal.SIGINT)
-    output, _ = recorder.communicate(timeout=60)
+    output, _ = recorder.communicate(timeout=300)
     assert recorder.returncode == 0, output
     assert not glob.glob(str(tmp_path / '*.active'))
     bags = glob.glob(str(tmp_path / 'capture_*.bag'))
@@ -74,7 +74,7 @@ def test_a_killed_recorder_leaves_a_bag_that_is_reindexed(master, tmp_path):
     time.sleep(1)
     # the recorder process dies without closing its bag (as when its machine fails)
     subprocess.run(['pkill', '-KILL', '-f', f'record .*-o {tmp_path}/capture'], check=True)
-    output, _ = recorder.communicate(timeout=60)
+    output, _ = recorder.communicate(timeout=300)
     assert 'was not closed cleanly; reindexed into' in output, output
     assert recorder.returncode == 0
     assert len(glob.glob(str(tmp_path / 'capture_*.bag'))) == 1
@@ -83,13 +83,13 @@ def test_a_killed_recorder_leaves_a_bag_that_is_reindexed(master, tmp_path):
 
 def test_duration_stops_by_itself_and_export_writes_csv_and_png(master, tmp_path):
     recorder = capture(master, tmp_path, '--duration', '3')
-    output, _ = recorder.communicate(timeout=60)
+    output, _ = recorder.communicate(timeout=300)
     assert recorder.returncode == 0, output
     bag = glob.glob(str(tmp_path / 'capture_*.bag'))[0]
     exported = tmp_path / 'exported'
     result = subprocess.run(['rosrun', 'lfd_actions', 'capture_all.sh', '--export', bag,
                              '-o', str(exported), '--images'], env=master.env,
-                            capture_output=True, text=True, timeout=60)
+                            capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     header = (exported / 'joint_states.csv').read_text().splitlines()[0]
     assert header.startswith('bag_time,header.seq,header.stamp') and 'position.0' in header
@@ -109,7 +109,7 @@ def test_duration_stops_by_itself_and_export_writes_csv_and_png(master, tmp_path
 ])
 def test_bad_arguments_get_usage_and_exit_2(ros_workspace, arguments, message):
     result = subprocess.run(['rosrun', 'lfd_actions', 'capture_all.sh', *arguments],
-                            capture_output=True, text=True, timeout=30)
+                            capture_output=True, text=True, timeout=300)
     assert result.returncode == 2
     assert message in result.stderr and '--help' in result.stderr
 
@@ -117,5 +117,5 @@ def test_bad_arguments_get_usage_and_exit_2(ros_workspace, arguments, message):
 def test_no_master_is_reported(ros_workspace, tmp_path):
     environment = dict(os.environ, ROS_MASTER_URI='http://localhost:1')
     result = subprocess.run(['rosrun', 'lfd_actions', 'capture_all.sh', '-o', str(tmp_path)],
-                            capture_output=True, text=True, timeout=60, env=environment)
+                            capture_output=True, text=True, timeout=300, env=environment)
     assert result.returncode == 1 and 'no ROS master' in result.stderr

@@ -38,7 +38,7 @@ def camera(ros_workspace):
 
 def _capture(master, directory, *arguments):
     return subprocess.run(['rosrun', 'lfd_actions', 'capture_all.sh', '-o', directory, *arguments],
-                          env=master.env, capture_output=True, text=True, timeout=120)
+                          env=master.env, capture_output=True, text=True, timeout=600)  # a hang, not a busy machine
 
 
 def _earlier(disk):

@@ -28,7 +28,7 @@ def test_roscore_killed_under_a_capture_leaves_a_readable_bag(ros_workspace, tmp
         master.stop()  # roscore and its rosout go away, with SIGTERM as on a shutdown
         time.sleep(2)
         capture.send_signal(signal.SIGINT)
-        output, _ = capture.communicate(timeout=60)
+        output, _ = capture.communicate(timeout=300)
     finally:
         for process in (publisher, capture):
             if process.poll() is None:

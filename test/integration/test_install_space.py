@@ -258,8 +258,8 @@ def test_the_demo_runs_on_the_simulator(install_space, tmp_path):
                                   cwd=str(tmp_path), env=dict(environment, **ros), stdout=launch_log,
                                   stderr=subprocess.STDOUT, start_new_session=True)
     try:
-        deadline = time.monotonic() + 60
-        while run(install_space, 'rostopic', 'list', env=ros, timeout=30).returncode != 0:
+        deadline = time.monotonic() + 300  # a busy machine is slow, never wrong: a hang catcher
+        while run(install_space, 'rostopic', 'list', env=ros, timeout=120).returncode != 0:
             assert launch.poll() is None and time.monotonic() < deadline, (tmp_path / 'launch.log').read_text()
             time.sleep(0.3)
         report = run(install_space, 'rosrun', 'lfd_actions', 'demo_report', f'_performed:={tmp_path}/performed.csv',

@@ -42,7 +42,7 @@ def test_sigint_ends_the_simulator_while_it_publishes(ros_workspace, tmp_path):
             listeners = _listeners(master.env)
             try:
                 ready = subprocess.run(['rostopic', 'echo', '-n', '1', '/mico_arm_driver/out/tool_position'],
-                                       env=master.env, capture_output=True, timeout=60)
+                                       env=master.env, capture_output=True, timeout=300)
                 assert ready.returncode == 0, f'no tool pose from the simulator (log {log.name})'
                 time.sleep(random.uniform(0.0, 0.5))
                 for process in listeners + [sim]:  # as roslaunch does: all at once

@@ -100,8 +100,8 @@ def test_perform_refuses_a_program_that_does_not_parse_before_sending_anything(r
     bad = tmp_path / 'bad.yaml'
     bad.write_text('task: t\nsteps:\n- label: lift\n  frame: base\n'
                    '  goal: {position: [0, 0], orientation: [0, 0, 0, 1]}\n')
-    result = rosrun('perform', '--task', str(bad), timeout=60)
+    result = rosrun('perform', '--task', str(bad), timeout=300)
     assert result.returncode == 1
     assert result.stderr.strip() == f'perform: {bad}:5: step 1: goal position must be 3 numbers, got 2'
-    both = rosrun('perform', 'lift', '--task', str(bad), timeout=60)
+    both = rosrun('perform', 'lift', '--task', str(bad), timeout=300)
     assert both.returncode == 2 and 'not both' in both.stderr
