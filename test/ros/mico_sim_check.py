@@ -274,6 +274,33 @@ class MicoSimTest(unittest.TestCase):
         np.testing.assert_allclose(arm, kinematics.HOME_JOINTS, atol=0.01)
 
 
+    def test_7b_a_pace_asked_while_running(self):
+        from std_msgs.msg import Float64
+        pace = rospy.Publisher(f'{self.node}/set_real_time_factor', Float64, queue_size=1, latch=True)
+        factor = f'{self.node}/real_time_factor'
+
+        def taken(value):
+            deadline = time.monotonic() + 30.0
+            while rospy.get_param(factor, None) != value:
+                self.assertLess(time.monotonic(), deadline, f'{value} on set_real_time_factor not taken')
+                time.sleep(0.05)
+
+        pace.publish(Float64(0.5))
+        taken(0.5)
+        simulated, wall = rospy.get_time(), time.monotonic()
+        time.sleep(2.0)
+        speed = (rospy.get_time() - simulated) / (time.monotonic() - wall)
+        self.assertLess(speed, 0.6, 'the simulator did not slow to half real time')
+        self.assertGreater(speed, 0.05, 'the simulator stopped')
+        pace.publish(Float64(-1.0))  # refused with a warning: the pace stays, the node lives
+        time.sleep(0.5)
+        self.assertEqual(rospy.get_param(factor), 0.5)
+        pace.publish(Float64(1.0))
+        taken(1.0)
+        stamp = rospy.Time.now()
+        rospy.sleep(0.5)
+        self.assertTrue(self.poses.since(stamp), 'the simulator stopped publishing')
+
     def test_8_fingers_feedback_while_a_goal_runs(self):
         """The 2016 driver's action publishes the fingers' counts at 10 Hz while a goal runs;
         kinova-ros's publishes none (its publishFeedback is commented out)."""

@@ -84,6 +84,11 @@ class Driver:
     def ok(self) -> bool:
         return True
 
+    def slow_down(self) -> str:
+        """Ask the simulation to run slower, after this process fell behind it; what was done,
+        or '' when nothing can be (a real arm, or real time already)."""
+        return ''
+
 
 def perform(plan: PrimitivePlan, driver: Driver, on_start: Optional[Callable[[float], None]] = None) -> float:
     """Carry out ``plan`` through ``driver``: ticks at its rate for moves, waits for the fingers.
@@ -201,7 +206,8 @@ def make_demonstrations(driver: Driver, recorder, plan: Sequence[Sequence[str]],
     Start poses, sides and primitive plans all come from ``seed``. A
     demonstration whose commands went out late or whose samples have a gap
     is made again with the same plan, up to ``ATTEMPTS`` times (then kept,
-    with its problem said).
+    with its problem said), the simulation first asked to run slower
+    (``Driver.slow_down``): at the same pace a busy machine falls behind again.
     """
     rng = np.random.default_rng(seed)
     sides = start_sides(plan, rng)
@@ -217,8 +223,10 @@ def make_demonstrations(driver: Driver, recorder, plan: Sequence[Sequence[str]],
                 break
             again = 'doing it again' if attempt < ATTEMPTS else 'keeping it anyway'
             if recording.problem:
+                slowed = driver.slow_down() if attempt < ATTEMPTS else ''
                 log(f'demonstration {number} ({"|".join(labels)}), attempt {attempt}: '
-                    f'{recording.problem}; {again} (a lower real_time_factor avoids this)')
+                    f'{recording.problem}; {again}'
+                    + (f', {slowed}' if slowed else ' (a lower real_time_factor avoids this)'))
             else:
                 recording.problem = cut
                 log(f'demonstration {number} ({"|".join(labels)}), attempt {attempt}: {cut}; '

@@ -12,7 +12,9 @@ once when that falls under ``1 - slack`` of the factor (the speed and how
 far behind, in simulated seconds), and once when it has kept up again for
 ``recover_after`` seconds (so a machine that is busy on and off gets one
 warning, not one a second). ``PacerReport`` carries the sleep and the
-messages; the node logs them.
+messages; the node logs them. ``set_factor`` changes the factor on the way
+(``mico_sim``'s ``~set_real_time_factor``: the demonstrator slows a
+simulation it cannot keep up with).
 """
 from __future__ import annotations
 
@@ -55,6 +57,14 @@ class RealTimePacer:
         self._anchor: Optional[Tuple[float, float]] = None
         self._behind = False
         self._episode_lost = 0.0
+
+    def set_factor(self, factor: float, wall: float, simulated: float) -> None:
+        """Run at ``factor`` from here on (as asked while running); ValueError for a negative one."""
+        if factor < 0:
+            raise ValueError(f'real-time factor must be 0 or more, got {factor!r}')
+        self.factor = factor
+        self._behind, self._on_time_since, self._episode_lost = False, None, 0.0
+        self.restart(wall, simulated)
 
     def restart(self, wall: float, simulated: float) -> None:
         """Start afresh from here (after a pause: the wall time in between is no delay)."""

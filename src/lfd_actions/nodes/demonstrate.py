@@ -9,7 +9,10 @@ time (message_filters), through
 ``lfd_actions.record.recording``, and appends each demonstration to ``~output``.
 Chained demonstrations (``~chain``) are labelled ``a|b|c`` and their true
 boundaries go to ``OUTPUT.boundaries.jsonl``. Run it on simulated time with
-``launch/demonstrate.launch``; it exits when done.
+``launch/demonstrate.launch``; it exits when done. When it falls behind a
+simulator running faster than real time, it halves the simulator's pace
+(``<arm>/set_real_time_factor``, down to real time) before making that
+demonstration again.
 """
 from __future__ import annotations
 
@@ -19,6 +22,7 @@ import actionlib
 import rospy
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 
 from lfd_actions.arm import demonstrator, driver_profiles, plans
 from lfd_actions.dataset import append_demonstration, count_lines, write_dataset
@@ -52,6 +56,9 @@ class RosDriver(demonstrator.Driver):
         self.link, self.profile, self.rate = link, link.driver, rate
         self.home_name = link.name(link.driver.home_service)
         self.home_service = rospy.ServiceProxy(self.home_name, link.types.home)
+        # mico_sim's pace (slow_down); latched: it arrives whenever the simulator connects
+        self.pace = rospy.Publisher(link.name('set_real_time_factor'), Float64, queue_size=1, latch=True)
+        self.asked_factor = 0.0
 
     def wait_for_arm(self, timeout: float) -> str:
         """'' when the driver answers, else what is missing."""
@@ -110,6 +117,20 @@ class RosDriver(demonstrator.Driver):
 
     def ok(self) -> bool:
         return not rospy.is_shutdown()
+
+    def slow_down(self) -> str:
+        """Halve the simulator's real-time factor, down to real time ('' for a real driver, which
+        has no ``real_time_factor``, or a simulator at real time or flat out)."""
+        factor = rospy.get_param(self.link.name('real_time_factor'), None)
+        if isinstance(factor, bool) or not isinstance(factor, (int, float)):
+            return ''
+        factor = min(float(factor), self.asked_factor or float(factor))
+        if factor <= 1.0:
+            return ''
+        self.asked_factor = max(1.0, factor / 2.0)
+        self.pace.publish(Float64(self.asked_factor))
+        return (f'the simulator asked to run at {self.asked_factor:g}x real time, not {factor:g}x '
+                '(this machine cannot keep up with it)')
 
 
 class Demonstrate:

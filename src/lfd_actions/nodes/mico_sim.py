@@ -7,7 +7,9 @@ the driver's, under the node's private namespace; like the driver, the joint
 states go out on ``~out/joint_state``, which the 2016 lab's launch remaps to
 ``/joint_states`` and Kinova's leaves there (``launch/sim.launch`` does the
 same, ``DriverProfile.joint_states_topic``). Private services ``~reset``
-(std_srvs/Empty) and ``~pause`` (std_srvs/SetBool) come on top, and the
+(std_srvs/Empty) and ``~pause`` (std_srvs/SetBool) come on top, a new
+pace on ``~set_real_time_factor`` (std_msgs/Float64; ``~real_time_factor``
+then says it), and the
 scene's objects on ``~objects`` (lfd_actions/SceneObjects) and as TF frames
 (one per object, named after it, in the base frame), and drawn for RViz on
 ``~markers`` (visualization_msgs/MarkerArray, ``lfd_actions.arm.scene_markers``).
@@ -33,6 +35,7 @@ import rospy
 from geometry_msgs.msg import Point, Pose, PoseStamped, TransformStamped, Twist
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
@@ -98,6 +101,7 @@ PARAMETERS = [
               maximum=120.0),
 ]
 
+MAX_REAL_TIME_FACTOR = 100.0  # what ~set_real_time_factor takes at most
 MARKER_SHAPES = {'cube': Marker.CUBE, 'cylinder': Marker.CYLINDER, 'sphere_list': Marker.SPHERE_LIST}
 
 
@@ -145,6 +149,8 @@ class MicoSimNode:
         self.angles_pub = (rospy.Publisher('~' + profile.joint_angles_topic, types.joint_angles, queue_size=10)
                            if types.joint_angles else None)
         rospy.Subscriber('~' + profile.velocity_topic, types.velocity, self.on_velocity, queue_size=1)
+        self.asked_factor = None  # a real-time factor asked on ~set_real_time_factor, not yet taken
+        rospy.Subscriber('~set_real_time_factor', Float64, self.on_real_time_factor, queue_size=1)
         self.clock_pub = rospy.Publisher('/clock', Clock, queue_size=10) if params['publish_clock'] else None
         self.objects_pub = rospy.Publisher('~objects', SceneObjects, queue_size=2)
         self.markers_pub = rospy.Publisher('~markers', MarkerArray, queue_size=2)
@@ -167,6 +173,15 @@ class MicoSimNode:
             self.sim.command_twist(values[:3], values[3:])
         except CommandRejected as error:
             rospy.logwarn_throttle(2.0, f'{error}; the arm holds')
+
+    def on_real_time_factor(self, message) -> None:
+        """Another pace from now on (the demonstrator slows a simulation it cannot keep up with)."""
+        factor = message.data
+        if not (math.isfinite(factor) and 0.0 <= factor <= MAX_REAL_TIME_FACTOR):
+            rospy.logwarn(f'mico_sim: ~set_real_time_factor {factor!r} ignored: from 0 (as fast as '
+                          f'possible) to {MAX_REAL_TIME_FACTOR:g}')
+            return
+        self.asked_factor = factor
 
     def on_home(self, _request):
         self.sim.request_home()
@@ -251,6 +266,12 @@ class MicoSimNode:
                 if paused:  # the wall time of a pause is no delay
                     pacer.restart(time.monotonic(), offset + self.sim.time)
                     paused = False
+                asked, self.asked_factor = self.asked_factor, None
+                if asked is not None and asked != pacer.factor:
+                    rospy.loginfo(f'mico_sim: {asked:g}x real time from now on (was {pacer.factor:g}x; '
+                                  'asked on ~set_real_time_factor)')
+                    pacer.set_factor(asked, time.monotonic(), offset + self.sim.time)
+                    rospy.set_param('~real_time_factor', asked)
                 state = self.sim.step()
                 steps += 1
                 if state.time < last:  # a reset: simulated time goes on, never back

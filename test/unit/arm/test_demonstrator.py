@@ -103,6 +103,31 @@ def test_a_demonstration_that_fell_behind_is_made_again():
         disconnect(client)
     assert recordings[0].attempts == 2 and not recordings[0].problem
     assert 'late' in messages[0] and 'doing it again' in messages[0]
+    assert 'a lower real_time_factor avoids this' in messages[0]  # it cannot slow this simulation
+
+
+class SlowingDriver(LaggingDriver):
+    """Lags once, and is asked to run slower (as the ROS driver halves mico_sim's pace)."""
+
+    asked = 0
+
+    def slow_down(self):
+        self.asked += 1
+        return 'the simulator asked to run at 2x real time, not 4x'
+
+
+def test_the_simulation_is_asked_to_run_slower_before_a_demonstration_is_made_again():
+    client = connect()
+    try:
+        slowing = SlowingDriver(MicoSimulation(client, URDF))
+        messages = []
+        recordings = list(demo.make_demonstrations(slowing, slowing.recorder, [['lift']], seed=1,
+                                                   log=messages.append))
+    finally:
+        disconnect(client)
+    assert recordings[0].attempts == 2 and not recordings[0].problem
+    assert slowing.asked == 1
+    assert messages[0].endswith('doing it again, the simulator asked to run at 2x real time, not 4x')
 
 
 def _recording(label_travels, samples_per_part=10):

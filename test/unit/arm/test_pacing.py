@@ -100,3 +100,20 @@ def test_a_pause_is_no_delay_after_a_restart(clock):
     assert run(pacer, 2.0, 0.001, clock) == []
     with pytest.raises(ValueError, match='0 or more'):
         RealTimePacer(-1.0)
+
+
+def test_a_factor_asked_on_the_way_holds_from_then_on(clock):
+    pacer = RealTimePacer(4.0)
+    run(pacer, 2.0, 0.0002, clock)
+    assert clock['sim'] == pytest.approx(8.0, abs=0.02)
+    # behind at 4x (steps cost more than 4x allows), then asked for 2x: on time again, no warning
+    said = run(pacer, 2.0, 0.0016, clock)
+    assert said and 'falling behind' in said[0][1] and pacer.step(clock['wall'], clock['sim']).behind
+    wall, sim = clock['wall'], clock['sim']
+    pacer.set_factor(2.0, wall, sim)
+    assert pacer.factor == 2.0 and not pacer.step(clock['wall'], clock['sim']).behind
+    assert run(pacer, 3.0, 0.0016, clock) == []
+    assert (clock['sim'] - sim) / (clock['wall'] - wall) == pytest.approx(2.0, rel=0.01)
+    with pytest.raises(ValueError, match='0 or more'):
+        pacer.set_factor(-2.0, clock['wall'], clock['sim'])
+    assert pacer.factor == 2.0
