@@ -127,8 +127,7 @@ def _wait_until(predicate, timeout: float) -> bool:
 def moved(probe: 'Probe', since: float, distance: float) -> bool:
     """Whether the tool has come ``distance`` (m) from where it was at ``since``."""
     poses = probe.array('pose')
-    window = poses[poses[:, 0] >= since]
-    return len(window) > 1 and float(np.max(np.linalg.norm(window[:, 1:] - window[0, 1:], axis=1))) >= distance
+    return np.count_nonzero(poses[:, 0] >= since) > 1 and _travel(poses, since, np.inf) >= distance
 
 
 def push_stick(pad: 'Pad', probe: 'Probe', travel: float, at_least: float = 0.0,

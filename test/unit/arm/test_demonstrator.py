@@ -92,15 +92,22 @@ class LaggingDriver(SimDriver):
             self.wait_until(self.now() + 0.4)  # the simulation runs on without commands
 
 
-def test_a_demonstration_that_fell_behind_is_made_again():
+def _lift_made_by(driver_class):
+    """One lift demonstrated through ``driver_class`` on an in-process simulation: the driver, the
+    recordings and what was logged."""
     client = connect()
     try:
-        lagging = LaggingDriver(MicoSimulation(client, URDF))
+        driver = driver_class(MicoSimulation(client, URDF))
         messages = []
-        recordings = list(demo.make_demonstrations(lagging, lagging.recorder, [['lift']], seed=1,
+        recordings = list(demo.make_demonstrations(driver, driver.recorder, [['lift']], seed=1,
                                                    log=messages.append))
     finally:
         disconnect(client)
+    return driver, recordings, messages
+
+
+def test_a_demonstration_that_fell_behind_is_made_again():
+    _, recordings, messages = _lift_made_by(LaggingDriver)
     assert recordings[0].attempts == 2 and not recordings[0].problem
     assert 'late' in messages[0] and 'doing it again' in messages[0]
     assert 'a lower real_time_factor avoids this' in messages[0]  # it cannot slow this simulation
@@ -117,14 +124,7 @@ class SlowingDriver(LaggingDriver):
 
 
 def test_the_simulation_is_asked_to_run_slower_before_a_demonstration_is_made_again():
-    client = connect()
-    try:
-        slowing = SlowingDriver(MicoSimulation(client, URDF))
-        messages = []
-        recordings = list(demo.make_demonstrations(slowing, slowing.recorder, [['lift']], seed=1,
-                                                   log=messages.append))
-    finally:
-        disconnect(client)
+    slowing, recordings, messages = _lift_made_by(SlowingDriver)
     assert recordings[0].attempts == 2 and not recordings[0].problem
     assert slowing.asked == 1
     assert messages[0].endswith('doing it again, the simulator asked to run at 2x real time, not 4x')
