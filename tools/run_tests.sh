@@ -8,10 +8,14 @@ cd "$root"
 status=0
 summaries=()
 
-# The pure core under Python 3.8 runs in the background from the start: on a
-# fresh clone most of its time is numba compiling the kernels for 3.8 (a cache
-# of its own; the 3.11 one was warmed by make build), work for the CPU while
-# the ROS tests below mostly wait on simulated arms and timeouts.
+# The pure core (test/unit, under 3.11 and under Python 3.8) runs in the
+# background from the start, at the lowest priority (nice 19): it only
+# computes, while the ROS tests run simulated arms that must keep up with the
+# wall clock. At the same priority the pure core's CPU (half the suite's: 3.8
+# first compiles the kernels, a cache of their own) left the simulators at a
+# third of real time in CI's runs, and tests judged over the pad's wall-clock
+# seconds failed (a 2.5 s rest shorter than the fingers' closing). Niced, it
+# takes what the ROS tests leave, and both cores once they are done.
 py38=""
 for candidate in "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.8*/bin/python /usr/bin/python3.8 "$(command -v python3.8 || true)"; do
   # pyenv's shims exist even where they cannot run: try each one
@@ -21,7 +25,9 @@ for candidate in "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.8*/bin/python /usr/bin
 done
 log38="$root/.ws/pytest38.log"
 if [ -n "$py38" ]; then
-  (
+  nice -n 19 bash -c '
+    set -uo pipefail
+    root="$1"; py38="$2"; cd "$root"
     venv38="$root/.venv38"
     if [ ! -f "$venv38/.installed" ] || [ requirements-py38.txt -nt "$venv38/.installed" ]; then
       echo "Setting up .venv38 from $py38"
@@ -34,9 +40,13 @@ if [ -n "$py38" ]; then
     # ROS tests are done this run has both cores to itself.
     env PYTHONPATH="$root/src" "$venv38/bin/python" tools/warm_kernels.py
     env -u PYTHONPATH "$venv38/bin/python" -m pytest -q -p no:cacheprovider -n 2 --dist worksteal test/unit
-  ) >"$log38" 2>&1 &
+  ' run38 "$root" "$py38" >"$log38" 2>&1 &
   job38=$!
 fi
+log_unit="$root/.ws/pytest_unit.log"
+nice -n 19 python -m pytest -q -p no:cacheprovider -n 2 --dist worksteal --durations=10 test/unit \
+  >"$log_unit" 2>&1 &
+job_unit=$!
 started=$SECONDS
 phase() { echo; echo "== $1 ($(date +%T), $((SECONDS - started)) s in)"; }
 
@@ -59,7 +69,7 @@ if [ ${#targets[@]} -gt 0 ]; then
   jobros=$!
 fi
 
-phase "pytest"
+phase "pytest: the integration tests (the pure core's run in the background)"
 pytest_log="$root/.ws/pytest.log"
 # In parallel (pytest-xdist): most integration tests wait on a private ROS master,
 # a simulated arm or a timeout; the slow ones are collected first. Work stealing:
@@ -67,10 +77,16 @@ pytest_log="$root/.ws/pytest.log"
 # so the two workers that drew the long integration tests still had a queue of
 # them when the other two ran out of tests (at 74 and 86 s of a 190 s run).
 python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-4}" --dist worksteal --durations=25 \
-  test/integration test/unit 2>&1 \
+  test/integration 2>&1 \
   | tee "$pytest_log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
-summaries+=("pytest: $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")
+summaries+=("pytest (integration): $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")
+
+phase "pytest, the pure core (test/unit; it ran in the background)"
+wait "$job_unit"; rc_unit=$?
+cat "$log_unit"
+[ "$rc_unit" -eq 0 ] || status=1
+summaries+=("pytest (pure core): $(tail -n 1 "$log_unit" | sed 's/=//g; s/^ *//; s/ *$//')")
 
 phase "rostest and launch-file checks (they ran beside pytest)"
 if [ ${#targets[@]} -gt 0 ]; then

@@ -118,6 +118,16 @@ class Session:
         for command, process, _ in self.launches:
             assert process.poll() is None, f'{command!r} ended ({process.returncode})\n' + self.tails()
 
+    def pace(self):
+        """What the simulator said of its pace (it warns when it falls behind the wall clock)."""
+        said = []
+        for folder, _, names in os.walk(os.path.join(self.home, '.ros', 'log')):
+            for name in sorted(names):
+                if name.endswith('.log'):
+                    with open(os.path.join(folder, name), errors='replace') as handle:
+                        said += [line.strip() for line in handle if 'real time' in line]
+        return '\n'.join(said) or 'the simulator never said it fell behind real time'
+
     def tails(self):
         text = []
         for command, _, log in self.launches:
@@ -208,7 +218,9 @@ def test_the_walkthrough_runs_against_the_simulator(ros_workspace, tmp_path):
             elif re.search(GROUP_COMMAND, command):
                 found = GROUP_LINE.findall(output)
                 assert found, f'no segmented recording in:\n{output}'
-                assert all(verdict == 'ok' for *_, verdict in found), output
+                # The pad plays in wall-clock seconds: a simulator far behind the wall
+                # clock shortens the rest between the grasp's closing and the lift.
+                assert all(verdict == 'ok' for *_, verdict in found), output + session.pace()
                 assert any('|' in true for _, _, _, true, _ in found), output
                 checked_groups = True
         session.check_launches()

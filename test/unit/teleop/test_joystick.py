@@ -142,7 +142,7 @@ class Run:
         self.thread = threading.Thread(target=self.reader.run, args=(lambda: self.running,))
         self.thread.start()
 
-    def wait_for(self, condition, timeout=5.0):
+    def wait_for(self, condition, timeout=30.0):  # a hang catcher: the pure core runs niced in make test
         end = time.monotonic() + timeout
         while not condition():
             assert time.monotonic() < end, f'timed out; published {self.published}, logs {self.logs}'
@@ -150,7 +150,7 @@ class Run:
 
     def stop(self):
         self.running = False
-        self.thread.join(5.0)
+        self.thread.join(30.0)
         assert not self.thread.is_alive()
 
 
