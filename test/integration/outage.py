@@ -44,7 +44,9 @@ PATIENCE = 60.0                   # s
 
 
 class Probe:
-    """Lines of tool_probe.py, kept by kind: pose, command, fingers."""
+    """Lines of tool_probe.py, kept by kind: pose, command (with its send stamp), fingers."""
+
+    WIDTH = {'pose': 4, 'command': 5, 'fingers': 4}
 
     def __init__(self, process: subprocess.Popen):
         self.lock = threading.Lock()
@@ -54,13 +56,13 @@ class Probe:
     def _read(self, process) -> None:
         for line in process.stdout:
             words = line.split()
-            if len(words) == 5 and words[0] in self.rows:
+            if words and words[0] in self.rows and len(words) == 1 + self.WIDTH[words[0]]:
                 with self.lock:
                     self.rows[words[0]].append([float(w) for w in words[1:]])
 
     def array(self, kind: str) -> np.ndarray:
         with self.lock:
-            return np.array(self.rows[kind]).reshape(-1, 4)
+            return np.array(self.rows[kind]).reshape(-1, self.WIDTH[kind])
 
 
 class Pad:
@@ -167,17 +169,23 @@ def run_cut(hosts: TwoHosts, driver: str, logs: str, watch: float = 2.5) -> Dict
     pushed = push_stick(pad, probe, 0.06, at_least=1.5)
     cut = time.time()
     hosts.cut()
+    down = time.time()  # the link is down once `ip` returns (on a busy machine, well after `cut`)
     time.sleep(watch)
     restored = time.time()
     hosts.restore()   # the nodes unregister from the master as they end
     pad.say('quit')
     poses, commands = probe.array('pose'), probe.array('command')
     # What TCP held back during the outage arrives once the link is back (what
-    # command_guard is for, run_outage): only the outage itself counts here.
-    during = (commands[:, 0] > cut + 0.1) & (commands[:, 0] < restored)
+    # command_guard is for, run_outage): only the outage itself counts here, and
+    # by the commands' own stamps (jaco's TwistStamped): on a busy machine one
+    # sent just before the cut was read here more than 0.1 s after it.
+    during = (commands[:, 4] > down) & (commands[:, 0] < restored)
+    before = commands[commands[:, 0] < cut]
     return {'travel_before_cut': _travel(poses, pushed, cut),
             'travel_during_outage': _travel(poses, cut + 1.0, cut + watch),
-            'commands_after_cut': int(np.sum(during))}
+            'commands_after_cut': int(np.sum(during)),
+            # the stamps are the send times (else the count above proves nothing)
+            'delivery_median': float(np.median(before[:, 0] - before[:, 4])) if len(before) else float('nan')}
 
 
 def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
@@ -238,7 +246,7 @@ def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
         # the stick still held, the link down: the guard's (or the driver's) timeout stopped it
         'travel_during_outage': _travel(poses, cut + 1.0, restored),
         'travel_after_restore': _travel(poses, restored, quiet_end),
-        'late_moving_commands': int(np.sum(np.any(late[:, 1:] != 0.0, axis=1))),
+        'late_moving_commands': int(np.sum(np.any(late[:, 1:4] != 0.0, axis=1))),
         'fingers_at_cut': fingers_at_cut,
         'fingers_before_fresh': float(_at(fingers, fresh)[0]),
         'fingers_at_end': float(fingers[-1, 1]),

@@ -48,5 +48,6 @@ def test_a_cut_link_with_the_stick_held_stops_the_arm_without_a_guard(ros_worksp
         figures = run_cut(hosts, 'jaco', logs=str(tmp_path))
     print(figures)
     assert figures['travel_before_cut'] > 0.05, (figures, tmp_path)
+    assert 0.0 <= figures['delivery_median'] < 1.0, (figures, tmp_path)  # stamped when sent
     assert figures['commands_after_cut'] == 0, (figures, tmp_path)
     assert figures['travel_during_outage'] < 0.003, (figures, tmp_path)

@@ -96,7 +96,7 @@ def test_robot_and_operator_launch_files_on_two_computers(ros_workspace, tmp_pat
     assert _travel(poses, held, cut) > 0.02, logs
     assert _travel(poses, cut + 1.5, cut + 3.0) < 0.003, logs
     after_cut = commands[(commands[:, 0] > cut) & (commands[:, 0] < cut + 3.0)]
-    assert len(after_cut) and not np.any(after_cut[-1, 1:]), (after_cut[-3:], logs)
+    assert len(after_cut) and not np.any(after_cut[-1, 1:4]), (after_cut[-3:], logs)
 
 
 @pytest.mark.skipif(REASON is not None, reason=REASON or '')

@@ -2,10 +2,13 @@
 """On the robot's side: prints each tool pose and velocity command the driver gets.
 
 ``tool_probe.py DRIVER`` (``jaco`` or ``kinova``) prints ``pose WALL X Y Z``
-for every tool pose and ``command WALL VX VY VZ`` for every velocity command and ``fingers WALL F1 F2 0``
-for every finger position
-arriving on the driver's topic, ``WALL`` being this machine's clock (the two
-namespaces share it), so a test lines them up with when it cut the link.
+for every tool pose, ``command WALL VX VY VZ SENT`` for every velocity command
+and ``fingers WALL F1 F2 0`` for every finger position arriving on the
+driver's topic, ``WALL`` being this machine's clock when it arrived (the two
+namespaces share it), so a test lines them up with when it cut the link, and
+``SENT`` the command's own stamp (when the teleop sent it; ``nan`` for
+kinova-ros's PoseVelocity, which has none): on a busy machine a command sent
+before the cut can be read here well after it.
 """
 import sys
 import threading
@@ -36,7 +39,8 @@ def main():
             v = (message.twist_linear_x, message.twist_linear_y, message.twist_linear_z)
         else:
             v = (message.twist.linear.x, message.twist.linear.y, message.twist.linear.z)
-        say(f'command {time.time():.4f} {v[0]:.4f} {v[1]:.4f} {v[2]:.4f}')
+        sent = message.header.stamp.to_sec() if hasattr(message, 'header') else float('nan')
+        say(f'command {time.time():.4f} {v[0]:.4f} {v[1]:.4f} {v[2]:.4f} {sent:.4f}')
 
     def on_fingers(message):
         say(f'fingers {time.time():.4f} {message.finger1:.1f} {message.finger2:.1f} 0')
