@@ -60,8 +60,8 @@ if tools/lint.sh; then summaries+=("lint: passed"); else summaries+=("lint: FAIL
 # machine's load). ROSTEST_WORKERS of them and TEST_WORKERS pytest workers at
 # a time (3 and 3: with 2 and 2 the CPU was busy 69% of the time, most tests
 # wait on simulated arms and timeouts; 4 and 4, beside the niced pure core,
-# took longer, 15.8 min against 14.6, and the simulators gave up 61 simulated
-# seconds against 23, falling behind the wall clock).
+# took longer, 15.8 min against 14.6 and 15.2, and the rostests' simulators
+# gave up 56 simulated seconds against 20 and 27, behind the wall clock).
 build="$root/.ws/build"
 rm -rf "$build/test_results/lfd_actions"
 mapfile -t targets < <(make -C "$build" help 2>/dev/null | sed -n 's/^\.\.\. \(run_tests_lfd_actions_[^ ]*\)$/\1/p' \
