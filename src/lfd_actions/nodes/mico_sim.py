@@ -150,6 +150,7 @@ class MicoSimNode:
                            if types.joint_angles else None)
         rospy.Subscriber('~' + profile.velocity_topic, types.velocity, self.on_velocity, queue_size=1)
         self.asked_factor = None  # a real-time factor asked on ~set_real_time_factor, not yet taken
+        self.asked_lock = threading.Lock()  # the callback's write and the loop's take-and-clear
         rospy.Subscriber('~set_real_time_factor', Float64, self.on_real_time_factor, queue_size=1)
         self.clock_pub = rospy.Publisher('/clock', Clock, queue_size=10) if params['publish_clock'] else None
         self.objects_pub = rospy.Publisher('~objects', SceneObjects, queue_size=2)
@@ -181,7 +182,8 @@ class MicoSimNode:
             rospy.logwarn(f'mico_sim: ~set_real_time_factor {factor!r} ignored: from 0 (as fast as '
                           f'possible) to {MAX_REAL_TIME_FACTOR:g}')
             return
-        self.asked_factor = factor
+        with self.asked_lock:
+            self.asked_factor = factor
 
     def on_home(self, _request):
         self.sim.request_home()
@@ -266,7 +268,10 @@ class MicoSimNode:
                 if paused:  # the wall time of a pause is no delay
                     pacer.restart(time.monotonic(), offset + self.sim.time)
                     paused = False
-                asked, self.asked_factor = self.asked_factor, None
+                asked = None
+                if self.asked_factor is not None:
+                    with self.asked_lock:
+                        asked, self.asked_factor = self.asked_factor, None
                 if asked is not None and asked != pacer.factor:
                     rospy.loginfo(f'mico_sim: {asked:g}x real time from now on (was {pacer.factor:g}x; '
                                   'asked on ~set_real_time_factor)')
