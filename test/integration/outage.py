@@ -154,8 +154,13 @@ def _at(rows: np.ndarray, when: float) -> np.ndarray:
     return rows[index, 1:]
 
 
-def run_cut(hosts: TwoHosts, driver: str, logs: str, watch: float = 2.5) -> Dict[str, float]:
-    """The stick held and the link cut, with no guard: the driver's own timeout must stop the arm."""
+def run_cut(hosts: TwoHosts, driver: str, logs: str, watch: float = 4.0) -> Dict[str, float]:
+    """The stick held and the link cut, with no guard: the driver's own timeout must stop the arm.
+
+    The arm must be still over the last ``watch - 2`` s of the outage: the
+    driver's timeout (0.25 s) is in simulated time, which on a busy machine runs
+    at a fraction of the wall clock's.
+    """
     hosts.start_master()
     hosts.start(ROBOT, 'rosrun', 'lfd_actions', 'mico_sim', f'__name:={NODE[driver]}',
                 f'_driver:={driver}', stdout=open(os.path.join(logs, 'mico_sim.log'), 'w'),
@@ -168,8 +173,7 @@ def run_cut(hosts: TwoHosts, driver: str, logs: str, watch: float = 2.5) -> Dict
     _wait_for(lambda: len(probe.array('pose')) > 40, 60.0, 'tool poses from the simulator')
     pushed = push_stick(pad, probe, 0.06, at_least=1.5)
     cut = time.time()
-    hosts.cut()
-    down = time.time()  # the link is down once `ip` returns (on a busy machine, well after `cut`)
+    down = hosts.cut()  # the link is down once `ip` returns (on a busy machine, well after `cut`)
     time.sleep(watch)
     restored = time.time()
     hosts.restore()   # the nodes unregister from the master as they end
@@ -182,7 +186,7 @@ def run_cut(hosts: TwoHosts, driver: str, logs: str, watch: float = 2.5) -> Dict
     during = (commands[:, 4] > down) & (commands[:, 0] < restored)
     before = commands[commands[:, 0] < cut]
     return {'travel_before_cut': _travel(poses, pushed, cut),
-            'travel_during_outage': _travel(poses, cut + 1.0, cut + watch),
+            'travel_during_outage': _travel(poses, down + 2.0, down + watch),
             'commands_after_cut': int(np.sum(during)),
             # the stamps are the send times (else the count above proves nothing)
             'delivery_median': float(np.median(before[:, 0] - before[:, 4])) if len(before) else float('nan')}
@@ -214,7 +218,7 @@ def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
     time.sleep(1.0)   # the teleop's fingers action client and home lookup settle
     pushed = push_stick(pad, probe, TRAVEL_BEFORE_CUT, at_least=CUT_AFTER)
     cut = time.time()
-    hosts.cut()
+    down = hosts.cut()
     time.sleep(HOLD - CUT_AFTER)
     pad.say('neutral')
     time.sleep(0.2)
@@ -244,7 +248,7 @@ def run_outage(hosts: TwoHosts, driver: str, guard: bool = True,
     return {
         'travel_before_cut': float(np.linalg.norm(_at(poses, cut) - _at(poses, pushed))),
         # the stick still held, the link down: the guard's (or the driver's) timeout stopped it
-        'travel_during_outage': _travel(poses, cut + 1.0, restored),
+        'travel_during_outage': _travel(poses, down + 1.0, restored),
         'travel_after_restore': _travel(poses, restored, quiet_end),
         'late_moving_commands': int(np.sum(np.any(late[:, 1:4] != 0.0, axis=1))),
         'fingers_at_cut': fingers_at_cut,

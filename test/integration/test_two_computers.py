@@ -83,7 +83,7 @@ def test_robot_and_operator_launch_files_on_two_computers(ros_workspace, tmp_pat
         # the link cut with the stick held: the guard's timeout sends the driver one zero
         held = push_stick(pad, probe, 0.03, at_least=1.0)
         cut = time.time()
-        hosts.cut()
+        down = hosts.cut()
         time.sleep(3.0)
         pad.say('neutral')
         hosts.restore()
@@ -94,8 +94,8 @@ def test_robot_and_operator_launch_files_on_two_computers(ros_workspace, tmp_pat
     for side in ('robot', 'operator'):   # each side's lab_check found its names and nodes fine
         assert 'lab_check: all clear' in (tmp_path / f'{side}.log').read_text(), logs
     assert _travel(poses, held, cut) > 0.02, logs
-    assert _travel(poses, cut + 1.5, cut + 3.0) < 0.003, logs
-    after_cut = commands[(commands[:, 0] > cut) & (commands[:, 0] < cut + 3.0)]
+    assert _travel(poses, down + 1.5, down + 3.0) < 0.003, logs
+    after_cut = commands[(commands[:, 0] > cut) & (commands[:, 0] < down + 3.0)]
     assert len(after_cut) and not np.any(after_cut[-1, 1:4]), (after_cut[-3:], logs)
 
 

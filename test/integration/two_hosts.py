@@ -104,9 +104,16 @@ class TwoHosts:
         raise RuntimeError(f'roscore on the robot side did not answer the operator side within '
                            f'{timeout:g} s')
 
-    def cut(self, side: str = OPERATOR) -> None:
-        """Pull one side's cable: nothing crosses, and TCP keeps what is sent."""
+    def cut(self, side: str = OPERATOR) -> float:
+        """Pull one side's cable: nothing crosses, and TCP keeps what is sent.
+
+        Returns the wall time (``time.time()``) at which the link is down for
+        certain: `ip` has returned. On a busy machine that is well after the
+        call (over a second in a run beside a second ``make test``), and what is
+        judged of the outage counts from it.
+        """
         _ip('-n', self.names[side], 'link', 'set', self.links[side], 'down')
+        return time.time()
 
     def restore(self, side: str = OPERATOR, kbit_per_s: Optional[float] = None) -> None:
         """Plug the cable back in; ``kbit_per_s`` first limits what ``side`` sends (a weak
