@@ -107,9 +107,15 @@ class RecordTest(unittest.TestCase):
         message = self.wait_published(seen + 1)
         self.assertEqual(message.label, '')  # not labelled yet when it stops
         self.assertEqual(message.header.frame_id, 'mico_link_base')
-        # the classifier picked it up: an empty request classifies the latest
+        # the classifier picked it up: an empty request classifies the latest. It
+        # reaches the classifier's process on its own: on a busy machine after this one's.
         rospy.wait_for_service('/classify_action', 60)
-        guess = rospy.ServiceProxy('/classify_action', ClassifyAction)(ClassifyActionRequest())
+        classify = rospy.ServiceProxy('/classify_action', ClassifyAction)
+        deadline = time.monotonic() + 30.0
+        guess = classify(ClassifyActionRequest())
+        while not guess.success and 'none has arrived' in guess.message and time.monotonic() < deadline:
+            time.sleep(0.1)
+            guess = classify(ClassifyActionRequest())
         self.assertTrue(guess.success, guess.message)
         self.assertEqual(guess.label, 'lift')
 
