@@ -11,11 +11,11 @@ summaries=()
 # The pure core (test/unit, under 3.11 and under Python 3.8) runs in the
 # background from the start, at the lowest priority (nice 19): it only
 # computes, while the ROS tests run simulated arms that must keep up with the
-# wall clock. At the same priority the pure core's CPU (half the suite's: 3.8
-# first compiles the kernels, a cache of their own) left the simulators at a
-# third of real time in CI's runs, and tests judged over the pad's wall-clock
-# seconds failed (a 2.5 s rest shorter than the fingers' closing). Niced, it
-# takes what the ROS tests leave, and both cores once they are done.
+# wall clock. At the same priority (3.8 first compiles the kernels, a cache of
+# their own), a CI run's walkthrough simulator ran at a third of real time and
+# tests judged over the pad's wall-clock seconds failed (a 2.5 s rest shorter
+# than the fingers' closing). Niced, the pure core takes what the ROS tests
+# leave, and both cores once they are done.
 py38=""
 for candidate in "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.8*/bin/python /usr/bin/python3.8 "$(command -v python3.8 || true)"; do
   # pyenv's shims exist even where they cannot run: try each one
