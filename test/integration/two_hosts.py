@@ -108,9 +108,9 @@ class TwoHosts:
         """Pull one side's cable: nothing crosses, and TCP keeps what is sent.
 
         Returns the wall time (``time.time()``) at which the link is down for
-        certain: `ip` has returned. On a busy machine that is well after the
-        call (over a second in a run beside a second ``make test``), and what is
-        judged of the outage counts from it.
+        certain: `ip` has returned. On a busy machine that can be well after
+        the call (a subprocess started under load), and what is judged of the
+        outage counts from it.
         """
         _ip('-n', self.names[side], 'link', 'set', self.links[side], 'down')
         return time.time()
