@@ -83,12 +83,14 @@ python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-3}" --dist worksteal
   | tee "$pytest_log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 summaries+=("pytest (integration): $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")
+while read -r why; do summaries+=("  ${why:0:300}"); done < <(grep -E '^(FAILED|ERROR) ' "$pytest_log" | head -n 8)
 
 phase "pytest, the pure core (test/unit; it ran in the background)"
 wait "$job_unit"; rc_unit=$?
 cat "$log_unit"
 [ "$rc_unit" -eq 0 ] || status=1
 summaries+=("pytest (pure core): $(tail -n 1 "$log_unit" | sed 's/=//g; s/^ *//; s/ *$//')")
+while read -r why; do summaries+=("  ${why:0:300}"); done < <(grep -E '^(FAILED|ERROR) ' "$log_unit" | head -n 8)
 
 phase "rostest and launch-file checks (they ran beside pytest)"
 if [ ${#targets[@]} -gt 0 ]; then
@@ -98,8 +100,14 @@ if [ ${#targets[@]} -gt 0 ]; then
   echo "$result" | grep -v '^Summary' || true
   summaries+=("rostest: $(echo "$result" | tail -n 1)")
   # Name the failed ones in the summary too: CI shows only the output's tail.
+  # With the first line of each failure's message: without it a rare failure on
+  # CI's machine cannot be told from another (stop 36: mico_sim_jaco, cause unknown).
   while read -r failed; do
     summaries+=("  failed: ${failed##*/}")
+    while read -r why; do
+      summaries+=("    $why")
+    done < <(xml="$failed"; [ -f "$xml" ] || xml="$build/test_results/lfd_actions/$failed"
+             /usr/bin/python3 "$root/tools/junit_failures.py" "$xml" 2>&1 | head -n 8)
   done < <(echo "$result" | grep -v '^Summary' | grep -E '[1-9][0-9]* (errors|failures)' | cut -d: -f1)
 else
   summaries+=("rostest: no rostest registered")

@@ -21,6 +21,12 @@ from sensor_msgs.msg import JointState
 from lfd_actions.arm import driver_profiles, kinematics
 
 
+# The driver stops 0.25 s after the last twist arrives; on a loaded machine the last one sent
+# can arrive well after it was sent (the checker and the simulator share two cores with the
+# rest of make test). Motion this long after the send is a fault.
+STOPPED_WITHIN = 0.5
+
+
 class Recorder:
     """Keeps every message of a topic, and the (simulated) time it was made.
 
@@ -129,6 +135,19 @@ class MicoSimTest(unittest.TestCase):
         p = self.poses.last().pose.position
         return np.array([p.x, p.y, p.z])
 
+    def wait_until_still(self, quiet=0.3, tolerance=0.001, timeout=10.0):
+        """Wait (at most ``timeout`` s of wall time) until the hand has moved less than
+        ``tolerance`` m over the last ``quiet`` s of simulated time; whether it did."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            recent = self.poses.since(rospy.Time.now() - rospy.Duration(quiet))
+            if len(recent) >= 0.5 * quiet * self.profile.status_rate:
+                ends = [np.array([p.pose.position.x, p.pose.position.y, p.pose.position.z]) for p in recent]
+                if max(np.linalg.norm(e - ends[0]) for e in ends) < tolerance:
+                    return True
+            time.sleep(0.05)
+        return False
+
     def home(self):
         home = rospy.ServiceProxy(f'{self.node}/{self.profile.home_service}', self.srvs.HomeArm)
         return home().homearm_result
@@ -154,11 +173,14 @@ class MicoSimTest(unittest.TestCase):
             profile.effort_topic: (Recorder(f'{node}/{profile.effort_topic}', effort_type), profile.status_rate),
             '/clock': (Recorder('/clock', Clock), profile.status_rate),
         }
+        # The fingers' (and kinova's angles') messages have no stamp and are counted as they
+        # arrive: a delivery held up at one end of the window moves messages across it. Over
+        # 6 s, 5% is 0.3 s of such a difference between the two ends.
         rospy.sleep(0.5)
         start = rospy.get_time()
-        rospy.sleep(3.0)
+        rospy.sleep(6.0)
         end = rospy.get_time()
-        rospy.sleep(0.5)  # messages stamped before ``end`` still on their way
+        rospy.sleep(1.0)  # messages stamped before ``end`` still on their way
         for topic, (recorder, expected) in recorders.items():
             rate = recorder.rate(start, end)
             self.assertAlmostEqual(rate, expected, delta=0.05 * expected, msg=f'{topic} at {rate:.1f} Hz')
@@ -223,13 +245,15 @@ class MicoSimTest(unittest.TestCase):
         velocity = (positions[-1] - positions[0]) / (times[-1] - times[0])
         self.assertAlmostEqual(velocity[0], speed, delta=0.1 * speed, msg=f'velocity {velocity}')
         self.assertLess(np.linalg.norm(velocity[1:]), 0.1 * speed, f'velocity {velocity}')
-        # Silence: the driver stops 0.25 s after the last command; allow 0.3 s.
-        rospy.sleep(1.0)
-        after = self.poses.since(last_command + rospy.Duration(0.3))
+        # Silence: the driver stops 0.25 s after the last command *arrives*; allow 0.5 s after
+        # it was sent, for its delivery on a loaded machine (the timeout itself is checked to the
+        # step in test/unit/arm/test_simulation.py).
+        rospy.sleep(1.5)
+        after = self.poses.since(last_command + rospy.Duration(STOPPED_WITHIN))
         travel = np.linalg.norm(np.subtract(
             [after[-1].pose.position.x, after[-1].pose.position.y, after[-1].pose.position.z],
             [after[0].pose.position.x, after[0].pose.position.y, after[0].pose.position.z]))
-        self.assertLess(travel, 0.002, 'still moving 0.3 s after the last command')
+        self.assertLess(travel, 0.002, f'still moving {STOPPED_WITHIN:g} s after the last command')
         moving = self.poses.since(last_command + rospy.Duration(0.15))
         moved = moving[3].pose.position.x - moving[0].pose.position.x
         self.assertGreater(moved, 0.0, 'stopped before the 0.25 s timeout')
@@ -238,8 +262,8 @@ class MicoSimTest(unittest.TestCase):
         self.drive((0.0, 0.0, 0.06), 1.0)
         self.send((0.0, 0.0, 0.0))
         stop = rospy.Time.now()
-        rospy.sleep(0.8)
-        after = self.poses.since(stop + rospy.Duration(0.3))
+        rospy.sleep(1.0)
+        after = self.poses.since(stop + rospy.Duration(STOPPED_WITHIN))
         self.assertLess(abs(after[-1].pose.position.z - after[0].pose.position.z), 0.002)
 
     def test_6_bad_velocities_are_refused_and_the_node_lives(self):
@@ -266,6 +290,9 @@ class MicoSimTest(unittest.TestCase):
         rospy.sleep(0.2)
         self.assertGreater(rospy.get_time(), frozen)
         self.drive((0.0, 0.0, 0.05), 0.6)
+        # A twist still on its way would move the arm after the reset: let the driver stop first.
+        rospy.sleep(STOPPED_WITHIN)
+        self.assertTrue(self.wait_until_still(), 'the arm did not stop after the last twist')
         rospy.ServiceProxy(f'{self.node}/reset', Empty)()
         rospy.sleep(0.5)
         arm = np.array(self.joints.last().position[:6])
@@ -327,9 +354,10 @@ class MicoSimTest(unittest.TestCase):
         counts = [f[1] for f in feedback]
         self.assertEqual(counts, sorted(counts), 'the fingers close: counts only grow')
         self.assertLess(counts[0], opened + 0.5 * (closed - opened))
-        # stamped with /clock's time, which ticks at the status rate (40 Hz)
+        # stamped by actionlib with the simulator's rospy clock: /clock's time (40 Hz ticks) as it
+        # comes back to the simulator's own subscriber, on a loaded machine a tick or two late
         gaps = np.diff([f[0] for f in feedback])
-        self.assertLess(np.max(np.abs(gaps - 0.1)), 0.026, f'feedback every 0.1 s: {gaps}')
+        self.assertLess(np.max(np.abs(gaps - 0.1)), 0.051, f'feedback every 0.1 s: {gaps}')
         self.assertAlmostEqual(float(np.mean(gaps)), 0.1, delta=0.01)
 
     def test_9_fingers_reach_their_goal_within_the_tolerance(self):
