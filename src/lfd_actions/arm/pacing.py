@@ -36,6 +36,12 @@ class PacerReport:
     speed: float = 1.0  # over the last window, of the factor asked (1: on time)
 
 
+def _checked(factor: float) -> float:
+    if not factor >= 0:  # NaN too
+        raise ValueError(f'real-time factor must be 0 or more, got {factor!r}')
+    return factor
+
+
 class RealTimePacer:
     """Sleep times that keep simulated time at ``factor`` x the wall clock; reports when it cannot.
 
@@ -44,9 +50,7 @@ class RealTimePacer:
 
     def __init__(self, factor: float, window: float = 1.0, slack: float = 0.05, max_debt: float = 0.2,
                  first_look: float = 0.5, recover_after: float = 5.0):
-        if factor < 0:
-            raise ValueError(f'real-time factor must be 0 or more, got {factor!r}')
-        self.factor, self.window, self.slack, self.max_debt = factor, window, slack, max_debt
+        self.factor, self.window, self.slack, self.max_debt = _checked(factor), window, slack, max_debt
         self.first_look = first_look  # s of wall history before the speed is judged
         self.recover_after = recover_after  # s on time before an episode is over (no flurry of warnings)
         self._on_time_since: Optional[float] = None
@@ -60,9 +64,7 @@ class RealTimePacer:
 
     def set_factor(self, factor: float, wall: float, simulated: float) -> None:
         """Run at ``factor`` from here on (as asked while running); ValueError for a negative one."""
-        if factor < 0:
-            raise ValueError(f'real-time factor must be 0 or more, got {factor!r}')
-        self.factor = factor
+        self.factor = _checked(factor)
         self._behind, self._on_time_since, self._episode_lost = False, None, 0.0
         self.restart(wall, simulated)
 

@@ -1,4 +1,6 @@
 """The simulator's pacing: real time kept, and falling behind said once, with how far."""
+import math
+
 import pytest
 
 from lfd_actions.arm.pacing import RealTimePacer
@@ -114,6 +116,7 @@ def test_a_factor_asked_on_the_way_holds_from_then_on(clock):
     assert pacer.factor == 2.0 and not pacer.step(clock['wall'], clock['sim']).behind
     assert run(pacer, 3.0, 0.0016, clock) == []
     assert (clock['sim'] - sim) / (clock['wall'] - wall) == pytest.approx(2.0, rel=0.01)
-    with pytest.raises(ValueError, match='0 or more'):
-        pacer.set_factor(-2.0, clock['wall'], clock['sim'])
+    for bad in (-2.0, math.nan):
+        with pytest.raises(ValueError, match='0 or more'):
+            pacer.set_factor(bad, clock['wall'], clock['sim'])
     assert pacer.factor == 2.0
