@@ -11,6 +11,8 @@ arm command (``blending.blend``). ``goals_of`` turns objects into goals
 * ``mode`` 'blend': assistance starts on; ``toggle`` (the pad's
   ``assist_toggle`` button) turns it off and on. Off, the belief is still
   kept (the markers show it) and commands pass unchanged.
+* ``set_objects`` also tells the belief what the hand holds (an object's
+  ``held``): the object it let go of last is not the next grasp.
 * No command (None) stays none, and a zero command stays zero: assistance
   never moves the arm by itself.
 * Without goals the commands pass unchanged: a scene without objects (said
@@ -94,7 +96,13 @@ class Assistant:
                  if self.enabled else 'assistance off: the pad drives the arm alone')]
 
     def set_objects(self, objects: Mapping[str, Any], now: float) -> None:
+        before = self._held(self._objects)
         self._objects, self._objects_at = dict(objects), now
+        self.intent.held(before, self._held(self._objects))
+
+    @staticmethod
+    def _held(objects: Optional[Mapping[str, Any]]) -> List[str]:
+        return [name for name, state in (objects or {}).items() if getattr(state, 'held', False)]
 
     def set_hand(self, position: Sequence[float], rotation: np.ndarray, now: float) -> None:
         position = np.asarray(position, float)

@@ -27,7 +27,13 @@ command (the teleop's twist before any assistance), and it adds evidence:
   predicted end of the primitive in progress gains ``prediction_weight *
   confidence`` nats per second (a Gaussian of ``prediction_radius``), and
   a label in ``LABEL_KINDS`` favours goals of its kind (``label_weight *
-  confidence`` nats per second).
+  confidence`` nats per second);
+* **what the hand let go of** (``held``, told what the hand held at the
+  last objects and holds now): the grasp of the object it let go of last
+  loses ``let_go`` nats (more than ``proximity``: the hand above the block it
+  has just stacked is not heading for it), until the hand holds something
+  again. Retreating from a stack, a correction down over the block just let
+  go made its grasp the most likely and the assistance pulled towards it.
 
 Scores fade while the operator moves (``memory``, a time constant in
 seconds), and stay while the pad rests, so that the belief follows a change
@@ -64,12 +70,14 @@ class IntentSettings:
     prediction_weight: float = 1.0  # nats/s at the predicted end, per unit of the recogniser's confidence
     prediction_radius: float = 0.08  # m
     label_weight: float = 0.5  # nats/s for goals of the label's kind, per unit of confidence
+    let_go: float = 3.0  # nats against grasping again the object the hand let go of last, until it grasps
 
     def __post_init__(self):
         for name in ('memory', 'proximity_radius', 'prediction_radius'):
             if not getattr(self, name) > 0:
                 raise ValueError(f'{name} must be > 0, got {getattr(self, name)!r}')
-        for name in ('linear_weight', 'angular_weight', 'proximity', 'prediction_weight', 'label_weight'):
+        for name in ('linear_weight', 'angular_weight', 'proximity', 'prediction_weight', 'label_weight',
+                     'let_go'):
             if not getattr(self, name) >= 0:
                 raise ValueError(f'{name} must be >= 0, got {getattr(self, name)!r}')
         if not -1.0 <= self.free_agreement <= 1.0:
@@ -86,9 +94,17 @@ class Intent:
         self.goals: Tuple[Goal, ...] = ()
         self.scores: Dict[str, float] = {FREE: 0.0}
         self._position: Optional[np.ndarray] = None
+        self.let_go_of: Optional[str] = None  # the object the hand let go of last (None once it grasps again)
 
     def reset(self) -> None:
         self.goals, self.scores, self._position = (), {FREE: 0.0}, None
+
+    def held(self, before: Sequence[str], now: Sequence[str]) -> None:
+        """What the hand held at the last objects and holds now: an object let go is not the next grasp."""
+        if now:
+            self.let_go_of = None
+        elif before:
+            self.let_go_of = sorted(before)[0]
 
     def _sync(self, goals: Sequence[Goal]) -> None:
         # Goals that stay keep their scores; new ones start level with FREE's neutral 0.
@@ -165,6 +181,10 @@ class Intent:
             for goal in self.goals:
                 d = float(np.hypot(*(np.asarray(goal.position) - self._position)[:2]))
                 logits[goal.name] += s.proximity * math.exp(-0.5 * (d / s.proximity_radius) ** 2)
+        if self.let_go_of is not None:
+            for goal in self.goals:
+                if goal.kind == 'grasp' and goal.item == self.let_go_of:
+                    logits[goal.name] -= s.let_go
         top = max(logits.values())
         weights = {name: math.exp(value - top) for name, value in logits.items()}
         total = sum(weights.values())

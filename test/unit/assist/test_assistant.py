@@ -161,3 +161,17 @@ def test_settings_are_checked():
         AssistSettings(mode='shared')
     with pytest.raises(ValueError, match='objects_timeout'):
         AssistSettings(objects_timeout=0.0)
+
+
+def test_the_objects_say_what_the_hand_let_go_of():
+    helper = assistant()
+    held = ObjectState(BLOCK.position, BLOCK.orientation, np.zeros(3), np.zeros(3), held=True)
+    assert helper.intent.let_go_of is None
+    helper.set_objects({'block_1': held}, 0.1)
+    assert helper.intent.let_go_of is None  # held, not let go of
+    helper.set_objects({'block_1': BLOCK}, 0.2)
+    assert helper.intent.let_go_of == 'block_1'
+    helper.set_objects({'block_1': BLOCK}, 0.3)
+    assert helper.intent.let_go_of == 'block_1'  # until something is held again
+    helper.set_objects({'block_1': held}, 0.4)
+    assert helper.intent.let_go_of is None

@@ -137,3 +137,33 @@ def test_lifting_a_held_block_beside_a_place_is_heading_for_it():
     intent = Intent()
     drive(intent, [place], (0.0, 0.0, -0.05), 1.0, position=np.array([0.3, 0.1, 0.15]))
     assert intent.probabilities()[place.name] < lifted[place.name] - 0.2
+
+
+def test_the_object_just_let_go_of_is_not_the_next_grasp():
+    # Over block_1 just stacked, a little lower than a moment ago (a correction down): without the
+    # let-go evidence its grasp is the most likely; with it, the other block's is, until the hand holds
+    # something again.
+    over = LEFT.position + [0.0, 0.0, 0.08]
+
+    def correction_down(intent):
+        drive(intent, [LEFT, RIGHT], (0.0, 0.0, -0.02), 0.5, position=over)
+        drive(intent, [LEFT, RIGHT], (0.0, -0.05, 0.0), 0.2, position=over)  # turning for the other block
+        return intent.probabilities()
+
+    unaware = correction_down(Intent(IntentSettings(let_go=0.0)))
+    assert unaware[LEFT.name] > unaware[RIGHT.name]
+    intent = Intent()
+    intent.held(['block_1'], [])  # it let go of block_1
+    assert intent.let_go_of == 'block_1'
+    aware = correction_down(intent)
+    assert aware[RIGHT.name] > aware[LEFT.name]
+    assert aware[LEFT.name] < unaware[LEFT.name] / 4
+    intent.held([], [])  # nothing held before or now: it is still the one let go of
+    assert intent.let_go_of == 'block_1'
+    intent.held([], ['block_2'])  # holding something again: the prior is over
+    assert intent.let_go_of is None
+    twin = Intent(IntentSettings(let_go=0.0))
+    twin.goals, twin.scores, twin._position = intent.goals, dict(intent.scores), intent._position
+    assert intent.probabilities() == pytest.approx(twin.probabilities())
+    with pytest.raises(ValueError):
+        IntentSettings(let_go=-1.0)
