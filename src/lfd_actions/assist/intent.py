@@ -98,6 +98,7 @@ class Intent:
 
     def reset(self) -> None:
         self.goals, self.scores, self._position = (), {FREE: 0.0}, None
+        self.let_go_of = None
 
     def held(self, before: Sequence[str], now: Sequence[str]) -> None:
         """What the hand held at the last objects and holds now: an object let go is not the next grasp."""

@@ -165,5 +165,8 @@ def test_the_object_just_let_go_of_is_not_the_next_grasp():
     twin = Intent(IntentSettings(let_go=0.0))
     twin.goals, twin.scores, twin._position = intent.goals, dict(intent.scores), intent._position
     assert intent.probabilities() == pytest.approx(twin.probabilities())
+    intent.held(['block_2'], [])
+    intent.reset()  # a new trial: nothing let go of yet
+    assert intent.let_go_of is None
     with pytest.raises(ValueError):
         IntentSettings(let_go=-1.0)
