@@ -7,6 +7,11 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
 status=0
 summaries=()
+# pytest's FAILED and ERROR lines of a log, under its summary line (CI shows only the summary)
+quote_failed() {
+  local why
+  while read -r why; do summaries+=("  ${why:0:300}"); done < <(grep -E '^(FAILED|ERROR) ' "$1" | head -n 8)
+}
 
 # The pure core (test/unit, under 3.11 and under Python 3.8) runs in the
 # background from the start, at the lowest priority (nice 19): it only
@@ -83,14 +88,14 @@ python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-3}" --dist worksteal
   | tee "$pytest_log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
 summaries+=("pytest (integration): $(tail -n 1 "$pytest_log" | sed 's/=//g; s/^ *//; s/ *$//')")
-while read -r why; do summaries+=("  ${why:0:300}"); done < <(grep -E '^(FAILED|ERROR) ' "$pytest_log" | head -n 8)
+quote_failed "$pytest_log"
 
 phase "pytest, the pure core (test/unit; it ran in the background)"
 wait "$job_unit"; rc_unit=$?
 cat "$log_unit"
 [ "$rc_unit" -eq 0 ] || status=1
 summaries+=("pytest (pure core): $(tail -n 1 "$log_unit" | sed 's/=//g; s/^ *//; s/ *$//')")
-while read -r why; do summaries+=("  ${why:0:300}"); done < <(grep -E '^(FAILED|ERROR) ' "$log_unit" | head -n 8)
+quote_failed "$log_unit"
 
 phase "rostest and launch-file checks (they ran beside pytest)"
 if [ ${#targets[@]} -gt 0 ]; then

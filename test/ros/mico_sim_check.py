@@ -27,6 +27,12 @@ from lfd_actions.arm import driver_profiles, kinematics
 STOPPED_WITHIN = 0.5
 
 
+def xyz(stamped_pose):
+    """A PoseStamped's position as an array (m)."""
+    p = stamped_pose.pose.position
+    return np.array([p.x, p.y, p.z])
+
+
 class Recorder:
     """Keeps every message of a topic, and the (simulated) time it was made.
 
@@ -132,8 +138,7 @@ class MicoSimTest(unittest.TestCase):
         return last
 
     def position(self):
-        p = self.poses.last().pose.position
-        return np.array([p.x, p.y, p.z])
+        return xyz(self.poses.last())
 
     def wait_until_still(self, quiet=0.3, tolerance=0.001, timeout=10.0):
         """Wait (at most ``timeout`` s of wall time) until the hand has moved less than
@@ -142,8 +147,7 @@ class MicoSimTest(unittest.TestCase):
         while time.monotonic() < deadline:
             recent = self.poses.since(rospy.Time.now() - rospy.Duration(quiet))
             if len(recent) >= 0.5 * quiet * self.profile.status_rate:
-                ends = [np.array([p.pose.position.x, p.pose.position.y, p.pose.position.z]) for p in recent]
-                if max(np.linalg.norm(e - ends[0]) for e in ends) < tolerance:
+                if max(np.linalg.norm(xyz(p) - xyz(recent[0])) for p in recent) < tolerance:
                     return True
             time.sleep(0.05)
         return False
@@ -241,7 +245,7 @@ class MicoSimTest(unittest.TestCase):
         poses = self.poses.since(start)
         self.assertGreater(len(poses), 40)
         times = np.array([p.header.stamp.to_sec() for p in poses])
-        positions = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in poses])
+        positions = np.array([xyz(p) for p in poses])
         velocity = (positions[-1] - positions[0]) / (times[-1] - times[0])
         self.assertAlmostEqual(velocity[0], speed, delta=0.1 * speed, msg=f'velocity {velocity}')
         self.assertLess(np.linalg.norm(velocity[1:]), 0.1 * speed, f'velocity {velocity}')
@@ -250,9 +254,7 @@ class MicoSimTest(unittest.TestCase):
         # step in test/unit/arm/test_simulation.py).
         rospy.sleep(1.5)
         after = self.poses.since(last_command + rospy.Duration(STOPPED_WITHIN))
-        travel = np.linalg.norm(np.subtract(
-            [after[-1].pose.position.x, after[-1].pose.position.y, after[-1].pose.position.z],
-            [after[0].pose.position.x, after[0].pose.position.y, after[0].pose.position.z]))
+        travel = np.linalg.norm(xyz(after[-1]) - xyz(after[0]))
         self.assertLess(travel, 0.002, f'still moving {STOPPED_WITHIN:g} s after the last command')
         moving = self.poses.since(last_command + rospy.Duration(0.15))
         moved = moving[3].pose.position.x - moving[0].pose.position.x
