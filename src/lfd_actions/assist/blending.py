@@ -52,6 +52,7 @@ class BlendSettings:
     over_radius: float = OVER_RADIUS  # m
     hold_radius: float = HOLD_RADIUS  # m
     hold_turn: float = HOLD_TURN  # rad
+    carry_turn: float = 0.5  # rad/s: the fastest the wrist turns with the hand while the operator drives only the hand; 0: never
 
     def __post_init__(self):
         if not 0.0 <= self.threshold < self.full <= 1.0:
@@ -60,7 +61,7 @@ class BlendSettings:
             raise ValueError(f'most must be in [0, 1): the operator always keeps a share, got {self.most!r}')
         if not 0.0 <= self.agree_full < 90.0 or not 0.0 <= self.same_way < 90.0:
             raise ValueError('agree_full and same_way are angles of 0 to 90 deg')
-        for name in ('position_gain', 'turn_gain', 'over_radius', 'hold_radius', 'hold_turn'):
+        for name in ('position_gain', 'turn_gain', 'over_radius', 'hold_radius', 'hold_turn', 'carry_turn'):
             if not getattr(self, name) >= 0:
                 raise ValueError(f'{name} must be >= 0, got {getattr(self, name)!r}')
 
@@ -109,6 +110,24 @@ def _part(command: np.ndarray, way: np.ndarray, gain: float, share: float,
         return out
     # The direction blended, the speed blended too: turning the command does not slow it.
     return out * ((1.0 - share) * speed + share * assisted_speed) / size
+
+
+def carried_turn(turn_way: np.ndarray, hand: np.ndarray, left: float, share: float,
+                 settings: BlendSettings) -> np.ndarray:
+    """The wrist's turn (rad/s) carried with the hand's assisted ``hand`` velocity towards a goal.
+
+    The angle left (``turn_way``) is spread over the way left (``left``, m) at the hand's speed, so
+    that the wrist comes round as the hand arrives; braked as a turn of the operator's is
+    (``turn_gain`` times the angle left), at most ``carry_turn``, times the ``share``. The hand
+    still: no turn.
+    """
+    angle = float(np.linalg.norm(turn_way))
+    speed = float(np.linalg.norm(hand))
+    if angle == 0.0 or speed == 0.0 or share == 0.0 or settings.carry_turn == 0.0:
+        return np.zeros(3)
+    rate = settings.carry_turn if left <= 0.0 else min(settings.carry_turn, angle * speed / left)
+    rate = min(rate, settings.turn_gain * angle)
+    return turn_way / angle * rate * share
 
 
 def way_left(goal: Goal, position: np.ndarray, way: np.ndarray, over_radius: float = OVER_RADIUS) -> float:
@@ -167,8 +186,14 @@ def blend(command: Sequence[float], position: np.ndarray, rotation: np.ndarray, 
     if best.rotation is not None:
         c_angular = _confidence(best, turn_ways, probabilities, goals, s)
         a_angular = arbitration(c_angular, s) * agreement(w, turn_ways[best.name], s) if np.any(w) else 0.0
-    out_v = _part(v, way, s.position_gain, a_linear, way_left(best, position, way, s.over_radius))
+    left = way_left(best, position, way, s.over_radius)
+    out_v = _part(v, way, s.position_gain, a_linear, left)
     out_w = _part(w, turn_ways.get(best.name, np.zeros(3)), s.turn_gain, a_angular)
+    if best.rotation is not None and not np.any(w) and np.any(v):
+        # The operator drives the hand alone, towards the goal: the wrist comes round with it.
+        c_angular = _confidence(best, turn_ways, probabilities, goals, s)
+        a_angular = arbitration(c_angular, s) * agreement(v, way, s)
+        out_w = carried_turn(turn_ways[best.name], out_v, left, a_angular, s)
     assisted = best if (a_linear or a_angular) else None
     return Blended(tuple(float(x) for x in out_v) + tuple(float(x) for x in out_w), assisted,
                    probabilities.get(best.name, 0.0), (c_linear, c_angular), (a_linear, a_angular))

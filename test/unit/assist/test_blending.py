@@ -47,7 +47,8 @@ def test_a_command_is_bent_towards_a_likely_goal_at_no_more_speed():
     assert norm(v) == pytest.approx(norm(command[:3]))  # far from the goal: turned, not slowed
     way = GOAL.position - HAND
     assert np.dot(v, way) / (norm(v) * norm(way)) > np.dot(command[:3], way) / (norm(command[:3]) * norm(way))
-    assert out.command[3:] == (0.0, 0.0, 0.0)  # no turn asked: none given
+    w = np.array(out.command[3:])  # no turn asked: the wrist comes round with the hand
+    assert np.dot(w, turn_error(GOAL, DOWN)) > 0 and norm(w) <= S.carry_turn + 1e-12
 
 
 def test_below_the_threshold_the_command_passes_unchanged():
@@ -78,13 +79,51 @@ def test_never_faster_than_the_operator_in_either_part(seed):
         command = tuple(rng.normal(0, 0.1, 6) * rng.integers(0, 2, 6))
         hand = rng.uniform([0.2, -0.4, 0.02], [0.6, 0.4, 0.4])
         p = rng.dirichlet([1, 1, 1])
-        out = blend(command, hand, down_orientation(rng.uniform(-3, 3)), [GOAL, OTHER],
-                    {GOAL.name: p[0], OTHER.name: p[1], 'free': p[2]})
-        assert norm(out.command[:3]) <= norm(command[:3]) + 1e-12
-        assert norm(out.command[3:]) <= norm(command[3:]) + 1e-12
-        for part in (slice(0, 3), slice(3, 6)):
-            if not np.any(command[part]):
-                assert not np.any(out.command[part])
+        rotation = down_orientation(rng.uniform(-3, 3))
+        out = blend(command, hand, rotation, [GOAL, OTHER], {GOAL.name: p[0], OTHER.name: p[1], 'free': p[2]})
+        v, w = np.array(out.command[:3]), np.array(out.command[3:])
+        assert norm(v) <= norm(command[:3]) + 1e-12
+        if not np.any(command[:3]):
+            assert not np.any(v)  # the hand's point is never moved unless the operator moves it
+        if np.any(command[3:]) or not np.any(command[:3]):
+            assert norm(w) <= norm(command[3:]) + 1e-12
+        else:
+            # the operator drives the hand alone: the wrist may come round with it, never faster
+            # than carry_turn, and only towards the goal assisted towards
+            assert norm(w) <= S.carry_turn + 1e-12
+            if np.any(w):
+                assert np.dot(w, turn_error(out.goal, rotation)) > 0
+
+
+def test_the_wrist_comes_round_as_the_hand_arrives():
+    command = (0.1, 0.0, 0.0, 0.0, 0.0, 0.0)  # straight at the goal, 0.2 m away
+    out = blend(command, HAND, DOWN, [GOAL, OTHER], SURE)
+    error = turn_error(GOAL, DOWN)
+    w = np.array(out.command[3:])
+    # the angle left spread over the way left at the hand's speed, times the share
+    expected = norm(error) * 0.1 / norm(GOAL.position - HAND) * S.most
+    assert norm(w) == pytest.approx(expected) and np.dot(w, error) / (norm(w) * norm(error)) == pytest.approx(1.0)
+    assert out.share[1] == pytest.approx(S.most)
+    slow = blend((0.05, 0.0, 0.0, 0.0, 0.0, 0.0), HAND, DOWN, [GOAL, OTHER], SURE)
+    assert norm(slow.command[3:]) == pytest.approx(expected / 2)  # slower hand, slower wrist
+    at = blend(command, GOAL.position - np.array([0.0005, 0, 0]), GOAL.rotation, [GOAL, OTHER], SURE)
+    assert at.command[3:] == (0.0, 0.0, 0.0)  # come round already: nothing left to turn
+    near = blend(command, GOAL.position - np.array([0.005, 0, 0]), DOWN, [GOAL, OTHER], SURE)
+    assert norm(near.command[3:]) <= min(S.carry_turn, S.turn_gain * norm(error)) * S.most + 1e-12
+
+
+def test_the_wrist_comes_round_only_while_the_operator_heads_for_the_goal():
+    away = blend((-0.1, 0.0, 0.0, 0.0, 0.0, 0.0), HAND, DOWN, [GOAL, OTHER], SURE)
+    assert away.command == (-0.1, 0.0, 0.0, 0.0, 0.0, 0.0)  # against the way: exactly the operator's
+    unsure = blend((0.1, 0.0, 0.0, 0.0, 0.0, 0.0), HAND, DOWN, [GOAL, OTHER],
+                   {GOAL.name: 0.3, OTHER.name: 0.3, 'free': 0.4})
+    assert unsure.command[3:] == (0.0, 0.0, 0.0)
+    off = blend((0.1, 0.0, 0.0, 0.0, 0.0, 0.0), HAND, DOWN, [GOAL, OTHER], SURE, BlendSettings(carry_turn=0.0))
+    assert off.command[3:] == (0.0, 0.0, 0.0)  # carry_turn 0: the wrist only as the operator turns it
+    own = blend((0.1, 0.0, 0.0, 0.0, 0.0, -0.3), HAND, DOWN, [GOAL, OTHER], SURE)
+    assert own.command[5] < 0  # the operator turns it the other way: the operator's turn, no carrying
+    with pytest.raises(ValueError):
+        BlendSettings(carry_turn=-0.1)
 
 
 def test_the_wrist_is_turned_towards_the_goals_orientation():
