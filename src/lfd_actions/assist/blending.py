@@ -52,7 +52,7 @@ class BlendSettings:
     over_radius: float = OVER_RADIUS  # m
     hold_radius: float = HOLD_RADIUS  # m
     hold_turn: float = HOLD_TURN  # rad
-    carry_turn: float = 0.5  # rad/s: the fastest the wrist turns with the hand while the operator drives only the hand; 0: never
+    carry_turn: float = 0.5  # rad/s: the fastest the wrist comes round with the hand driven alone; 0: never
 
     def __post_init__(self):
         if not 0.0 <= self.threshold < self.full <= 1.0:
