@@ -98,6 +98,9 @@ PARAMETERS = [
               minimum=0.01, maximum=1.0),
     Parameter('assist_most', 0.8, '', 'the largest share of the assistance in a command (< 1: the '
               'operator\'s share is at least 1 - this)', minimum=0.0, maximum=0.95),
+    Parameter('assist_carry_turn', 0.5, 'rad/s', 'the fastest the wrist comes round towards a grasp with the '
+              'hand while the operator drives only the hand towards it; 0 = the wrist only as the operator '
+              'turns it', minimum=0.0, maximum=3.0),
     Parameter('assist_objects', '', '', 'the scene\'s objects (lfd_actions/SceneObjects); "" = '
               '`<prefix>/objects` (mico_sim\'s)'),
     Parameter('assist_objects_timeout', 1.0, 's', 'older object poses give no goals (said once)',
