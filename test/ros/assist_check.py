@@ -14,7 +14,8 @@ at 0.6 asks 0.3 m/s); this node plays the pad. Private parameters:
   of, no Joy for 2 s, then the pad at rest for 2 s): no command that moves,
   and the tool stays put;
 * ``bends`` (blend): the stick held towards the block, 30 degrees off (+x
-  and down): the commands turn towards it, never faster than the operator's;
+  and down): the commands turn towards it, never faster than the operator's,
+  and the wrist comes round with the hand (``~assist_carry_turn``);
 * ``against`` (blend): then the stick pulled back: the first command that
   answers it is exactly the operator's, and so are all after it;
 * ``identical`` (none): the stick held towards the block gives exactly the
@@ -37,6 +38,7 @@ TOWARDS = pad({LEFT_UP: 0.6, RT: 0.0})  # +x and down: the block is ahead and be
 STICK = float(np.float32(0.6))  # sensor_msgs/Joy's axes are float32
 # What the teleop makes of it: ~scale 0.6 times the deflection past the 0.2 deadzone, rescaled.
 OPERATOR = np.array([0.6 * (STICK - 0.2) / 0.8, 0.0, -0.6 * 0.3 / 0.8, 0.0, 0.0, 0.0])
+CARRY_TURN = 0.5  # rad/s: xbox_teleop's ~assist_carry_turn
 AWAY = pad({LEFT_UP: -0.6})
 AWAY_COMMAND = np.array([-0.6 * (STICK - 0.2) / 0.8, 0.0, 0.0, 0.0, 0.0, 0.0])
 
@@ -81,16 +83,23 @@ class AssistSimTest(unittest.TestCase):
         self.assertLess(travel, 0.002)
 
     def check_bends(self):
-        start, _ = self.hold(TOWARDS, 3.0)
+        # 1.2 s: the hand stops short of the block (about 0.4 m on), in the air and with the block
+        # still ahead, so that the stick pulled back is against the way (past the goal, the way
+        # back agrees with it; on the block, the arm settles in contact for seconds)
+        start, _ = self.hold(TOWARDS, 1.2)
         got = [v for t, v in self.commands.between(start) if np.any(v)]
-        self.assertGreater(len(got), 40)
+        self.assertGreater(len(got), 20)  # 30 to 50 arrive (through a command_guard the fewest)
         bent = [v for v in got if not np.allclose(v, OPERATOR, atol=1e-9)]
         for v in got:
             self.assertLessEqual(np.linalg.norm(v[:3]), np.linalg.norm(OPERATOR[:3]) + 1e-9)
+            self.assertLessEqual(np.linalg.norm(v[3:]), CARRY_TURN + 1e-9)  # the wrist comes round, no faster
+        turned = [v for v in got if np.any(v[3:])]
         goals = [text for _, markers in self.markers.between(start) for ns, text in markers if text]
-        print(f'towards the block: {len(bent)} of {len(got)} commands bent; last {np.round(got[-1], 3)}; '
+        print(f'towards the block: {len(bent)} of {len(got)} commands bent, {len(turned)} turn the wrist; '
+              f'last {np.round(got[-1], 3)}; the tool at {np.round(self.poses.last()[1], 3)}; '
               f'goals shown: {goals[-1:] or "none"}')
         self.assertGreater(len(bent), len(got) / 3)
+        self.assertGreater(len(turned), len(got) / 3)  # the hand driven alone, the wrist comes round with it
         self.assertTrue(any(text.startswith('grasp block_1') for text in goals))
 
     def check_against(self):
