@@ -15,6 +15,11 @@ linear and the angular part of the twist each (``v`` the operator's part,
   blended direction at the blended speed ``(1 - a) |v| + a |u|``, so
   ``|out| <= |v|``: never faster than the operator's command, and no input
   (``v = 0``) gives no motion.
+* The operator driving the hand alone (no turn of the wrist) towards a goal
+  with an orientation: the wrist comes round with the hand
+  (``carried_turn``), paced by the hand's assisted speed so that it arrives
+  turned, at most ``carry_turn`` rad/s, with the share
+  ``arbitration(c_angular) * agreement(v, u)``. The hand still, no turn.
 * ``a = arbitration(c) * agreement(v, u)``. The confidence ``c`` is the
   probability that the way is right: the best goal's and that of every
   goal whose way points within ``same_way`` degrees of it (two blocks
