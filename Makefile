@@ -41,8 +41,12 @@ $(STAMPS)/kernels: $(STAMPS)/build tools/warm_kernels.py $(shell find src/lfd_ac
 	@source $(ROOT)/.ws/devel/setup.bash && $(PYTHON) tools/warm_kernels.py
 	@touch $@
 
-test: build
-	@./env.sh tools/run_tests.sh
+# The pure core's run under Python 3.8 needs neither the venv nor the catkin
+# workspace: it starts first, niced, and takes the core the build leaves idle.
+test:
+	@mkdir -p $(STAMPS) && tools/unit_py38.sh --start $(STAMPS)/pytest38.log
+	@$(MAKE) -s --no-print-directory build || { tools/unit_py38.sh --stop $(STAMPS)/pytest38.log; exit 1; }
+	@LFD_PY38_LOG=$(STAMPS)/pytest38.log ./env.sh tools/run_tests.sh
 
 demo: build
 	@./env.sh tools/run_demo.sh

@@ -21,32 +21,12 @@ quote_failed() {
 # tests judged over the pad's wall-clock seconds failed (a 2.5 s rest shorter
 # than the fingers' closing). Niced, the pure core takes what the ROS tests
 # leave, and both cores once they are done.
-py38=""
-for candidate in "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.8*/bin/python /usr/bin/python3.8 "$(command -v python3.8 || true)"; do
-  # pyenv's shims exist even where they cannot run: try each one
-  if [ -x "$candidate" ] && "$candidate" -c 'import sys; assert sys.version_info[:2] == (3, 8)' 2>/dev/null; then
-    py38="$candidate"; break
-  fi
-done
-log38="$root/.ws/pytest38.log"
-if [ -n "$py38" ]; then
-  nice -n 19 bash -c '
-    set -uo pipefail
-    root="$1"; py38="$2"; cd "$root"
-    venv38="$root/.venv38"
-    if [ ! -f "$venv38/.installed" ] || [ requirements-py38.txt -nt "$venv38/.installed" ]; then
-      echo "Setting up .venv38 from $py38"
-      "$py38" -m venv "$venv38" && "$venv38/bin/python" -m pip install -q --disable-pip-version-check \
-        -r requirements-py38.txt 2>&1 | { grep -v "is ignored: it is neither a file nor a directory" || true; }
-      touch "$venv38/.installed"
-    fi
-    # Its kernels first, in one process, then the tests with two workers: two
-    # workers compiling the same kernels would each do the work, and once the
-    # ROS tests are done this run has both cores to itself.
-    env PYTHONPATH="$root/src" "$venv38/bin/python" tools/warm_kernels.py
-    env -u PYTHONPATH "$venv38/bin/python" -m pytest -q -p no:cacheprovider -n 2 --dist worksteal test/unit
-  ' run38 "$root" "$py38" >"$log38" 2>&1 &
-  job38=$!
+# (tools/unit_py38.sh; make test starts it before its build, LFD_PY38_LOG
+# naming its log, and a fresh clone's build then leaves it a core.)
+log38="${LFD_PY38_LOG:-}"
+if [ -z "$log38" ]; then
+  log38="$root/.ws/pytest38.log"
+  tools/unit_py38.sh --start "$log38"
 fi
 log_unit="$root/.ws/pytest_unit.log"
 nice -n 19 python -m pytest -q -p no:cacheprovider -n 2 --dist worksteal --durations=10 test/unit \
@@ -54,9 +34,6 @@ nice -n 19 python -m pytest -q -p no:cacheprovider -n 2 --dist worksteal --durat
 job_unit=$!
 started=$SECONDS
 phase() { echo; echo "== $1 ($(date +%T), $((SECONDS - started)) s in)"; }
-
-phase "static checks"
-if tools/lint.sh; then summaries+=("lint: passed"); else summaries+=("lint: FAILED"); status=1; fi
 
 # The rostests and launch-file checks run in the background beside pytest: both
 # mostly wait (simulated arms at real time, timeouts), and one after the other
@@ -75,6 +52,9 @@ if [ ${#targets[@]} -gt 0 ]; then
   (cd "$root/.ws" && catkin_make -j"${ROSTEST_WORKERS:-3}" "${targets[@]}") >"$root/.ws/rostest.log" 2>&1 &
   jobros=$!
 fi
+
+phase "static checks (the rostests have started beside them)"
+if tools/lint.sh; then summaries+=("lint: passed"); else summaries+=("lint: FAILED"); status=1; fi
 
 phase "pytest: the integration tests (the pure core's run in the background)"
 pytest_log="$root/.ws/pytest.log"
@@ -119,13 +99,13 @@ else
 fi
 
 phase "pytest, pure core under Python 3.8 (ROS Noetic's Python; it ran in the background)"
-if [ -n "$py38" ]; then
-  wait "$job38"; rc38=$?
-  cat "$log38"
+tools/unit_py38.sh --wait "$log38"; rc38=$?
+if [ "$rc38" -eq 77 ]; then
+  summaries+=("pytest (Python 3.8): skipped, no Python 3.8 interpreter on this machine (vermin still checks 3.8)")
+else
   [ "$rc38" -eq 0 ] || status=1
   summaries+=("pytest (Python 3.8): $(tail -n 1 "$log38" | sed 's/=//g; s/^ *//; s/ *$//')")
-else
-  summaries+=("pytest (Python 3.8): skipped, no Python 3.8 interpreter on this machine (vermin still checks 3.8)")
+  quote_failed "$log38"
 fi
 
 phase "summary"

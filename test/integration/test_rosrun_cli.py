@@ -30,7 +30,12 @@ def test_missing_file_is_one_line_without_traceback(ros_workspace):
     assert result.stderr.strip().count('\n') == 0 and 'no such file' in result.stderr
 
 
-def test_ros_remapping_arguments_are_ignored_offline(ros_workspace):
-    result = rosrun('-d', DEFAULT_DATASET, '-t', DEFAULT_DATASET, '--json', '__name:=evaluator')
+def test_ros_remapping_arguments_are_ignored_offline(ros_workspace, tmp_path):
+    # Two of the demonstrations to classify: the arguments are the point, not the
+    # evaluation (all 80 against the dataset took 41 s on a loaded make test).
+    queries = tmp_path / 'two.csv'
+    with open(DEFAULT_DATASET) as handle:
+        queries.write_text(''.join(line for _, line in zip(range(2), handle)))
+    result = rosrun('-d', DEFAULT_DATASET, '-t', str(queries), '--json', '__name:=evaluator')
     assert result.returncode == 0, result.stderr
     assert os.path.exists(DEFAULT_DATASET)

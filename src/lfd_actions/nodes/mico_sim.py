@@ -325,11 +325,19 @@ class MicoSimNode:
         """The objects' poses on ~objects and as TF frames; what the grasp did, to the log."""
         for event in self.sim.take_events():
             rospy.loginfo(f'mico_sim: {event}')
+        # Built only for a subscriber (rospy drops a message nobody takes): at 20 Hz the
+        # markers alone were about a fifth of an idle simulated arm's CPU (make test runs
+        # one in most of its tests, RViz in few of them).
+        markers, objects = self.markers_pub.get_num_connections(), self.objects_pub.get_num_connections()
+        frames = self.tf_pub.get_num_connections()
+        if not (markers or objects or frames):
+            return
         states = self.sim.object_states()
         message = SceneObjects()
         message.header.stamp, message.header.frame_id = stamp, self.profile.base_frame
-        self.publish_markers(message.header, {name: (s.position, s.orientation) for name, s in states.items()})
-        if not states:
+        if markers:
+            self.publish_markers(message.header, {name: (s.position, s.orientation) for name, s in states.items()})
+        if not states or not (objects or frames):
             return
         transforms = []
         for name, state in states.items():
