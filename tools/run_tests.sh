@@ -40,16 +40,18 @@ phase() { echo; echo "== $1 ($(date +%T), $((SECONDS - started)) s in)"; }
 # they left a core idle about half the time. Each rostest has a master of its
 # own on a free port; no load limit (catkin_make's default -l stops at a busy
 # machine's load). ROSTEST_WORKERS of them and TEST_WORKERS pytest workers at
-# a time (3 and 3: with 2 and 2 the CPU was busy 69% of the time, most tests
-# wait on simulated arms and timeouts; 4 and 4, beside the niced pure core,
-# took longer, 15.8 min against 14.6 and 15.2, and the rostests' simulators
-# gave up 56 simulated seconds against 20 and 27, behind the wall clock).
+# a time: 2 and 2 (fresh clones, 2026-12-25, once the 3.8 run had moved before
+# the build and mico_sim built its markers only for a subscriber: alone 9.7
+# min and 16.4 CPU-min against 11.5 and 20.6 with 3 and 3, the simulators 3.7
+# simulated s behind against 14.1; beside a benchmark 14.4 against 15.0 min:
+# the load the tests make for each other costs CPU. Before those changes 3 and
+# 3 had kept the CPU busier than 2 and 2; 4 and 4 took longest).
 build="$root/.ws/build"
 rm -rf "$build/test_results/lfd_actions"
 mapfile -t targets < <(make -C "$build" help 2>/dev/null | sed -n 's/^\.\.\. \(run_tests_lfd_actions_[^ ]*\)$/\1/p' \
   | grep -v -e '_pytest' | grep -E '^run_tests_lfd_actions_(rostest|roslaunch-check)$')
 if [ ${#targets[@]} -gt 0 ]; then
-  (cd "$root/.ws" && catkin_make -j"${ROSTEST_WORKERS:-3}" "${targets[@]}") >"$root/.ws/rostest.log" 2>&1 &
+  (cd "$root/.ws" && catkin_make -j"${ROSTEST_WORKERS:-2}" "${targets[@]}") >"$root/.ws/rostest.log" 2>&1 &
   jobros=$!
 fi
 
@@ -63,7 +65,7 @@ pytest_log="$root/.ws/pytest.log"
 # xdist's default hands each worker a quarter of the tests up front, round robin,
 # so the two workers that drew the long integration tests still had a queue of
 # them when the other two ran out of tests (at 74 and 86 s of a 190 s run).
-python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-3}" --dist worksteal --durations=25 \
+python -m pytest -q -p no:cacheprovider -n "${TEST_WORKERS:-2}" --dist worksteal --durations=25 \
   test/integration 2>&1 \
   | tee "$pytest_log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || status=1
