@@ -188,17 +188,19 @@ def blend(command: Sequence[float], position: np.ndarray, rotation: np.ndarray, 
     if np.any(v) and (np.any(way) or not np.any(linear_ways[best.name])):
         a_linear = arbitration(c_linear, s) * agreement(v, way, s)
     c_angular, a_angular = 0.0, 0.0
+    # The operator drives the hand alone (no turn of the wrist): the wrist comes round with it,
+    # as far as the hand heads along the way.
+    carried = best.rotation is not None and not np.any(w)
     if best.rotation is not None:
         c_angular = _confidence(best, turn_ways, probabilities, goals, s)
-        a_angular = arbitration(c_angular, s) * agreement(w, turn_ways[best.name], s) if np.any(w) else 0.0
+        agreed = agreement(v, way, s) if carried else agreement(w, turn_ways[best.name], s)
+        a_angular = arbitration(c_angular, s) * agreed
     left = way_left(best, position, way, s.over_radius)
     out_v = _part(v, way, s.position_gain, a_linear, left)
-    out_w = _part(w, turn_ways.get(best.name, np.zeros(3)), s.turn_gain, a_angular)
-    if best.rotation is not None and not np.any(w) and np.any(v):
-        # The operator drives the hand alone, towards the goal: the wrist comes round with it.
-        c_angular = _confidence(best, turn_ways, probabilities, goals, s)
-        a_angular = arbitration(c_angular, s) * agreement(v, way, s)
+    if carried:
         out_w = carried_turn(turn_ways[best.name], out_v, left, a_angular, s)
+    else:
+        out_w = _part(w, turn_ways.get(best.name, np.zeros(3)), s.turn_gain, a_angular)
     assisted = best if (a_linear or a_angular) else None
     return Blended(tuple(float(x) for x in out_v) + tuple(float(x) for x in out_w), assisted,
                    probabilities.get(best.name, 0.0), (c_linear, c_angular), (a_linear, a_angular))
