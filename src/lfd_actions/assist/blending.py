@@ -15,6 +15,11 @@ linear and the angular part of the twist each (``v`` the operator's part,
   blended direction at the blended speed ``(1 - a) |v| + a |u|``, so
   ``|out| <= |v|``: never faster than the operator's command, and no input
   (``v = 0``) gives no motion.
+* Going down to a goal (the operator moving down, the way down), ``u`` is
+  ``centred_descent``: across at ``centre_gain`` times the distance off the
+  goal's centre, leaning at most 45 degrees, and down with the rest of the
+  speed: the hand is over the goal early on the way down, not only at its
+  end.
 * The operator driving the hand alone (no turn of the wrist) towards a goal
   with an orientation: the wrist comes round with the hand
   (``carried_turn``), paced by the hand's assisted speed so that it arrives
@@ -58,6 +63,7 @@ class BlendSettings:
     hold_radius: float = HOLD_RADIUS  # m
     hold_turn: float = HOLD_TURN  # rad
     carry_turn: float = 0.5  # rad/s: the fastest the wrist comes round with the hand driven alone; 0: never
+    centre_gain: float = 3.0  # 1/s: going down to a goal, the speed across per metre off its centre; 0: straight
 
     def __post_init__(self):
         if not 0.0 <= self.threshold < self.full <= 1.0:
@@ -66,7 +72,8 @@ class BlendSettings:
             raise ValueError(f'most must be in [0, 1): the operator always keeps a share, got {self.most!r}')
         if not 0.0 <= self.agree_full < 90.0 or not 0.0 <= self.same_way < 90.0:
             raise ValueError('agree_full and same_way are angles of 0 to 90 deg')
-        for name in ('position_gain', 'turn_gain', 'over_radius', 'hold_radius', 'hold_turn', 'carry_turn'):
+        for name in ('position_gain', 'turn_gain', 'over_radius', 'hold_radius', 'hold_turn', 'carry_turn',
+                     'centre_gain'):
             if not getattr(self, name) >= 0:
                 raise ValueError(f'{name} must be >= 0, got {getattr(self, name)!r}')
 
@@ -101,20 +108,45 @@ def agreement(command: np.ndarray, way: np.ndarray, settings: BlendSettings) -> 
 
 
 def _part(command: np.ndarray, way: np.ndarray, gain: float, share: float,
-          left: Optional[float] = None) -> np.ndarray:
+          left: Optional[float] = None, assisted: Optional[np.ndarray] = None) -> np.ndarray:
     speed = float(np.linalg.norm(command))
     if speed == 0.0 or share == 0.0:
         return command
-    size = float(np.linalg.norm(way))
-    left = size if left is None else left
-    assisted_speed = min(speed, gain * left)
-    assisted = np.zeros(3) if size == 0.0 else way / size * assisted_speed
+    if assisted is None:
+        size = float(np.linalg.norm(way))
+        left = size if left is None else left
+        assisted_speed = min(speed, gain * left)
+        assisted = np.zeros(3) if size == 0.0 else way / size * assisted_speed
+    else:
+        assisted_speed = float(np.linalg.norm(assisted))
     out = (1.0 - share) * command + share * assisted
     size = float(np.linalg.norm(out))
     if size == 0.0:
         return out
     # The direction blended, the speed blended too: turning the command does not slow it.
     return out * ((1.0 - share) * speed + share * assisted_speed) / size
+
+
+def centred_descent(way: np.ndarray, speed: float, settings: BlendSettings) -> np.ndarray:
+    """The assisted velocity (m/s) down a ``way`` that goes down to its goal: centred over it on the way.
+
+    Straight at the goal, a hand that starts off-centre is still off-centre when the operator
+    stops part of the way down (over the block, to turn the wrist or look): the rest is left
+    for slow strokes across. Here the hand goes across at ``centre_gain`` times the distance
+    off-centre, leaning at most 45 degrees from straight down (the cone over the goal that
+    ``policy`` leads straight down in), and down with the rest of ``speed``; each braked near
+    the goal as the straight way is (``position_gain`` times what is left of it). Never faster
+    than ``speed``.
+    """
+    s = settings
+    across = np.array([way[0], way[1], 0.0])
+    off = float(np.linalg.norm(across))
+    sideways = min(speed * math.sqrt(0.5), s.centre_gain * off)
+    down = min(math.sqrt(max(speed * speed - sideways * sideways, 0.0)), s.position_gain * -float(way[2]))
+    out = np.array([0.0, 0.0, -down])
+    if off > 0.0:
+        out += across / off * sideways
+    return out
 
 
 def carried_turn(turn_way: np.ndarray, hand: np.ndarray, left: float, share: float,
@@ -196,7 +228,11 @@ def blend(command: Sequence[float], position: np.ndarray, rotation: np.ndarray, 
         agreed = agreement(v, way, s) if carried else agreement(w, turn_ways[best.name], s)
         a_angular = arbitration(c_angular, s) * agreed
     left = way_left(best, position, way, s.over_radius)
-    out_v = _part(v, way, s.position_gain, a_linear, left)
+    # Down to the goal (the operator going down): centred over it on the way.
+    descent = centred_descent(way, float(np.linalg.norm(v)), s) if way[2] < 0.0 and s.centre_gain > 0.0 else None
+    if descent is not None and a_linear:
+        a_linear = arbitration(c_linear, s) * agreement(v, descent, s)
+    out_v = _part(v, way, s.position_gain, a_linear, left, descent)
     if carried:
         out_w = carried_turn(turn_ways[best.name], out_v, left, a_angular, s)
     else:

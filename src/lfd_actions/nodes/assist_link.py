@@ -37,7 +37,8 @@ class AssistLink:
         settings = AssistSettings(
             mode=values['assist'], objects_timeout=values['assist_objects_timeout'],
             blend=BlendSettings(threshold=values['assist_threshold'], full=values['assist_full'],
-                                most=values['assist_most'], carry_turn=values['assist_carry_turn']))
+                                most=values['assist_most'], carry_turn=values['assist_carry_turn'],
+                                centre_gain=values['assist_centre_gain']))
         self.assistant = Assistant(settings, partial(goals_from_objects, block_size=values['assist_block_size']))
         self.lock = threading.Lock()
         self.frame = frame or driver.base_frame

@@ -101,6 +101,9 @@ PARAMETERS = [
     Parameter('assist_carry_turn', 0.5, 'rad/s', 'the fastest the wrist comes round towards a grasp with the '
               'hand while the operator drives only the hand towards it; 0 = the wrist only as the operator '
               'turns it', minimum=0.0, maximum=3.0),
+    Parameter('assist_centre_gain', 3.0, '1/s', 'going down to a goal, the speed across towards its centre per '
+              'metre off it (leaning at most 45 deg, never faster than the operator); 0 = straight at the goal',
+              minimum=0.0, maximum=20.0),
     Parameter('assist_objects', '', '', 'the scene\'s objects (lfd_actions/SceneObjects); "" = '
               '`<prefix>/objects` (mico_sim\'s)'),
     Parameter('assist_objects_timeout', 1.0, 's', 'older object poses give no goals (said once)',

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lfd_actions.assist.blending import BlendSettings, agreement, arbitration, blend
+from lfd_actions.assist.blending import BlendSettings, agreement, arbitration, blend, centred_descent
 from lfd_actions.assist.policy import Goal, position_error, turn_error
 from lfd_actions.study.motion import down_orientation
 
@@ -223,3 +223,36 @@ def test_up_and_down_are_the_operators():
     straight_below = np.array([0.5, 0.1, 0.2])
     sideways = blend((0.05, 0.0, 0.0, 0, 0, 0), straight_below, DOWN, [below], {below.name: 0.95, 'free': 0.05})
     assert sideways.command == (0.05, 0.0, 0.0, 0.0, 0.0, 0.0) and sideways.share == (0.0, 0.0)
+
+
+def _descend(settings, seconds=2.0, dt=0.02):
+    """The operator pushes straight down at 5 cm/s from 20 cm over a goal and 3 cm off it across."""
+    below = Goal('grasp block_1', 'grasp', np.array([0.5, 0.1, 0.05]), None, item='block_1')
+    hand = below.position + [0.03, 0.0, 0.2]
+    for _ in range(int(seconds / dt)):
+        out = blend((0.0, 0.0, -0.05, 0, 0, 0), hand, DOWN, [below], {below.name: 0.95, 'free': 0.05}, settings)
+        v = np.array(out.command[:3])
+        assert norm(v) <= 0.05 + 1e-12  # never faster than the operator
+        assert v[2] < 0 and v[0] <= 0  # down, and across only towards the goal's centre
+        hand = hand + v * dt
+    return hand - below.position
+
+
+def test_going_down_the_hand_is_centred_over_the_goal_on_the_way():
+    # Straight at the goal, a hand stopped 10 cm over it is still off-centre by half of where it started
+    # (slow strokes across, at the user's fine speed, then do the rest); centred, it is over the goal.
+    centred, straight = _descend(S), _descend(BlendSettings(centre_gain=0.0))
+    assert centred[2] == pytest.approx(straight[2], abs=0.02) and 0.05 < centred[2] < 0.15
+    assert abs(centred[0]) < 0.002 < 0.01 < abs(straight[0])
+
+
+def test_the_way_down_leans_at_most_45_degrees_and_is_braked_near_the_goal():
+    far_off = centred_descent(np.array([-0.015, 0.0, -0.1]), 0.05, S)  # 1.5 cm off: as far as the lean goes
+    assert -far_off[0] == pytest.approx(0.05 * np.sqrt(0.5)) == pytest.approx(-far_off[2])
+    assert norm(far_off) == pytest.approx(0.05)
+    near = centred_descent(np.array([-0.001, 0.0, -0.004]), 0.05, S)  # 4 mm over it, 1 mm off
+    assert -near[2] == pytest.approx(S.position_gain * 0.004) and -near[0] == pytest.approx(S.centre_gain * 0.001)
+    over = centred_descent(np.array([0.0, 0.0, -0.1]), 0.05, S)  # over its centre: straight down
+    assert over == pytest.approx([0.0, 0.0, -0.05])
+    with pytest.raises(ValueError):
+        BlendSettings(centre_gain=-1.0)
