@@ -88,12 +88,27 @@ class CaptureTest(unittest.TestCase):
         self.assertNotIn('published nothing', output)
         self.export_reads_back(bags[0])
 
+    def wait_for_subscribers(self, publisher, count, timeout=60.0):
+        """Until ``count`` subscribers (the driver and the recorder) are connected to ``publisher``.
+
+        A new publisher's connections are made after it registers; a goal sent before the
+        recorder connected was never in the bag (CI, 2026-12-25, on a busy machine).
+        """
+        deadline = time.monotonic() + timeout
+        while publisher.get_num_connections() < count:
+            if time.monotonic() > deadline:
+                self.fail(f'{publisher.resolved_name}: {publisher.get_num_connections()} of {count} '
+                          f'subscribers connected after {timeout:g} s')
+            time.sleep(0.05)
+
     def drive(self, seconds):
         """Up at 3 cm/s for ``seconds`` at 40 Hz, and the fingers closed half way meanwhile."""
         fingers = actionlib.SimpleActionClient('/mico_arm_driver/fingers/finger_positions',
                                                SetFingersPositionAction)
         self.assertTrue(fingers.wait_for_server(rospy.Duration(10)))
         publisher = rospy.Publisher('/mico_arm_driver/in/cartesian_velocity', TwistStamped, queue_size=10)
+        self.wait_for_subscribers(fingers.action_client.pub_goal, 2)
+        self.wait_for_subscribers(publisher, 2)
         rate = rospy.Rate(40)
         for tick in range(int(seconds * 40)):
             twist = TwistStamped()
