@@ -228,7 +228,9 @@ def blend(command: Sequence[float], position: np.ndarray, rotation: np.ndarray, 
         agreed = agreement(v, way, s) if carried else agreement(w, turn_ways[best.name], s)
         a_angular = arbitration(c_angular, s) * agreed
     left = way_left(best, position, way, s.over_radius)
-    # Down to the goal (the operator going down): centred over it on the way.
+    # Down to the goal (the operator going down): centred over it on the way. Its share follows the
+    # operator's agreement with the centred way, once the straight way gave one: a command against
+    # either gets none.
     descent = centred_descent(way, float(np.linalg.norm(v)), s) if way[2] < 0.0 and s.centre_gain > 0.0 else None
     if descent is not None and a_linear:
         a_linear = arbitration(c_linear, s) * agreement(v, descent, s)
