@@ -28,12 +28,20 @@ towards the old goal over within 1.0 s of turning; nobody at the pad, no
 motion. ``./env.sh python benchmarks/bench_assist.py`` (make bench runs it);
 ``--tasks stack_three`` runs one task's rows (and the goal change and nobody
 rows), ``--workers 1`` one trial at a time.
+
+``--rows A.json [B.json ...]`` reports on earlier ``--output`` files instead of
+running trials; several pool their simulated users (the scripted operator,
+the goal change and nobody rows from the first). Every report also splits
+the simulated users by how they play (one stick axis at a time or two at
+once, ``UserProfile.axes``), and ``--draws N`` says how often a fold of
+``--users`` users drawn from the rows (with replacement) meets each target.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import os
+import random
 import statistics
 import sys
 import tempfile
@@ -88,6 +96,95 @@ def goal_change(trace, turned_at):
             'after_turn_s': (max(after) - turned_at) if after else 0.0}
 
 
+def trial_row(row, who=None):
+    """A bench row as ``study_report`` reads it: participant U.. (users) or S.. (the scripted operator)."""
+    from lfd_actions.study.trials_file import TrialRow
+    if who is None:
+        who = f'U{row["number"]:02d}' if row['kind'] == 'user' else f'S{row["number"]:02d}'
+    return TrialRow(who, LAYOUT, row['task'], 1, row['seconds'], row['success'],
+                    {'operator': 'simulated_user' if row['kind'] == 'user' else 'scripted',
+                     'seed': str(row['number']), 'assist': row['assist'],
+                     'input_effort': f'{row["input_effort"]:.2f}'})
+
+
+def pooled(paths):
+    """The first file's figures, its rows with the simulated users of every file, the walls summed."""
+    files = []
+    for path in paths:
+        with open(path, encoding='utf-8') as handle:
+            files.append(json.load(handle))
+    rows = [row for row in files[0]['trials'] if row['kind'] != 'user']
+    seen = {}
+    for path, earlier in zip(paths, files):
+        for row in earlier['trials']:
+            if row['kind'] != 'user':
+                continue
+            key = (row['task'], row['number'], row['assist'])
+            if key in seen:
+                raise ValueError(f'user {row["number"]} ({row["task"]}, {row["assist"]}) is in {seen[key]} and in '
+                                 f'{path}: pool folds of different users')
+            seen[key] = path
+            rows.append(row)
+    return files[0], rows, sum(f['wall_s'] for f in files)
+
+
+def _compare(rows, task):
+    from lfd_actions.study.report import compare_assistance
+    return compare_assistance([trial_row(r, who) for who, r in rows if r['task'] == task], 'blend')
+
+
+def by_play(rows, tasks):
+    """The simulated users' comparison split by how they play: one stick axis at a time, or two at once."""
+    from lfd_actions.study.simulated_user import draw_profile
+    users = [r for r in rows if r['kind'] == 'user']
+    axes = {n: draw_profile(n).axes for n in {r['number'] for r in users}}
+    out = {}
+    for name in tasks:
+        for count, label in ((1, 'one axis at a time'), (2, 'two axes at once')):
+            mine = [(f'U{r["number"]:02d}', r) for r in users if axes[r['number']] == count]
+            if not any(r['task'] == name for _, r in mine):
+                continue
+            f = _compare(mine, name)
+            out[f'{name}/{count}'] = f
+            t, e = f['seconds'], f['input_effort']
+            print(f'{name}, users playing {label}: {len({r["number"] for _, r in mine if r["task"] == name})} '
+                  f'users, {t["pairs"]} pairs: time {_percent(t)} lower, input effort {_percent(e)} lower')
+    return out
+
+
+def _percent(figure):
+    return '-' if figure['lower_percent'] is None else f'{figure["lower_percent"]:.1f}%'
+
+
+def draws(rows, tasks, size, count, seed=2026):
+    """How often a fold of ``size`` users drawn from the rows' users (with replacement) meets each target."""
+    rng = random.Random(seed)
+    users = [r for r in rows if r['kind'] == 'user']
+    out = {}
+    for name in tasks:
+        numbers = sorted({r['number'] for r in users if r['task'] == name})
+        by_number = {n: [r for r in users if r['task'] == name and r['number'] == n] for n in numbers}
+        met = {'time': 0, 'effort': 0, 'success': 0, 'all': 0}
+        for _ in range(count):
+            # each drawn user a participant of its own: a user drawn twice counts twice
+            fold = [(f'D{i:02d}', r) for i, n in enumerate(rng.choices(numbers, k=size)) for r in by_number[n]]
+            f = _compare(fold, name)
+            t, e, s = f['seconds'], f['input_effort'], f['succeeded']
+            ok = {'time': t['lower_percent'] is not None and t['lower_percent'] >= 25 and t['wilcoxon_p'] is not None
+                  and t['wilcoxon_p'] < 0.01,
+                  'effort': e['lower_percent'] is not None and e['lower_percent'] >= 30
+                  and e['wilcoxon_p'] is not None and e['wilcoxon_p'] < 0.01,
+                  'success': s['blend'] >= s['none']}
+            ok['all'] = all(ok.values())
+            for key, value in ok.items():
+                met[key] += value
+        out[name] = {key: value / count for key, value in met.items()}
+        print(f'{name}: of {count} folds of {size} users drawn from {len(numbers)}, the time target met in '
+              f'{100 * met["time"] / count:.0f}%, the effort target in {100 * met["effort"] / count:.0f}%, '
+              f'success not lower in {100 * met["success"] / count:.0f}%, all three in {100 * met["all"] / count:.0f}%')
+    return out
+
+
 def quartiles(values):
     values = sorted(values)
     if len(values) < 2:
@@ -106,21 +203,29 @@ def main(argv=None) -> int:
                         help='the tasks to run (default both; the goal change and nobody rows run with any)')
     parser.add_argument('--workers', type=int, default=2)
     parser.add_argument('--output', help='write the figures as JSON here')
-    parser.add_argument('--rows', help="report on the trials of an earlier --output instead of running them")
+    parser.add_argument('--rows', nargs='+', metavar='JSON',
+                        help="report on the trials of earlier --output files instead of running them (several: "
+                             "their simulated users pooled)")
+    parser.add_argument('--draws', type=int, default=0,
+                        help='folds of --users users drawn from the rows: how often each meets the targets')
     arguments = parser.parse_args(argv)
     sys.path.insert(0, os.path.join(ROOT, 'src'))
     from lfd_actions.study.report import summarize, text
-    from lfd_actions.study.trials_file import TrialRow, append_row, read_rows
+    from lfd_actions.study.trials_file import append_row, read_rows
     users = range(arguments.first_user, arguments.first_user + arguments.users)
     tasks = [name for name in TASKS if name in arguments.tasks]
     jobs = [('user', name, u, a, 300.0) for name in tasks for u in users for a in CONDITIONS]
     jobs += [('scripted', name, s, a, 300.0) for name in tasks for s in range(arguments.seeds) for a in CONDITIONS]
     jobs += [('change', 'stack_three', u, 'blend', 300.0) for u in users[:arguments.changes]]
     jobs += [('nobody', 'place_in_bowl', 0, 'blend', 30.0)]
+    if arguments.draws < 0:
+        parser.error(f'--draws must be >= 0, got {arguments.draws}')
     if arguments.rows:
-        with open(arguments.rows, encoding='utf-8') as handle:
-            earlier = json.load(handle)
-        rows, wall = earlier['trials'], earlier['wall_s']
+        try:
+            earlier, rows, wall = pooled(arguments.rows)
+        except (OSError, ValueError, KeyError) as error:
+            parser.error(f'--rows: {error}')
+        tasks = [name for name in tasks if any(r['kind'] == 'user' and r['task'] == name for r in rows)]
     else:
         wall = time.time()
         with Pool(arguments.workers) as pool:
@@ -137,11 +242,7 @@ def main(argv=None) -> int:
         trials_file = os.path.join(folder, f'trials_{kind}.csv')
         for row in rows:
             if row['kind'] == kind:
-                who = f'U{row["number"]:02d}' if kind == 'user' else f'S{row["number"]:02d}'
-                append_row(trials_file, TrialRow(who, LAYOUT, row['task'], 1, row['seconds'], row['success'],
-                                                 {'operator': 'simulated_user' if kind == 'user' else 'scripted',
-                                                  'seed': row['number'], 'assist': row['assist'],
-                                                  'input_effort': f'{row["input_effort"]:.2f}'}))
+                append_row(trials_file, trial_row(row))
         reports[kind] = summarize(read_rows(trials_file)[0])
     report = reports['user']
     met = {}
@@ -203,6 +304,9 @@ def main(argv=None) -> int:
     print(f'nobody at the pad, assistance on, {nobody["sim_s"]:.0f} s: the tool got at most '
           f'{nobody["drift"] * 1000:.3f} mm from where it was: {"met" if nobody_ok else "MISSED"} (< 1 mm)')
     results['report'] = reports
+    results['by_play'] = by_play(rows, tasks)
+    if arguments.draws:
+        results['draws'] = draws(rows, tasks, arguments.users, arguments.draws)
     for kind, who in (('user', 'simulated users U..'), ('scripted', 'the scripted operator S00..')):
         print(f'\nstudy_report on the trials of {who}:')
         print(text(reports[kind]))
