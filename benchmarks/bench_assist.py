@@ -7,9 +7,8 @@ Joy -> teleop core -> assistance (``assist.Assistant``, as ``xbox_teleop
 the Xbox pad's layout. Rows:
 
 * 20 simulated users (``study.simulated_user``, users 1 to 20 by default,
-  ``--first-user`` for others; the method's settings were chosen on users
-  101 to 120, and users 201 to 220 are the report fold of the second round,
-  docs/benchmarks.md) x
+  ``--first-user`` for others; which users each round chose on and which
+  fold it reported: docs/benchmarks.md) x
   ``place_in_bowl`` and ``stack_three`` x assist none and blend, each user on
   the scene of its own seed in both conditions: paired by participant and
   scene;
