@@ -127,6 +127,16 @@ def pooled(paths):
     return files[0], rows, sum(f['wall_s'] for f in files)
 
 
+def users_met(figures):
+    """The simulated users' targets against a ``compare_assistance`` of blend with none: which are met."""
+    def lower(figure, percent):
+        return (figure['lower_percent'] is not None and figure['lower_percent'] >= percent
+                and figure['wilcoxon_p'] is not None and figure['wilcoxon_p'] < 0.01)
+    success = figures['succeeded']
+    return {'time': lower(figures['seconds'], 25), 'effort': lower(figures['input_effort'], 30),
+            'success': success['blend'] >= success['none']}
+
+
 def _compare(rows, task):
     from lfd_actions.study.report import compare_assistance
     return compare_assistance([trial_row(r, who) for who, r in rows if r['task'] == task], 'blend')
@@ -167,13 +177,7 @@ def draws(rows, tasks, size, count, seed=2026):
         for _ in range(count):
             # each drawn user a participant of its own: a user drawn twice counts twice
             fold = [(f'D{i:02d}', r) for i, n in enumerate(rng.choices(numbers, k=size)) for r in by_number[n]]
-            f = _compare(fold, name)
-            t, e, s = f['seconds'], f['input_effort'], f['succeeded']
-            ok = {'time': t['lower_percent'] is not None and t['lower_percent'] >= 25 and t['wilcoxon_p'] is not None
-                  and t['wilcoxon_p'] < 0.01,
-                  'effort': e['lower_percent'] is not None and e['lower_percent'] >= 30
-                  and e['wilcoxon_p'] is not None and e['wilcoxon_p'] < 0.01,
-                  'success': s['blend'] >= s['none']}
+            ok = users_met(_compare(fold, name))
             ok['all'] = all(ok.values())
             for key, value in ok.items():
                 met[key] += value
@@ -281,10 +285,7 @@ def main(argv=None) -> int:
                    'effort_lower_percent': e['lower_percent'], 'effort_p': e['wilcoxon_p'],
                    'succeeded': success, 'scripted_slower_percent': slower}
         results[f'targets_{name}'] = figures
-        ok = (t['lower_percent'] is not None and t['lower_percent'] >= 25 and t['wilcoxon_p'] is not None
-              and t['wilcoxon_p'] < 0.01 and e['lower_percent'] is not None and e['lower_percent'] >= 30
-              and e['wilcoxon_p'] is not None and e['wilcoxon_p'] < 0.01 and success['blend'] >= success['none']
-              and slower is not None and slower <= 5.0)
+        ok = all(users_met(users_figures).values()) and slower is not None and slower <= 5.0
         met[name] = ok
         scripted_change = '-' if slower is None else f'{slower:+.1f}%'
         print(f'{name}: simulated users time {t["lower_percent"]:.0f}% lower (p = {t["wilcoxon_p"]:.2g}), input effort '

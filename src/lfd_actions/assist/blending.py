@@ -231,8 +231,9 @@ def blend(command: Sequence[float], position: np.ndarray, rotation: np.ndarray, 
     # Down to the goal (the operator going down): centred over it on the way. Its share follows the
     # operator's agreement with the centred way, once the straight way gave one: a command against
     # either gets none.
-    descent = centred_descent(way, float(np.linalg.norm(v)), s) if way[2] < 0.0 and s.centre_gain > 0.0 else None
-    if descent is not None and a_linear:
+    descent = None
+    if a_linear and way[2] < 0.0 and s.centre_gain > 0.0:
+        descent = centred_descent(way, float(np.linalg.norm(v)), s)
         a_linear = arbitration(c_linear, s) * agreement(v, descent, s)
     out_v = _part(v, way, s.position_gain, a_linear, left, descent)
     if carried:
